@@ -1,0 +1,17 @@
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <memory>
+
+namespace uicfit::cli {
+
+// Exit codes: 0 ok, 1 some inputs failed, 2 usage error.
+inline constexpr int kExitOk = 0, kExitFailed = 1, kExitUsage = 2;
+
+// Each subcommand registers itself and stores its action in `run`; main() calls it after parsing.
+using Action = std::function<int()>;
+void add_inspect(CLI::App& app, Action& run);
+void add_rig(CLI::App& app, Action& run);
+void add_fit(CLI::App& app, Action& run);
+
+}  // namespace uicfit::cli

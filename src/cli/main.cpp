@@ -1,0 +1,36 @@
+// uicfit: parameter identification for the UIC double-link suspension, and the wagon simulator
+// the fitted parameters feed.
+#include <iostream>
+
+#include "cli/common.hpp"
+#include "common/error.hpp"
+#include "uicfit/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace uicfit::cli;
+  CLI::App app{
+      "uicfit: fit UIC double-link suspension parameters (k, k1, T0, c) to rig tests of the\n"
+      "Hbbills 311 two-axle freight wagon, and simulate the rig. All values inside are SI\n"
+      "(m, s, N, kg); files may use the units their sidecar declares."};
+  app.set_version_flag("--version", std::string(uicfit::kVersion) + " (" + uicfit::kGitCommit + ")");
+  app.require_subcommand(1);
+  Action run;
+  add_inspect(app, run);
+  add_rig(app, run);
+  add_fit(app, run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitUsage;
+  }
+  try {
+    return run ? run() : kExitUsage;
+  } catch (const uicfit::Error& e) {
+    std::cerr << "uicfit: error: " << e.what() << "\n";
+    return kExitFailed;
+  } catch (const std::exception& e) {
+    std::cerr << "uicfit: internal error: " << e.what() << "\n";
+    return kExitFailed;
+  }
+}

@@ -1,0 +1,50 @@
+#pragma once
+// Parameter files (TOML) for the simulator and for fit results. A schema lists the sections and
+// the ParamSpec of every value; the same schema drives reading (unknown keys are errors, values
+// validated against their bounds), writing (every value with its unit and doc as a comment) and
+// help text. Write -> read is exact to the bit (shortest round-trip decimal).
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/param_spec.hpp"
+
+namespace uicfit::io {
+
+struct SectionSpec {
+  std::string path;  // dotted TOML table path, e.g. "link.lateral"
+  std::string doc;
+  std::span<const ParamSpec> params;
+  bool required = false;
+};
+
+struct ParamSchema {
+  std::vector<SectionSpec> sections;
+  std::vector<std::string> meta_keys;  // string-valued keys allowed in [meta]
+  const SectionSpec* section(const std::string& path) const;
+};
+
+struct ParamFile {
+  std::map<std::string, std::string> meta;
+  // section path -> (name -> value, SI)
+  std::map<std::string, std::map<std::string, double>> values;
+
+  bool has(const std::string& section) const { return values.count(section) > 0; }
+  std::optional<double> get(const std::string& section, const std::string& name) const;
+  // Value, or the spec's default when absent.
+  double get_or_default(const ParamSchema& schema, const std::string& section,
+                        const std::string& name) const;
+  void set(const std::string& section, const std::string& name, double v) { values[section][name] = v; }
+  bool operator==(const ParamFile&) const = default;
+};
+
+ParamFile read_param_file(const std::filesystem::path& path, const ParamSchema& schema);
+std::string format_param_file(const ParamFile& file, const ParamSchema& schema);
+// Validates, then writes atomically.
+void write_param_file(const std::filesystem::path& path, const ParamFile& file,
+                      const ParamSchema& schema);
+
+}  // namespace uicfit::io

@@ -1,0 +1,104 @@
+#include "io/toml_util.hpp"
+
+#include <cmath>
+
+#include "io/text_file.hpp"
+
+namespace uicfit::io {
+
+TomlDoc TomlDoc::parse_file(const std::filesystem::path& path) {
+  const std::string text = read_text_file(path);
+  try {
+    return TomlDoc(path.string(), toml::parse(text, path.string()));
+  } catch (const toml::parse_error& e) {
+    Location w{path.string(), static_cast<long>(e.source().begin.line)};
+    throw Error(w, "invalid TOML (column " + std::to_string(e.source().begin.column) +
+                       "): " + std::string(e.description()));
+  }
+}
+
+Location TomlDoc::where(const toml::node* node, std::string key) const {
+  Location w{file_, std::nullopt, std::move(key)};
+  if (node && node->source().begin.line > 0) w.line = static_cast<long>(node->source().begin.line);
+  return w;
+}
+
+const toml::table* TomlDoc::table_opt(std::string_view key) const {
+  const toml::node* n = root_.get(key);
+  if (!n) return nullptr;
+  if (!n->is_table()) throw Error(where(n, std::string(key)), "expected a table [" + std::string(key) + "]");
+  return n->as_table();
+}
+
+const toml::table& TomlDoc::table(std::string_view key) const {
+  const toml::table* t = table_opt(key);
+  if (!t) throw Error(Location{file_, std::nullopt, std::string(key)},
+                      "missing table [" + std::string(key) + "]");
+  return *t;
+}
+
+void TomlDoc::only_keys(const toml::table& t, std::string_view path,
+                        std::initializer_list<std::string_view> allowed) const {
+  for (const auto& [k, v] : t) {
+    bool ok = false;
+    for (auto a : allowed) ok = ok || (k.str() == a);
+    if (!ok) {
+      std::string list;
+      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      throw Error(where(&v, std::string(path) + "." + std::string(k.str())),
+                  "unknown key '" + std::string(k.str()) + "' in [" + std::string(path) +
+                      "]: expected one of " + list);
+    }
+  }
+}
+
+void TomlDoc::only_tables(std::initializer_list<std::string_view> allowed) const {
+  for (const auto& [k, v] : root_) {
+    bool ok = false;
+    for (auto a : allowed) ok = ok || (k.str() == a);
+    if (!ok) {
+      std::string list;
+      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      throw Error(where(&v, std::string(k.str())),
+                  "unknown table or key '" + std::string(k.str()) + "': expected one of " + list);
+    }
+  }
+}
+
+std::optional<std::string> TomlDoc::string_opt(const toml::table& t, std::string_view path,
+                                               std::string_view key) const {
+  const toml::node* n = t.get(key);
+  if (!n) return std::nullopt;
+  if (!n->is_string())
+    throw Error(where(n, std::string(path) + "." + std::string(key)), "expected a string");
+  return std::string(n->as_string()->get());
+}
+
+std::string TomlDoc::string(const toml::table& t, std::string_view path, std::string_view key) const {
+  auto s = string_opt(t, path, key);
+  if (!s) throw Error(Location{file_, std::nullopt, std::string(path) + "." + std::string(key)},
+                      "missing key '" + std::string(key) + "' in [" + std::string(path) + "]");
+  return *s;
+}
+
+std::optional<double> TomlDoc::number_opt(const toml::table& t, std::string_view path,
+                                          std::string_view key) const {
+  const toml::node* n = t.get(key);
+  if (!n) return std::nullopt;
+  std::optional<double> v;
+  if (n->is_floating_point()) v = n->as_floating_point()->get();
+  else if (n->is_integer()) v = static_cast<double>(n->as_integer()->get());
+  if (!v) throw Error(where(n, std::string(path) + "." + std::string(key)), "expected a number");
+  if (!std::isfinite(*v))
+    throw Error(where(n, std::string(path) + "." + std::string(key)), "expected a finite number, got nan or inf");
+  return v;
+}
+
+double TomlDoc::number(const toml::table& t, std::string_view path, std::string_view key) const {
+  auto v = number_opt(t, path, key);
+  if (!v) throw Error(Location{file_, std::nullopt, std::string(path) + "." + std::string(key)},
+                      "missing key '" + std::string(key) + "' in [" + std::string(path) + "]");
+  return *v;
+}
+
+}  // namespace uicfit::io

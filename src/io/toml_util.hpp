@@ -1,0 +1,49 @@
+#pragma once
+// Strict TOML access: every lookup names the file, line and key path when it fails, and unknown
+// keys are errors (a typo must not pass silently).
+#include <filesystem>
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <toml++/toml.h>
+
+#include "common/error.hpp"
+
+namespace uicfit::io {
+
+class TomlDoc {
+ public:
+  // Parses a file (text checked for binary/UTF-8 first).
+  static TomlDoc parse_file(const std::filesystem::path& path);
+
+  const toml::table& root() const { return root_; }
+  const std::string& file() const { return file_; }
+
+  Location where(const toml::node* node, std::string key) const;
+
+  // Required / optional sub-table of root (or of `parent`).
+  const toml::table& table(std::string_view key) const;
+  const toml::table* table_opt(std::string_view key) const;
+
+  // Every key of `t` (named `path`) must be in `allowed`.
+  void only_keys(const toml::table& t, std::string_view path,
+                 std::initializer_list<std::string_view> allowed) const;
+  // Same for the root: only these tables.
+  void only_tables(std::initializer_list<std::string_view> allowed) const;
+
+  std::string string(const toml::table& t, std::string_view path, std::string_view key) const;
+  std::optional<std::string> string_opt(const toml::table& t, std::string_view path,
+                                        std::string_view key) const;
+  double number(const toml::table& t, std::string_view path, std::string_view key) const;
+  std::optional<double> number_opt(const toml::table& t, std::string_view path,
+                                   std::string_view key) const;
+
+ private:
+  TomlDoc(std::string file, toml::table root) : file_(std::move(file)), root_(std::move(root)) {}
+  std::string file_;
+  toml::table root_;
+};
+
+}  // namespace uicfit::io

@@ -1,0 +1,148 @@
+#include "solve/cvode.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <sstream>
+
+namespace uicfit::solve {
+
+namespace {
+struct ContextDeleter { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
+struct VectorDeleter { void operator()(N_Vector v) const { N_VDestroy(v); } };
+struct MatrixDeleter { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } };
+struct LinSolDeleter { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
+struct MemDeleter { void operator()(void* m) const { CVodeFree(&m); } };
+}  // namespace
+
+struct Cvode::Impl {
+  size_t n, nroots;
+  Rhs rhs;
+  Roots roots;
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> ctx;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter> y;
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter> A;
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter> LS;
+  std::unique_ptr<void, MemDeleter> mem;
+  bool initialised = false;
+  std::string last_message;  // CVODE's own error text
+  std::string callback_error;  // an exception thrown by a user callback
+
+  static int f(realtype t, N_Vector y, N_Vector yd, void* ud) {
+    auto* self = static_cast<Impl*>(ud);
+    try {
+      self->rhs(t, {N_VGetArrayPointer(y), self->n}, {N_VGetArrayPointer(yd), self->n});
+    } catch (const std::exception& e) {
+      self->callback_error = e.what();
+      return -1;  // unrecoverable
+    }
+    return 0;
+  }
+  static int g(realtype t, N_Vector y, realtype* gout, void* ud) {
+    auto* self = static_cast<Impl*>(ud);
+    try {
+      self->roots(t, {N_VGetArrayPointer(y), self->n}, {gout, self->nroots});
+    } catch (const std::exception& e) {
+      self->callback_error = e.what();
+      return -1;
+    }
+    return 0;
+  }
+  static void err_handler(int, const char* module, const char* function, char* msg, void* ud) {
+    auto* self = static_cast<Impl*>(ud);
+    self->last_message = std::string(module) + "/" + function + ": " + msg;
+  }
+};
+
+void Cvode::check(int flag, const char* call) const {
+  if (flag >= 0) return;
+  std::ostringstream s;
+  s << "CVODE " << call << " failed at t = " << t_ << " s with " << CVodeGetReturnFlagName(flag);
+  if (!impl_->last_message.empty()) s << " (" << impl_->last_message << ")";
+  if (!impl_->callback_error.empty()) s << " (model: " << impl_->callback_error << ")";
+  if (impl_->y) {
+    auto st = state();
+    if (describe_) s << "; state: " << describe_(st);
+    else {
+      s << "; state: [";
+      for (size_t i = 0; i < st.size(); ++i) s << (i ? ", " : "") << st[i];
+      s << "]";
+    }
+  }
+  throw NumericalError(s.str());
+}
+
+Cvode::Cvode(size_t n, Rhs rhs, size_t nroots, Roots roots, const CvodeOptions& opt)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->n = n;
+  impl_->nroots = nroots;
+  impl_->rhs = std::move(rhs);
+  impl_->roots = std::move(roots);
+  SUNContext ctx = nullptr;
+  if (SUNContext_Create(nullptr, &ctx) != 0 || !ctx) throw NumericalError("SUNContext_Create failed");
+  impl_->ctx.reset(ctx);
+  impl_->y.reset(N_VNew_Serial(static_cast<sunindextype>(n), ctx));
+  if (!impl_->y) throw NumericalError("N_VNew_Serial failed");
+  N_VConst(0.0, impl_->y.get());
+  impl_->A.reset(SUNDenseMatrix(static_cast<sunindextype>(n), static_cast<sunindextype>(n), ctx));
+  if (!impl_->A) throw NumericalError("SUNDenseMatrix failed");
+  impl_->LS.reset(SUNLinSol_Dense(impl_->y.get(), impl_->A.get(), ctx));
+  if (!impl_->LS) throw NumericalError("SUNLinSol_Dense failed");
+  impl_->mem.reset(CVodeCreate(opt.stiff ? CV_BDF : CV_ADAMS, ctx));
+  if (!impl_->mem) throw NumericalError("CVodeCreate failed");
+  void* mem = impl_->mem.get();
+  check(CVodeSetErrHandlerFn(mem, &Impl::err_handler, impl_.get()), "CVodeSetErrHandlerFn");
+  check(CVodeInit(mem, &Impl::f, 0.0, impl_->y.get()), "CVodeInit");
+  check(CVodeSetUserData(mem, impl_.get()), "CVodeSetUserData");
+  check(CVodeSStolerances(mem, opt.rtol, opt.atol), "CVodeSStolerances");
+  check(CVodeSetLinearSolver(mem, impl_->LS.get(), impl_->A.get()), "CVodeSetLinearSolver");
+  check(CVodeSetMaxNumSteps(mem, opt.max_steps), "CVodeSetMaxNumSteps");
+  if (opt.max_step > 0) check(CVodeSetMaxStep(mem, opt.max_step), "CVodeSetMaxStep");
+  if (nroots > 0) check(CVodeRootInit(mem, static_cast<int>(nroots), &Impl::g), "CVodeRootInit");
+}
+
+Cvode::~Cvode() = default;
+
+void Cvode::restart(double t0, std::span<const double> y0) {
+  if (y0.size() != impl_->n) throw Error("Cvode::restart: state size mismatch");
+  std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(impl_->y.get()));
+  t_ = t0;
+  check(CVodeReInit(impl_->mem.get(), t0, impl_->y.get()), "CVodeReInit");
+  impl_->initialised = true;
+}
+
+void Cvode::set_root_directions(std::span<const int> dirs) {
+  if (dirs.size() != impl_->nroots) throw Error("Cvode::set_root_directions: size mismatch");
+  std::vector<int> d(dirs.begin(), dirs.end());
+  check(CVodeSetRootDirection(impl_->mem.get(), d.data()), "CVodeSetRootDirection");
+}
+
+Cvode::Result Cvode::advance(double t_out) {
+  if (!impl_->initialised) throw Error("Cvode::advance before restart()");
+  Result r;
+  realtype tret = t_;
+  impl_->callback_error.clear();
+  const int flag = CVode(impl_->mem.get(), t_out, impl_->y.get(), &tret, CV_NORMAL);
+  t_ = tret;
+  check(flag, "CVode");
+  r.t = tret;
+  if (flag == CV_ROOT_RETURN) {
+    r.root = true;
+    r.root_info.assign(impl_->nroots, 0);
+    check(CVodeGetRootInfo(impl_->mem.get(), r.root_info.data()), "CVodeGetRootInfo");
+  }
+  return r;
+}
+
+std::span<const double> Cvode::state() const { return {N_VGetArrayPointer(impl_->y.get()), impl_->n}; }
+
+long Cvode::steps() const {
+  long n = 0;
+  CVodeGetNumSteps(impl_->mem.get(), &n);
+  return n;
+}
+
+}  // namespace uicfit::solve
