@@ -1,1 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# One test program per source folder keeps the build short on two cores.
+function(uicfit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE uicfit_core GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    UICFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    UICFIT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    UICFIT_BINARY="$<TARGET_FILE:uicfit>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+file(GLOB IO_TESTS CONFIGURE_DEPENDS io/*.cpp common/*.cpp)
+uicfit_test(test_io ${IO_TESTS})
+file(GLOB FRICTION_TESTS CONFIGURE_DEPENDS friction/*.cpp solve/*.cpp)
+uicfit_test(test_friction ${FRICTION_TESTS})
+file(GLOB FIT_TESTS CONFIGURE_DEPENDS fit/*.cpp)
+if(FIT_TESTS)
+  uicfit_test(test_fit ${FIT_TESTS})
+endif()
+file(GLOB CLI_TESTS CONFIGURE_DEPENDS cli/*.cpp)
+if(CLI_TESTS)
+  uicfit_test(test_cli ${CLI_TESTS})
+  add_dependencies(test_cli uicfit)
+endif()

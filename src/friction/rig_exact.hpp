@@ -133,10 +133,11 @@ class RigDecaySolution {
     using std::atan2;
     const T A = pc.v0, B = (pc.w0sq * pc.y0 + pc.alpha * pc.v0) / pc.wd;
     const T phi = atan2(B, A);
+    // Zeros at wd tau + phi = pi/2 + n pi; pick the smallest tau > after.
     T tau = (T(std::numbers::pi / 2) - phi) / pc.wd;
     const double half = std::numbers::pi / value_of(pc.wd);
+    while (value_of(tau) - half > after) tau -= T(std::numbers::pi) / pc.wd;
     while (value_of(tau) <= after) tau += T(std::numbers::pi) / pc.wd;
-    (void)half;
     return tau;
   }
 

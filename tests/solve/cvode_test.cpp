@@ -1,0 +1,60 @@
+#include "solve/cvode.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace uicfit::solve {
+namespace {
+
+TEST(Cvode, HarmonicOscillatorAndRootOfPosition) {
+  // xddot = -w^2 x, x(0) = 1: x = cos(w t); root x = 0 at t = pi / (2 w).
+  const double w = 3.0;
+  Cvode cv(
+      2, [&](double, std::span<const double> y, std::span<double> d) { d[0] = y[1], d[1] = -w * w * y[0]; }, 1,
+      [](double, std::span<const double> y, std::span<double> g) { g[0] = y[0]; }, {1e-10, 1e-12});
+  const double y0[2] = {1.0, 0.0};
+  cv.restart(0.0, y0);
+  auto r = cv.advance(10.0);
+  ASSERT_TRUE(r.root);
+  EXPECT_NEAR(r.t, std::numbers::pi / (2 * w), 1e-9);
+  EXPECT_EQ(r.root_info[0], -1);
+  r = cv.advance(2.0);
+  EXPECT_FALSE(r.root && r.t < 2.0 && std::abs(r.t - 3 * std::numbers::pi / (2 * w)) > 1e-6);
+}
+
+TEST(Cvode, FailureIsAnErrorNamingTimeAndState) {
+  // Finite-time blow-up: ydot = y^2, y(0) = 1 -> y = 1/(1 - t), singular at t = 1.
+  CvodeOptions o;
+  o.max_steps = 2000;
+  Cvode cv(1, [](double, std::span<const double> y, std::span<double> d) { d[0] = y[0] * y[0]; }, 0, nullptr, o);
+  const double y0[1] = {1.0};
+  cv.restart(0.0, y0);
+  try {
+    cv.advance(2.0);
+    FAIL() << "expected a CVODE failure";
+  } catch (const NumericalError& e) {
+    const std::string s = e.what();
+    EXPECT_NE(s.find("CVODE CVode failed at t = "), std::string::npos) << s;
+    EXPECT_NE(s.find("CV_"), std::string::npos) << s;
+    EXPECT_NE(s.find("state"), std::string::npos) << s;
+  }
+}
+
+TEST(Cvode, CallbackExceptionBecomesAnError) {
+  Cvode cv(1, [](double t, std::span<const double>, std::span<double> d) {
+        if (t > 0.5) throw std::runtime_error("model exploded");
+        d[0] = 1.0;
+      }, 0, nullptr, {});
+  const double y0[1] = {0.0};
+  cv.restart(0.0, y0);
+  try {
+    cv.advance(1.0);
+    FAIL();
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("model exploded"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace uicfit::solve

@@ -1,0 +1,32 @@
+#pragma once
+// Shared helpers for the test programs: scratch folders and small files.
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+namespace uicfit::test {
+
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  static std::mt19937_64 rng{std::random_device{}()};
+  auto p = std::filesystem::temp_directory_path() /
+           ("uicfit-test-" + name + "-" + std::to_string(rng() % 1000000000));
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+inline void write(const std::filesystem::path& p, const std::string& s) {
+  std::ofstream o(p, std::ios::binary);
+  o << s;
+}
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream i(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(i), {}};
+}
+
+inline std::filesystem::path source_dir() { return UICFIT_SOURCE_DIR; }
+inline std::filesystem::path shared_dir() { return UICFIT_SHARED_DIR; }
+
+}  // namespace uicfit::test
