@@ -1,4 +1,97 @@
+// uicfit fit: identify (k, k1, T0, c) from rig tests.
+#include <iostream>
+
 #include "cli/common.hpp"
+#include "common/error.hpp"
+#include "fit/fit.hpp"
+#include "fit/result_json.hpp"
+
 namespace uicfit::cli {
-void add_fit(CLI::App&, Action&) {}
+
+namespace {
+struct FitCli {
+  std::vector<std::string> paths, fix, bound, start;
+  std::string out = "fits", zero_shift = "fit", loss = "none", name;
+  bool joint = false, no_drift = false, quiet = false;
+  int threads = 0, starts = 8, max_iterations = 200;
+};
+
+int run_fit(const FitCli& c) {
+  fit::FitOptions o;
+  o.zero_shift = fit::parse_zero_shift(c.zero_shift);
+  o.fit_drift = !c.no_drift;
+  o.loss = c.loss;
+  fit::validate_loss(c.loss);
+  for (const auto& s : c.fix) fit::parse_fix(s, o);
+  for (const auto& s : c.bound) fit::parse_bound(s, o);
+  for (const auto& s : c.start) fit::parse_start(s, o);
+  o.threads = c.threads;
+  o.starts = c.starts;
+  o.max_iterations = c.max_iterations;
+  int rc = kExitOk;
+  std::vector<Measurement> ms;
+  for (const auto& p : c.paths) {
+    try {
+      ms.push_back(read_measurement(p));
+    } catch (const Error& e) {
+      std::cerr << "uicfit: error: " << e.what() << "\n";
+      rc = kExitFailed;
+      if (c.joint) return rc;  // a joint fit needs every test
+    }
+  }
+  auto report = [&](const fit::FitResult& r) {
+    fit::write_fit(r, c.out);
+    std::cout << fit::one_line_summary(r) << "\n";
+    if (!c.quiet)
+      for (const auto& w : r.warnings) std::cout << "    warning: " << w << "\n";
+    if (!r.converged) rc = kExitFailed;
+  };
+  if (c.joint) {
+    if (c.name.empty()) throw Error("--joint needs --name NAME for the output file");
+    o.name = c.name;
+    std::cerr << "fitting " << ms.size() << " tests jointly as " << c.name << " ...\n";
+    report(fit::fit_tests(ms, o));
+    return rc;
+  }
+  for (size_t i = 0; i < ms.size(); ++i) {
+    if (ms.size() > 1) std::cerr << "[" << i + 1 << "/" << ms.size() << "] " << ms[i].name << "\n";
+    try {
+      report(fit::fit_tests({ms[i]}, o));
+    } catch (const Error& e) {
+      std::cerr << "uicfit: error: " << ms[i].name << ": " << e.what() << "\n";
+      rc = kExitFailed;
+    }
+  }
+  return rc;
+}
+}  // namespace
+
+void add_fit(CLI::App& app, Action& run) {
+  auto c = std::make_shared<FitCli>();
+  auto* sub = app.add_subcommand(
+      "fit",
+      "Fit the UIC link parameters k [N/m], k1 [N/m], T0 [N], c [N s/m] to decay or forced rig\n"
+      "tests. Start values come from the record (slip and stick half periods, amplitude drop,\n"
+      "final damping); Levenberg-Marquardt runs from several starts in parallel and keeps the\n"
+      "best. Writes DIR/<test>.json and DIR/<test>.toml and prints one line per fit.");
+  sub->add_option("paths", c->paths, "recordings (CSV or TOML sidecar)")->required();
+  sub->add_option("--out", c->out, "output folder [default: fits]");
+  sub->add_flag("--joint", c->joint, "fit all tests together: shared k, k1, T0, c; per-test x0, offset, release");
+  sub->add_option("--name", c->name, "output name of a joint fit");
+  sub->add_option("--zero-shift", c->zero_shift,
+                  "sensor zero: fit (nuisance offset, default) | final-mean (offset = mean of the final\n"
+                  "oscillation) | none (data already in element coordinates)")
+      ->check(CLI::IsMember({"fit", "final-mean", "none"}));
+  sub->add_flag("--no-drift", c->no_drift, "do not fit a linear sensor drift [m/s]");
+  sub->add_option("--loss", c->loss, "robust loss: none | huber:DELTA | cauchy:DELTA (DELTA in noise sigmas)");
+  sub->add_option("--fix", c->fix, "fix a parameter, NAME=VALUE in SI, e.g. c=0 (repeatable)");
+  sub->add_option("--bound", c->bound, "bound a parameter, NAME=LO:HI in SI, e.g. T0=1000:5000 (repeatable)");
+  sub->add_option("--start", c->start, "override a start value, NAME=VALUE in SI, e.g. k=2e5 (repeatable)");
+  sub->add_option("--threads", c->threads, "threads for the multi-start [default: all cores]");
+  sub->add_option("--starts", c->starts, "number of starts [default: 8, at most 12]");
+  sub->add_option("--max-iterations", c->max_iterations, "iteration limit per start; a fit stopped there is not converged");
+  sub->add_flag("--quiet", c->quiet, "do not print warnings under the summary lines");
+  sub->callback([c, &run] { run = [c] { return run_fit(*c); }; });
+}
+
 }  // namespace uicfit::cli

@@ -31,11 +31,23 @@ struct RigDecaySetup {
   LinkParams<T> link;
   T x0;                  // m, release position (element coordinates: 0 = relaxed)
   T f0;                  // N, branch force at release (default: quasi-static pull-out)
+  // Breakaway ratios beta = Ts / T0 >= 1 for positive and negative branch force: sticking ends
+  // when f reaches beta_pos T0 or -beta_neg T0 (static friction), sliding then goes on at +/-T0
+  // (kinetic), the slider jumping by (beta - 1) T0 / k1. The seed's element has beta = 1; the
+  // misfit diagnostics fit both to test for a (direction-dependent) static peak.
+  T beta_pos, beta_neg;
 };
 
 template <class T>
-RigDecaySetup<T> pulled_out_setup(const T& m, const LinkParams<T>& link, const T& x0) {
-  return {m, link, x0, UicLink<T>{link}.pulled_out_branch_force(x0)};
+RigDecaySetup<T> pulled_out_setup(const T& m, const LinkParams<T>& link, const T& x0, const T& beta_pos = T(1),
+                                  const T& beta_neg = T(1)) {
+  // Pulling out from the relaxed state loads the branch until it breaks away at beta T0; it
+  // then slides at T0 and stays there when the pull stops.
+  const T f_lin = link.k1 * x0;
+  const double beta = value_of(x0) > 0 ? value_of(beta_pos) : value_of(beta_neg);
+  const bool broke = std::abs(value_of(f_lin)) >= beta * value_of(link.T0);
+  const T f0 = broke ? (value_of(x0) > 0 ? link.T0 : T(-link.T0)) : f_lin;
+  return {m, link, x0, f0, beta_pos, beta_neg};
 }
 
 template <class T>
@@ -144,8 +156,9 @@ class RigDecaySolution {
   // Stick: first tau where x reaches a slip level moving outward, or +inf if never before
   // tau_max. Writes which level was hit.
   bool find_breakaway(const PhasePiece<T>& pc, double tau_max, double& tau_hit, Phase& hit) const {
-    const double upper = value_of(pc.s) + value_of(su_.link.T0) / value_of(su_.link.k1);
-    const double lower = value_of(pc.s) - value_of(su_.link.T0) / value_of(su_.link.k1);
+    const double r = value_of(su_.link.T0) / value_of(su_.link.k1);
+    const double upper = value_of(pc.s) + value_of(su_.beta_pos) * r;
+    const double lower = value_of(pc.s) - value_of(su_.beta_neg) * r;
     const double tol = 1e-12 * (upper - lower) + 1e-300;
     PhasePiece<double> d = to_double(pc);
     const double half = std::numbers::pi / d.wd;
@@ -213,8 +226,8 @@ class RigDecaySolution {
   void solve(double t_end) {
     const auto& L = su_.link;
     if (!(value_of(su_.m) > 0 && value_of(L.k) > 0 && value_of(L.k1) > 0 && value_of(L.T0) > 0 &&
-          value_of(L.c) >= 0))
-      throw NumericalError("rig model: expected m, k, k1, T0 > 0 and c >= 0");
+          value_of(su_.beta_pos) >= 1 && value_of(su_.beta_neg) >= 1 && value_of(L.c) >= 0))
+      throw NumericalError("rig model: expected m, k, k1, T0 > 0, c >= 0 and breakaway ratio >= 1");
     T s = su_.x0 - su_.f0 / L.k1;
     pieces_.push_back(make_piece(T(0), Phase::stick, su_.x0, T(0), s));
     // A hard cap on events guards against a pathological chain (it cannot loop forever).
@@ -230,7 +243,7 @@ class RigDecaySolution {
         // Newton step in T: exact derivatives of the event time.
         T y, v;
         state_in_piece(pc, T(tau_d), y, v);
-        const T level = pc.s + (hit == Phase::slip_pos ? L.T0 : T(-L.T0)) / L.k1;
+        const T level = pc.s + (hit == Phase::slip_pos ? T(su_.beta_pos * L.T0) : T(-su_.beta_neg * L.T0)) / L.k1;
         const T tau = T(tau_d) - (pc.xe + y - level) / v;
         state_in_piece(pc, tau, y, v);
         const T t_ev = pc.t0 + tau;
@@ -241,9 +254,9 @@ class RigDecaySolution {
         T y, v;
         state_in_piece(pc, tau, y, v);
         const T x = pc.xe + y;
-        const T sgn = pc.phase == Phase::slip_pos ? T(1) : T(-1);
+        const T f_slip = pc.phase == Phase::slip_pos ? L.T0 : T(-L.T0);
         const T t_ev = pc.t0 + tau;
-        pieces_.push_back(make_piece(t_ev, Phase::stick, x, T(0), T(x - sgn * L.T0 / L.k1)));
+        pieces_.push_back(make_piece(t_ev, Phase::stick, x, T(0), T(x - f_slip / L.k1)));
       }
     }
     throw NumericalError("rig model: more than 100000 stick/slip events; parameters are degenerate");

@@ -1,0 +1,580 @@
+#include "fit/fit.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Dense>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <thread>
+
+#include "common/error.hpp"
+#include "fit/costs.hpp"
+#include "fit/signal.hpp"
+#include "fit/uncertainty.hpp"
+#include "friction/uic_link.hpp"
+#include "io/text_file.hpp"
+
+namespace uicfit::fit {
+
+namespace {
+
+int phys_index(const std::string& name, const std::string& option) {
+  for (int i = 0; i < 4; ++i)
+    if (name == kLinkNames[i]) return i;
+  throw Error("--" + option + ": unknown parameter '" + name + "': expected k | k1 | T0 | c");
+}
+
+double parse_number(const std::string& s, const std::string& option) {
+  size_t pos = 0;
+  double v;
+  try {
+    v = std::stod(s, &pos);
+  } catch (...) {
+    pos = 0;
+  }
+  if (pos != s.size() || s.empty() || !std::isfinite(v))
+    throw Error("--" + option + ": '" + s + "' is not a number (SI units: N/m, N, N s/m)");
+  return v;
+}
+
+std::pair<std::string, std::string> split_eq(const std::string& item, const std::string& option) {
+  const auto eq = item.find('=');
+  if (eq == std::string::npos) throw Error("--" + option + ": expected NAME=VALUE, got '" + item + "'");
+  return {item.substr(0, eq), item.substr(eq + 1)};
+}
+
+}  // namespace
+
+void parse_fix(const std::string& item, FitOptions& o) {
+  auto [n, v] = split_eq(item, "fix");
+  phys_index(n, "fix");
+  o.fix[n] = parse_number(v, "fix");
+}
+void parse_start(const std::string& item, FitOptions& o) {
+  auto [n, v] = split_eq(item, "start");
+  phys_index(n, "start");
+  o.start[n] = parse_number(v, "start");
+  if (!(o.start[n] > 0) && n != "c") throw Error("--start " + n + ": must be > 0");
+}
+void parse_bound(const std::string& item, FitOptions& o) {
+  auto [n, v] = split_eq(item, "bound");
+  phys_index(n, "bound");
+  const auto colon = v.find(':');
+  if (colon == std::string::npos) throw Error("--bound: expected NAME=LO:HI (either side may be empty), got '" + item + "'");
+  Bound b;
+  if (colon > 0) b.lo = parse_number(v.substr(0, colon), "bound");
+  if (colon + 1 < v.size()) b.hi = parse_number(v.substr(colon + 1), "bound");
+  if (b.lo && b.hi && !(*b.lo < *b.hi)) throw Error("--bound " + n + ": expected LO < HI");
+  o.bounds[n] = b;
+}
+void validate_loss(const std::string& loss) {
+  if (loss == "none") return;
+  const auto colon = loss.find(':');
+  const std::string kind = loss.substr(0, colon);
+  if ((kind != "huber" && kind != "cauchy") || colon == std::string::npos)
+    throw Error("--loss: expected none | huber:DELTA | cauchy:DELTA, got '" + loss + "'");
+  if (!(parse_number(loss.substr(colon + 1), "loss") > 0)) throw Error("--loss: DELTA must be > 0 (noise sigmas)");
+}
+
+namespace {
+
+ceres::LossFunction* make_loss(const std::string& loss) {
+  if (loss == "none") return nullptr;
+  const auto colon = loss.find(':');
+  const double d = std::stod(loss.substr(colon + 1));
+  if (loss.rfind("huber", 0) == 0) return new ceres::HuberLoss(d);
+  return new ceres::CauchyLoss(d);
+}
+
+// One test's data, scaled and ready for a residual block.
+struct Block {
+  std::string name;
+  TestKind kind;
+  double mass = 0;
+  double sigma = 1;                  // noise level, data unit
+  std::vector<double> t, x, v, F;    // decay: t, x; forced: x (smoothed), v, F
+  std::vector<double> nuis_scale;    // per nuisance parameter
+  std::vector<double> nuis_start;    // SI
+  std::vector<bool> nuis_fixed;
+  std::vector<std::pair<double, double>> nuis_bounds;  // SI
+  std::vector<std::string> nuis_names;
+  std::vector<std::string> warnings;
+  double final_mean = 0;
+  bool slips = true;
+  double amplitude = 0;
+  size_t n() const { return kind == TestKind::decay ? t.size() : F.size(); }
+};
+
+// Forced start: for each (k1, T0) on a log grid the model is linear in (k, c, F_offset); keep
+// the grid point with the least squared error.
+std::array<double, 4> forced_start(const Block& b, double& F_off) {
+  const size_t N = b.F.size();
+  const auto [fmin, fmax] = std::minmax_element(b.F.begin(), b.F.end());
+  const auto [xmin, xmax] = std::minmax_element(b.x.begin(), b.x.end());
+  const double Frange = *fmax - *fmin, xrange = std::max(*xmax - *xmin, 1e-6);
+  double best = std::numeric_limits<double>::infinity();
+  std::array<double, 4> out{Frange / xrange, 10 * Frange / xrange, 0.1 * Frange, 0};
+  F_off = 0;
+  for (int a = 0; a < 16; ++a) {
+    const double T0 = Frange * 0.02 * std::pow(25.0, a / 15.0);  // 2 % .. 50 % of the range
+    for (int bk = 0; bk < 16; ++bk) {
+      const double k1 = (Frange / xrange) * std::pow(10.0, -0.5 + 3.0 * bk / 15.0);
+      UicLink<double> el{{0, k1, T0, 0}};
+      Eigen::MatrixXd A(N, 3);
+      Eigen::VectorXd y(N);
+      el.branch_forces(b.x, 0.0, [&](size_t n, double f) {
+        A(n, 0) = b.x[n], A(n, 1) = b.v[n], A(n, 2) = 1.0;
+        y[n] = b.F[n] - f;
+      });
+      const Eigen::Vector3d sol = A.colPivHouseholderQr().solve(y);
+      const double sse = (A * sol - y).squaredNorm();
+      if (sse < best && sol[0] > 0) {
+        best = sse;
+        out = {sol[0], k1, T0, std::max(sol[1], 0.0)};
+        F_off = sol[2];
+      }
+    }
+  }
+  return out;
+}
+
+Block make_block(const Measurement& m, const FitOptions& opt, std::array<double, 4>& phys_start) {
+  Block b;
+  b.name = m.name;
+  b.kind = m.kind;
+  b.mass = m.mass;
+  if (m.kind == TestKind::decay) {
+    const PreparedDecay p = prepare_decay(m);
+    b.warnings = p.warnings;
+    b.t = p.t, b.x = p.x;
+    b.sigma = p.noise_sigma;
+    b.final_mean = p.final_mean;
+    const DecayStart s = decay_start(p);
+    b.slips = s.slips;
+    b.amplitude = s.amplitude;
+    phys_start = {s.k, s.k1, s.T0, s.c};
+    const double dt = 1.0 / m.sample_rate;
+    double offset = s.offset;
+    if (opt.zero_shift == ZeroShift::none) offset = 0.0;
+    b.nuis_names = {"x0", "offset", "release_time", "drift"};
+    b.nuis_start = {p.hold_level - offset, offset, s.t_rel, 0.0};
+    b.nuis_scale = {0.01, 0.01, 0.1, 1e-3};
+    b.nuis_fixed = {false, opt.zero_shift != ZeroShift::fit, false, !opt.fit_drift};
+    const double inf = std::numeric_limits<double>::infinity();
+    b.nuis_bounds = {{-inf, inf}, {-inf, inf}, {s.t_rel - 10 * dt, s.t_rel + 10 * dt}, {-inf, inf}};
+    if (!p.released) b.warnings.push_back("no release detected: the record shows no decay to fit");
+  } else {
+    b.x = savitzky_golay(m.x, 4, 2, 0, 1.0 / m.sample_rate);
+    b.v = savitzky_golay(m.x, 4, 2, 1, 1.0 / m.sample_rate);
+    b.F = m.force;
+    b.sigma = std::max(noise_sigma_second_differences(m.force), 1e-6);
+    double F_off;
+    phys_start = forced_start(b, F_off);
+    b.nuis_names = {"force_offset", "f_init_fraction"};
+    b.nuis_start = {F_off, 0.0};
+    b.nuis_scale = {std::max(phys_start[2], 1.0), 1.0};
+    b.nuis_fixed = {false, false};
+    const double inf = std::numeric_limits<double>::infinity();
+    b.nuis_bounds = {{-inf, inf}, {-1.0, 1.0}};
+  }
+  return b;
+}
+
+struct Problem {
+  std::array<double, 4> scale{};  // physical scales (SI)
+  std::vector<Block> blocks;
+  std::array<bool, 4> fixed{};
+  std::array<std::pair<double, double>, 4> bounds{};  // SI
+};
+
+struct RunOutput {
+  std::array<double, 4> theta{};
+  std::vector<std::vector<double>> nuis;  // scaled
+  StartOutcome outcome;
+};
+
+void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vector<std::vector<double>>& nuis,
+                   const std::string& loss) {
+  for (size_t b = 0; b < P.blocks.size(); ++b) {
+    const Block& B = P.blocks[b];
+    ceres::CostFunction* cf;
+    if (B.kind == TestKind::decay) {
+      cf = new ceres::AutoDiffCostFunction<DecayResidual, ceres::DYNAMIC, kPhys, kDecayNuis>(
+          new DecayResidual{B.t, B.x, B.mass, B.sigma, P.scale.data(), B.nuis_scale.data()},
+          static_cast<int>(B.n()));
+    } else {
+      cf = new ceres::AutoDiffCostFunction<ForcedResidual, ceres::DYNAMIC, kPhys, kForcedNuis>(
+          new ForcedResidual{B.x, B.v, B.F, B.sigma, P.scale.data(), B.nuis_scale.data()},
+          static_cast<int>(B.n()));
+    }
+    pb.AddResidualBlock(cf, make_loss(loss), theta, nuis[b].data());
+  }
+}
+
+RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, const FitOptions& opt) {
+  RunOutput out;
+  for (int i = 0; i < 4; ++i) out.theta[i] = start_si[i] / P.scale[i];
+  for (const auto& B : P.blocks) {
+    std::vector<double> n(B.nuis_start.size());
+    for (size_t j = 0; j < n.size(); ++j) n[j] = B.nuis_start[j] / B.nuis_scale[j];
+    out.nuis.push_back(n);
+  }
+  ceres::Problem::Options po;
+  ceres::Problem pb(po);
+  add_residuals(pb, P, out.theta.data(), out.nuis, opt.loss);
+  std::vector<int> const_phys;
+  for (int i = 0; i < 4; ++i) {
+    if (P.fixed[i]) const_phys.push_back(i);
+    else {
+      pb.SetParameterLowerBound(out.theta.data(), i, P.bounds[i].first / P.scale[i]);
+      if (std::isfinite(P.bounds[i].second)) pb.SetParameterUpperBound(out.theta.data(), i, P.bounds[i].second / P.scale[i]);
+    }
+  }
+  if (const_phys.size() == 4) pb.SetParameterBlockConstant(out.theta.data());
+  else if (!const_phys.empty()) pb.SetManifold(out.theta.data(), new ceres::SubsetManifold(4, const_phys));
+  for (size_t b = 0; b < P.blocks.size(); ++b) {
+    const Block& B = P.blocks[b];
+    std::vector<int> cn;
+    for (size_t j = 0; j < B.nuis_fixed.size(); ++j) {
+      if (B.nuis_fixed[j]) cn.push_back(static_cast<int>(j));
+      else {
+        if (std::isfinite(B.nuis_bounds[j].first))
+          pb.SetParameterLowerBound(out.nuis[b].data(), static_cast<int>(j), B.nuis_bounds[j].first / B.nuis_scale[j]);
+        if (std::isfinite(B.nuis_bounds[j].second))
+          pb.SetParameterUpperBound(out.nuis[b].data(), static_cast<int>(j), B.nuis_bounds[j].second / B.nuis_scale[j]);
+      }
+    }
+    if (!cn.empty())
+      pb.SetManifold(out.nuis[b].data(), new ceres::SubsetManifold(static_cast<int>(B.nuis_fixed.size()), cn));
+  }
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = opt.max_iterations;
+  so.function_tolerance = 1e-12;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-12;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary sum;
+  ceres::Solve(so, &pb, &sum);
+  out.outcome.start = start_si;
+  out.outcome.cost = sum.final_cost;
+  out.outcome.iterations = static_cast<int>(sum.iterations.size()) - 1;
+  out.outcome.converged = sum.termination_type == ceres::CONVERGENCE && sum.IsSolutionUsable();
+  out.outcome.termination = std::string(ceres::TerminationTypeToString(sum.termination_type)) + ": " + sum.message;
+  if (!sum.IsSolutionUsable()) out.outcome.cost = std::numeric_limits<double>::infinity();
+  return out;
+}
+
+// Values layout: 4 physical, then each block's nuisance parameters (x0 first for decays).
+template <class F>
+void for_each_decay_solution(const Problem& P, const std::vector<double>& values, F&& fn) {
+  const LinkParams<double> L{values[0], values[1], values[2], values[3]};
+  size_t col = 4;
+  for (const auto& B : P.blocks) {
+    if (B.kind == TestKind::decay) {
+      const double x0 = values[col], t_rel = values[col + 2];
+      RigDecaySolution<double> sol(pulled_out_setup(B.mass, L, x0), std::max(B.t.back() - t_rel, 1e-9));
+      fn(B, sol, t_rel);
+    }
+    col += B.nuis_names.size();
+  }
+}
+
+bool decay_slips(const Problem& P, const std::vector<double>& values) {
+  bool slips = false;
+  for_each_decay_solution(P, values, [&](const Block&, const RigDecaySolution<double>& sol, double) {
+    for (const auto& pc : sol.pieces()) slips = slips || pc.phase != Phase::stick;
+  });
+  return slips;
+}
+
+// Largest |f| / k1 along the fitted trajectories: the slip displacement r = T0/k1 must exceed it.
+double max_branch_excursion(const Problem& P, const std::vector<double>& values) {
+  double A = 0;
+  for_each_decay_solution(P, values, [&](const Block& B, const RigDecaySolution<double>& sol, double t_rel) {
+    size_t hint = 0;
+    for (double t : B.t) {
+      double x, v, f;
+      sol.eval(t - t_rel, x, v, f, &hint);
+      A = std::max(A, std::abs(f) / values[1]);
+    }
+  });
+  return A;
+}
+
+// Where the friction model is exercised: from the release to two stick periods after the last
+// slip, at least four stick periods; blocks of a quarter stick period. Forced tests: the whole
+// record in blocks of 10 samples.
+struct ActiveWindow {
+  double lo = 0, hi = 0;
+  size_t block = 10;
+};
+ActiveWindow active_window(const Problem& P, const std::vector<double>& values, size_t which) {
+  ActiveWindow w;
+  const Block& B = P.blocks[which];
+  if (B.kind != TestKind::decay) return w;
+  size_t col = 4;
+  for (size_t b = 0; b < which; ++b) col += P.blocks[b].nuis_names.size();
+  const double t_rel = values[col + 2];
+  const LinkParams<double> L{values[0], values[1], values[2], values[3]};
+  RigDecaySolution<double> sol(pulled_out_setup(B.mass, L, values[col]), std::max(B.t.back() - t_rel, 1e-9));
+  const auto& pcs = sol.pieces();
+  double last_slip_end = 0;
+  for (size_t i = 0; i + 1 < pcs.size(); ++i)
+    if (pcs[i].phase != Phase::stick) last_slip_end = pcs[i + 1].t0;
+  const double T_stick = 2 * std::numbers::pi / std::sqrt((L.k + L.k1) / B.mass);
+  w.lo = t_rel;
+  w.hi = t_rel + std::max(last_slip_end + 2 * T_stick, 4 * T_stick);
+  const double dt = (B.t.back() - B.t.front()) / static_cast<double>(B.t.size() - 1);
+  w.block = std::max<size_t>(5, static_cast<size_t>(std::lround(0.25 * T_stick / dt)));
+  return w;
+}
+
+std::vector<std::array<double, 4>> start_design(const std::array<double, 4>& s, int n) {
+  // Deterministic perturbations around the physics start (k, k1, T0, c factors).
+  static const double f[][4] = {{1, 1, 1, 1},     {1, 0.5, 1, 1}, {1, 2, 1, 1},     {1, 1, 0.7, 1},
+                                {1, 1, 1.4, 1},   {1, 1, 1, 0.2}, {1, 1, 1, 5},     {0.8, 1, 1.2, 1},
+                                {1.25, 0.7, 0.8, 1}, {1, 1.5, 1.2, 0.5}, {0.9, 3, 1, 1}, {1.1, 0.35, 1, 2}};
+  std::vector<std::array<double, 4>> out;
+  const int m = std::min<int>(n, static_cast<int>(std::size(f)));
+  for (int i = 0; i < m; ++i) out.push_back({s[0] * f[i][0], s[1] * f[i][1], s[2] * f[i][2], s[3] * f[i][3]});
+  return out;
+}
+
+}  // namespace
+
+FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  if (tests.empty()) throw Error("no tests to fit");
+  for (const auto& t : tests) {
+    if (t.direction != tests[0].direction)
+      throw Error("cannot fit '" + t.name + "' (" + to_string(t.direction) + ") jointly with '" + tests[0].name +
+                  "' (" + to_string(tests[0].direction) + "): tests of different direction do not share parameters");
+    if (t.kind != tests[0].kind)
+      throw Error("cannot fit '" + t.name + "' (" + to_string(t.kind) + ") jointly with '" + tests[0].name + "' (" +
+                  to_string(tests[0].kind) + "): join tests of one kind");
+  }
+  validate_loss(opt.loss);
+  Problem P;
+  std::vector<std::array<double, 4>> starts_per_test;
+  for (const auto& m : tests) {
+    std::array<double, 4> s{};
+    P.blocks.push_back(make_block(m, opt, s));
+    starts_per_test.push_back(s);
+  }
+  // Joint start: the geometric mean over tests (the same physics).
+  std::array<double, 4> start{};
+  for (int i = 0; i < 4; ++i) {
+    double lg = 0;
+    for (const auto& s : starts_per_test) lg += std::log(std::max(s[i], 1e-12));
+    start[i] = std::exp(lg / static_cast<double>(starts_per_test.size()));
+  }
+  for (int i = 0; i < 4; ++i) {
+    const std::string n = kLinkNames[i];
+    if (opt.start.count(n)) start[i] = opt.start.at(n);
+    if (opt.fix.count(n)) start[i] = opt.fix.at(n), P.fixed[i] = true;
+  }
+  // Scales and bounds (SI): k, k1, T0 > 0; c >= 0.
+  double K_ref = start[0] + start[1];
+  double m_ref = P.blocks[0].mass;
+  for (int i = 0; i < 4; ++i) P.scale[i] = std::max(std::abs(start[i]), i == 3 ? 0.02 * 2 * std::sqrt(K_ref * m_ref) : 1e-6);
+  for (int i = 0; i < 4; ++i) {
+    P.bounds[i] = {i == 3 ? 0.0 : 1e-4 * P.scale[i], std::numeric_limits<double>::infinity()};
+    const std::string n = kLinkNames[i];
+    if (opt.bounds.count(n)) {
+      const Bound& b = opt.bounds.at(n);
+      if (b.lo) P.bounds[i].first = std::max(P.bounds[i].first, *b.lo);
+      if (b.hi) P.bounds[i].second = *b.hi;
+      start[i] = std::clamp(start[i], P.bounds[i].first, std::isfinite(P.bounds[i].second) ? P.bounds[i].second : start[i]);
+    }
+  }
+  if (P.fixed[3] && start[3] == 0) P.scale[3] = 1.0;
+
+  // Multi-start on all cores; each start is deterministic, so the result does not depend on
+  // the thread count (ties go to the lower start index).
+  auto design = start_design(start, std::max(opt.starts, 1));
+  for (auto& d : design)
+    for (int i = 0; i < 4; ++i) {
+      if (P.fixed[i]) d[i] = start[i];
+      d[i] = std::max(d[i], P.bounds[i].first);
+      if (std::isfinite(P.bounds[i].second)) d[i] = std::min(d[i], P.bounds[i].second);
+    }
+  std::vector<RunOutput> runs(design.size());
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int nthreads = std::min<int>(opt.threads > 0 ? opt.threads : hw, static_cast<int>(design.size()));
+  std::atomic<size_t> next{0};
+  std::vector<std::string> thread_errors(static_cast<size_t>(nthreads));
+  auto worker = [&](int w) {
+    try {
+      for (size_t i; (i = next.fetch_add(1)) < design.size();) runs[i] = run_start(P, design[i], opt);
+    } catch (const std::exception& e) {
+      thread_errors[static_cast<size_t>(w)] = e.what();
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (int w = 0; w < nthreads; ++w) pool.emplace_back(worker, w);
+  }
+  for (const auto& e : thread_errors)
+    if (!e.empty()) throw NumericalError("fit failed: " + e);
+  size_t best = 0;
+  for (size_t i = 1; i < runs.size(); ++i)
+    if (runs[i].outcome.cost < runs[best].outcome.cost) best = i;
+  if (!std::isfinite(runs[best].outcome.cost))
+    throw NumericalError("fit failed: no start reached a usable solution (" + runs[best].outcome.termination + ")");
+
+  FitResult R;
+  for (const auto& t : tests) {
+    R.tests.push_back(t.name);
+    R.masses.push_back(t.mass);
+    Source src{t.csv_path.string(), t.toml_path.string(), io::sha256_file(t.csv_path), io::sha256_file(t.toml_path)};
+    R.sources.push_back(src);
+    for (const auto& w : t.warnings) R.warnings.push_back(w);
+  }
+  for (const auto& B : P.blocks)
+    for (const auto& w : B.warnings) R.warnings.push_back(B.name + ": " + w);
+  R.name = opt.name.empty() ? tests[0].name : opt.name;
+  R.kind = to_string(tests[0].kind);
+  R.direction = to_string(tests[0].direction);
+  R.data_unit = tests[0].kind == TestKind::decay ? "m" : "N";
+  R.zero_shift = tests[0].kind == TestKind::decay ? to_string(opt.zero_shift) : "n/a";
+  R.loss = opt.loss;
+  R.starts = static_cast<int>(runs.size());
+  for (const auto& r : runs) R.start_outcomes.push_back(r.outcome);
+  const RunOutput& B = runs[best];
+  R.converged = B.outcome.converged;
+  R.termination = B.outcome.termination;
+  R.iterations = B.outcome.iterations;
+  if (!R.converged) R.warnings.push_back("not converged: " + B.outcome.termination);
+
+  // Jacobian and residuals at the optimum, every parameter free, for the uncertainty.
+  std::array<double, 4> theta = B.theta;
+  std::vector<std::vector<double>> nuis = B.nuis;
+  ceres::Problem pb;
+  add_residuals(pb, P, theta.data(), nuis, opt.loss);
+  std::vector<double*> blocks{theta.data()};
+  for (auto& n : nuis) blocks.push_back(n.data());
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  double cost = 0;
+  std::vector<double> res, grad;
+  ceres::CRSMatrix crs;
+  if (!pb.Evaluate(eo, &cost, &res, &grad, &crs))
+    throw NumericalError("fit: evaluating the Jacobian at the optimum failed");
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+
+  // Columns: 4 physical, then each block's nuisance parameters.
+  std::vector<double> scales(P.scale.begin(), P.scale.end());
+  std::vector<bool> fixed(P.fixed.begin(), P.fixed.end());
+  std::vector<std::string> names(kLinkNames.begin(), kLinkNames.end());
+  for (const auto& Bk : P.blocks)
+    for (size_t j = 0; j < Bk.nuis_names.size(); ++j) {
+      scales.push_back(Bk.nuis_scale[j]);
+      fixed.push_back(Bk.nuis_fixed[j]);
+      names.push_back(Bk.name + "." + Bk.nuis_names[j]);
+    }
+  std::vector<double> values;
+  for (int i = 0; i < 4; ++i) values.push_back(theta[i] * P.scale[i]);
+  for (size_t b = 0; b < P.blocks.size(); ++b)
+    for (size_t j = 0; j < nuis[b].size(); ++j) values.push_back(nuis[b][j] * P.blocks[b].nuis_scale[j]);
+
+  const Uncertainty U = analyse_uncertainty(J, Eigen::Map<const Eigen::VectorXd>(res.data(), static_cast<long>(res.size())),
+                                            scales, fixed, values);
+  R.gradient_norm = 0;
+  for (size_t i = 0; i < grad.size(); ++i)
+    if (!fixed[i]) R.gradient_norm = std::max(R.gradient_norm, std::abs(grad[i]));
+
+  static const char* units[4] = {"N/m", "N/m", "N", "N s/m"};
+  for (int i = 0; i < 4; ++i) {
+    ParamEstimate e;
+    e.name = kLinkNames[i];
+    e.unit = units[i];
+    e.value = values[i];
+    e.fixed = fixed[i];
+    e.identifiable = !fixed[i] && U.identifiable[i];
+    if (e.identifiable) {
+      e.std_error = U.std_error[i];
+      e.ci95 = std::array<double, 2>{e.value - 1.959964 * U.std_error[i], e.value + 1.959964 * U.std_error[i]};
+    }
+    const double lo = P.bounds[i].first, hi = P.bounds[i].second;
+    if (!fixed[i] && (std::abs(e.value - lo) <= 1e-6 * P.scale[i] + 1e-12 ||
+                      (std::isfinite(hi) && std::abs(e.value - hi) <= 1e-6 * P.scale[i]))) {
+      e.at_bound = true;
+      R.active_bounds.push_back(e.name);
+    }
+    if (fixed[i]) e.note = "fixed by the user";
+    R.params.push_back(e);
+  }
+  // A slider that never slipped: T0 is only bounded below by the largest branch force seen.
+  const bool any_slip = std::any_of(P.blocks.begin(), P.blocks.end(), [](const Block& b) { return b.kind == TestKind::forced; }) ||
+                        decay_slips(P, values);
+  if (!any_slip && !fixed[2]) {
+    ParamEstimate& T0 = R.params[2];
+    T0.identifiable = false;
+    T0.std_error.reset();
+    T0.ci95.reset();
+    const double A = max_branch_excursion(P, values);
+    T0.lower_bound = values[1] * A;
+    T0.note = "the slider never slipped: T0 >= k1 * max|x - s| = " + std::to_string(T0.lower_bound.value()) +
+              " N at the fitted k1; T0/k1 >= " + std::to_string(A * 1e3) + " mm";
+    R.warnings.push_back("T0 not identifiable: the slider never slipped in the record(s); only a lower bound is reported");
+  }
+  for (int i = 0; i < 4; ++i)
+    if (!R.params[i].identifiable && !R.params[i].fixed && i != 2)
+      R.warnings.push_back(R.params[i].name + " not identifiable from these data (see the identifiable combinations)");
+  R.combinations = U.combinations;
+  if (!any_slip) {
+    std::erase_if(R.combinations, [](const Combination& c) { return c.name != "k + k1"; });
+  }
+  R.corr_names = {"k", "k1", "T0", "c"};
+  R.correlation.assign(4, std::vector<double>(4, std::numeric_limits<double>::quiet_NaN()));
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (R.params[i].identifiable && R.params[j].identifiable) R.correlation[i][j] = U.correlation(i, j);
+
+  // Nuisance values and per-test diagnostics.
+  size_t col = 4, row = 0;
+  double ss = 0, ssn = 0;
+  size_t ntot = 0;
+  for (size_t b = 0; b < P.blocks.size(); ++b) {
+    const Block& Bk = P.blocks[b];
+    NuisanceEstimate ne;
+    ne.test = Bk.name;
+    for (size_t j = 0; j < Bk.nuis_names.size(); ++j) ne.values.push_back({Bk.nuis_names[j], values[col + j]});
+    col += Bk.nuis_names.size();
+    R.nuisance.push_back(ne);
+    const size_t n = Bk.n();
+    std::vector<double> r(res.begin() + static_cast<long>(row), res.begin() + static_cast<long>(row + n));
+    row += n;
+    for (double& v : r) v *= Bk.sigma;  // back to the data unit
+    const ActiveWindow aw = active_window(P, values, b);
+    TestDiagnostics d = residual_diagnostics(r, Bk.kind == TestKind::decay ? Bk.t : std::vector<double>{}, Bk.sigma,
+                                             aw.lo, aw.hi, aw.block);
+    d.test = Bk.name;
+    for (double v : r) ss += v * v;
+    ssn += Bk.sigma * Bk.sigma * static_cast<double>(n);
+    ntot += n;
+    if (d.systematic_misfit)
+      R.warnings.push_back(Bk.name + ": model mismatch: residuals are systematic (runs test z = " +
+                           std::to_string(d.runs_z) + ", low-frequency excess z = " + std::to_string(d.lowfreq_z) +
+                           " over " + std::to_string(d.window_lo) + ".." + std::to_string(d.window_hi) +
+                           " s, lag-1 autocorrelation " + std::to_string(d.lag1_autocorr) +
+                           ", residual RMS " + std::to_string(d.residual_rms / Bk.sigma) + " x noise)");
+    R.diagnostics.push_back(d);
+  }
+  for (const auto& d : R.diagnostics) R.model_mismatch = R.model_mismatch || d.systematic_misfit;
+  R.residual_rms = std::sqrt(ss / static_cast<double>(ntot));
+  R.noise_sigma = std::sqrt(ssn / static_cast<double>(ntot));
+  R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  return R;
+}
+
+}  // namespace uicfit::fit

@@ -1,0 +1,98 @@
+#include "fit/preprocess.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.hpp"
+#include "fit/signal.hpp"
+
+namespace uicfit::fit {
+
+ZeroShift parse_zero_shift(const std::string& s) {
+  if (s == "fit") return ZeroShift::fit;
+  if (s == "final-mean") return ZeroShift::final_mean;
+  if (s == "none") return ZeroShift::none;
+  throw Error("unknown --zero-shift '" + s + "': expected fit | final-mean | none");
+}
+const char* to_string(ZeroShift z) {
+  return z == ZeroShift::fit ? "fit" : (z == ZeroShift::final_mean ? "final-mean" : "none");
+}
+
+// The held segment is where the body is pulled out and held: the signal sits at one level with
+// sensor noise only. The release is the first sample from which the signal leaves that level
+// for good (beyond 6 sigma and still moving away 5 samples later). Sub-sample accuracy comes
+// from the fit itself (release time is a nuisance parameter); here a parabola through the first
+// samples after departure, x = hold - a/2 (t - t_r)^2, gives the start value.
+PreparedDecay prepare_decay(const Measurement& m) {
+  if (m.kind != TestKind::decay) throw Error(Location{m.csv_path.string()}, "not a decay test");
+  PreparedDecay p;
+  p.name = m.name;
+  p.mass = m.mass;
+  const size_t N = m.x.size();
+  const double sigma_all = noise_sigma_second_differences(m.x);
+  // Hold level from the first samples, robustly.
+  const size_t n0 = std::min<size_t>(N, 20);
+  std::vector<double> head(m.x.begin(), m.x.begin() + n0);
+  const double level0 = median(head);
+  const double thr = 6.0 * std::max(sigma_all, 1e-12);
+  size_t dep = N;
+  for (size_t i = 0; i + 5 < N; ++i) {
+    if (std::abs(m.x[i] - level0) > thr && std::abs(m.x[i + 5] - level0) > std::abs(m.x[i] - level0)) {
+      dep = i;
+      break;
+    }
+  }
+  const size_t tail0 = N - std::max<size_t>(N / 5, 1);
+  p.final_mean = mean(std::span(m.x).subspan(tail0));
+  if (dep == N) {
+    // Nothing moves: flat line or pure noise. Keep the data so the fit can say so.
+    p.released = false;
+    p.hold_level = level0;
+    p.release_time = m.t.front();
+    p.noise_sigma = sigma_all > 0 ? sigma_all : 1e-9;
+    p.t = m.t, p.x = m.x;
+    p.warnings.push_back("no release found: the signal never leaves its initial level by more than 6 noise sigma");
+    return p;
+  }
+  // Samples within 3 sigma of the level before departure are the hold.
+  size_t last_hold = dep;
+  while (last_hold > 0 && std::abs(m.x[last_hold] - level0) > 3 * sigma_all) --last_hold;
+  p.held_samples = last_hold + 1;
+  std::vector<double> hold(m.x.begin(), m.x.begin() + static_cast<long>(p.held_samples));
+  p.hold_level = mean(hold);
+  if (p.held_samples >= 20) {
+    // White-noise estimate from the held part (its mean and slope removed by differences).
+    const double s_hold = noise_sigma_second_differences(hold);
+    p.noise_sigma = s_hold > 0 ? s_hold : sigma_all;
+  } else {
+    p.noise_sigma = sigma_all;
+    p.warnings.push_back("held segment shorter than 20 samples: noise estimated from the whole record");
+  }
+  if (!(p.noise_sigma > 0)) p.noise_sigma = 1e-9;  // quantised noiseless data
+  // Parabola x - hold = -a/2 (t - tr)^2 through the departure samples: sqrt|x - hold| is linear in t.
+  double tr = m.t[last_hold];
+  {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int n = 0;
+    for (size_t i = dep; i < std::min(N, dep + 6); ++i) {
+      const double y = std::sqrt(std::abs(m.x[i] - p.hold_level));
+      sx += m.t[i], sy += y, sxx += m.t[i] * m.t[i], sxy += m.t[i] * y, ++n;
+    }
+    const double den = n * sxx - sx * sx;
+    if (n >= 3 && den > 0) {
+      const double b = (n * sxy - sx * sy) / den, a = (sy - b * sx) / n;
+      if (b > 0) {
+        const double cand = -a / b;
+        if (cand > m.t[last_hold] - 5 / m.sample_rate && cand < m.t[dep]) tr = cand;
+      }
+    }
+  }
+  p.release_time = tr;
+  // Keep up to 10 held samples before the release: they pin x0 + offset and the release time.
+  const size_t first = last_hold >= 10 ? last_hold - 10 : 0;
+  p.t.assign(m.t.begin() + static_cast<long>(first), m.t.end());
+  p.x.assign(m.x.begin() + static_cast<long>(first), m.x.end());
+  return p;
+}
+
+}  // namespace uicfit::fit

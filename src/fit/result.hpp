@@ -1,0 +1,84 @@
+#pragma once
+// What a fit returns: estimates with honest uncertainty, identifiability, diagnostics,
+// provenance. Values in SI.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace uicfit::fit {
+
+struct ParamEstimate {
+  std::string name, unit;
+  double value = 0;
+  std::optional<double> std_error;           // absent when fixed or not identifiable
+  std::optional<std::array<double, 2>> ci95;
+  bool fixed = false;
+  bool identifiable = true;
+  bool at_bound = false;
+  std::optional<double> lower_bound;  // for a parameter only bounded from below
+  std::string note;
+};
+
+struct Combination {  // an identifiable function of the parameters, e.g. k + k1
+  std::string name, unit;
+  double value = 0, std_error = 0;
+};
+
+struct NuisanceEstimate {
+  std::string test;
+  std::vector<std::pair<std::string, double>> values;  // name -> SI value
+};
+
+struct StartOutcome {
+  std::array<double, 4> start{};  // k, k1, T0, c
+  double cost = 0;
+  int iterations = 0;
+  bool converged = false;
+  std::string termination;
+};
+
+struct TestDiagnostics {
+  std::string test;
+  double residual_rms = 0;   // in the test's measurement unit (m or N)
+  double noise_sigma = 0;
+  double runs_z = 0;         // Wald-Wolfowitz runs test of residual signs (negative: too few runs)
+  double lag1_autocorr = 0;
+  double window_lo = 0, window_hi = 0;  // s, active window of the low-frequency test
+  size_t block = 0;                     // samples per block
+  double lowfreq_z = 0;                 // Wilson-Hilferty score of the block-mean chi^2
+  bool systematic_misfit = false;
+};
+
+struct Source {
+  std::string csv, toml, csv_sha256, toml_sha256;
+};
+
+struct FitResult {
+  std::vector<std::string> tests;
+  std::string name;  // output file stem
+  std::string kind, direction;
+  std::vector<ParamEstimate> params;  // k, k1, T0, c
+  std::vector<Combination> combinations;
+  std::vector<NuisanceEstimate> nuisance;
+  std::vector<std::string> corr_names;
+  std::vector<std::vector<double>> correlation;  // NaN where undefined
+  double residual_rms = 0, noise_sigma = 0;       // pooled, in the data unit
+  std::string data_unit;                          // "m" (decay) or "N" (forced)
+  bool converged = false;
+  std::string termination;
+  int iterations = 0;
+  int starts = 0;
+  double seconds = 0;
+  double gradient_norm = 0;
+  std::vector<std::string> active_bounds;
+  std::vector<TestDiagnostics> diagnostics;
+  std::vector<StartOutcome> start_outcomes;
+  std::vector<std::string> warnings;
+  std::vector<Source> sources;
+  std::string zero_shift, loss;
+  std::vector<double> masses;  // kg, per test
+  bool model_mismatch = false;
+};
+
+}  // namespace uicfit::fit

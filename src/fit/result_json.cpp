@@ -1,0 +1,131 @@
+#include "fit/result_json.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+#include "io/param_file.hpp"
+#include "io/rig_params.hpp"
+#include "io/text_file.hpp"
+#include "uicfit/version.hpp"
+
+namespace uicfit::fit {
+
+namespace {
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::string utc_now() {
+  std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+}  // namespace
+
+nlohmann::json to_json(const FitResult& r) {
+  using nlohmann::json;
+  json j;
+  j["tests"] = r.tests;
+  j["kind"] = r.kind;
+  j["direction"] = r.direction;
+  j["masses"] = r.masses;
+  json params = json::object();
+  for (const auto& p : r.params) {
+    json e = {{"value", p.value}, {"unit", p.unit}, {"fixed", p.fixed}, {"identifiable", p.identifiable},
+              {"at_bound", p.at_bound}};
+    e["std_error"] = p.std_error ? num(*p.std_error) : json(nullptr);
+    e["ci95"] = p.ci95 ? json{num((*p.ci95)[0]), num((*p.ci95)[1])} : json(nullptr);
+    if (p.lower_bound) e["lower_bound"] = *p.lower_bound;
+    if (!p.note.empty()) e["note"] = p.note;
+    params[p.name] = e;
+  }
+  j["parameters"] = params;
+  json comb = json::array();
+  for (const auto& c : r.combinations)
+    comb.push_back({{"name", c.name}, {"unit", c.unit}, {"value", c.value}, {"std_error", num(c.std_error)}});
+  j["identifiable_combinations"] = comb;
+  json nuis = json::object();
+  for (const auto& n : r.nuisance) {
+    json e = json::object();
+    for (const auto& [k, v] : n.values) e[k] = v;
+    nuis[n.test] = e;
+  }
+  j["nuisance"] = nuis;
+  json mat = json::array();
+  for (const auto& row : r.correlation) {
+    json jr = json::array();
+    for (double v : row) jr.push_back(num(v));
+    mat.push_back(jr);
+  }
+  j["correlation"] = {{"names", r.corr_names}, {"matrix", mat}};
+  j["residual_rms"] = r.residual_rms;
+  j["noise_sigma"] = r.noise_sigma;
+  j["data_unit"] = r.data_unit;
+  j["converged"] = r.converged;
+  j["termination"] = r.termination;
+  j["iterations"] = r.iterations;
+  j["starts"] = r.starts;
+  j["seconds"] = r.seconds;
+  j["gradient_norm"] = r.gradient_norm;
+  j["active_bounds"] = r.active_bounds;
+  json diags = json::array();
+  for (const auto& d : r.diagnostics)
+    diags.push_back({{"test", d.test}, {"residual_rms", d.residual_rms}, {"noise_sigma", d.noise_sigma},
+                     {"runs_z", d.runs_z}, {"lag1_autocorr", d.lag1_autocorr}, {"lowfreq_z", d.lowfreq_z},
+                     {"active_window", {d.window_lo, d.window_hi}}, {"block_samples", d.block},
+                     {"systematic_misfit", d.systematic_misfit}});
+  j["diagnostics"] = diags;
+  j["model_mismatch"] = r.model_mismatch;
+  json so = json::array();
+  for (const auto& s : r.start_outcomes)
+    so.push_back({{"start", {{"k", s.start[0]}, {"k1", s.start[1]}, {"T0", s.start[2]}, {"c", s.start[3]}}},
+                  {"cost", num(s.cost)}, {"iterations", s.iterations}, {"converged", s.converged},
+                  {"termination", s.termination}});
+  j["start_outcomes"] = so;
+  j["warnings"] = r.warnings;
+  json src = json::array();
+  for (const auto& s : r.sources)
+    src.push_back({{"csv", s.csv}, {"csv_sha256", s.csv_sha256}, {"toml", s.toml}, {"toml_sha256", s.toml_sha256}});
+  j["sources"] = src;
+  j["zero_shift"] = r.zero_shift;
+  j["loss"] = r.loss;
+  j["uicfit_version"] = kVersion;
+  j["git_commit"] = kGitCommit;
+  return j;
+}
+
+void write_fit(const FitResult& r, const std::filesystem::path& dir) {
+  io::write_file_atomic(dir / (r.name + ".json"), to_json(r).dump(2) + "\n");
+  const auto sch = rig_schema();
+  io::ParamFile f;
+  std::string src;
+  for (const auto& s : r.sources) src += (src.empty() ? "" : "; ") + s.csv + " sha256 " + s.csv_sha256;
+  f.meta["description"] = "uicfit fit of " + r.direction + " link parameters to " + std::to_string(r.tests.size()) +
+                          " " + r.kind + " test(s)" + (r.converged ? "" : " (NOT CONVERGED)");
+  f.meta["source"] = src;
+  f.meta["created"] = utc_now();
+  f.meta["uicfit_version"] = kVersion;
+  f.meta["git_commit"] = kGitCommit;
+  for (const auto& p : r.params) f.set("link." + r.direction, p.name, p.value);
+  io::write_param_file(dir / (r.name + ".toml"), f, sch);
+}
+
+std::string one_line_summary(const FitResult& r) {
+  char buf[512];
+  auto val = [&](int i) {
+    const auto& p = r.params[i];
+    char b[96];
+    if (p.fixed) std::snprintf(b, sizeof b, "%s=%.4g (fixed)", p.name.c_str(), p.value);
+    else if (!p.identifiable && p.lower_bound) std::snprintf(b, sizeof b, "%s>=%.4g (n.i.)", p.name.c_str(), *p.lower_bound);
+    else if (!p.identifiable) std::snprintf(b, sizeof b, "%s=n.i.", p.name.c_str());
+    else std::snprintf(b, sizeof b, "%s=%.4g±%.2g", p.name.c_str(), p.value, p.std_error.value_or(NAN));
+    return std::string(b);
+  };
+  std::snprintf(buf, sizeof buf, "%-22s %s %s %s %s [%s]  rms/noise %.2f  %s%s", r.name.c_str(), val(0).c_str(),
+                val(1).c_str(), val(2).c_str(), val(3).c_str(), r.params[3].unit.c_str(),
+                r.noise_sigma > 0 ? r.residual_rms / r.noise_sigma : NAN, r.converged ? "converged" : "NOT CONVERGED",
+                r.warnings.empty() ? "" : ("  (" + std::to_string(r.warnings.size()) + " warning(s))").c_str());
+  return buf;
+}
+
+}  // namespace uicfit::fit

@@ -1,0 +1,24 @@
+#pragma once
+// Signal utilities for preprocessing and loop reconstruction.
+#include <span>
+#include <vector>
+
+namespace uicfit::fit {
+
+// Savitzky-Golay filter: least-squares polynomial of `order` over a window of 2*half+1 samples
+// (uniform step h), evaluated at the centre: derivative 0 (smoothing), 1 or 2. Ends use the
+// asymmetric window of the same length.
+std::vector<double> savitzky_golay(std::span<const double> y, int half, int order, int deriv, double h);
+
+// Robust noise standard deviation of white noise on a smooth signal, from the MAD of the
+// second differences (which remove offset and slope): sigma = 1.4826 MAD / sqrt(6).
+double noise_sigma_second_differences(std::span<const double> y);
+
+double mean(std::span<const double> y);
+double median(std::vector<double> y);
+
+// Turning points of a (smoothed) signal: indices of alternating local maxima and minima whose
+// rise or fall from the previous one exceeds `hysteresis`.
+std::vector<size_t> turning_points(std::span<const double> y, double hysteresis);
+
+}  // namespace uicfit::fit

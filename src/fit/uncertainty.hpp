@@ -1,0 +1,44 @@
+#pragma once
+// Uncertainty and identifiability from the Jacobian at the optimum.
+//
+//   Cov(theta) = s^2 (J^T J)^+,   s^2 = |r|^2 / (N - rank)
+//
+// with the pseudo-inverse taken on the numerically non-zero singular values of J (columns of
+// fixed parameters removed). A parameter with a component in the null space of J is not
+// identifiable; a linear combination with gradient g is identifiable when g is orthogonal to
+// that null space, and its variance is g^T Cov g.
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "fit/result.hpp"
+
+namespace uicfit::fit {
+
+struct Uncertainty {
+  std::vector<double> std_error;  // per column (SI); NaN when not identifiable or fixed
+  std::vector<bool> identifiable;
+  Eigen::MatrixXd correlation;    // per column
+  Eigen::MatrixXd covariance;     // SI
+  int rank = 0;
+  double residual_variance = 0;   // s^2 (residuals in noise sigmas)
+  std::vector<Combination> combinations;  // of the four link parameters
+};
+
+Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J_scaled, const Eigen::VectorXd& residuals,
+                                const std::vector<double>& scales, const std::vector<bool>& fixed,
+                                const std::vector<double>& values);
+
+// Residual checks for systematic misfit.
+// - Over the whole record: Wald-Wolfowitz runs test on the signs (white: z ~ N(0,1), a missed
+//   feature leaves long runs, z << 0) and the lag-1 autocorrelation.
+// - In the active window (where the link slips, so where the friction model is exercised; a
+//   long stick tail would dilute any misfit): the residuals are cut into blocks of `block`
+//   samples; for white residuals of standard deviation s the block means m_j satisfy
+//   sum (m_j sqrt(block) / s)^2 ~ chi^2_K. Its Wilson-Hilferty normal score z_lf measures
+//   excess low-frequency power; z_lf > 4 (p < 3e-5) is flagged as systematic misfit.
+// `t` may be empty (whole record active).
+TestDiagnostics residual_diagnostics(const std::vector<double>& r, const std::vector<double>& t, double noise_sigma,
+                                     double window_lo, double window_hi, size_t block);
+
+}  // namespace uicfit::fit
