@@ -21,6 +21,7 @@ struct DecayResidual {
   double sigma;                  // m, noise level (residuals come out in units of sigma)
   const double* scale_phys;      // 4
   const double* scale_nuis;      // 4
+  double uniform_step = 0;       // s, > 0 when t is a uniform grid (fast recurrence path)
 
   template <class T>
   bool operator()(const T* phys, const T* nuis, T* r) const {
@@ -33,12 +34,18 @@ struct DecayResidual {
     try {
       const double t_end = t.back() - value_of(t_rel) + 1e-9;
       RigDecaySolution<T> sol(pulled_out_setup(T(mass), L, x0), std::max(t_end, 1e-9));
-      size_t hint = 0;
-      T xm, v, f;
-      for (size_t i = 0; i < t.size(); ++i) {
-        const T tau = T(t[i]) - t_rel;
-        sol.eval(tau, xm, v, f, &hint);
-        r[i] = (offset + drift * tau + xm - T(x[i])) / sigma;
+      if (uniform_step > 0) {
+        sol.sample_uniform(T(t[0]) - t_rel, uniform_step, t.size(), [&](size_t i, const T& xm) {
+          r[i] = (offset + drift * (T(t[i]) - t_rel) + xm - T(x[i])) / sigma;
+        });
+      } else {
+        size_t hint = 0;
+        T xm, v, f;
+        for (size_t i = 0; i < t.size(); ++i) {
+          const T tau = T(t[i]) - t_rel;
+          sol.eval(tau, xm, v, f, &hint);
+          r[i] = (offset + drift * tau + xm - T(x[i])) / sigma;
+        }
       }
     } catch (const NumericalError&) {
       return false;  // e.g. an overdamped phase: the step is rejected, the trust region shrinks

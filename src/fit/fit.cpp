@@ -105,6 +105,7 @@ struct Block {
   double final_mean = 0;
   bool slips = true;
   double amplitude = 0;
+  double uniform_step = 0;  // s, when the decay's time axis is uniform to 1e-9 of the step
   size_t n() const { return kind == TestKind::decay ? t.size() : F.size(); }
 };
 
@@ -141,6 +142,16 @@ std::array<double, 4> forced_start(const Block& b, double& F_off) {
   return out;
 }
 
+// The grid step when t_n = t_0 + n h holds to 1e-6 h (time stamps are rounded in the file; a
+// model-time error of 1e-6 of a step is nanometres of displacement, far below sensor noise).
+double uniform_step(const std::vector<double>& t) {
+  if (t.size() < 2) return 0;
+  const double h = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  for (size_t i = 0; i < t.size(); ++i)
+    if (std::abs(t[i] - (t.front() + static_cast<double>(i) * h)) > 1e-6 * h) return 0;
+  return h;
+}
+
 Block make_block(const Measurement& m, const FitOptions& opt, std::array<double, 4>& phys_start) {
   Block b;
   b.name = m.name;
@@ -151,6 +162,7 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     b.warnings = p.warnings;
     b.t = p.t, b.x = p.x;
     b.sigma = p.noise_sigma;
+    b.uniform_step = uniform_step(b.t);
     b.final_mean = p.final_mean;
     const DecayStart s = decay_start(p);
     b.slips = s.slips;
@@ -203,7 +215,7 @@ void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vec
     ceres::CostFunction* cf;
     if (B.kind == TestKind::decay) {
       cf = new ceres::AutoDiffCostFunction<DecayResidual, ceres::DYNAMIC, kPhys, kDecayNuis>(
-          new DecayResidual{B.t, B.x, B.mass, B.sigma, P.scale.data(), B.nuis_scale.data()},
+          new DecayResidual{B.t, B.x, B.mass, B.sigma, P.scale.data(), B.nuis_scale.data(), B.uniform_step},
           static_cast<int>(B.n()));
     } else {
       cf = new ceres::AutoDiffCostFunction<ForcedResidual, ceres::DYNAMIC, kPhys, kForcedNuis>(

@@ -19,6 +19,26 @@ RigTrace simulate_decay_exact(const RigDecaySetup<double>& setup, std::span<cons
   RigDecaySolution<double> sol(setup, t_end);
   UicLink<double> el{setup.link};
   RigTrace tr;
+  const size_t N = times.size();
+  const double h = N > 1 ? (times.back() - times.front()) / static_cast<double>(N - 1) : 0.0;
+  bool uniform = N > 1 && h > 0;
+  for (size_t i = 0; uniform && i < N; ++i)
+    uniform = std::abs(times[i] - (times.front() + static_cast<double>(i) * h)) <= 1e-12 * std::max(1.0, std::abs(times[i]));
+  if (uniform) {
+    tr.t.assign(times.begin(), times.end());
+    tr.x.resize(N), tr.v.resize(N), tr.F.resize(N), tr.f.resize(N), tr.phase.resize(N);
+    const auto& P = sol.pieces();
+    sol.sample_uniform<true>(times.front(), h, N, [&](size_t n, double x, double v, size_t pi) {
+      const bool held = pi >= P.size();
+      const Phase ph = held ? Phase::stick : P[pi].phase;
+      double f;
+      if (held) f = setup.f0;
+      else if (ph == Phase::stick) f = setup.link.k1 * (x - P[pi].s);
+      else f = ph == Phase::slip_pos ? setup.link.T0 : -setup.link.T0;
+      tr.x[n] = x, tr.v[n] = v, tr.f[n] = f, tr.F[n] = el.force(x, v, f), tr.phase[n] = ph;
+    });
+    return tr;
+  }
   size_t hint = 0;
   for (double t : times) {
     double x, v, f;
@@ -26,6 +46,14 @@ RigTrace simulate_decay_exact(const RigDecaySetup<double>& setup, std::span<cons
     tr.push(t, x, v, el.force(x, v, f), f, ph);
   }
   return tr;
+}
+
+std::vector<double> simulate_decay_displacement(const RigDecaySetup<double>& setup, double t0, double h,
+                                                size_t count) {
+  RigDecaySolution<double> sol(setup, t0 + h * static_cast<double>(count));
+  std::vector<double> x(count);
+  sol.sample_uniform(t0, h, count, [&](size_t n, double v) { x[n] = v; });
+  return x;
 }
 
 // State y = [x, v, s]. Stick: sdot = 0, roots f - T0 (rising) and f + T0 (falling).

@@ -104,6 +104,50 @@ class RigDecaySolution {
     }
   }
 
+  // Displacement on a uniform grid tau_n = tau0 + n h (n = 0..count-1). Inside a piece,
+  // y(tau) = Re(C e^{lambda tau}) with lambda = -alpha + i wd and C = y0 - i (v0 + alpha y0)/wd,
+  // so consecutive samples follow w_{n+1} = w_n e^{lambda h}: one complex product per sample
+  // instead of exp, cos and sin (exact in exact arithmetic, error ~ n eps in floating point;
+  // every piece restarts from a direct evaluation).
+  // Out: out(n, x) or, with WithState, out(n, x, v, piece index).
+  template <bool WithState = false, class Out>
+  void sample_uniform(const T& tau0, double h, size_t count, Out&& out) const {
+    using std::cos;
+    using std::exp;
+    using std::sin;
+    size_t n = 0;
+    for (; n < count && value_of(tau0) + static_cast<double>(n) * h < 0; ++n) {
+      if constexpr (WithState) out(n, su_.x0, T(0), std::numeric_limits<size_t>::max());
+      else out(n, su_.x0);
+    }
+    size_t i = 0;
+    while (n < count) {
+      const double tn = value_of(tau0) + static_cast<double>(n) * h;
+      i = piece_at(tn, i);
+      const auto& pc = pieces_[i];
+      const double t_next = i + 1 < pieces_.size() ? value_of(pieces_[i + 1].t0) : std::numeric_limits<double>::infinity();
+      const T tau = tau0 + T(static_cast<double>(n) * h) - pc.t0;
+      // w = e^{lambda tau} and q = e^{lambda h}, as (re, im) pairs.
+      const T e = exp(-pc.alpha * tau);
+      T wr = e * cos(pc.wd * tau), wi = e * sin(pc.wd * tau);
+      const T eq = exp(-pc.alpha * T(h));
+      const T qr = eq * cos(pc.wd * T(h)), qi = eq * sin(pc.wd * T(h));
+      const T Cr = pc.y0, Ci = -(pc.v0 + pc.alpha * pc.y0) / pc.wd;
+      const T lr = -pc.alpha, li = pc.wd;  // lambda; v = Re(C lambda w)
+      for (; n < count && value_of(tau0) + static_cast<double>(n) * h < t_next; ++n) {
+        if constexpr (WithState) {
+          const T vr = (Cr * lr - Ci * li) * wr - (Cr * li + Ci * lr) * wi;
+          out(n, T(pc.xe + Cr * wr - Ci * wi), vr, i);
+        } else {
+          out(n, T(pc.xe + Cr * wr - Ci * wi));
+        }
+        const T nr = wr * qr - wi * qi;
+        wi = wr * qi + wi * qr;
+        wr = nr;
+      }
+    }
+  }
+
   static void state_in_piece(const PhasePiece<T>& pc, const T& tau, T& y, T& v) {
     using std::cos;
     using std::exp;

@@ -246,6 +246,42 @@ TEST(RigExact, JetDerivativesMatchCentralDifferences) {
   }
 }
 
+TEST(RigExact, UniformRecurrenceEqualsDirectEvaluation) {
+  using J = ceres::Jet<double, 2>;
+  for (const auto& c : rig_cases()) {
+    RigDecaySolution<double> sd(pulled_out_setup(c.m, c.link, c.x0), 10.0);
+    const double t0 = -0.3, h = 0.005;
+    const size_t n = 2000;
+    double worst = 0;
+    sd.sample_uniform(t0, h, n, [&](size_t i, double x) {
+      double xe, v, f;
+      sd.eval(t0 + static_cast<double>(i) * h, xe, v, f);
+      worst = std::max(worst, std::abs(x - xe));
+    });
+    EXPECT_LE(worst, 1e-12) << c.name;
+    // Jets: the derivatives of the recurrence equal those of the direct evaluation.
+    const J k1(c.link.k1, 0), x0(c.x0, 1);
+    RigDecaySolution<J> sj(pulled_out_setup(J(c.m), LinkParams<J>{J(c.link.k), k1, J(c.link.T0), J(c.link.c)}, x0), 10.0);
+    double worst_d = 0;
+    sj.sample_uniform(J(t0), h, n, [&](size_t i, const J& x) {
+      J xe, v, f;
+      sj.eval(J(t0 + static_cast<double>(i) * h), xe, v, f);
+      worst_d = std::max({worst_d, std::abs(x.v[0] - xe.v[0]) * c.link.k1, std::abs(x.v[1] - xe.v[1]) * c.x0});
+    });
+    EXPECT_LE(worst_d, 1e-9) << c.name;
+    // The full trace on a uniform grid (fast path) carries the same v, f and phase.
+    const auto su = pulled_out_setup(c.m, c.link, c.x0);
+    const auto tr = simulate_decay_exact(su, uniform_times(8.0, 200.0));
+    for (size_t i = 0; i < tr.t.size(); i += 7) {
+      double x, v, f;
+      const Phase ph = sd.eval(tr.t[i], x, v, f);
+      EXPECT_NEAR(tr.v[i], v, 1e-11) << c.name;
+      EXPECT_NEAR(tr.f[i], f, 1e-6) << c.name;
+      EXPECT_EQ(tr.phase[i], ph) << c.name;
+    }
+  }
+}
+
 TEST(RigExact, RejectsOverdampedAndNonPositive) {
   EXPECT_THROW((RigDecaySolution<double>(pulled_out_setup(1.0, LinkParams<double>{1.0, 1.0, 1.0, 10.0}, 0.1), 1.0)),
                NumericalError);

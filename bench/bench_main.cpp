@@ -1,0 +1,61 @@
+// Speed targets of the issues, measured (never asserted in tests). scripts/bench prints the
+// table with targets and ratios.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "fit/fit.hpp"
+#include "friction/rig.hpp"
+#include "io/measurement.hpp"
+
+namespace {
+using namespace uicfit;
+const std::filesystem::path kData = std::filesystem::path(UICFIT_SOURCE_DIR) / "measurements";
+
+RigDecaySetup<double> rig_case() { return pulled_out_setup(3391.0, LinkParams<double>{2.08e5, 1.55e6, 2050.0, 850.0}, 0.05); }
+
+void BM_RigExact2000(benchmark::State& st) {
+  const auto times = uniform_times(10.0 - 0.005, 200.0);  // 2000 samples
+  for (auto _ : st) benchmark::DoNotOptimize(simulate_decay_exact(rig_case(), times));
+}
+BENCHMARK(BM_RigExact2000)->Unit(benchmark::kMicrosecond);
+
+void BM_RigCvode2000(benchmark::State& st) {
+  const auto times = uniform_times(10.0 - 0.005, 200.0);
+  solve::CvodeOptions o;
+  o.rtol = 1e-8, o.atol = 1e-11;
+  for (auto _ : st) benchmark::DoNotOptimize(simulate_decay_cvode(rig_case(), times, o));
+}
+BENCHMARK(BM_RigCvode2000)->Unit(benchmark::kMicrosecond);
+
+// A 2000-sample decay recording: the bundled longitudinal test has exactly 2000 samples.
+void BM_FitDecay2000(benchmark::State& st) {
+  const Measurement m = read_measurement(kData / "long-empty-decay-01.csv");
+  for (auto _ : st) benchmark::DoNotOptimize(fit::fit_tests({m}, {}));
+}
+BENCHMARK(BM_FitDecay2000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FitJointEmptyLateral(benchmark::State& st) {
+  std::vector<Measurement> ms;
+  for (const char* n : {"lat-empty-decay-01", "lat-empty-decay-02", "lat-empty-decay-03"})
+    ms.push_back(read_measurement(kData / (std::string(n) + ".csv")));
+  fit::FitOptions o;
+  o.name = "joint";
+  for (auto _ : st) benchmark::DoNotOptimize(fit::fit_tests(ms, o));
+}
+BENCHMARK(BM_FitJointEmptyLateral)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FitBatchBundled(benchmark::State& st) {
+  std::vector<Measurement> ms;
+  for (const auto& e : std::filesystem::directory_iterator(kData))
+    if (e.path().extension() == ".csv") ms.push_back(read_measurement(e.path()));
+  fit::FitOptions o;
+  o.threads = static_cast<int>(st.range(0));
+  for (auto _ : st)
+    for (const auto& m : ms) benchmark::DoNotOptimize(fit::fit_tests({m}, o));
+}
+BENCHMARK(BM_FitBatchBundled)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,34 @@
+"""Print the benchmark table: median time, the target named in its issue, and the ratios."""
+import json
+import sys
+
+TARGETS = {  # benchmark name -> (target in ms, issue)
+    "BM_RigExact2000": (0.050, "#3: exact decay sim, 2000 samples <= 50 us"),
+    "BM_RigCvode2000": (None, "#3: CVODE decay sim, 2000 samples"),
+    "BM_FitDecay2000": (50.0, "#4: one 2000-sample decay fit <= 50 ms"),
+    "BM_FitJointEmptyLateral": (None, "#4: joint fit, 3 empty lateral decays"),
+    "BM_FitBatchBundled/1": (None, "#4: batch of all bundled recordings, 1 thread"),
+    "BM_FitBatchBundled/2": (None, "#4: batch of all bundled recordings, 2 threads"),
+}
+UNIT = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
+
+data = json.load(open(sys.argv[1]))
+med = {}
+for b in data["benchmarks"]:
+    if b.get("aggregate_name") == "median":
+        name = b["run_name"].replace("/real_time", "")
+        med[name] = b["real_time"] * UNIT[b["time_unit"]]
+
+print(f"{'benchmark':28} {'median':>12} {'target':>10}  status  what")
+for name, (target, what) in TARGETS.items():
+    if name not in med:
+        continue
+    t = med[name]
+    status = "" if target is None else ("ok" if t <= target else "MISSED")
+    tgt = "" if target is None else f"{target:.3f} ms"
+    print(f"{name:28} {t:9.3f} ms {tgt:>10}  {status:6}  {what}")
+def ratio(a, b, label):
+    if a in med and b in med:
+        print(f"ratio {label}: {med[a] / med[b]:.3f}")
+ratio("BM_RigExact2000", "BM_RigCvode2000", "exact / CVODE")
+ratio("BM_FitBatchBundled/1", "BM_FitBatchBundled/2", "1 thread / 2 threads")
