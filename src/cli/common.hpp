@@ -13,5 +13,6 @@ using Action = std::function<int()>;
 void add_inspect(CLI::App& app, Action& run);
 void add_rig(CLI::App& app, Action& run);
 void add_fit(CLI::App& app, Action& run);
+void add_report(CLI::App& app, Action& run);
 
 }  // namespace uicfit::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   add_inspect(app, run);
   add_rig(app, run);
   add_fit(app, run);
+  add_report(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

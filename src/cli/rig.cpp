@@ -7,6 +7,7 @@
 #include "friction/rig.hpp"
 #include "io/csv_write.hpp"
 #include "io/rig_params.hpp"
+#include "report/demo.hpp"
 
 namespace uicfit::cli {
 
@@ -94,6 +95,30 @@ void add_rig(CLI::App& app, Action& run) {
   sim->add_option("--forced-amplitude", o->amplitude, "forced sine amplitude [m]");
   sim->add_option("--forced-frequency", o->frequency, "forced sine frequency [Hz]");
   sim->callback([o, &run] { run = [o] { return run_simulate(*o); }; });
+
+  auto fo = std::make_shared<RigOptions>();
+  auto* figs = rig->add_subcommand(
+      "figures",
+      "The seed's chapter 8 demonstration for a decay: time history, full loop, zoom on the final\n"
+      "off-centre oscillation, 3-D trace (x, v, slider force); SVG, PNG and a page in --out.");
+  add_spec_options(figs, kRigSpecs, *fo);
+  add_spec_options(figs, kLinkSpecs, *fo);
+  figs->add_option("--params", fo->params, "parameter file (TOML, sections [rig] and [link])")->check(CLI::ExistingFile);
+  figs->add_option("--out", fo->out, "output folder")->required();
+  figs->callback([fo, &run] {
+    run = [fo] {
+      const auto sch = rig_schema();
+      io::ParamFile f;
+      if (!fo->params.empty()) f = io::read_param_file(fo->params, sch);
+      LinkParams<double> L{pick(*fo, f, sch, "link", kLinkSpecs[0]), pick(*fo, f, sch, "link", kLinkSpecs[1]),
+                           pick(*fo, f, sch, "link", kLinkSpecs[2]), pick(*fo, f, sch, "link", kLinkSpecs[3])};
+      const auto su = pulled_out_setup(pick(*fo, f, sch, "rig", kRigSpecs[0]), L, pick(*fo, f, sch, "rig", kRigSpecs[1]));
+      const auto page = report::write_dry_friction_demo(su, pick(*fo, f, sch, "rig", kRigSpecs[2]),
+                                                        pick(*fo, f, sch, "rig", kRigSpecs[3]), fo->out);
+      std::cout << page.string() << "\n";
+      return kExitOk;
+    };
+  });
 }
 
 }  // namespace uicfit::cli

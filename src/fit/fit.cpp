@@ -12,6 +12,7 @@
 
 #include "common/error.hpp"
 #include "fit/costs.hpp"
+#include "fit/forced_input.hpp"
 #include "fit/signal.hpp"
 #include "fit/uncertainty.hpp"
 #include "friction/uic_link.hpp"
@@ -179,8 +180,8 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     b.nuis_bounds = {{-inf, inf}, {-inf, inf}, {s.t_rel - 10 * dt, s.t_rel + 10 * dt}, {-inf, inf}};
     if (!p.released) b.warnings.push_back("no release detected: the record shows no decay to fit");
   } else {
-    b.x = savitzky_golay(m.x, 4, 2, 0, 1.0 / m.sample_rate);
-    b.v = savitzky_golay(m.x, 4, 2, 1, 1.0 / m.sample_rate);
+    const ForcedInput in = prepare_forced(m);
+    b.x = in.x, b.v = in.v;
     b.F = m.force;
     b.sigma = std::max(noise_sigma_second_differences(m.force), 1e-6);
     double F_off;

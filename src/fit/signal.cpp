@@ -46,6 +46,10 @@ std::vector<double> savitzky_golay(std::span<const double> y, int half, int orde
   return out;
 }
 
+double savitzky_golay_noise_gain(int half, int order, int deriv) {
+  return sg_weights(2 * half + 1, half, order, deriv, 1.0).norm();
+}
+
 double mean(std::span<const double> y) {
   double s = 0;
   for (double v : y) s += v;

@@ -10,6 +10,10 @@ namespace uicfit::fit {
 // asymmetric window of the same length.
 std::vector<double> savitzky_golay(std::span<const double> y, int half, int order, int deriv, double h);
 
+// Noise gain of that filter at the window centre: the standard deviation of its output for
+// unit white noise at unit step, i.e. the 2-norm of the central weights (divide by h^deriv).
+double savitzky_golay_noise_gain(int half, int order, int deriv);
+
 // Robust noise standard deviation of white noise on a smooth signal, from the MAD of the
 // second differences (which remove offset and slope): sigma = 1.4826 MAD / sqrt(6).
 double noise_sigma_second_differences(std::span<const double> y);

@@ -1,0 +1,97 @@
+#include "fit/model_eval.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "common/error.hpp"
+#include "fit/forced_input.hpp"
+#include "fit/signal.hpp"
+#include "friction/rig_exact.hpp"
+
+namespace uicfit::fit {
+
+namespace {
+double nuisance(const FitResult& f, size_t i, const std::string& name) {
+  for (const auto& [n, v] : f.nuisance.at(i).values)
+    if (n == name) return v;
+  throw Error("fit '" + f.name + "' has no nuisance '" + name + "' for " + f.tests.at(i));
+}
+}  // namespace
+
+FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
+  const LinkParams<double> L{fit.params[0].value, fit.params[1].value, fit.params[2].value, fit.params[3].value};
+  UicLink<double> el{L};
+  FitSeries s;
+  s.test = m.name;
+  s.kind = to_string(m.kind);
+  s.t = m.t;
+  s.x_meas = m.x;
+  s.stick_period = 2 * std::numbers::pi / std::sqrt((L.k + L.k1) / m.mass);
+  const size_t N = m.t.size();
+  if (m.kind == TestKind::decay) {
+    const double x0 = nuisance(fit, i, "x0"), off = nuisance(fit, i, "offset");
+    const double t_rel = nuisance(fit, i, "release_time"), drift = nuisance(fit, i, "drift");
+    RigDecaySolution<double> sol(pulled_out_setup(m.mass, L, x0), std::max(m.t.back() - t_rel, 1e-9));
+    size_t hint = 0;
+    for (size_t n = 0; n < N; ++n) {
+      const double tau = m.t[n] - t_rel;
+      double x, v, f;
+      const Phase ph = sol.eval(tau, x, v, f, &hint);
+      s.x_fit.push_back(off + drift * tau + x);
+      s.x_elem.push_back(m.x[n] - off - drift * tau);
+      s.x_elem_fit.push_back(x);
+      s.v_fit.push_back(v);
+      s.f_fit.push_back(f);
+      s.F_fit.push_back(el.force(x, v, f));
+      s.phase_fit.push_back(ph);
+      s.residual.push_back(m.x[n] - s.x_fit.back());
+    }
+    // Restoring force from the measured motion, F = -m a, with a Savitzky-Golay (quartic) second
+    // derivative. The window is the shortest (from 7 samples) whose noise in F,
+    // m sigma_x gain / h^2, stays below 2 % of the peak model force, and at most a third of the
+    // stick period (a quartic follows a third of a period of a sinusoid to about 0.3 % in its
+    // second derivative). Short windows keep the kinks of the loop at stick-slip events sharp;
+    // noisy records need longer ones.
+    s.sg_order = 4;
+    double peak = 0;
+    for (double F : s.F_fit) peak = std::max(peak, std::abs(F));
+    const double h = 1.0 / m.sample_rate, sigma = i < fit.diagnostics.size() ? fit.diagnostics[i].noise_sigma : fit.noise_sigma;
+    const int half_max = std::max(3, static_cast<int>(std::lround(s.stick_period * m.sample_rate / 6.0)));
+    s.sg_half = 3;
+    while (s.sg_half < half_max && m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h) > 0.02 * peak)
+      ++s.sg_half;
+    const double F_noise = m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h);
+    const auto a = savitzky_golay(m.x, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
+    for (double an : a) s.F_meas.push_back(-m.mass * an);
+    const auto af = savitzky_golay(s.x_fit, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
+    for (double an : af) s.F_fit_filtered.push_back(-m.mass * an);
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "measured restoring force -m a, a from a Savitzky-Golay differentiator of order 4 over %d samples "
+                  "(%.0f ms; the fitted stick period is %.0f ms): the shortest window that brings the force noise "
+                  "(%.0f N from %.0f um sensor noise) under 2 %% of the peak force, capped at a third of the stick period",
+                  2 * s.sg_half + 1, (2 * s.sg_half + 1) * h * 1e3, s.stick_period * 1e3, F_noise, sigma * 1e6);
+    s.note = buf;
+  } else {
+    const double F_off = nuisance(fit, i, "force_offset"), phi = nuisance(fit, i, "f_init_fraction");
+    const ForcedInput in = prepare_forced(m);
+    el.branch_forces(in.x, phi * L.T0, [&](size_t n, double f) {
+      s.f_fit.push_back(f);
+      s.F_fit.push_back(el.force(in.x[n], in.v[n], f) + F_off);
+    });
+    for (size_t n = 0; n < N; ++n) {
+      s.x_elem.push_back(m.x[n]);
+      s.x_elem_fit.push_back(in.x[n]);
+      s.v_fit.push_back(in.v[n]);
+      s.F_meas.push_back(m.force[n]);
+      s.residual.push_back(m.force[n] - s.F_fit[n]);
+      const bool slip = std::abs(s.f_fit[n]) >= L.T0 * (1 - 1e-12);
+      s.phase_fit.push_back(!slip ? Phase::stick : (s.f_fit[n] > 0 ? Phase::slip_pos : Phase::slip_neg));
+    }
+    s.note = "measured force from the load cell (force offset " + std::to_string(F_off) + " N removed from the fit)";
+  }
+  return s;
+}
+
+}  // namespace uicfit::fit

@@ -1,0 +1,111 @@
+#include "fit/result_read.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "common/error.hpp"
+#include "io/text_file.hpp"
+
+namespace uicfit::fit {
+
+namespace {
+using nlohmann::json;
+
+const json& need(const json& j, const char* key, const std::string& file, const std::string& where) {
+  if (!j.is_object() || !j.contains(key))
+    throw Error(Location{file, std::nullopt, where + key}, std::string("missing key '") + key + "' in fit JSON");
+  return j.at(key);
+}
+double num(const json& j, const std::string& file, const std::string& where) {
+  if (j.is_null()) return std::nan("");
+  if (!j.is_number()) throw Error(Location{file, std::nullopt, where}, "expected a number");
+  return j.get<double>();
+}
+}  // namespace
+
+FitResult read_fit(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  json j;
+  try {
+    j = json::parse(io::read_text_file(path));
+  } catch (const json::parse_error& e) {
+    throw Error(Location{file}, std::string("invalid JSON: ") + e.what());
+  }
+  FitResult r;
+  try {
+    r.name = path.stem().string();
+    r.tests = need(j, "tests", file, "").get<std::vector<std::string>>();
+    r.kind = need(j, "kind", file, "").get<std::string>();
+    r.direction = need(j, "direction", file, "").get<std::string>();
+    r.masses = need(j, "masses", file, "").get<std::vector<double>>();
+    const json& P = need(j, "parameters", file, "");
+    for (const char* n : {"k", "k1", "T0", "c"}) {
+      const json& e = need(P, n, file, "parameters.");
+      ParamEstimate p;
+      p.name = n;
+      p.unit = need(e, "unit", file, std::string("parameters.") + n + ".").get<std::string>();
+      p.value = num(need(e, "value", file, std::string("parameters.") + n + "."), file, std::string("parameters.") + n);
+      p.fixed = e.value("fixed", false);
+      p.identifiable = e.value("identifiable", true);
+      p.at_bound = e.value("at_bound", false);
+      if (e.contains("std_error") && !e["std_error"].is_null()) p.std_error = e["std_error"].get<double>();
+      if (e.contains("ci95") && e["ci95"].is_array() && !e["ci95"][0].is_null())
+        p.ci95 = std::array<double, 2>{e["ci95"][0].get<double>(), e["ci95"][1].get<double>()};
+      if (e.contains("lower_bound")) p.lower_bound = e["lower_bound"].get<double>();
+      p.note = e.value("note", "");
+      r.params.push_back(p);
+    }
+    if (j.contains("identifiable_combinations"))
+      for (const auto& c : j["identifiable_combinations"])
+        r.combinations.push_back({c["name"], c["unit"], c["value"], num(c["std_error"], file, "combination")});
+    for (const auto& t : r.tests) {
+      const json& n = need(need(j, "nuisance", file, ""), t.c_str(), file, "nuisance.");
+      NuisanceEstimate ne;
+      ne.test = t;
+      for (auto it = n.begin(); it != n.end(); ++it) ne.values.push_back({it.key(), it.value().get<double>()});
+      r.nuisance.push_back(ne);
+    }
+    const json& corr = need(j, "correlation", file, "");
+    r.corr_names = corr["names"].get<std::vector<std::string>>();
+    for (const auto& row : corr["matrix"]) {
+      std::vector<double> rr;
+      for (const auto& v : row) rr.push_back(num(v, file, "correlation"));
+      r.correlation.push_back(rr);
+    }
+    r.residual_rms = num(need(j, "residual_rms", file, ""), file, "residual_rms");
+    r.noise_sigma = num(need(j, "noise_sigma", file, ""), file, "noise_sigma");
+    r.data_unit = j.value("data_unit", "m");
+    r.converged = need(j, "converged", file, "").get<bool>();
+    r.termination = need(j, "termination", file, "").get<std::string>();
+    r.iterations = j.value("iterations", 0);
+    r.starts = j.value("starts", 0);
+    r.seconds = j.value("seconds", 0.0);
+    r.gradient_norm = j.value("gradient_norm", 0.0);
+    r.active_bounds = j.value("active_bounds", std::vector<std::string>{});
+    r.warnings = j.value("warnings", std::vector<std::string>{});
+    r.model_mismatch = j.value("model_mismatch", false);
+    r.zero_shift = j.value("zero_shift", "");
+    r.loss = j.value("loss", "none");
+    if (j.contains("diagnostics"))
+      for (const auto& d : j["diagnostics"]) {
+        TestDiagnostics td;
+        td.test = d["test"];
+        td.residual_rms = d["residual_rms"];
+        td.noise_sigma = d["noise_sigma"];
+        td.runs_z = d["runs_z"];
+        td.lag1_autocorr = d["lag1_autocorr"];
+        td.lowfreq_z = d.value("lowfreq_z", 0.0);
+        td.systematic_misfit = d["systematic_misfit"];
+        r.diagnostics.push_back(td);
+      }
+    for (const auto& s : need(j, "sources", file, ""))
+      r.sources.push_back({s["csv"], s["toml"], s["csv_sha256"], s["toml_sha256"]});
+    if (r.sources.size() != r.tests.size())
+      throw Error(Location{file, std::nullopt, "sources"}, "expected one source per test");
+  } catch (const json::exception& e) {
+    throw Error(Location{file}, std::string("malformed fit JSON: ") + e.what());
+  }
+  return r;
+}
+
+}  // namespace uicfit::fit

@@ -1,0 +1,378 @@
+#include "report/fit_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "common/error.hpp"
+#include "common/param_spec.hpp"
+#include "fit/result_json.hpp"
+#include "io/measurement.hpp"
+#include "io/text_file.hpp"
+#include "uicfit/version.hpp"
+
+namespace uicfit::report {
+namespace fs = std::filesystem;
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string html_page(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
+         "</title>\n<style>body{font-family:Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+         "table{border-collapse:collapse;margin:0.8em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+         "th{background:#eee}td.l,th.l{text-align:left}.warn{color:#a40}.bad{color:#b00;font-weight:bold}"
+         ".ok{color:#070}img{max-width:100%;border:1px solid #ddd}code{background:#f4f4f4}"
+         "figure{margin:1em 0}figcaption{font-size:90%;color:#555}</style></head>\n<body>\n" +
+         body + "\n<hr><p style=\"font-size:80%;color:#777\">uicfit " + kVersion + " (" + kGitCommit +
+         ")</p></body></html>\n";
+}
+
+namespace {
+std::string fmt(double v, int prec = 4) {
+  if (!std::isfinite(v)) return "&ndash;";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*g", prec, v);
+  return b;
+}
+std::string fmt_opt(const std::optional<double>& v, int prec = 4) { return v ? fmt(*v, prec) : "&ndash;"; }
+}  // namespace
+
+TestComparison compare_test(const fit::FitSeries& s, double noise_sigma) {
+  TestComparison c;
+  c.test = s.test;
+  c.force_note = s.note;
+  // Hysteresis for cycle detection: well above the noise, well below the motion.
+  const double hyst = std::max(10 * noise_sigma, 1e-6);
+  if (s.kind == "decay") {
+    // Only the released part: the held segment is no loop.
+    size_t first = 0;
+    while (first < s.t.size() && s.v_fit[first] == 0 && first + 1 < s.t.size()) ++first;
+    first = first > 0 ? first - 1 : 0;
+    const std::span<const double> t(s.t.data() + first, s.t.size() - first);
+    c.measured = loop_metrics(t, std::span(s.x_elem).subspan(first), std::span(s.F_meas).subspan(first), hyst);
+    c.fitted = loop_metrics(t, std::span(s.x_elem_fit).subspan(first), std::span(s.F_fit_filtered).subspan(first), hyst);
+    c.force_note += "; the fitted loop's metrics use -m a of the fitted trajectory through the same differentiator";
+  } else {
+    c.measured = loop_metrics(s.t, s.x_elem, s.F_meas, 1e-4);
+    c.fitted = loop_metrics(s.t, s.x_elem_fit, s.F_fit, 1e-4);
+  }
+  c.rows = compare_metrics(c.measured, c.fitted);
+  return c;
+}
+
+nlohmann::json to_json(const TestComparison& c) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& r : c.rows) {
+    nlohmann::json e = {{"metric", r.name}, {"unit", r.unit}};
+    e["measured"] = r.measured ? nlohmann::json(*r.measured) : nlohmann::json(nullptr);
+    e["fitted"] = r.fitted ? nlohmann::json(*r.fitted) : nlohmann::json(nullptr);
+    const auto d = r.relative_difference();
+    e["relative_difference"] = d ? nlohmann::json(*d) : nlohmann::json(nullptr);
+    rows.push_back(e);
+  }
+  nlohmann::json cyc = nlohmann::json::array();
+  for (size_t i = 0; i < c.measured.cycles.size(); ++i) {
+    const auto& m = c.measured.cycles[i];
+    nlohmann::json e = {{"t_start", m.t_start}, {"t_end", m.t_end}, {"amplitude_m", m.amplitude},
+                        {"energy_measured_J", m.energy}, {"peak_force_measured_N", m.peak_force}};
+    if (i < c.fitted.cycles.size()) e["energy_fitted_J"] = c.fitted.cycles[i].energy, e["peak_force_fitted_N"] = c.fitted.cycles[i].peak_force;
+    cyc.push_back(e);
+  }
+  return {{"test", c.test}, {"metrics", rows}, {"cycles", cyc}, {"force_note", c.force_note}};
+}
+
+std::string format_table(const TestComparison& c) {
+  std::ostringstream o;
+  o << c.test << ": loop metrics, measured vs fitted (" << c.measured.cycles.size() << " cycles)\n";
+  char b[256];
+  std::snprintf(b, sizeof b, "  %-32s %-6s %14s %14s %9s\n", "metric", "unit", "measured", "fitted", "rel.diff");
+  o << b;
+  for (const auto& r : c.rows) {
+    auto s = [](const std::optional<double>& v) {
+      char x[32];
+      if (!v) return std::string("-");
+      std::snprintf(x, sizeof x, "%.5g", *v);
+      return std::string(x);
+    };
+    const auto d = r.relative_difference();
+    char dd[32] = "-";
+    if (d) std::snprintf(dd, sizeof dd, "%+.2f %%", 100 * *d);
+    std::snprintf(b, sizeof b, "  %-32s %-6s %14s %14s %9s\n", r.name.c_str(), r.unit.c_str(), s(r.measured).c_str(),
+                  s(r.fitted).c_str(), dd);
+    o << b;
+  }
+  o << "  (" << c.force_note << ")\n";
+  return o.str();
+}
+
+std::vector<FigureRef> test_figures(const fit::FitSeries& s, const fs::path& dir) {
+  std::vector<FigureRef> out;
+  const std::string stem = s.test;
+  if (s.kind == "decay") {
+    Figure th{stem + "-time", s.test + ": displacement, measured and fitted", {}, 960, 640};
+    Panel p{"", "time [s]", "displacement [mm]", "", {}, false, 2.0};
+    Series meas{"measured", s.t, {}, {}, "points pt 7 ps 0.25", 0}, fitted{"fitted", s.t, {}, {}, "lines lw 1.5", 1};
+    for (size_t i = 0; i < s.t.size(); ++i) meas.y.push_back(s.x_meas[i] * 1e3), fitted.y.push_back(s.x_fit[i] * 1e3);
+    p.series = {meas, fitted};
+    Panel r{"residual (measured - fitted)", "time [s]", "residual [µm]", "", {}, false, 1.0};
+    Series rs{"residual", s.t, {}, {}, "lines lw 0.8", 2};
+    for (double v : s.residual) rs.y.push_back(v * 1e6);
+    r.series = {rs};
+    th.panels = {p, r};
+    out.push_back({"Time history, measured against fitted, with the residual below.", render(th, dir)});
+  }
+  {
+    Figure lp{stem + "-loop", s.test + ": hysteresis loop, restoring force against displacement", {}, 960, 600};
+    Panel p{"", "displacement (element coordinates) [mm]", "restoring force [kN]", "", {}, false, 1.0};
+    Series meas{"measured", {}, {}, {}, s.kind == "decay" ? "lines lw 0.8" : "points pt 7 ps 0.3", 0};
+    Series fitted{"fitted", {}, {}, {}, "lines lw 1.5", 1};
+    for (size_t i = 0; i < s.t.size(); ++i) {
+      meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
+      fitted.x.push_back(s.x_elem_fit[i] * 1e3), fitted.y.push_back(s.F_fit[i] * 1e-3);
+    }
+    p.series = {meas, fitted};
+    lp.panels = {p};
+    out.push_back({"Hysteresis loop overlay. " + s.note + ".", render(lp, dir)});
+  }
+  if (s.kind == "decay") {
+    // Zoom on the final stick cycles: the last fifth of the record, off-centre oscillation.
+    const size_t from = s.t.size() * 4 / 5;
+    Figure z{stem + "-loop-zoom", s.test + ": final stick cycles (zoom)", {}, 960, 560};
+    Panel p{"the oscillation need not be centred on the element origin (0)", "displacement (element coordinates) [mm]",
+            "restoring force [kN]", "", {}, false, 1.0};
+    Series meas{"measured", {}, {}, {}, "lines lw 0.8", 0}, fitted{"fitted", {}, {}, {}, "lines lw 1.5", 1};
+    Series origin{"element origin", {0.0, 0.0}, {}, {}, "lines dt 2 lw 1", 6};
+    double fmin = 1e300, fmax = -1e300;
+    for (size_t i = from; i < s.t.size(); ++i) {
+      meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
+      fitted.x.push_back(s.x_elem_fit[i] * 1e3), fitted.y.push_back(s.F_fit[i] * 1e-3);
+      fmin = std::min(fmin, s.F_fit[i] * 1e-3), fmax = std::max(fmax, s.F_fit[i] * 1e-3);
+    }
+    origin.y = {fmin, fmax};
+    p.series = {meas, fitted, origin};
+    z.panels = {p};
+    out.push_back({"Zoom of the final stick cycles: harmonic motion about a shifted centre (seed, ch. 8).", render(z, dir)});
+    Figure t3{stem + "-trace3d", s.test + ": state trace of the fitted model", {}, 900, 700};
+    Panel p3{"", "velocity [m/s]", "displacement [mm]", "slider force [kN]", {}, true, 1.0};
+    Series tr{"fitted (v, x, f)", {}, {}, {}, "lines lw 1", 0};
+    for (size_t i = 0; i < s.t.size(); ++i)
+      tr.x.push_back(s.v_fit[i]), tr.y.push_back(s.x_elem_fit[i] * 1e3), tr.z.push_back(s.f_fit[i] * 1e-3);
+    p3.series = {tr};
+    t3.panels = {p3};
+    out.push_back({"3-D trace of velocity, displacement and slider force (cf. the seed's figure 8.5): the force "
+                   "plateaus at ±T0 while slipping.",
+                   render(t3, dir)});
+  }
+  return out;
+}
+
+std::vector<Measurement> load_fit_measurements(const fit::FitResult& r, const fs::path& fit_dir,
+                                               std::vector<std::string>& notes) {
+  std::vector<Measurement> ms;
+  for (const auto& src : r.sources) {
+    fs::path p = src.csv;
+    if (!fs::exists(p) && p.is_relative()) p = fit_dir.parent_path() / src.csv;
+    if (!fs::exists(p))
+      throw Error(Location{src.csv}, "measurement of fit '" + r.name + "' not found (looked in the working folder and beside " +
+                                         fit_dir.string() + ")");
+    const std::string sha = io::sha256_file(p);
+    if (sha != src.csv_sha256)
+      notes.push_back(p.string() + " has changed since the fit (SHA-256 " + sha + ", fit used " + src.csv_sha256 + ")");
+    ms.push_back(read_measurement(p));
+  }
+  return ms;
+}
+
+namespace {
+
+std::string param_table(const fit::FitResult& r) {
+  std::ostringstream o;
+  o << "<table><tr><th class=l>parameter</th><th>value</th><th>std. error</th><th>95 % interval</th><th class=l>unit</th>"
+       "<th class=l>status</th></tr>\n";
+  for (const auto& p : r.params) {
+    std::string status = p.fixed ? "fixed" : (p.identifiable ? "identified" : "<span class=bad>not identifiable</span>");
+    if (p.at_bound) status += " <span class=warn>(at bound)</span>";
+    std::string value = p.identifiable || p.fixed ? fmt(p.value, 6) : "<span class=bad>n.i.</span>";
+    if (!p.identifiable && p.lower_bound) value = "&ge; " + fmt(*p.lower_bound, 4);
+    o << "<tr><td class=l><b>" << p.name << "</b></td><td>" << value << "</td><td>" << fmt_opt(p.std_error, 3)
+      << "</td><td>" << (p.ci95 ? fmt((*p.ci95)[0], 6) + " &hellip; " + fmt((*p.ci95)[1], 6) : "&ndash;") << "</td><td class=l>"
+      << p.unit << "</td><td class=l>" << status << (p.note.empty() ? "" : "<br><small>" + html_escape(p.note) + "</small>")
+      << "</td></tr>\n";
+  }
+  o << "</table>\n";
+  if (!r.combinations.empty()) {
+    o << "<p>Identifiable combinations:</p><table><tr><th class=l>combination</th><th>value</th><th>std. error</th>"
+         "<th class=l>unit</th></tr>\n";
+    for (const auto& c : r.combinations)
+      o << "<tr><td class=l>" << c.name << "</td><td>" << fmt(c.value, 6) << "</td><td>" << fmt(c.std_error, 3)
+        << "</td><td class=l>" << c.unit << "</td></tr>\n";
+    o << "</table>\n";
+  }
+  o << "<p>Correlation matrix (identified parameters):</p><table><tr><th></th>";
+  for (const auto& n : r.corr_names) o << "<th>" << n << "</th>";
+  o << "</tr>\n";
+  for (size_t i = 0; i < r.correlation.size(); ++i) {
+    o << "<tr><th>" << r.corr_names[i] << "</th>";
+    for (double v : r.correlation[i]) o << "<td>" << fmt(v, 3) << "</td>";
+    o << "</tr>\n";
+  }
+  o << "</table>\n";
+  return o.str();
+}
+
+std::string diagnostics_html(const fit::FitResult& r) {
+  std::ostringstream o;
+  o << "<table><tr><td class=l>converged</td><td class=l>"
+    << (r.converged ? "<span class=ok>yes</span>" : "<span class=bad>NO</span>") << "</td></tr>"
+    << "<tr><td class=l>termination</td><td class=l>" << html_escape(r.termination) << "</td></tr>"
+    << "<tr><td class=l>iterations (best start)</td><td class=l>" << r.iterations << "</td></tr>"
+    << "<tr><td class=l>starts</td><td class=l>" << r.starts << "</td></tr>"
+    << "<tr><td class=l>final gradient norm (max, scaled)</td><td class=l>" << fmt(r.gradient_norm, 3) << "</td></tr>"
+    << "<tr><td class=l>active bounds</td><td class=l>" << (r.active_bounds.empty() ? "none" : "") ;
+  for (const auto& b : r.active_bounds) o << b << " ";
+  o << "</td></tr><tr><td class=l>residual RMS / noise</td><td class=l>" << fmt(r.residual_rms / r.noise_sigma, 3) << " ("
+    << fmt(r.residual_rms * (r.data_unit == "m" ? 1e6 : 1.0), 3) << " / " << fmt(r.noise_sigma * (r.data_unit == "m" ? 1e6 : 1.0), 3)
+    << (r.data_unit == "m" ? " µm" : " N") << ")</td></tr>"
+    << "<tr><td class=l>zero shift</td><td class=l>" << r.zero_shift << "</td></tr>"
+    << "<tr><td class=l>loss</td><td class=l>" << r.loss << "</td></tr></table>\n";
+  o << "<table><tr><th class=l>test</th><th>RMS / noise</th><th>runs z</th><th>lag-1 autocorr.</th>"
+       "<th>low-freq. z (active window)</th><th class=l>systematic misfit</th></tr>\n";
+  for (const auto& d : r.diagnostics)
+    o << "<tr><td class=l>" << d.test << "</td><td>" << fmt(d.residual_rms / d.noise_sigma, 3) << "</td><td>" << fmt(d.runs_z, 3)
+      << "</td><td>" << fmt(d.lag1_autocorr, 3) << "</td><td>" << fmt(d.lowfreq_z, 3) << "</td><td class=l>"
+      << (d.systematic_misfit ? "<span class=bad>yes</span>" : "no") << "</td></tr>\n";
+  o << "</table>\n";
+  if (!r.warnings.empty()) {
+    o << "<ul>";
+    for (const auto& w : r.warnings) o << "<li class=warn>" << html_escape(w) << "</li>";
+    o << "</ul>\n";
+  }
+  return o.str();
+}
+
+std::string metrics_html(const TestComparison& c) {
+  std::ostringstream o;
+  o << "<table><tr><th class=l>loop metric</th><th class=l>unit</th><th>measured</th><th>fitted</th><th>rel. difference</th></tr>\n";
+  for (const auto& r : c.rows) {
+    const auto d = r.relative_difference();
+    o << "<tr><td class=l>" << r.name << "</td><td class=l>" << r.unit << "</td><td>" << fmt_opt(r.measured, 5)
+      << "</td><td>" << fmt_opt(r.fitted, 5) << "</td><td>" << (d ? fmt(100 * *d, 3) + " %" : "&ndash;") << "</td></tr>\n";
+  }
+  o << "</table><p><small>" << html_escape(c.force_note) << ". " << c.measured.cycles.size()
+    << " cycles (maximum to maximum). Per-cycle values are in summary.json.</small></p>\n";
+  return o.str();
+}
+
+std::string figure_html(const FigureRef& f, const fs::path& page_dir) {
+  if (!f.files.ok)
+    return "<p class=bad>Figure not made: " + html_escape(f.files.error) + "</p>\n";
+  const std::string svg = fs::relative(f.files.svg, page_dir).string(), png = fs::relative(f.files.png, page_dir).string();
+  return "<figure><img src=\"" + svg + "\" alt=\"" + html_escape(f.caption) + "\"><figcaption>" + html_escape(f.caption) +
+         " (<a href=\"" + png + "\">PNG</a>)</figcaption></figure>\n";
+}
+
+}  // namespace
+
+fs::path write_fit_report(const fit::FitResult& r, const fs::path& fit_json, const fs::path& reports_dir) {
+  const fs::path dir = reports_dir / r.name;
+  fs::create_directories(dir);
+  std::vector<std::string> notes;
+  const auto ms = load_fit_measurements(r, fit_json.parent_path(), notes);
+  std::ostringstream body;
+  body << "<p><a href=\"../index.html\">&larr; all fits</a></p>\n<h1>" << html_escape(r.name) << "</h1>\n<p>" << r.kind << " fit, "
+       << r.direction << ", " << r.tests.size() << " test(s): ";
+  for (const auto& t : r.tests) body << html_escape(t) << " ";
+  body << "</p>\n<h2>Parameters</h2>\n" << param_table(r) << "<h2>Diagnostics</h2>\n" << diagnostics_html(r);
+  nlohmann::json summary = {{"name", r.name}, {"tests", r.tests}, {"kind", r.kind}, {"direction", r.direction},
+                            {"fit_json", fs::absolute(fit_json).string()}, {"page", "index.html"}};
+  summary["fit"] = fit::to_json(r);
+  nlohmann::json comparisons = nlohmann::json::array();
+  for (size_t i = 0; i < ms.size(); ++i) {
+    const fit::FitSeries s = fit::evaluate_fit(r, i, ms[i]);
+    const TestComparison c = compare_test(s, i < r.diagnostics.size() ? r.diagnostics[i].noise_sigma : r.noise_sigma);
+    comparisons.push_back(to_json(c));
+    body << "<h2>" << html_escape(s.test) << "</h2>\n" << metrics_html(c);
+    for (const auto& f : test_figures(s, dir / "figures")) body << figure_html(f, dir);
+  }
+  summary["comparisons"] = comparisons;
+  body << "<h2>Provenance</h2>\n<table><tr><th class=l>file</th><th class=l>SHA-256</th></tr>\n";
+  for (const auto& s : r.sources)
+    body << "<tr><td class=l>" << html_escape(s.csv) << "</td><td class=l><code>" << s.csv_sha256 << "</code></td></tr>"
+         << "<tr><td class=l>" << html_escape(s.toml) << "</td><td class=l><code>" << s.toml_sha256 << "</code></td></tr>\n";
+  body << "<tr><td class=l>" << html_escape(fit_json.string()) << "</td><td class=l><code>" << io::sha256_file(fit_json)
+       << "</code></td></tr></table>\n";
+  for (const auto& n : notes) body << "<p class=bad>" << html_escape(n) << "</p>\n";
+  io::write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+  io::write_file_atomic(dir / "index.html", html_page("uicfit: " + r.name, body.str()));
+  return dir / "index.html";
+}
+
+void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::string, std::string>>& extra) {
+  std::vector<nlohmann::json> rows;
+  std::vector<std::pair<std::string, std::string>> more = extra;
+  if (fs::exists(reports_dir))
+    for (const auto& e : fs::directory_iterator(reports_dir)) {
+      const fs::path sj = e.path() / "summary.json";
+      if (!e.is_directory() || !fs::exists(sj)) continue;
+      try {
+        auto j = nlohmann::json::parse(io::read_text_file(sj));
+        if (j.contains("fit")) {
+          j["dir"] = e.path().filename().string();
+          rows.push_back(j);
+        } else if (j.contains("page_title")) {
+          more.push_back({j["page_title"].get<std::string>(), e.path().filename().string() + "/index.html"});
+        }
+      } catch (const std::exception&) {
+        // A page being rewritten by another run is skipped, not fatal.
+      }
+    }
+  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a["name"] < b["name"]; });
+  std::ostringstream o;
+  o << "<h1>uicfit: fitted UIC link parameters</h1>\n<p>" << rows.size()
+    << " fit(s). Values in SI; &plusmn; one standard error; n.i.: not identifiable from that test.</p>\n"
+    << "<table><tr><th class=l>fit</th><th class=l>kind</th><th class=l>direction</th><th>k [N/m]</th><th>k1 [N/m]</th>"
+       "<th>T0 [N]</th><th>c [N s/m]</th><th>RMS / noise</th><th class=l>status</th><th class=l>warnings</th></tr>\n";
+  for (const auto& j : rows) {
+    const auto& f = j["fit"];
+    o << "<tr><td class=l><a href=\"" << j["dir"].get<std::string>() << "/index.html\">" << html_escape(j["name"]) << "</a></td><td class=l>"
+      << f["kind"].get<std::string>() << "</td><td class=l>" << f["direction"].get<std::string>() << "</td>";
+    for (const char* n : {"k", "k1", "T0", "c"}) {
+      const auto& p = f["parameters"][n];
+      std::string cell;
+      if (p["fixed"].get<bool>()) cell = fmt(p["value"].get<double>(), 5) + " (fixed)";
+      else if (!p["identifiable"].get<bool>())
+        cell = p.contains("lower_bound") ? "&ge; " + fmt(p["lower_bound"].get<double>(), 4) + " (n.i.)" : "<span class=bad>n.i.</span>";
+      else cell = fmt(p["value"].get<double>(), 5) + " &plusmn; " + fmt(p["std_error"].get<double>(), 2);
+      o << "<td>" << cell << "</td>";
+    }
+    const double ratio = f["residual_rms"].get<double>() / f["noise_sigma"].get<double>();
+    o << "<td>" << fmt(ratio, 3) << "</td><td class=l>"
+      << (f["converged"].get<bool>() ? "<span class=ok>converged</span>" : "<span class=bad>NOT converged</span>")
+      << (f.value("model_mismatch", false) ? " <span class=bad>model mismatch</span>" : "") << "</td><td class=l>";
+    for (const auto& w : f["warnings"]) o << "<small class=warn>" << html_escape(w.get<std::string>()) << "</small><br>";
+    o << "</td></tr>\n";
+  }
+  o << "</table>\n";
+  std::sort(more.begin(), more.end());
+  if (!more.empty()) {
+    o << "<h2>More</h2><ul>";
+    for (const auto& [title, link] : more) o << "<li><a href=\"" << link << "\">" << html_escape(title) << "</a></li>";
+    o << "</ul>\n";
+  }
+  io::write_file_atomic(reports_dir / "index.html", html_page("uicfit reports", o.str()));
+}
+
+}  // namespace uicfit::report

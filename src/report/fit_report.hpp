@@ -1,0 +1,52 @@
+#pragma once
+// Per-fit report: figures, loop metrics measured against fitted, and an HTML page with the
+// parameters, uncertainty, identifiability, diagnostics and provenance; plus the index over all
+// report pages in a folder.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "fit/model_eval.hpp"
+#include "fit/result.hpp"
+#include "report/gnuplot.hpp"
+#include "report/loops.hpp"
+
+namespace uicfit::report {
+
+struct TestComparison {
+  std::string test;
+  std::vector<MetricRow> rows;
+  LoopMetrics measured, fitted;
+  std::string force_note;
+};
+
+// Loop metrics of the measured and the fitted loop of one test.
+TestComparison compare_test(const fit::FitSeries& s, double noise_sigma);
+nlohmann::json to_json(const TestComparison& c);
+std::string format_table(const TestComparison& c);
+
+struct FigureRef {
+  std::string caption;
+  FigureFiles files;
+};
+std::vector<FigureRef> test_figures(const fit::FitSeries& s, const std::filesystem::path& dir);
+
+// Re-reads the fit's measurements (paths as recorded, else relative to `fit_dir`'s parent),
+// checks their SHA-256 against the fit, and returns them with a note per changed file.
+std::vector<Measurement> load_fit_measurements(const fit::FitResult& r, const std::filesystem::path& fit_dir,
+                                               std::vector<std::string>& notes);
+
+// Writes DIR/<name>/index.html (+ figures, summary.json); returns the page path.
+std::filesystem::path write_fit_report(const fit::FitResult& r, const std::filesystem::path& fit_json,
+                                       const std::filesystem::path& reports_dir);
+// DIR/index.html: one row per fit page found under DIR (from each page's summary.json with a
+// "fit"), a link to every other page whose summary.json has a "page_title", and the extra pages
+// (title, relative link) given.
+void write_index(const std::filesystem::path& reports_dir,
+                 const std::vector<std::pair<std::string, std::string>>& extra_pages = {});
+
+std::string html_escape(const std::string& s);
+std::string html_page(const std::string& title, const std::string& body);
+
+}  // namespace uicfit::report
