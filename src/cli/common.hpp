@@ -14,5 +14,6 @@ void add_inspect(CLI::App& app, Action& run);
 void add_rig(CLI::App& app, Action& run);
 void add_fit(CLI::App& app, Action& run);
 void add_report(CLI::App& app, Action& run);
+void add_wagon(CLI::App& app, Action& run);
 
 }  // namespace uicfit::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add_rig(app, run);
   add_fit(app, run);
   add_report(app, run);
+  add_wagon(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

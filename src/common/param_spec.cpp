@@ -35,6 +35,18 @@ const ParamSpec* find_spec(std::span<const ParamSpec> specs, std::string_view na
   return nullptr;
 }
 
+std::string ChoiceSpec::allowed_text() const {
+  std::string s;
+  for (auto a : allowed) s += (s.empty() ? "" : " | ") + std::string(a);
+  return s;
+}
+
+const ChoiceSpec* find_choice(std::span<const ChoiceSpec> specs, std::string_view name) {
+  for (const auto& s : specs)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
 void validate(const ParamSpec& spec, double value, const Location& where) {
   if (!spec.admits(value))
     throw Error(where, "'" + std::string(spec.name) + "' = " + format_double(value) + " " +

@@ -31,7 +31,22 @@ struct ParamSpec {
   std::string help() const;  // "doc [unit], default D, range R"
 };
 
+// A parameter that takes one of a few named values (e.g. the vertical spring model).
+struct ChoiceSpec {
+  std::string_view name;
+  std::string_view doc;
+  std::span<const std::string_view> allowed;
+  std::string_view default_value;
+  bool admits(std::string_view v) const {
+    for (auto a : allowed)
+      if (a == v) return true;
+    return false;
+  }
+  std::string allowed_text() const;
+};
+
 const ParamSpec* find_spec(std::span<const ParamSpec> specs, std::string_view name);
+const ChoiceSpec* find_choice(std::span<const ChoiceSpec> specs, std::string_view name);
 // Throws Error naming `where` if the value is outside the declared range.
 void validate(const ParamSpec& spec, double value, const Location& where);
 

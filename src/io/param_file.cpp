@@ -30,7 +30,25 @@ double ParamFile::get_or_default(const ParamSchema& schema, const std::string& s
   return p->default_value;
 }
 
+std::string ParamFile::choice_or_default(const ParamSchema& schema, const std::string& section,
+                                         const std::string& name) const {
+  if (auto s = choices.find(section); s != choices.end())
+    if (auto v = s->second.find(name); v != s->second.end()) return v->second;
+  const SectionSpec* sec = schema.section(section);
+  const ChoiceSpec* c = sec ? find_choice(sec->choices, name) : nullptr;
+  if (!c) throw Error("internal: no choice '" + name + "' in section [" + section + "]");
+  return std::string(c->default_value);
+}
+
 namespace {
+
+bool is_declared(const ParamSchema& schema, const std::string& dotted) {
+  const auto dot = dotted.rfind('.');
+  if (dot == std::string::npos) return false;
+  const SectionSpec* sec = schema.section(dotted.substr(0, dot));
+  const std::string key = dotted.substr(dot + 1);
+  return sec && (find_spec(sec->params, key) || find_choice(sec->choices, key));
+}
 
 bool is_prefix_of_section(const ParamSchema& schema, const std::string& path) {
   for (const auto& s : schema.sections)
@@ -43,8 +61,10 @@ bool is_prefix_of_section(const ParamSchema& schema, const std::string& path) {
 std::string allowed_here(const ParamSchema& schema, const SectionSpec* sec, const std::string& path) {
   std::string list;
   auto add = [&](std::string_view s) { list += (list.empty() ? "" : ", ") + std::string(s); };
-  if (sec)
+  if (sec) {
     for (const auto& p : sec->params) add(p.name);
+    for (const auto& c : sec->choices) add(c.name);
+  }
   for (const auto& s : schema.sections) {
     const std::string prefix = path.empty() ? "" : path + ".";
     if (s.path.compare(0, prefix.size(), prefix) == 0) {
@@ -78,11 +98,30 @@ void read_table(const TomlDoc& doc, const toml::table& t, const std::string& pat
       }
       continue;
     }
+    if (path.empty() && key == "sources" && schema.allow_sources) {
+      if (!node.is_table()) throw Error(doc.where(&node, "sources"), "expected a table [sources]");
+      for (const auto& [sk, sv] : *node.as_table()) {
+        const std::string skey(sk.str());
+        if (!is_declared(schema, skey))
+          throw Error(doc.where(&sv, "sources." + skey), "[sources] names '" + skey + "', which is no declared parameter");
+        if (!sv.is_string()) throw Error(doc.where(&sv, "sources." + skey), "expected a string");
+        out.sources[skey] = std::string(sv.as_string()->get());
+      }
+      continue;
+    }
     if (node.is_table()) {
       if (!schema.section(sub) && !is_prefix_of_section(schema, sub))
         throw Error(doc.where(&node, sub), "unknown table [" + sub + "]: expected one of " +
                                                 allowed_here(schema, sec, path));
       read_table(doc, *node.as_table(), sub, schema, out);
+      continue;
+    }
+    if (const ChoiceSpec* ch = sec ? find_choice(sec->choices, key) : nullptr) {
+      if (!node.is_string()) throw Error(doc.where(&node, sub), "expected a string: " + ch->allowed_text());
+      const std::string v(node.as_string()->get());
+      if (!ch->admits(v))
+        throw Error(doc.where(&node, sub), "unknown value '" + v + "' for '" + key + "': expected " + ch->allowed_text());
+      out.choices[path][key] = v;
       continue;
     }
     const ParamSpec* spec = sec ? find_spec(sec->params, key) : nullptr;
@@ -140,6 +179,14 @@ std::string format_param_file(const ParamFile& file, const ParamSchema& schema) 
     o << "[" << sec.path << "]";
     if (!sec.doc.empty()) o << "  # " << sec.doc;
     o << "\n";
+    if (auto ch = file.choices.find(sec.path); ch != file.choices.end())
+      for (const auto& spec : sec.choices) {
+        auto v = ch->second.find(std::string(spec.name));
+        if (v == ch->second.end()) continue;
+        std::string line = std::string(spec.name) + " = " + toml_string(v->second);
+        if (line.size() < 28) line.resize(28, ' ');
+        o << line << "  # " << spec.doc << " (" << spec.allowed_text() << ")\n";
+      }
     for (const auto& spec : sec.params) {
       auto v = it->second.find(std::string(spec.name));
       if (v == it->second.end()) continue;
@@ -148,6 +195,10 @@ std::string format_param_file(const ParamFile& file, const ParamSchema& schema) 
       o << line << "  # " << spec.unit << ", " << spec.doc << "\n";
     }
     o << "\n";
+  }
+  if (!file.sources.empty()) {
+    o << "[sources]  # where each value comes from\n";
+    for (const auto& [k, v] : file.sources) o << toml_string(k) << " = " << toml_string(v) << "\n";
   }
   return o.str();
 }
@@ -161,6 +212,13 @@ void write_param_file(const std::filesystem::path& path, const ParamFile& file,
       const ParamSpec* spec = find_spec(sec->params, name);
       if (!spec) throw Error(Location{path.string()}, "internal: unknown key " + sec_path + "." + name);
       validate(*spec, v, Location{path.string(), std::nullopt, sec_path + "." + name});
+    }
+  }
+  for (const auto& [sec_path, vals] : file.choices) {
+    const SectionSpec* sec = schema.section(sec_path);
+    for (const auto& [name, v] : vals) {
+      const ChoiceSpec* c = sec ? find_choice(sec->choices, name) : nullptr;
+      if (!c || !c->admits(v)) throw Error(Location{path.string()}, "internal: bad choice " + sec_path + "." + name + " = " + v);
     }
   }
   write_file_atomic(path, format_param_file(file, schema));

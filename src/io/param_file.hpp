@@ -19,11 +19,13 @@ struct SectionSpec {
   std::string doc;
   std::span<const ParamSpec> params;
   bool required = false;
+  std::span<const ChoiceSpec> choices = {};
 };
 
 struct ParamSchema {
   std::vector<SectionSpec> sections;
   std::vector<std::string> meta_keys;  // string-valued keys allowed in [meta]
+  bool allow_sources = false;          // a [sources] table: "section.key" = "where the value comes from"
   const SectionSpec* section(const std::string& path) const;
 };
 
@@ -31,6 +33,8 @@ struct ParamFile {
   std::map<std::string, std::string> meta;
   // section path -> (name -> value, SI)
   std::map<std::string, std::map<std::string, double>> values;
+  std::map<std::string, std::map<std::string, std::string>> choices;  // section -> (name -> value)
+  std::map<std::string, std::string> sources;  // "section.key" -> provenance of that value
 
   bool has(const std::string& section) const { return values.count(section) > 0; }
   std::optional<double> get(const std::string& section, const std::string& name) const;
@@ -38,6 +42,8 @@ struct ParamFile {
   double get_or_default(const ParamSchema& schema, const std::string& section,
                         const std::string& name) const;
   void set(const std::string& section, const std::string& name, double v) { values[section][name] = v; }
+  // Choice value, or the spec's default when absent.
+  std::string choice_or_default(const ParamSchema& schema, const std::string& section, const std::string& name) const;
   bool operator==(const ParamFile&) const = default;
 };
 

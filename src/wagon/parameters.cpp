@@ -1,0 +1,68 @@
+#include "wagon/parameters.hpp"
+
+namespace uicfit::wagon {
+
+io::ParamSchema wagon_schema() {
+  io::ParamSchema s;
+  s.sections = {
+      {"carbody", "car body (seed tables 7.1 and 7.3)", kCarBodySpecs, true},
+      {"geometry", "suspension geometry", kGeometrySpecs, true},
+      {"freight", "freight loading (seed ch. 7)", kFreightSpecs, false},
+      {"wheelset", "each of the two wheelsets", kWheelsetSpecs, true},
+      {"suspension.vertical", "vertical spring at each axle box", kVerticalSpecs, true, kVerticalChoices},
+      {"suspension.lateral", "UIC link element, lateral, at each axle box", kLinkLoadSpecs, true, kLinkChoices},
+      {"suspension.longitudinal", "UIC link element(s), longitudinal, at each axle box", kLinkLoadSpecs, true, kLinkChoices},
+      {"impact", "axle-guard stops", kImpactSpecs, false},
+  };
+  s.meta_keys = {"description", "source", "created", "uicfit_version", "git_commit", "base", "fits"};
+  s.allow_sources = true;
+  return s;
+}
+
+namespace {
+LinkSet link_set(const io::ParamFile& f, const io::ParamSchema& s, const std::string& sec) {
+  auto get = [&](const char* n) { return f.get_or_default(s, sec, n); };
+  LinkSet L;
+  L.main = {get("k"), get("k1"), get("T0"), get("c")};
+  for (auto [k1, T0] : {std::pair{"k1_2", "T0_2"}, std::pair{"k1_3", "T0_3"}})
+    if (get(T0) > 0) L.extra_branches.push_back({get(k1), get(T0)});
+  L.load_dependent = f.choice_or_default(s, sec, "load_dependent") == "yes";
+  L.mu = get("mu");
+  L.pendulum_length = get("pendulum_length");
+  return L;
+}
+}  // namespace
+
+Parameters Parameters::read(const std::filesystem::path& path) {
+  return from(io::read_param_file(path, wagon_schema()));
+}
+
+Parameters Parameters::from(io::ParamFile file) {
+  const auto s = wagon_schema();
+  Parameters P;
+  P.file_ = std::move(file);
+  const io::ParamFile& f = P.file_;
+  auto get = [&](const char* sec, const char* n) { return f.get_or_default(s, sec, n); };
+  WagonParams& v = P.v_;
+  v.body_mass = get("carbody", "mass"), v.com_x = get("carbody", "com_x"), v.com_y = get("carbody", "com_y");
+  v.com_z = get("carbody", "com_z"), v.I_roll = get("carbody", "I_roll"), v.I_pitch = get("carbody", "I_pitch");
+  v.I_yaw = get("carbody", "I_yaw");
+  v.wheelbase = get("geometry", "wheelbase"), v.box_half_track = get("geometry", "box_half_track");
+  v.attachment_z = get("geometry", "attachment_z"), v.wheel_diameter = get("geometry", "wheel_diameter");
+  v.freight_mass = get("freight", "mass"), v.freight_density = get("freight", "density");
+  v.floor_length = get("freight", "floor_length"), v.floor_width = get("freight", "floor_width");
+  v.floor_height = get("freight", "floor_height"), v.max_height = get("freight", "max_height");
+  v.wheelset_mass = get("wheelset", "mass"), v.wheelset_I_yaw = get("wheelset", "I_yaw");
+  const std::string vm = f.choice_or_default(s, "suspension.vertical", "model");
+  v.vertical = vm == "linear" ? VerticalModel::linear : (vm == "parabolic" ? VerticalModel::parabolic : VerticalModel::leaf);
+  const char* vs = "suspension.vertical";
+  v.kz = get(vs, "k"), v.cz = get(vs, "c"), v.kz2 = get(vs, "k2"), v.knee = get(vs, "knee");
+  v.k_env = get(vs, "k_env"), v.F_c = get(vs, "F_c"), v.beta = get(vs, "beta");
+  v.lateral = link_set(f, s, "suspension.lateral");
+  v.longitudinal = link_set(f, s, "suspension.longitudinal");
+  v.gap_lat = get("impact", "gap_lateral"), v.gap_long = get("impact", "gap_longitudinal");
+  v.k_stop = get("impact", "k_stop"), v.c_stop = get("impact", "c_stop");
+  return P;
+}
+
+}  // namespace uicfit::wagon

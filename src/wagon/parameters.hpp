@@ -1,0 +1,111 @@
+#pragma once
+// Parameters: the simulator's parameter set (one TOML file per vehicle state under params/), as
+// in the seed's Parameters class. Every value is declared once below (name, unit, doc, default,
+// bounds); the declaration drives parsing, validation, help and the written files.
+#include <array>
+#include <filesystem>
+#include <string>
+
+#include "friction/uic_link.hpp"
+#include "io/param_file.hpp"
+
+namespace uicfit::wagon {
+
+inline constexpr ParamSpec kCarBodySpecs[] = {
+    {"mass", "kg", "car body mass without freight", 13563.0, 0.0, 1e6, true},
+    {"com_x", "m", "centre of mass from the front end", 8.005, 0.0, 100.0},
+    {"com_y", "m", "centre of mass from the left side", 1.45, 0.0, 10.0},
+    {"com_z", "m", "centre of mass above the underframe", 0.802, -5.0, 10.0},
+    {"I_roll", "kg m^2", "roll inertia about the centre of mass", 32675.0, 0.0, 1e9, true},
+    {"I_pitch", "kg m^2", "pitch inertia about the centre of mass", 413097.0, 0.0, 1e9, true},
+    {"I_yaw", "kg m^2", "yaw inertia about the centre of mass", 413097.0, 0.0, 1e9, true},
+};
+inline constexpr ParamSpec kGeometrySpecs[] = {
+    {"wheelbase", "m", "distance between the wheelsets", 10.0, 0.0, 50.0, true},
+    {"box_half_track", "m", "lateral distance of an axle-box suspension from the centre line", 1.0, 0.0, 5.0, true},
+    {"attachment_z", "m", "height of the suspension attachment above the underframe", 0.0, -3.0, 3.0},
+    {"wheel_diameter", "m", "wheel running-circle diameter", 0.92, 0.0, 2.0, true},
+};
+inline constexpr ParamSpec kFreightSpecs[] = {
+    {"mass", "kg", "freight mass, spread evenly over the floor", 0.0, 0.0, 1e6},
+    {"density", "kg/m^3", "freight density", 1000.0, 0.0, 1e6, true},
+    {"floor_length", "m", "floor length d8", 16.01, 0.0, 100.0, true},
+    {"floor_width", "m", "floor width d9", 2.90, 0.0, 10.0, true},
+    {"floor_height", "m", "underframe to floor d3", 0.265, 0.0, 5.0},
+    {"max_height", "m", "largest freight height d4", 2.35, 0.0, 10.0, true},
+};
+inline constexpr ParamSpec kWheelsetSpecs[] = {
+    {"mass", "kg", "wheelset mass with axle boxes", 1400.0, 0.0, 1e5, true},
+    {"I_yaw", "kg m^2", "wheelset yaw inertia", 750.0, 0.0, 1e6, true},
+};
+inline constexpr std::string_view kVerticalModels[] = {"linear", "parabolic", "leaf"};
+inline constexpr ChoiceSpec kVerticalChoices[] = {
+    {"model", "vertical spring model at each axle box", kVerticalModels, "linear"},
+};
+inline constexpr ParamSpec kVerticalSpecs[] = {
+    {"k", "N/m", "stiffness (linear) or first-stage stiffness (parabolic)", 1.0e6, 0.0, 1e10, true},
+    {"c", "N s/m", "viscous damping", 5.0e3, 0.0, 1e8},
+    {"k2", "N/m", "second-stage stiffness (parabolic) beyond the knee", 2.5e6, 0.0, 1e10, true},
+    {"knee", "m", "deflection at which the second stage engages (parabolic)", 0.05, 0.0, 1.0, true},
+    {"k_env", "N/m", "slope of the leaf envelopes (leaf, Fancher)", 1.0e6, 0.0, 1e10, true},
+    {"F_c", "N", "half height of the leaf hysteresis band (leaf, Fancher)", 2000.0, 0.0, 1e7},
+    {"beta", "m", "deflection over which the leaf force approaches its envelope (leaf, Fancher)", 0.003, 0.0, 1.0, true},
+};
+inline constexpr std::string_view kYesNo[] = {"no", "yes"};
+inline constexpr ChoiceSpec kLinkChoices[] = {
+    {"load_dependent", "T0 = mu N and k = N / pendulum_length from the actual vertical box load", kYesNo, "no"},
+};
+inline constexpr ParamSpec kLinkLoadSpecs[] = {
+    kLinkSpecs[0], kLinkSpecs[1], kLinkSpecs[2], kLinkSpecs[3],
+    {"mu", "-", "friction coefficient of the load-dependent slider limit T0 = mu N", 0.06, 0.0, 2.0},
+    {"pendulum_length", "m", "pendulum length of the load-dependent main spring k = N / l", 0.16, 0.0, 10.0, true},
+    // Piotrowski's longitudinal model: further slider branches in parallel (T0 = 0: absent).
+    {"k1_2", "N/m", "second branch series spring", 1.0e6, 0.0, 1e10, true},
+    {"T0_2", "N", "second branch slider limit (0: no second branch)", 0.0, 0.0, 1e7},
+    {"k1_3", "N/m", "third branch series spring", 1.0e6, 0.0, 1e10, true},
+    {"T0_3", "N", "third branch slider limit (0: no third branch)", 0.0, 0.0, 1e7},
+};
+inline constexpr ParamSpec kImpactSpecs[] = {
+    {"gap_lateral", "m", "lateral axle-guard clearance (dead band) each side", 0.02, 0.0, 1.0},
+    {"gap_longitudinal", "m", "longitudinal axle-guard clearance each side", 0.02, 0.0, 1.0},
+    {"k_stop", "N/m", "stiffness of the axle-guard stop", 5.0e7, 0.0, 1e12},
+    {"c_stop", "N s/m", "damping of the axle-guard stop", 2.0e4, 0.0, 1e9},
+};
+
+io::ParamSchema wagon_schema();
+
+enum class VerticalModel { linear, parabolic, leaf };
+
+struct LinkSet {
+  LinkParams<double> main;                   // k, c and the first branch (k1, T0)
+  std::vector<std::pair<double, double>> extra_branches;  // (k1, T0) of further branches
+  bool load_dependent = false;
+  double mu = 0, pendulum_length = 0;
+};
+
+struct WagonParams {
+  double body_mass, com_x, com_y, com_z, I_roll, I_pitch, I_yaw;
+  double wheelbase, box_half_track, attachment_z, wheel_diameter;
+  double freight_mass, freight_density, floor_length, floor_width, floor_height, max_height;
+  double wheelset_mass, wheelset_I_yaw;
+  VerticalModel vertical;
+  double kz, cz, kz2, knee, k_env, F_c, beta;
+  LinkSet lateral, longitudinal;
+  double gap_lat, gap_long, k_stop, c_stop;
+  static constexpr double g = 9.81;  // m/s^2
+};
+
+class Parameters {
+ public:
+  static Parameters read(const std::filesystem::path& path);
+  static Parameters from(io::ParamFile file);
+  const WagonParams& values() const { return v_; }
+  WagonParams& values() { return v_; }
+  const io::ParamFile& file() const { return file_; }
+
+ private:
+  io::ParamFile file_;
+  WagonParams v_{};
+};
+
+}  // namespace uicfit::wagon

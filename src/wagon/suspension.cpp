@@ -1,0 +1,90 @@
+#include "wagon/suspension.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace uicfit::wagon {
+
+LinkElement::LinkElement(const LinkSet& set) : set_(set) {
+  branches_.push_back({set.main.k1, set.main.T0});
+  for (auto [k1, T0] : set.extra_branches) branches_.push_back({k1, T0});
+}
+
+double LinkElement::force(double d, double ddot, double N) const {
+  double F = k(N) * d + set_.main.c * ddot;
+  for (const auto& b : branches_) F += branch_force(b, d, N);
+  return F;
+}
+
+void LinkElement::pull_out(double d, double N) {
+  for (auto& b : branches_) {
+    const double f = std::clamp(b.k1 * d, -T0(b, N), T0(b, N));
+    b.mode = Phase::stick;
+    b.s = d - f / b.k1;
+  }
+}
+
+void LinkElement::roots(double d, double ddot, double N, double* g) const {
+  for (size_t i = 0; i < branches_.size(); ++i) {
+    const Branch& b = branches_[i];
+    if (b.mode == Phase::stick) {
+      const double f = branch_force(b, d, N);
+      g[2 * i] = f - T0(b, N);
+      g[2 * i + 1] = f + T0(b, N);
+    } else {
+      g[2 * i] = ddot;
+      g[2 * i + 1] = 1.0;
+    }
+  }
+}
+
+void LinkElement::root_directions(int* dirs) const {
+  for (size_t i = 0; i < branches_.size(); ++i) {
+    const Branch& b = branches_[i];
+    if (b.mode == Phase::stick) dirs[2 * i] = +1, dirs[2 * i + 1] = -1;
+    else dirs[2 * i] = b.mode == Phase::slip_pos ? -1 : +1, dirs[2 * i + 1] = 0;
+  }
+}
+
+void LinkElement::switch_mode(size_t i, int which, double d, double N) {
+  Branch& b = branches_[i];
+  if (b.mode == Phase::stick) {
+    b.mode = which == 0 ? Phase::slip_pos : Phase::slip_neg;
+  } else {
+    const double f = branch_force(b, d, N);
+    b.mode = Phase::stick;
+    b.s = d - f / b.k1;
+  }
+}
+
+double VerticalSpring::elastic(double delta) const {
+  switch (model) {
+    case VerticalModel::linear: return k * delta;
+    case VerticalModel::parabolic: return delta <= knee ? k * delta : k * knee + k2 * (delta - knee);
+    case VerticalModel::leaf: return loading_curve(delta);
+  }
+  return 0.0;
+}
+
+double VerticalSpring::leaf_rate(double delta, double deltadot, double F_L) const {
+  const double env = k_env * delta + (deltadot > 0 ? F_c : -F_c);
+  return deltadot * (env - F_L) / beta;
+}
+
+// Leaf: monotone loading from F = 0 at delta = 0 solves dF/ddelta = (k_env delta + F_c - F)/beta:
+//   F = k_env delta + F_c - k_env beta + (k_env beta - F_c) e^{-delta/beta}.
+double VerticalSpring::loading_curve(double delta) const {
+  if (model != VerticalModel::leaf) return elastic(delta);
+  return k_env * delta + F_c - k_env * beta + (k_env * beta - F_c) * std::exp(-delta / beta);
+}
+
+double VerticalSpring::loading_slope(double delta) const {
+  switch (model) {
+    case VerticalModel::linear: return k;
+    case VerticalModel::parabolic: return delta <= knee ? k : k2;
+    case VerticalModel::leaf: return k_env - (k_env * beta - F_c) / beta * std::exp(-delta / beta);
+  }
+  return k;
+}
+
+}  // namespace uicfit::wagon

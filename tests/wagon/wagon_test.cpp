@@ -1,0 +1,181 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "friction/rig.hpp"
+#include "test_util.hpp"
+#include "wagon/freight.hpp"
+#include "wagon/freight_wagon.hpp"
+
+namespace uicfit::wagon {
+namespace {
+
+Parameters params(const std::string& name) {
+  return Parameters::read(test::source_dir() / "params" / ("hbbills311-" + name + ".toml"));
+}
+
+TEST(Freight, CarBodyMassIsTheSumOfTable71) {
+  // Seed table 7.1: element masses (each) and counts.
+  const double elements[][2] = {{6395, 1}, {662, 1}, {550, 2}, {1339, 1}, {244, 4},
+                                {1024, 2}, {132, 2}, {149, 4}, {183, 1}};
+  double sum = 0;
+  for (const auto& e : elements) sum += e[0] * e[1];
+  EXPECT_EQ(sum, 13563.0);
+  EXPECT_EQ(params("empty").values().body_mass, sum);
+}
+
+// Seed table 7.3 from the table 7.1/7.2 inputs: centre of mass to its three decimals, yaw
+// inertia to its unit. The roll inertias of the table do not follow from Steiner's theorem with
+// these floor dimensions; computed correctly they differ by up to 2 % (documented).
+TEST(Freight, Table73CentreOfMassAndYawInertia) {
+  struct Row { const char* file; double z, I_roll, I_yaw; };
+  for (const Row& r : {Row{"h2o", 0.610, 48428, 854314}, Row{"au", 0.489, 49893, 854314}, Row{"packed", 1.182, 58014, 854314}}) {
+    const auto& v = params(r.file).values();
+    const Inertia I = loaded_inertia(v, v.freight_mass, v.freight_density);
+    EXPECT_NEAR(I.com[0], 8.005, 5e-4) << r.file;
+    EXPECT_NEAR(I.com[1], 1.450, 5e-4) << r.file;
+    EXPECT_NEAR(I.com[2], r.z, 5e-4) << r.file;
+    EXPECT_NEAR(I.I_yaw, r.I_yaw, 0.5) << r.file;
+    EXPECT_NEAR(I.I_roll / r.I_roll, 1.0, 0.025) << r.file;
+    EXPECT_GT(std::abs(I.I_roll / r.I_roll - 1.0), 0.005) << r.file << ": the table's roll inertia is not Steiner's";
+    EXPECT_NEAR(I.mass, 33563.0, 1e-9);
+  }
+}
+
+TEST(Freight, TooHighFreightIsAnError) {
+  const auto& v = params("empty").values();
+  EXPECT_THROW(loaded_inertia(v, 20000.0, 150.0), Error);  // 2.87 m > d4
+  EXPECT_NO_THROW(loaded_inertia(v, 20000.0, 183.3));      // fills to d4 within the density's rounding
+}
+
+// Static sag: every box carries a quarter of the weight (symmetric wagon), and the deflection is
+// the closed form of the spring model.
+TEST(Static, SagEqualsTheSpringModelsClosedForm) {
+  for (const char* file : {"empty", "h2o"}) {
+    for (const char* model : {"linear", "parabolic", "leaf"}) {
+      Parameters P = params(file);
+      auto& v = P.values();
+      v.vertical = std::string(model) == "linear" ? VerticalModel::linear
+                   : std::string(model) == "parabolic" ? VerticalModel::parabolic : VerticalModel::leaf;
+      const FreightWagon w(P);
+      const StaticState S = w.static_equilibrium();
+      const double Q = w.body().inertia().mass * WagonParams::g / 4;
+      double expect;
+      if (v.vertical == VerticalModel::linear) expect = Q / v.kz;
+      else if (v.vertical == VerticalModel::parabolic) expect = Q <= v.kz * v.knee ? Q / v.kz : v.knee + (Q - v.kz * v.knee) / v.kz2;
+      else {
+        // Leaf: bisection on F(d) = k_env d + F_c - k_env beta + (k_env beta - F_c) e^{-d/beta} = Q.
+        double lo = 0, hi = 1;
+        for (int i = 0; i < 200; ++i) {
+          const double mid = 0.5 * (lo + hi);
+          const double F = v.k_env * mid + v.F_c - v.k_env * v.beta + (v.k_env * v.beta - v.F_c) * std::exp(-mid / v.beta);
+          (F < Q ? lo : hi) = mid;
+        }
+        expect = 0.5 * (lo + hi);
+      }
+      for (int i = 0; i < 4; ++i) {
+        EXPECT_NEAR(S.deflection[i], expect, 1e-9) << file << " " << model;
+        EXPECT_NEAR(S.box_load[i], Q, 1e-6 * Q) << file << " " << model;
+      }
+      EXPECT_NEAR(S.roll, 0.0, 1e-12);
+      EXPECT_NEAR(S.pitch, 0.0, 1e-12);
+      EXPECT_NEAR(S.wheel_load[0], Q + 0.5 * v.wheelset_mass * WagonParams::g, 1e-6 * Q);
+    }
+  }
+}
+
+solve::CvodeOptions tight() {
+  solve::CvodeOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
+  o.stiff = true;
+  return o;
+}
+
+// With the body's other rotations locked and four identical boxes, the whole-wagon rig decay is
+// the single-element rig with a quarter of the body mass per box.
+TEST(WagonRig, QuarterMassSingleElementInvariant) {
+  for (const auto dir : {RigDirection::lateral, RigDirection::longitudinal}) {
+    Parameters P = params("empty");
+    FreightWagon w(P);
+    w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
+    const double D = dir == RigDirection::lateral ? 0.05 : 0.03;
+    const WagonTrace tr = w.rig(dir, D, 10.0, 100.0, 0.2, tight());
+    const auto& v = P.values();
+    const LinkParams<double> L = dir == RigDirection::lateral ? v.lateral.main : v.longitudinal.main;
+    const auto su = pulled_out_setup(v.body_mass / 4, L, D);
+    RigDecaySolution<double> ref(su, 10.0);
+    const size_t col = dir == RigDirection::lateral ? 2 : 1;  // body_y or body_x
+    double worst = 0;
+    for (const auto& row : tr.rows) {
+      double x, vv, f;
+      ref.eval(std::max(row[0], 0.0), x, vv, f);
+      worst = std::max(worst, std::abs(row[col] - x));
+    }
+    std::printf("%s: max deviation from the quarter-mass single element %.3g m over %zu samples, %ld events\n",
+                dir == RigDirection::lateral ? "lateral" : "longitudinal", worst, tr.rows.size(), tr.events);
+    EXPECT_LE(worst, 1e-6) << (dir == RigDirection::lateral ? "lateral" : "longitudinal");
+    EXPECT_GT(tr.events, 2);
+  }
+}
+
+TEST(WagonRig, SymmetricWagonPulledLaterallyDoesNotYaw) {
+  for (double attach : {0.802, 0.0}) {  // at the centre-of-mass height, and at the underframe
+    Parameters P = params("empty");
+    P.values().attachment_z = attach;
+    const FreightWagon w(P);
+    const WagonTrace tr = w.rig(RigDirection::lateral, 0.05, 5.0, 100.0, 0.1, tight());
+    double yaw = 0, roll = 0, pitch = 0;
+    for (const auto& row : tr.rows) yaw = std::max(yaw, std::abs(row[6])), roll = std::max(roll, std::abs(row[4])),
+                                    pitch = std::max(pitch, std::abs(row[5]));
+    EXPECT_LE(yaw, 1e-12) << attach;
+    EXPECT_LE(pitch, 1e-12) << attach;
+    if (attach == 0.802) EXPECT_LE(roll, 1e-12);
+    else EXPECT_GT(roll, 1e-4);  // links below the centre of mass roll the body
+  }
+}
+
+TEST(WagonRig, MirroredPullGivesMirroredResponse) {
+  const FreightWagon w(params("h2o"));
+  const auto a = w.rig(RigDirection::lateral, 0.05, 4.0, 100.0, 0.1, tight());
+  const auto b = w.rig(RigDirection::lateral, -0.05, 4.0, 100.0, 0.1, tight());
+  for (size_t i = 0; i < a.rows.size(); ++i) {
+    EXPECT_NEAR(a.rows[i][2], -b.rows[i][2], 1e-9);  // body y
+    EXPECT_NEAR(a.rows[i][4], -b.rows[i][4], 1e-9);  // roll
+    EXPECT_NEAR(a.rows[i][3], b.rows[i][3], 1e-9);   // body z
+  }
+}
+
+TEST(WagonRig, SundialsFailureNamesTimeAndState) {
+  const FreightWagon w(params("empty"));
+  solve::CvodeOptions o = tight();
+  o.max_steps = 5;
+  try {
+    w.rig(RigDirection::lateral, 0.05, 2.0, 100.0, 0.1, o);
+    FAIL();
+  } catch (const NumericalError& e) {
+    const std::string s = e.what();
+    EXPECT_NE(s.find("at t = "), std::string::npos) << s;
+    EXPECT_NE(s.find("CV_TOO_MUCH_WORK"), std::string::npos) << s;
+    EXPECT_NE(s.find("body.y = "), std::string::npos) << s;
+  }
+}
+
+TEST(WagonParams, EveryValueHasASource) {
+  for (const char* f : {"empty", "h2o", "au", "packed"}) {
+    const Parameters P = params(f);
+    const auto sch = wagon_schema();
+    for (const auto& sec : sch.sections) {
+      if (!P.file().has(sec.path)) continue;
+      for (const auto& [k, v] : P.file().values.at(sec.path)) {
+        (void)v;
+        const bool link_extra = k == "mu" || k == "pendulum_length" || k == "k_env" || k == "F_c" || k == "beta" ||
+                                k == "c" || k == "k_stop" || k == "c_stop";
+        if (!link_extra) EXPECT_TRUE(P.file().sources.count(sec.path + "." + k)) << f << ": " << sec.path << "." << k;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace uicfit::wagon
