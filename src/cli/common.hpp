@@ -15,5 +15,6 @@ void add_rig(CLI::App& app, Action& run);
 void add_fit(CLI::App& app, Action& run);
 void add_report(CLI::App& app, Action& run);
 void add_wagon(CLI::App& app, Action& run);
+void add_calib(CLI::App& app, Action& run);
 
 }  // namespace uicfit::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   add_fit(app, run);
   add_report(app, run);
   add_wagon(app, run);
+  add_calib(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include "common/error.hpp"
 #include "io/param_file.hpp"
 #include "io/rig_params.hpp"
 #include "io/text_file.hpp"
@@ -95,6 +96,15 @@ nlohmann::json to_json(const FitResult& r) {
 }
 
 void write_fit(const FitResult& r, const std::filesystem::path& dir) {
+  // NAME.toml would replace a measurement's own sidecar: measurement folders are read-only.
+  namespace fs = std::filesystem;
+  for (const auto& s : r.sources) {
+    std::error_code ec;
+    const fs::path src_dir = fs::path(s.csv).parent_path().empty() ? fs::path(".") : fs::path(s.csv).parent_path();
+    if (fs::exists(dir) && fs::equivalent(src_dir, dir, ec))
+      throw Error(Location{dir.string()}, "refusing to write fit results into the folder of the measurements (" + s.csv +
+                                              "): measurement folders are never modified; choose another --out");
+  }
   io::write_file_atomic(dir / (r.name + ".json"), to_json(r).dump(2) + "\n");
   const auto sch = rig_schema();
   io::ParamFile f;

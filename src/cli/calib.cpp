@@ -1,0 +1,103 @@
+// uicfit regen / verify: the calibration loop.
+#include <iostream>
+
+#include "calib/regen.hpp"
+#include "calib/verify.hpp"
+#include "cli/common.hpp"
+#include "common/error.hpp"
+#include "io/param_file.hpp"
+#include "report/fit_report.hpp"
+#include "wagon/parameters.hpp"
+
+namespace uicfit::cli {
+
+namespace {
+struct RegenOptions {
+  std::string base, out;
+  std::vector<std::string> fits;
+  bool allow_weak = false;
+};
+struct VerifyCli {
+  std::string params, report_dir;
+  std::vector<std::string> measurements;
+  bool free_rotations = false, json = false;
+};
+
+int run_regen(const RegenOptions& o) {
+  std::vector<calib::FitInput> in;
+  for (const auto& f : o.fits) {
+    const auto eq = f.find('=');
+    if (eq != std::string::npos) {
+      const std::string slot = f.substr(0, eq);
+      if (slot != "lateral" && slot != "longitudinal") throw Error("--fit: slot '" + slot + "' is not lateral | longitudinal");
+      in.push_back({f.substr(eq + 1), slot});
+    } else {
+      in.push_back({f, std::nullopt});
+    }
+  }
+  if (std::filesystem::exists(o.out) && std::filesystem::equivalent(o.out, o.base))
+    throw Error("--out is the base file: the base is never modified, write elsewhere");
+  const auto r = calib::regenerate(o.base, in, o.allow_weak);
+  io::write_param_file(o.out, r.file, wagon::wagon_schema());
+  std::cout << "regenerated " << o.out << " from " << o.base << ":\n" << calib::format_changes(r);
+  return kExitOk;
+}
+
+int run_verify(const VerifyCli& o) {
+  int rc = kExitOk;
+  nlohmann::json all = nlohmann::json::array();
+  for (const auto& mp : o.measurements) {
+    try {
+      const auto r = calib::verify_rig(o.params, mp, {o.free_rotations});
+      if (!o.report_dir.empty()) {
+        const auto dir = std::filesystem::path(o.report_dir) /
+                         ("verify-" + std::filesystem::path(o.params).stem().string() + "-" + r.test);
+        calib::write_verify_report(r, dir);
+      }
+      if (o.json)
+        all.push_back({{"test", r.test}, {"residual_rms", r.residual_rms}, {"noise_sigma", r.noise_sigma},
+                       {"consistent", r.consistent}, {"verdict", r.verdict}, {"loops", report::to_json(r.loops)}});
+      else std::cout << r.verdict << "\n" << report::format_table(r.loops);
+      if (!r.consistent) rc = kExitFailed;
+    } catch (const Error& e) {
+      std::cerr << "uicfit: error: " << e.what() << "\n";
+      rc = kExitFailed;
+    }
+  }
+  if (o.json) std::cout << all.dump(2) << "\n";
+  if (!o.report_dir.empty()) report::write_index(o.report_dir);
+  return rc;
+}
+}  // namespace
+
+void add_calib(CLI::App& app, Action& run) {
+  auto r = std::make_shared<RegenOptions>();
+  auto* rg = app.add_subcommand(
+      "regen",
+      "Write a new simulator parameter set with the fitted link values (lateral fits into\n"
+      "[suspension.lateral], longitudinal into [suspension.longitudinal]), each with its\n"
+      "uncertainty and source, and a provenance block. The base file is never modified; the\n"
+      "changes are printed (old -> new, relative change). Refuses a fit that does not match its\n"
+      "slot (direction, load state), did not converge, or has a parameter not identifiable.");
+  rg->add_option("--base", r->base, "base parameter set (TOML)")->required()->check(CLI::ExistingFile);
+  rg->add_option("--fit", r->fits, "fit JSON, optionally SLOT=PATH with SLOT lateral | longitudinal (repeatable)")->required();
+  rg->add_option("--out", r->out, "regenerated parameter set (TOML)")->required();
+  rg->add_flag("--allow-weak", r->allow_weak, "take a fit with non-identifiable parameters; those keep their base values");
+  rg->callback([r, &run] { run = [r] { return run_regen(*r); }; });
+
+  auto v = std::make_shared<VerifyCli>();
+  auto* vf = app.add_subcommand(
+      "verify",
+      "Re-simulate measured rig tests on the whole wagon with a parameter set and compare: residual\n"
+      "RMS against the noise level, loop metrics, and a verdict (consistent within 1.5 x noise).\n"
+      "Exit status 1 when a test is inconsistent. (Running verification at speed needs the\n"
+      "wheel-rail contact model, which is not built yet.)");
+  vf->add_option("--params", v->params, "parameter set (TOML)")->required()->check(CLI::ExistingFile);
+  vf->add_option("--measurement", v->measurements, "rig recording(s) (CSV or TOML)")->required();
+  vf->add_flag("--free-rotations", v->free_rotations, "let the body roll, pitch and yaw (the rig only translates it)");
+  vf->add_option("--report", v->report_dir, "write a verification page per test under this reports folder");
+  vf->add_flag("--json", v->json, "print JSON");
+  vf->callback([v, &run] { run = [v] { return run_verify(*v); }; });
+}
+
+}  // namespace uicfit::cli

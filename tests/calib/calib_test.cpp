@@ -1,0 +1,151 @@
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "calib/regen.hpp"
+#include "calib/verify.hpp"
+#include "cli_util.hpp"
+#include "fit/fit.hpp"
+#include "fit/result_json.hpp"
+#include "fit/synth.hpp"
+#include "io/text_file.hpp"
+#include "wagon/parameters.hpp"
+
+namespace uicfit::calib {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kEmpty = test::source_dir() / "params/hbbills311-empty.toml";
+
+// Rig data synthesised from a known link on the empty wagon's rig mass (a quarter of the body)
+// -> fit -> regen -> the regenerated set holds the known values within the fit's intervals ->
+// verify on the whole wagon reports residuals at the noise level.
+TEST(RoundTrip, SynthesiseFitRegenVerify) {
+  const auto dir = test::scratch_dir("roundtrip");
+  const LinkParams<double> truth{2.3e5, 1.7e6, 2200.0, 900.0};
+  const test::SynthCase c{"rt-lat", 13563.0 / 4, truth, 0.05, 50e-6, 2.5e-3};
+  fs::create_directories(dir / "meas");
+  const Measurement m = read_measurement(test::write_decay(dir / "meas", c, 77));
+  const auto f = fit::fit_tests({m}, {});
+  ASSERT_TRUE(f.converged);
+  // Never into the measurements' folder: that would replace the sidecar.
+  EXPECT_THROW(fit::write_fit(f, dir / "meas"), Error);
+  fit::write_fit(f, dir);
+  const auto r = regenerate(kEmpty, {{dir / "rt-lat.json", std::nullopt}}, false);
+  io::write_param_file(dir / "fitted.toml", r.file, wagon::wagon_schema());
+  const auto P = wagon::Parameters::read(dir / "fitted.toml");
+  const double got[4] = {P.values().lateral.main.k, P.values().lateral.main.k1, P.values().lateral.main.T0, P.values().lateral.main.c};
+  const double want[4] = {truth.k, truth.k1, truth.T0, truth.c};
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(f.params[i].ci95.has_value());
+    EXPECT_EQ(got[i], f.params[i].value);
+    EXPECT_LE((*f.params[i].ci95)[0], want[i]) << f.params[i].name;
+    EXPECT_GE((*f.params[i].ci95)[1], want[i]) << f.params[i].name;
+  }
+  EXPECT_EQ(r.changes.size(), 4u);
+  EXPECT_NE(r.file.sources.at("suspension.lateral.T0").find("rt-lat.json"), std::string::npos);
+  EXPECT_NE(r.file.meta.at("base").find(io::sha256_file(kEmpty)), std::string::npos);
+  const auto v = verify_rig(dir / "fitted.toml", dir / "meas/rt-lat.csv");
+  EXPECT_TRUE(v.consistent) << v.verdict;
+  EXPECT_LT(v.residual_rms / v.noise_sigma, 1.2) << v.verdict;
+  EXPECT_GT(v.events, 2);
+  fs::remove_all(dir);
+}
+
+TEST(Regen, RefusesEveryMismatchAndNeverTouchesTheBase) {
+  const auto dir = test::scratch_dir("refuse");
+  const std::string before = test::slurp(kEmpty);
+  auto fit_of = [&](const std::string& n, fit::FitOptions o = {}) {
+    auto r = fit::fit_tests({read_measurement(test::source_dir() / "measurements" / (n + ".csv"))}, o);
+    fit::write_fit(r, dir);
+    return dir / (r.name + ".json");
+  };
+  const auto expect_refused = [&](std::vector<FitInput> in, const std::string& needle, bool weak = false) {
+    try {
+      regenerate(kEmpty, in, weak);
+      ADD_FAILURE() << "not refused: " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_refused({{fit_of("lat-empty-decay-02"), "longitudinal"}}, "was given for the longitudinal slot");
+  expect_refused({{fit_of("lat-loaded-decay-01"), std::nullopt}}, "load state mismatch");
+  fit::FitOptions one;
+  one.max_iterations = 1;
+  one.starts = 1;
+  const auto stopped = dir / "stopped";
+  {
+    auto r = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-01.csv")}, one);
+    ASSERT_FALSE(r.converged);
+    r.name = "stopped";
+    fit::write_fit(r, dir);
+  }
+  expect_refused({{dir / "stopped.json", std::nullopt}}, "did not converge");
+  expect_refused({{fit_of("lat-empty-decay-small"), std::nullopt}}, "not identifiable");
+  expect_refused({{fit_of("lat-empty-decay-02"), std::nullopt}, {fit_of("lat-empty-decay-03"), std::nullopt}}, "a second fit");
+  // --allow-weak: the identifiable c is taken, k, k1 and T0 keep their base values.
+  const auto weak = regenerate(kEmpty, {{dir / "lat-empty-decay-small.json", std::nullopt}}, true);
+  ASSERT_EQ(weak.changes.size(), 1u);
+  EXPECT_EQ(weak.changes[0].key, "suspension.lateral.c");
+  EXPECT_EQ(test::slurp(kEmpty), before);
+  // Through the command line: clear message, exit 1, no output file.
+  const auto run = test::uicfit("regen --base " + kEmpty.string() + " --fit " + (dir / "lat-empty-decay-small.json").string() +
+                                " --out " + (dir / "out.toml").string());
+  EXPECT_EQ(run.status, 1) << run.out;
+  EXPECT_NE(run.out.find("not identifiable"), std::string::npos) << run.out;
+  EXPECT_FALSE(fs::exists(dir / "out.toml"));
+  const auto same = test::uicfit("regen --base " + kEmpty.string() + " --fit " + (dir / "lat-empty-decay-02.json").string() +
+                                 " --out " + kEmpty.string());
+  EXPECT_NE(same.status, 0);
+  EXPECT_EQ(test::slurp(kEmpty), before);
+  fs::remove_all(dir);
+}
+
+// Killed mid-way, a batch leaves every output it wrote complete and readable (atomic writes).
+TEST(Interrupted, KilledRunLeavesCompleteOutputs) {
+  const auto dir = test::scratch_dir("kill");
+  std::vector<std::string> inputs;
+  for (int i = 0; i < 30; ++i) {
+    test::SynthCase c{"k" + std::to_string(i), 3391, {2.0e5, 1.5e6, 2000, 800}, 0.05};
+    fs::create_directories(dir / "in");
+    inputs.push_back(test::write_decay(dir / "in", c, i).string());
+  }
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const fs::path out = dir / ("out" + std::to_string(attempt));
+    const pid_t pid = fork();
+    if (pid == 0) {
+      std::vector<char*> argv;
+      std::string bin = UICFIT_BINARY, cmd = "fit", o = "--out", od = out.string(), q = "--quiet";
+      argv = {bin.data(), cmd.data(), o.data(), od.data(), q.data()};
+      for (auto& s : inputs) argv.push_back(s.data());
+      argv.push_back(nullptr);
+      const int devnull = open("/dev/null", O_WRONLY);
+      dup2(devnull, 1), dup2(devnull, 2);
+      execv(bin.c_str(), argv.data());
+      _exit(127);
+    }
+    usleep(300000 + 200000 * attempt);
+    kill(pid, SIGKILL);
+    int st;
+    waitpid(pid, &st, 0);
+    int complete = 0;
+    if (fs::exists(out))
+      for (const auto& e : fs::directory_iterator(out)) {
+        const std::string name = e.path().filename().string();
+        EXPECT_EQ(name.find(".tmp."), std::string::npos) << "left a temporary file? " << name;
+        if (e.path().extension() == ".json") {
+          EXPECT_NO_THROW((void)nlohmann::json::parse(test::slurp(e.path()))) << name;
+          ++complete;
+        }
+      }
+    std::printf("attempt %d: %d complete fit files when killed\n", attempt, complete);
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uicfit::calib

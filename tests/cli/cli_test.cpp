@@ -1,0 +1,107 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+#include "test_util.hpp"
+
+namespace uicfit {
+namespace {
+namespace fs = std::filesystem;
+using test::uicfit;
+
+const std::string kMeas = (test::source_dir() / "measurements").string();
+
+TEST(Cli, HelpExplainsEveryCommandWithUnits) {
+  const auto top = uicfit("--help");
+  EXPECT_EQ(top.status, 0);
+  for (const char* c : {"inspect", "rig", "fit", "compare", "report", "wagon", "regen", "verify"})
+    EXPECT_NE(top.out.find(c), std::string::npos) << c;
+  const auto fit = uicfit("fit --help");
+  EXPECT_NE(fit.out.find("[N/m]"), std::string::npos) << fit.out;
+  EXPECT_NE(fit.out.find("--zero-shift"), std::string::npos);
+  const auto sim = uicfit("rig simulate --help");
+  for (const char* u : {"[kg]", "[N/m]", "[N]", "[N s/m]", "[m]", "[s]", "[Hz]"}) EXPECT_NE(sim.out.find(u), std::string::npos) << u;
+  EXPECT_EQ(uicfit("fit --no-such-option x.csv").status, 2);
+  EXPECT_EQ(uicfit("").status, 2);
+}
+
+TEST(Cli, InspectEveryBundledRecording) {
+  const auto r = uicfit("inspect --json " + kMeas + "/*.csv");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.size(), 9u);
+}
+
+// Each bad-input class through the command line: a message naming the place, exit 1, and the
+// good file beside it still reported.
+TEST(Cli, BadInputsAreClearErrorsWithNonZeroExit) {
+  const auto d = test::scratch_dir("cli-bad");
+  const std::string toml = test::slurp(test::source_dir() / "measurements/lat-empty-decay-01.toml");
+  const std::string csv = test::slurp(test::source_dir() / "measurements/lat-empty-decay-01.csv");
+  auto rep = [](std::string s, const std::string& a, const std::string& b) { return s.replace(s.find(a), a.size(), b); };
+  struct Case { std::string name, toml, csv, needle; };
+  const std::vector<Case> cases = {
+      {"unknown-key", rep(toml, "kind =", "kindd ="), csv, "unknown key 'kindd'"},
+      {"bad-kind", rep(toml, "\"decay\"", "\"sweep\""), csv, "unknown kind 'sweep'"},
+      {"bad-unit", rep(toml, "displacement = \"mm\"", "displacement = \"in\""), csv, "unknown unit 'in'"},
+      {"zero-mass", rep(toml, "mass = 3391.0", "mass = 0"), csv, "mass must be > 0"},
+      {"no-column", toml, rep(csv, "t,x", "t,y"), "column 'x'"},
+      {"not-number", toml, rep(csv, "0.015000,47.70300", "0.015000,4x"), ":5: column 'x': '4x' is not a number"},
+      {"nan", toml, rep(csv, "0.015000,47.70300", "0.015000,nan"), "NaN or Inf"},
+      {"short-row", toml, rep(csv, "0.015000,47.70300", "0.015000"), ":5: short row"},
+      {"empty", toml, "", "empty file"},
+      {"few", toml, "t,x\n0,1\n0.1,2\n", "only 2 samples"},
+      {"time", toml, rep(csv, "0.015000,", "0.005000,"), "not strictly increasing"},
+      {"binary", toml, rep(csv, "0.015000", std::string("0.01\0\0", 6)), "binary data"},
+      {"utf8", toml, rep(csv, "0.015000", "0.0\xfe"), "invalid UTF-8"},
+  };
+  for (const auto& c : cases) {
+    test::write(d / (c.name + ".toml"), rep(c.toml, "lat-empty-decay-01", c.name));
+    test::write(d / (c.name + ".csv"), c.csv);
+    const auto r = uicfit("inspect " + (d / (c.name + ".csv")).string() + " " + kMeas + "/lat-empty-decay-02.csv");
+    EXPECT_EQ(r.status, 1) << c.name << ": " << r.out;
+    EXPECT_NE(r.out.find(c.name), std::string::npos) << c.name << ": the message names the file: " << r.out;
+    EXPECT_NE(r.out.find(c.needle), std::string::npos) << c.name << ": " << r.out;
+    EXPECT_NE(r.out.find("lat-empty-decay-02 "), std::string::npos) << c.name << ": the good file is still reported";
+    EXPECT_EQ(r.out.find("internal error"), std::string::npos) << r.out;
+  }
+  // Missing sidecar.
+  test::write(d / "lonely.csv", csv);
+  const auto r = uicfit("inspect " + (d / "lonely.csv").string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("missing sidecar"), std::string::npos) << r.out;
+  // A fit of a bad file among good ones: the good one is written, the bad one is not, exit 1.
+  const auto out = d / "fits";
+  const auto f = uicfit("fit --quiet --out " + out.string() + " " + (d / "nan.csv").string() + " " + kMeas + "/lat-empty-decay-02.csv");
+  EXPECT_EQ(f.status, 1) << f.out;
+  EXPECT_TRUE(fs::exists(out / "lat-empty-decay-02.json"));
+  EXPECT_FALSE(fs::exists(out / "nan.json"));
+  fs::remove_all(d);
+}
+
+TEST(Cli, RigSimulateAndWagonInertia) {
+  const auto d = test::scratch_dir("cli-rig");
+  const auto r = uicfit("rig simulate --mass 3391 --k 2e5 --k1 1.5e6 --T0 2000 --c 800 --x0 0.05 --duration 2 --rate 100 --out " +
+                        (d / "a.csv").string() + " --solver cvode");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string csv = test::slurp(d / "a.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,x,v,F,f,phase");
+  EXPECT_NE(csv.find("slip"), std::string::npos);
+  const auto bad = uicfit("rig simulate --k -5 --out " + (d / "b.csv").string());
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.out.find("out of range"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(d / "b.csv"));
+  const auto w = uicfit("wagon inertia --params " + (test::source_dir() / "params/hbbills311-au.toml").string());
+  ASSERT_EQ(w.status, 0) << w.out;
+  const auto j = nlohmann::json::parse(w.out);
+  EXPECT_NEAR(j["com"][2].get<double>(), 0.489, 5e-4);
+  const auto too_high = uicfit("wagon inertia --params " + (test::source_dir() / "params/hbbills311-au.toml").string() +
+                               " --freight-density 100");
+  EXPECT_EQ(too_high.status, 1);
+  EXPECT_NE(too_high.out.find("largest height d4"), std::string::npos) << too_high.out;
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace uicfit
