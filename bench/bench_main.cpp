@@ -7,6 +7,7 @@
 #include "fit/fit.hpp"
 #include "friction/rig.hpp"
 #include "io/measurement.hpp"
+#include "wagon/freight_wagon.hpp"
 
 namespace {
 using namespace uicfit;
@@ -55,6 +56,15 @@ void BM_FitBatchBundled(benchmark::State& st) {
     for (const auto& m : ms) benchmark::DoNotOptimize(fit::fit_tests({m}, o));
 }
 BENCHMARK(BM_FitBatchBundled)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_WagonRigStandstill10s(benchmark::State& st) {
+  const auto P = wagon::Parameters::read(std::filesystem::path(UICFIT_SOURCE_DIR) / "params/hbbills311-empty.toml");
+  const wagon::FreightWagon w(P);
+  solve::CvodeOptions o;
+  o.rtol = 1e-8, o.atol = 1e-11, o.stiff = true;
+  for (auto _ : st) benchmark::DoNotOptimize(w.rig(wagon::RigDirection::lateral, 0.05, 10.0, 200.0, 0.0, o));
+}
+BENCHMARK(BM_WagonRigStandstill10s)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

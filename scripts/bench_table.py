@@ -9,6 +9,7 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_FitJointEmptyLateral": (None, "#4: joint fit, 3 empty lateral decays"),
     "BM_FitBatchBundled/1": (None, "#4: batch of all bundled recordings, 1 thread"),
     "BM_FitBatchBundled/2": (None, "#4: batch of all bundled recordings, 2 threads"),
+    "BM_WagonRigStandstill10s": (50.0, "#6: 10 s standstill rig run on the whole wagon <= 50 ms"),
 }
 UNIT = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
 

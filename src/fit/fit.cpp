@@ -153,6 +153,26 @@ double uniform_step(const std::vector<double>& t) {
   return h;
 }
 
+// Records sampled far above the dynamics (more than kMaxFitSamples) are fitted on block means
+// of q samples: a low-pass that keeps the oscillation (q is far below a stick period) and
+// bounds time and memory. The noise level is re-estimated on the decimated record.
+constexpr size_t kMaxFitSamples = 20000;
+void decimate(Block& b, const PreparedDecay& p) {
+  if (b.t.size() <= kMaxFitSamples) return;
+  const size_t q = (b.t.size() + kMaxFitSamples - 1) / kMaxFitSamples;
+  std::vector<double> t, x;
+  for (size_t i = 0; i + q <= b.t.size(); i += q) {
+    double st = 0, sx = 0;
+    for (size_t j = i; j < i + q; ++j) st += b.t[j], sx += b.x[j];
+    t.push_back(st / static_cast<double>(q)), x.push_back(sx / static_cast<double>(q));
+  }
+  b.warnings.push_back("record of " + std::to_string(b.t.size()) + " samples fitted on block means of " + std::to_string(q) +
+                       " samples (" + std::to_string(t.size()) + " points)");
+  b.t = std::move(t), b.x = std::move(x);
+  const double s = noise_sigma_second_differences(b.x);
+  b.sigma = s > 0 ? s : p.noise_sigma / std::sqrt(static_cast<double>(q));
+}
+
 Block make_block(const Measurement& m, const FitOptions& opt, std::array<double, 4>& phys_start) {
   Block b;
   b.name = m.name;
@@ -163,6 +183,7 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     b.warnings = p.warnings;
     b.t = p.t, b.x = p.x;
     b.sigma = p.noise_sigma;
+    decimate(b, p);
     b.uniform_step = uniform_step(b.t);
     b.final_mean = p.final_mean;
     const DecayStart s = decay_start(p);
@@ -177,8 +198,12 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     b.nuis_scale = {0.01, 0.01, 0.1, 1e-3};
     b.nuis_fixed = {false, opt.zero_shift != ZeroShift::fit, false, !opt.fit_drift};
     const double inf = std::numeric_limits<double>::infinity();
-    b.nuis_bounds = {{-inf, inf}, {-inf, inf}, {s.t_rel - 10 * dt, s.t_rel + 10 * dt}, {-inf, inf}};
-    if (!p.released) b.warnings.push_back("no release detected: the record shows no decay to fit");
+    const double dt_rel = std::max(10 * dt, 0.05);  // s: the release estimate's uncertainty is time, not samples
+    b.nuis_bounds = {{-inf, inf}, {-inf, inf}, {s.t_rel - dt_rel, s.t_rel + dt_rel}, {-inf, inf}};
+    if (!p.released)
+      throw Error(Location{m.csv_path.string()},
+                  "no decay to fit: the displacement never leaves its initial level by more than 6 noise sigma "
+                  "(a flat line, pure noise, or a recording that ends before the release)");
   } else {
     const ForcedInput in = prepare_forced(m);
     b.x = in.x, b.v = in.v;

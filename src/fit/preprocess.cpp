@@ -18,6 +18,14 @@ const char* to_string(ZeroShift z) {
   return z == ZeroShift::fit ? "fit" : (z == ZeroShift::final_mean ? "final-mean" : "none");
 }
 
+namespace {
+size_t first_index_before(const std::vector<double>& t, double when) {
+  size_t i = 0;
+  while (i + 1 < t.size() && t[i + 1] <= when) ++i;
+  return i;
+}
+}  // namespace
+
 // The held segment is where the body is pulled out and held: the signal sits at one level with
 // sensor noise only. The release is the first sample from which the signal leaves that level
 // for good (beyond 6 sigma and still moving away 5 samples later). Sub-sample accuracy comes
@@ -69,12 +77,14 @@ PreparedDecay prepare_decay(const Measurement& m) {
     p.warnings.push_back("held segment shorter than 20 samples: noise estimated from the whole record");
   }
   if (!(p.noise_sigma > 0)) p.noise_sigma = 1e-9;  // quantised noiseless data
-  // Parabola x - hold = -a/2 (t - tr)^2 through the departure samples: sqrt|x - hold| is linear in t.
+  // Parabola x - hold = -a/2 (t - tr)^2 through the departure: sqrt|x - hold| is linear in t.
+  // The samples used span the departure up to 30 noise sigma (at least 6), so that the fit sees
+  // the curve whatever the sample rate.
   double tr = m.t[last_hold];
   {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;
-    for (size_t i = dep; i < std::min(N, dep + 6); ++i) {
+    for (size_t i = dep; i < N && (n < 6 || std::abs(m.x[i] - p.hold_level) < 30 * p.noise_sigma) && n < 5000; ++i) {
       const double y = std::sqrt(std::abs(m.x[i] - p.hold_level));
       sx += m.t[i], sy += y, sxx += m.t[i] * m.t[i], sxy += m.t[i] * y, ++n;
     }
@@ -83,7 +93,7 @@ PreparedDecay prepare_decay(const Measurement& m) {
       const double b = (n * sxy - sx * sy) / den, a = (sy - b * sx) / n;
       if (b > 0) {
         const double cand = -a / b;
-        if (cand > m.t[last_hold] - 5 / m.sample_rate && cand < m.t[dep]) tr = cand;
+        if (cand > m.t[first_index_before(m.t, m.t[dep] - 0.2)] && cand < m.t[dep]) tr = cand;
       }
     }
   }

@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cstdlib>
 #include <sstream>
 
 namespace uicfit::solve {
@@ -60,7 +61,9 @@ struct Cvode::Impl {
 void Cvode::check(int flag, const char* call) const {
   if (flag >= 0) return;
   std::ostringstream s;
-  s << "CVODE " << call << " failed at t = " << t_ << " s with " << CVodeGetReturnFlagName(flag);
+  // CVodeGetReturnFlagName returns a malloc'd string the caller owns.
+  std::unique_ptr<char, decltype(&std::free)> name(CVodeGetReturnFlagName(flag), &std::free);
+  s << "CVODE " << call << " failed at t = " << t_ << " s with " << (name ? name.get() : "unknown flag");
   if (!impl_->last_message.empty()) s << " (" << impl_->last_message << ")";
   if (!impl_->callback_error.empty()) s << " (model: " << impl_->callback_error << ")";
   if (impl_->y) {

@@ -30,7 +30,8 @@ TEST(Freight, CarBodyMassIsTheSumOfTable71) {
 TEST(Freight, Table73CentreOfMassAndYawInertia) {
   struct Row { const char* file; double z, I_roll, I_yaw; };
   for (const Row& r : {Row{"h2o", 0.610, 48428, 854314}, Row{"au", 0.489, 49893, 854314}, Row{"packed", 1.182, 58014, 854314}}) {
-    const auto& v = params(r.file).values();
+    const Parameters P = params(r.file);
+    const auto& v = P.values();
     const Inertia I = loaded_inertia(v, v.freight_mass, v.freight_density);
     EXPECT_NEAR(I.com[0], 8.005, 5e-4) << r.file;
     EXPECT_NEAR(I.com[1], 1.450, 5e-4) << r.file;
@@ -43,7 +44,8 @@ TEST(Freight, Table73CentreOfMassAndYawInertia) {
 }
 
 TEST(Freight, TooHighFreightIsAnError) {
-  const auto& v = params("empty").values();
+  const Parameters P = params("empty");
+  const auto& v = P.values();
   EXPECT_THROW(loaded_inertia(v, 20000.0, 150.0), Error);  // 2.87 m > d4
   EXPECT_NO_THROW(loaded_inertia(v, 20000.0, 183.3));      // fills to d4 within the density's rounding
 }
