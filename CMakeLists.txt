@@ -10,6 +10,7 @@ endif()
 
 option(UICFIT_TESTS "Build the GoogleTest suite" ON)
 option(UICFIT_BENCH "Build the Google Benchmark programs" ON)
+option(UICFIT_FUZZ "Build only the libFuzzer harnesses (needs clang)" OFF)
 option(UICFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(UICFIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -38,6 +39,11 @@ configure_file(src/common/version.hpp.in ${CMAKE_BINARY_DIR}/generated/uicfit/ve
 
 add_library(uicfit_warnings INTERFACE)
 target_compile_options(uicfit_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+if(UICFIT_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
      src/common/*.cpp src/friction/*.cpp src/solve/*.cpp src/io/*.cpp
