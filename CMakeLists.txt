@@ -47,7 +47,7 @@ endif()
 
 file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
      src/common/*.cpp src/friction/*.cpp src/solve/*.cpp src/io/*.cpp
-     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp)
+     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp)
 add_library(uicfit_core STATIC ${UICFIT_LIB_SOURCES})
 target_include_directories(uicfit_core PUBLIC ${CMAKE_SOURCE_DIR}/src
                            ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})

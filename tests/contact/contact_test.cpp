@@ -1,0 +1,73 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "contact/creep.hpp"
+#include "contact/hertz.hpp"
+#include "contact/kalker.hpp"
+
+namespace uicfit::contact {
+namespace {
+
+TEST(Kalker, TableNodesAndPoissonInterpolation) {
+  // At a tabulated nu the parabola in 1/C returns the table.
+  const auto c = kalker(1.0, 2.0, 0.25);  // a/b = 0.5
+  EXPECT_NEAR(c.C11, 3.62, 1e-12);
+  EXPECT_NEAR(c.C22, 3.01, 1e-12);
+  EXPECT_NEAR(c.C23, 0.929, 1e-12);
+  EXPECT_NEAR(kalker(0.8, 1.0, 0.25).C23, 1.25, 1e-12);  // the corrected CONTACT typo
+  EXPECT_NEAR(kalker(2.0, 1.0, 0.5).C11, 6.11, 1e-12);    // a > b, b/a = 0.5
+  // nu = 0.3 against the published table made by linear interpolation 0.8 C(.25) + 0.2 C(.5)
+  // (an independent code, reference facts 3.1). C11 grows convexly with nu (2.51, 3.31, 4.85
+  // at g = 0.1), so the chord lies above CONTACT's parabola in 1/C: below it by at most 3 %.
+  const double lin11[] = {3.618, 3.658, 3.712, 3.788, 3.862, 3.958, 4.042, 4.138, 4.232, 4.336};
+  for (int i = 0; i < 10; ++i) {
+    const double r = kalker(0.1 * (i + 1), 1.0, 0.3).C11 / lin11[i];
+    EXPECT_LT(r, 1.0) << i;
+    EXPECT_GT(r, 0.97) << i;
+  }
+  // Circle: the two branches agree.
+  EXPECT_NEAR(kalker(1.0, 1.0, 0.28).C22, kalker(1.0, 1.0 - 1e-12, 0.28).C22, 1e-9);
+}
+
+TEST(Kalker, AsymptotesJoinTheTable) {
+  for (double nu : {0.0, 0.25, 0.5}) {
+    // g just below 0.1 (asymptote) against the first table row.
+    EXPECT_NEAR(kalker(0.0999, 1.0, nu).C22 / kalker(0.1, 1.0, nu).C22, 1.0, 0.03) << nu;
+    EXPECT_NEAR(kalker(1.0, 0.0999, nu).C11 / kalker(1.0, 0.1, nu).C11, 1.0, 0.05) << nu;
+  }
+}
+
+TEST(Hertz, SphereOnPlaneClosedForm) {
+  const double E = 2.1e11, nu = 0.28, R = 0.46, N = 1e5;
+  const auto e = hertz_ellipse(1 / (2 * R), 1 / (2 * R), N, E, nu);
+  const double a = std::cbrt(3 * N * R * (1 - nu * nu) / (2 * E));
+  EXPECT_NEAR(e.a, a, 1e-12);
+  EXPECT_NEAR(e.b, a, 1e-12);
+  double m, n;
+  hertz_mn(47.5, m, n);  // between table entries
+  EXPECT_NEAR(m, 0.5 * (1.926 + 1.754), 1e-12);
+  EXPECT_NEAR(n, 0.5 * (0.604 + 0.641), 1e-12);
+  // Ellipse area grows as N^(2/3).
+  const auto e2 = hertz_ellipse(1.0, 3.0, 8 * N, E, nu), e1 = hertz_ellipse(1.0, 3.0, N, E, nu);
+  EXPECT_NEAR(e2.a * e2.b / (e1.a * e1.b), 4.0, 1e-9);
+}
+
+TEST(Creep, SmallCreepIsKalkerLinearAndLargeSaturatesAtMuN) {
+  const double G = 8.2e10, a = 7.257e-3, b = 5.155e-3, mu = 0.3, N = 9e4;
+  const auto C = kalker(a, b, 0.28);
+  const auto lin = kalker_linear(1e-6, 2e-6, 0.0, G, a, b, C);
+  const auto she = shen_hedrick_elkins(lin, mu * N);
+  EXPECT_NEAR(she.Fx / lin.Fx, 1.0, 1e-3);  // u ~ 1e-3: F = mu N u (1 - u/3 ...)
+  EXPECT_NEAR(she.Fy / lin.Fy, 1.0, 1e-3);
+  EXPECT_NEAR(lin.Fx, -G * a * b * C.C11 * 1e-6, 1e-9);
+  const auto big = shen_hedrick_elkins(kalker_linear(0.05, 0.05, 0.0, G, a, b, C), mu * N);
+  EXPECT_NEAR(std::hypot(big.Fx, big.Fy), mu * N, 1e-6 * mu * N);
+  // Just below u = 3 the law reaches mu N with zero slope: continuous.
+  const double s = 3 * mu * N / (G * a * b * C.C11);
+  const auto at3 = shen_hedrick_elkins(kalker_linear(s * (1 - 1e-9), 0.0, 0.0, G, a, b, C), mu * N);
+  EXPECT_NEAR(std::abs(at3.Fx), mu * N, 1e-6 * mu * N);
+}
+
+}  // namespace
+}  // namespace uicfit::contact
