@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <set>
 
+#include "common/clock.hpp"
 #include "common/error.hpp"
 #include "fit/result_read.hpp"
 #include "io/text_file.hpp"
@@ -19,12 +19,6 @@ std::string num(double v) {
   char b[48];
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
-}
-std::string utc_now() {
-  std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
 }
 }  // namespace
 

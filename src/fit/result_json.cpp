@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 
+#include "common/clock.hpp"
 #include "common/error.hpp"
 #include "io/param_file.hpp"
 #include "io/rig_params.hpp"
@@ -15,12 +15,6 @@ namespace uicfit::fit {
 namespace {
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-std::string utc_now() {
-  std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
 }  // namespace
 
 nlohmann::json to_json(const FitResult& r) {

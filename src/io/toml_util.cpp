@@ -37,32 +37,31 @@ const toml::table& TomlDoc::table(std::string_view key) const {
   return *t;
 }
 
+namespace {
+std::string join(std::initializer_list<std::string_view> allowed) {
+  std::string list;
+  for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  return list;
+}
+bool contains(std::initializer_list<std::string_view> allowed, std::string_view k) {
+  for (auto a : allowed)
+    if (a == k) return true;
+  return false;
+}
+}  // namespace
+
 void TomlDoc::only_keys(const toml::table& t, std::string_view path,
                         std::initializer_list<std::string_view> allowed) const {
-  for (const auto& [k, v] : t) {
-    bool ok = false;
-    for (auto a : allowed) ok = ok || (k.str() == a);
-    if (!ok) {
-      std::string list;
-      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  for (const auto& [k, v] : t)
+    if (!contains(allowed, k.str()))
       throw Error(where(&v, std::string(path) + "." + std::string(k.str())),
-                  "unknown key '" + std::string(k.str()) + "' in [" + std::string(path) +
-                      "]: expected one of " + list);
-    }
-  }
+                  "unknown key '" + std::string(k.str()) + "' in [" + std::string(path) + "]: expected one of " + join(allowed));
 }
 
 void TomlDoc::only_tables(std::initializer_list<std::string_view> allowed) const {
-  for (const auto& [k, v] : root_) {
-    bool ok = false;
-    for (auto a : allowed) ok = ok || (k.str() == a);
-    if (!ok) {
-      std::string list;
-      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw Error(where(&v, std::string(k.str())),
-                  "unknown table or key '" + std::string(k.str()) + "': expected one of " + list);
-    }
-  }
+  for (const auto& [k, v] : root_)
+    if (!contains(allowed, k.str()))
+      throw Error(where(&v, std::string(k.str())), "unknown table or key '" + std::string(k.str()) + "': expected one of " + join(allowed));
 }
 
 std::optional<std::string> TomlDoc::string_opt(const toml::table& t, std::string_view path,

@@ -1,0 +1,15 @@
+#pragma once
+#include <ctime>
+#include <string>
+
+namespace uicfit {
+// UTC time stamp (ISO 8601) for provenance blocks.
+inline std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+}  // namespace uicfit
