@@ -16,5 +16,6 @@ void add_fit(CLI::App& app, Action& run);
 void add_report(CLI::App& app, Action& run);
 void add_wagon(CLI::App& app, Action& run);
 void add_calib(CLI::App& app, Action& run);
+void add_contact(CLI::App& app, Action& run);
 
 }  // namespace uicfit::cli

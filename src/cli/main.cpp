@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   add_report(app, run);
   add_wagon(app, run);
   add_calib(app, run);
+  add_contact(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

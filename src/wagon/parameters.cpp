@@ -13,6 +13,7 @@ io::ParamSchema wagon_schema() {
       {"suspension.lateral", "UIC link element, lateral, at each axle box", kLinkLoadSpecs, true, kLinkChoices},
       {"suspension.longitudinal", "UIC link element(s), longitudinal, at each axle box", kLinkLoadSpecs, true, kLinkChoices},
       {"impact", "axle-guard stops", kImpactSpecs, false},
+      {"contact", "wheel-rail contact (S1002 wheels on UIC60 rails)", kContactSpecs, false},
   };
   s.meta_keys = {"description", "source", "created", "uicfit_version", "git_commit", "base", "fits"};
   s.allow_sources = true;

@@ -72,6 +72,14 @@ inline constexpr ParamSpec kImpactSpecs[] = {
     {"c_stop", "N s/m", "damping of the axle-guard stop", 2.0e4, 0.0, 1e9},
 };
 
+inline constexpr ParamSpec kContactSpecs[] = {
+    {"gauge", "m", "track gauge, 14 mm below the top of rail", 1.435, 1.0, 2.0, true},
+    {"flange_back", "m", "flange-back spacing of the wheelset", 1.360, 1.0, 2.0, true},
+    {"cant", "-", "rail inclination (tangent), 1:40 = 0.025", 0.025, 0.0, 0.2},
+    {"r0", "m", "nominal rolling radius at the taping line", 0.46, 0.1, 1.0, true},
+    {"mu", "-", "wheel-rail friction coefficient", 0.3, 0.0, 1.0},
+};
+
 io::ParamSchema wagon_schema();
 
 enum class VerticalModel { linear, parabolic, leaf };

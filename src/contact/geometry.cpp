@@ -1,0 +1,112 @@
+#include "contact/geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "common/error.hpp"
+
+namespace uicfit::contact {
+
+namespace {
+constexpr double kStep = 0.05;  // mm, sampling of the wheel profile
+}
+
+ContactGeometry::ContactGeometry(std::shared_ptr<const Profile> wheel, std::shared_ptr<const Profile> rail, TrackSettings s)
+    : wheel_(std::move(wheel)), rail_(std::move(rail)), s_(s) {
+  // Canted rail surface: local point (u, h = -z(u)) rotated by the cant about the crown so that
+  // the head tilts toward the track centre: Y = u cos d - h sin d, Z = u sin d + h cos d. Y(u) is
+  // monotonic (the flanks are 1 in 20), so the surface is a table Z(Y).
+  const double d = std::atan(s_.cant);
+  for (double u = rail_->y_min(); u <= rail_->y_max(); u += 0.01) {
+    const double h = -rail_->z(u);
+    rail_Y_.push_back(u * std::cos(d) - h * std::sin(d));
+    rail_Z_.push_back(u * std::sin(d) + h * std::cos(d));
+  }
+  for (double S = wheel_->y_min(); S <= wheel_->y_max(); S += kStep) wheel_S_.push_back(S), wheel_w_.push_back(wheel_->z(-S));
+  // Place the right rail so that its gauge point (14 mm below its top, gauge side) lies at
+  // gauge/2: with the crown at Y = c, search along the gauge face.
+  rail_offset_ = 0;
+  const double top = rail_z(0.0, true);
+  double Y = 0;
+  for (double u = 0; u > -60; u -= 0.001) {
+    if (rail_z(u, true) < top - 14.0) {
+      Y = u;
+      break;
+    }
+  }
+  rail_offset_ = 0.5 * s_.gauge * 1e3 - Y;
+}
+
+// Rail surface height (mm, up) at track lateral position Y (mm); the left rail mirrors the right.
+double ContactGeometry::rail_z(double Y, bool right) const {
+  const double Yr = right ? Y - rail_offset_ : -Y - rail_offset_;
+  if (Yr <= rail_Y_.front() || Yr >= rail_Y_.back()) return -1e6;  // beyond the head: no contact
+  const auto it = std::upper_bound(rail_Y_.begin(), rail_Y_.end(), Yr);
+  const size_t i = static_cast<size_t>(it - rail_Y_.begin()) - 1;
+  const double a = (Yr - rail_Y_[i]) / (rail_Y_[i + 1] - rail_Y_[i]);
+  return (1 - a) * rail_Z_[i] + a * rail_Z_[i + 1];
+}
+
+ContactGeometry::Side ContactGeometry::side(double y, double roll, bool right, double z) const {
+  // Wheel surface: profile height w(S) is a radius increase; right wheel S = Y - 750 mm (taping
+  // line 70 mm from the flange back), left mirrored. Wheelset frame shifted by y and rolled.
+  const double taping = 0.5 * s_.flange_back * 1e3 + 70.0;
+  Side best{1e300, 0, 0, 0};
+  for (size_t k = 0; k < wheel_S_.size(); ++k) {
+    // S along the closed form's coordinate (flange at negative S, towards the track centre).
+    const double S = wheel_S_[k], w = wheel_w_[k];
+    const double Yw = right ? taping + S : -(taping + S);
+    const double Yt = y + Yw, Zt = z - w + roll * Yw;  // small roll angle; wheel bottom at z - w
+    const double gap = Zt - rail_z(Yt, right);
+    if (gap < best.gap) best = {gap, Yt, 0, w};
+  }
+  return best;
+}
+
+ContactPoint ContactGeometry::solve(double y_m) const {
+  const double y = y_m * 1e3;
+  auto gaps = [&](double roll, double& gr, double& gl, Side& R, Side& L) {
+    R = side(y, roll, true, 0.0), L = side(y, roll, false, 0.0);
+    gr = R.gap, gl = L.gap;
+  };
+  // Bisection on the roll for equal gaps (then the common vertical shift closes both).
+  double lo = -0.02, hi = 0.02, gr, gl;
+  Side R, L;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    gaps(mid, gr, gl, R, L);
+    ((gr - gl) > 0 ? hi : lo) = mid;
+  }
+  const double roll = 0.5 * (lo + hi);
+  gaps(roll, gr, gl, R, L);
+  ContactPoint c;
+  c.y = y_m, c.roll = roll;
+  c.yc_right = R.y_contact * 1e-3, c.yc_left = L.y_contact * 1e-3;
+  c.r_right = s_.r0 + R.z_w_at * 1e-3, c.r_left = s_.r0 + L.z_w_at * 1e-3;
+  // Contact angle from the rail surface slope at the contact point (track coordinates).
+  auto slope = [&](double Y, bool right) { return (rail_z(Y + 0.05, right) - rail_z(Y - 0.05, right)) / 0.1; };
+  c.angle_right = std::atan(slope(R.y_contact, true));
+  c.angle_left = -std::atan(slope(L.y_contact, false));
+  return c;
+}
+
+std::vector<ContactPoint> ContactGeometry::table(double y_max, double step) const {
+  std::vector<ContactPoint> t;
+  for (double y = -y_max; y <= y_max + 1e-12; y += step) t.push_back(solve(y));
+  return t;
+}
+
+double ContactGeometry::equivalent_conicity(double A) const {
+  const int n = 64;
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    const double th = (i + 0.5) * std::numbers::pi / n;
+    const auto c = solve(A * std::sin(th));
+    s += (c.r_right - c.r_left) * std::sin(th);
+  }
+  const double dr1 = 2.0 / std::numbers::pi * s * std::numbers::pi / n;
+  return dr1 / (2 * A);
+}
+
+}  // namespace uicfit::contact

@@ -1,0 +1,54 @@
+#include "contact/geometry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace uicfit::contact {
+namespace {
+
+// A conical wheel of conicity gamma: the radius falls by gamma per unit lateral distance away from
+// the flange side (closed-form S grows toward the field side).
+struct Cone : Profile {
+  double gamma;
+  explicit Cone(double g) : gamma(g) {}
+  double z(double y) const override { return gamma * y; }  // table y = -S: radius increases toward the flange
+  double y_min() const override { return -40.0; }
+  double y_max() const override { return 40.0; }
+  std::string name() const override { return "cone"; }
+};
+
+TEST(ContactGeometry, ConeGivesItsOwnConicity) {
+  for (double g : {0.025, 0.05, 0.1}) {
+    const ContactGeometry cg(std::make_shared<Cone>(g), std::make_shared<Uic60Rail>(), TrackSettings{});
+    const auto c = cg.solve(0.003);
+    EXPECT_NEAR((c.r_right - c.r_left) / (2 * 0.003), g, 0.03 * g) << g;
+    EXPECT_NEAR(cg.equivalent_conicity(0.003), g, 0.03 * g) << g;
+  }
+}
+
+TEST(ContactGeometry, S1002OnUic60IsSymmetricAndFlanges) {
+  const ContactGeometry cg(std::make_shared<S1002Wheel>(), std::make_shared<Uic60Rail>(), TrackSettings{});
+  const auto c0 = cg.solve(0.0);
+  EXPECT_NEAR(c0.roll, 0.0, 1e-9);
+  EXPECT_NEAR(c0.r_right, c0.r_left, 1e-9);
+  for (double y : {0.002, 0.005}) {
+    const auto p = cg.solve(y), m = cg.solve(-y);
+    EXPECT_NEAR(p.r_right, m.r_left, 1e-9);
+    EXPECT_NEAR(p.roll, -m.roll, 1e-9);
+    EXPECT_NEAR(p.yc_right, -m.yc_left, 1e-9);
+  }
+  // Flange contact: the right contact point jumps towards the gauge corner, the angle steepens.
+  const auto t = cg.table(0.01, 0.0005);
+  double jump = 0;
+  for (size_t i = 1; i < t.size(); ++i) jump = std::max(jump, std::abs(t[i].yc_right - t[i - 1].yc_right));
+  EXPECT_GT(jump, 0.005);
+  EXPECT_GT(t.back().angle_right, 0.9);  // flank contact, ~70 degrees
+  // Equivalent conicity of new S1002 on UIC60 1:40 at 3 mm lies in the usual 0.1..0.25 band.
+  const double ge = cg.equivalent_conicity(0.003);
+  EXPECT_GT(ge, 0.1);
+  EXPECT_LT(ge, 0.25);
+}
+
+}  // namespace
+}  // namespace uicfit::contact
