@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+set(UICFIT_TEST_TIMEOUT 300 CACHE STRING "per-test timeout in seconds (the sanitizer build needs more)")
 include(GoogleTest)
 
 # One test program per source folder keeps the build short on two cores.
@@ -10,7 +11,7 @@ function(uicfit_test name)
     UICFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     UICFIT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     UICFIT_BINARY="$<TARGET_FILE:uicfit>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT})
 endfunction()
 
 file(GLOB IO_TESTS CONFIGURE_DEPENDS io/*.cpp common/*.cpp)

@@ -121,6 +121,24 @@ TEST(WagonRig, QuarterMassSingleElementInvariant) {
   }
 }
 
+// Load dependence T0 = mu N, k = N / l with mu and l chosen to give the fixed values at the
+// static box load: with the rotations locked N stays static, so the runs agree.
+TEST(WagonRig, LoadDependentLinkAtStaticLoadEqualsTheFixedLink) {
+  Parameters fixed = params("empty");
+  const FreightWagon wf(fixed);
+  const double N = wf.static_equilibrium().box_load[0];
+  Parameters dep = fixed;
+  auto& L = dep.values().lateral;
+  L.load_dependent = true;
+  L.mu = L.main.T0 / N;
+  L.pendulum_length = N / L.main.k;
+  FreightWagon wd(dep), wf2(fixed);
+  for (auto* w : {&wd, &wf2}) w->lock(kRoll), w->lock(kYaw), w->lock(kPitch);
+  const auto a = wf2.rig(RigDirection::lateral, 0.05, 5.0, 100.0, 0.1, tight());
+  const auto b = wd.rig(RigDirection::lateral, 0.05, 5.0, 100.0, 0.1, tight());
+  for (size_t i = 0; i < a.rows.size(); ++i) EXPECT_NEAR(a.rows[i][2], b.rows[i][2], 1e-8);
+}
+
 TEST(WagonRig, SymmetricWagonPulledLaterallyDoesNotYaw) {
   for (double attach : {0.802, 0.0}) {  // at the centre-of-mass height, and at the underframe
     Parameters P = params("empty");
