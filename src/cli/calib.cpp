@@ -90,8 +90,8 @@ void add_calib(CLI::App& app, Action& run) {
       "verify",
       "Re-simulate measured rig tests on the whole wagon with a parameter set and compare: residual\n"
       "RMS against the noise level, loop metrics, and a verdict (consistent within 1.5 x noise).\n"
-      "Exit status 1 when a test is inconsistent. (Running verification at speed needs the\n"
-      "wheel-rail contact model, which is not built yet.)");
+      "Exit status 1 when a test is inconsistent. (Verification at speed, critical speed and a\n"
+      "nominal-speed run, needs the running model of issue #7, which is not built yet.)");
   vf->add_option("--params", v->params, "parameter set (TOML)")->required()->check(CLI::ExistingFile);
   vf->add_option("--measurement", v->measurements, "rig recording(s) (CSV or TOML)")->required();
   vf->add_flag("--free-rotations", v->free_rotations, "let the body roll, pitch and yaw (the rig only translates it)");

@@ -10,8 +10,9 @@ int main(int argc, char** argv) {
   using namespace uicfit::cli;
   CLI::App app{
       "uicfit: fit UIC double-link suspension parameters (k, k1, T0, c) to rig tests of the\n"
-      "Hbbills 311 two-axle freight wagon, and simulate the rig. All values inside are SI\n"
-      "(m, s, N, kg); files may use the units their sidecar declares."};
+      "Hbbills 311 two-axle freight wagon, regenerate the wagon simulator's parameter sets from\n"
+      "the fits and verify them on the whole wagon. All values inside are SI (m, s, N, kg);\n"
+      "files may use the units their sidecar declares."};
   app.set_version_flag("--version", std::string(uicfit::kVersion) + " (" + uicfit::kGitCommit + ")");
   app.require_subcommand(1);
   Action run;
