@@ -69,5 +69,27 @@ TEST(Creep, SmallCreepIsKalkerLinearAndLargeSaturatesAtMuN) {
   EXPECT_NEAR(std::abs(at3.Fx), mu * N, 1e-6 * mu * N);
 }
 
+TEST(Creep, PolachLinearLimitAndSaturation) {
+  const double G = 8.2e10, a = 7.257e-3, b = 5.155e-3, f = 0.3, Q = 9e4;
+  const auto C = kalker(a, b, 0.28);
+  // Small pure longitudinal creep: Kalker's linear force.
+  const auto p = polach(1e-7, 0.0, G, a, b, C, Q, f);
+  EXPECT_NEAR(p.Fx / (-G * a * b * C.C11 * 1e-7), 1.0, 1e-6);
+  EXPECT_NEAR(p.Fy, 0.0, 1e-12);
+  // Pure lateral: C22 takes over.
+  EXPECT_NEAR(polach(0.0, 1e-7, G, a, b, C, Q, f).Fy / (-G * a * b * C.C22 * 1e-7), 1.0, 1e-6);
+  // Large creep: f Q, along -xi.
+  const auto big = polach(0.3, 0.4, G, a, b, C, Q, f);
+  EXPECT_NEAR(std::hypot(big.Fx, big.Fy), f * Q, 1e-3 * f * Q);
+  EXPECT_NEAR(big.Fy / big.Fx, 0.4 / 0.3, 1e-12);
+  // Monotone in the creep.
+  double prev = 0;
+  for (double s = 1e-5; s < 0.05; s *= 1.5) {
+    const double F = std::abs(polach(s, 0.0, G, a, b, C, Q, f).Fx);
+    EXPECT_GT(F, prev);
+    prev = F;
+  }
+}
+
 }  // namespace
 }  // namespace uicfit::contact
