@@ -27,11 +27,12 @@ int run_table(const ContactOptions& o) {
   if (!o.rail_csv.empty()) rail = std::make_shared<contact::TableProfile>(contact::TableProfile::read(o.rail_csv));
   std::cerr << "contact geometry of " << wheel->name() << " on " << rail->name() << ", |y| <= " << o.y_max * 1e3 << " mm ...\n";
   const contact::ContactGeometry g(wheel, rail, s);
-  std::string csv = "y,roll,yc_right,yc_left,r_right,r_left,angle_right,angle_left\n";
+  std::string csv = "y,roll,yc_right,yc_left,r_right,r_left,angle_right,angle_left,A_right,B_right,A_left,B_left\n";
   for (const auto& c : g.table(o.y_max, o.step))
     csv += format_double(c.y) + "," + format_double(c.roll) + "," + format_double(c.yc_right) + "," + format_double(c.yc_left) +
            "," + format_double(c.r_right) + "," + format_double(c.r_left) + "," + format_double(c.angle_right) + "," +
-           format_double(c.angle_left) + "\n";
+           format_double(c.angle_left) + "," + format_double(c.A_right) + "," + format_double(c.B_right) + "," +
+           format_double(c.A_left) + "," + format_double(c.B_left) + "\n";
   io::write_file_atomic(o.out, csv);
   std::cout << "equivalent conicity (harmonic linearisation):\n  amplitude [mm]   tan(gamma_e) [-]\n";
   for (double A : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) std::printf("  %6.1f           %.4f\n", A, g.equivalent_conicity(A * 1e-3));
@@ -46,7 +47,8 @@ void add_contact(CLI::App& app, Action& run) {
   auto o = std::make_shared<ContactOptions>();
   auto* tb = ct->add_subcommand("table",
                                 "Contact geometry of a rigid wheelset against its lateral displacement y [m]: roll [rad],\n"
-                                "contact positions [m], rolling radii [m], contact angles [rad]; and the equivalent\n"
+                                "contact positions [m], rolling radii [m], contact angles [rad], Hertz relative\n"
+                                "curvatures A, B [1/m]; and the equivalent\n"
                                 "conicity [-] against amplitude [mm]. Profiles: S1002 and UIC60 built in, or CSV (y_mm,z_mm).");
   tb->add_option("--params", o->params, "parameter set with a [contact] section")->required()->check(CLI::ExistingFile);
   tb->add_option("--out", o->out, "output CSV")->required();

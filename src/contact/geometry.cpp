@@ -48,18 +48,37 @@ double ContactGeometry::rail_z(double Y, bool right) const {
   return (1 - a) * rail_Z_[i] + a * rail_Z_[i + 1];
 }
 
+// Curvature of a height function from central differences: kappa = z'' / (1 + z'^2)^{3/2}.
+namespace {
+template <class F>
+double curvature(F&& f, double x, double h) {
+  const double d1 = (f(x + h) - f(x - h)) / (2 * h), d2 = (f(x + h) - 2 * f(x) + f(x - h)) / (h * h);
+  return d2 / std::pow(1 + d1 * d1, 1.5);
+}
+}  // namespace
+
+double ContactGeometry::rail_curvature(double Y, bool right) const {
+  return -curvature([&](double u) { return rail_z(u, right); }, Y, 0.3);  // surface height up: convex has z'' < 0
+}
+
+double ContactGeometry::wheel_curvature(double S) const {
+  // The tread's height below the axle is -w(S): a tread whose radius grows towards the flange
+  // (w'' > 0) is concave seen from the rail.
+  return -curvature([&](double s) { return wheel_->z(-s); }, S, 0.3);
+}
+
 ContactGeometry::Side ContactGeometry::side(double y, double roll, bool right, double z) const {
   // Wheel surface: profile height w(S) is a radius increase; right wheel S = Y - 750 mm (taping
   // line 70 mm from the flange back), left mirrored. Wheelset frame shifted by y and rolled.
   const double taping = 0.5 * s_.flange_back * 1e3 + 70.0;
-  Side best{1e300, 0, 0, 0};
+  Side best{1e300, 0, 0, 0, 0};
   for (size_t k = 0; k < wheel_S_.size(); ++k) {
     // S along the closed form's coordinate (flange at negative S, towards the track centre).
     const double S = wheel_S_[k], w = wheel_w_[k];
     const double Yw = right ? taping + S : -(taping + S);
     const double Yt = y + Yw, Zt = z - w + roll * Yw;  // small roll angle; wheel bottom at z - w
     const double gap = Zt - rail_z(Yt, right);
-    if (gap < best.gap) best = {gap, Yt, 0, w};
+    if (gap < best.gap) best = {gap, Yt, 0, w, S};
   }
   return best;
 }
@@ -88,6 +107,9 @@ ContactPoint ContactGeometry::solve(double y_m) const {
   auto slope = [&](double Y, bool right) { return (rail_z(Y + 0.05, right) - rail_z(Y - 0.05, right)) / 0.1; };
   c.angle_right = std::atan(slope(R.y_contact, true));
   c.angle_left = -std::atan(slope(L.y_contact, false));
+  c.A_right = 0.5 / c.r_right, c.A_left = 0.5 / c.r_left;
+  c.B_right = 0.5e3 * (rail_curvature(R.y_contact, true) + wheel_curvature(R.S));
+  c.B_left = 0.5e3 * (rail_curvature(L.y_contact, false) + wheel_curvature(L.S));
   return c;
 }
 

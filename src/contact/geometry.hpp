@@ -25,6 +25,10 @@ struct ContactPoint {
   double yc_right, yc_left;  // m, lateral contact positions in the track (from its centre)
   double r_right, r_left;    // m, rolling radii
   double angle_right, angle_left;  // rad, contact angles (positive: flange side rising)
+  // 1/m, Hertz relative curvatures at each contact: A in the rolling direction (1 / 2r, the rail
+  // being straight), B across it (half the sum of the rail head's and the wheel profile's
+  // curvatures, a concave wheel counting negative).
+  double A_right, B_right, A_left, B_left;
 };
 
 class ContactGeometry {
@@ -38,10 +42,12 @@ class ContactGeometry {
 
  private:
   struct Side {
-    double gap, y_contact, slope, z_w_at;  // mm
+    double gap, y_contact, slope, z_w_at, S;  // mm
   };
   Side side(double y_mm, double roll, bool right, double z_mm) const;
   double rail_z(double Y_mm, bool right) const;  // rail surface height (mm, up) in track coordinates
+  double rail_curvature(double Y_mm, bool right) const;  // 1/mm, convex positive
+  double wheel_curvature(double S_mm) const;             // 1/mm, of the tread seen from the rail, convex positive
   std::shared_ptr<const Profile> wheel_, rail_;
   TrackSettings s_;
   double rail_offset_ = 0;  // mm, lateral position of the right rail crown

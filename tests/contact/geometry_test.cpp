@@ -1,4 +1,5 @@
 #include "contact/geometry.hpp"
+#include "contact/hertz.hpp"
 
 #include <gtest/gtest.h>
 
@@ -44,6 +45,17 @@ TEST(ContactGeometry, S1002OnUic60IsSymmetricAndFlanges) {
   for (size_t i = 1; i < t.size(); ++i) jump = std::max(jump, std::abs(t[i].yc_right - t[i - 1].yc_right));
   EXPECT_GT(jump, 0.005);
   EXPECT_GT(t.back().angle_right, 0.9);  // flank contact, ~70 degrees
+  // Curvatures: A = 1/(2r) exactly. Across: the rail crown (R300, convex, 1/0.3 m) against the
+  // S1002 tread, which is hollow near the taping line (w'' from the closed form's section B
+  // polynomial at the contact point): B = (1/0.3 - w'')/2, a nearly conformal contact (b > a).
+  EXPECT_NEAR(c0.A_right, 0.5 / c0.r_right, 1e-12);
+  const double S = c0.yc_right * 1e3 - 750.0;  // mm
+  const double w2 = 2 * 1.565681624e-3 - 6 * 2.810427944e-5 * S + 12 * 5.844240864e-8 * S * S;  // 1/mm
+  EXPECT_NEAR(c0.B_right, 0.5 * (1 / 0.3 - w2 * 1e3), 0.02);
+  EXPECT_NEAR(c0.B_right, c0.B_left, 1e-9);
+  const auto e = hertz_ellipse(c0.A_right, c0.B_right, 66661.0, 2.1e11, 0.28);
+  std::printf("centred S1002/UIC60 1:40 at 66.7 kN: a = %.2f mm, b = %.2f mm (DTU table: 5.95, 6.65)\n", e.a * 1e3, e.b * 1e3);
+  EXPECT_GT(e.b, e.a);
   // Equivalent conicity of new S1002 on UIC60 1:40 at 3 mm lies in the usual 0.1..0.25 band.
   const double ge = cg.equivalent_conicity(0.003);
   EXPECT_GT(ge, 0.1);
