@@ -1,11 +1,15 @@
 // uicfit regen / verify: the calibration loop.
 #include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "calib/regen.hpp"
 #include "calib/verify.hpp"
 #include "cli/common.hpp"
 #include "common/error.hpp"
 #include "io/param_file.hpp"
+#include "io/text_file.hpp"
 #include "report/fit_report.hpp"
 #include "wagon/parameters.hpp"
 
@@ -13,7 +17,7 @@ namespace uicfit::cli {
 
 namespace {
 struct RegenOptions {
-  std::string base, out;
+  std::string base, out, report_dir;
   std::vector<std::string> fits;
   bool allow_weak = false;
 };
@@ -40,6 +44,19 @@ int run_regen(const RegenOptions& o) {
   const auto r = calib::regenerate(o.base, in, o.allow_weak);
   io::write_param_file(o.out, r.file, wagon::wagon_schema());
   std::cout << "regenerated " << o.out << " from " << o.base << ":\n" << calib::format_changes(r);
+  if (!o.report_dir.empty()) {
+    const std::string stem = std::filesystem::path(o.out).stem().string();
+    const auto dir = std::filesystem::path(o.report_dir) / ("regen-" + stem);
+    std::ostringstream b;
+    b << "<p><a href=\"../index.html\">&larr; index</a></p><h1>Regenerated parameter set: " << report::html_escape(stem)
+      << "</h1>\n<p>from <code>" << report::html_escape(o.base) << "</code> into <code>" << report::html_escape(o.out)
+      << "</code></p>\n<h2>Changes</h2><pre>" << report::html_escape(calib::format_changes(r)) << "</pre>\n<h2>Provenance</h2><ul>";
+    for (const auto& [k, v] : r.file.meta) b << "<li><b>" << k << "</b>: " << report::html_escape(v) << "</li>";
+    b << "</ul>\n<h2>The file</h2><pre>" << report::html_escape(io::read_text_file(o.out)) << "</pre>\n";
+    io::write_file_atomic(dir / "index.html", report::html_page("uicfit: " + stem, b.str()));
+    io::write_file_atomic(dir / "summary.json", nlohmann::json{{"page_title", "Regenerated parameter set: " + stem}}.dump() + "\n");
+    report::write_index(o.report_dir);
+  }
   return kExitOk;
 }
 
@@ -82,6 +99,7 @@ void add_calib(CLI::App& app, Action& run) {
   rg->add_option("--base", r->base, "base parameter set (TOML)")->required()->check(CLI::ExistingFile);
   rg->add_option("--fit", r->fits, "fit JSON, optionally SLOT=PATH with SLOT lateral | longitudinal (repeatable)")->required();
   rg->add_option("--out", r->out, "regenerated parameter set (TOML)")->required();
+  rg->add_option("--report", r->report_dir, "write a page with the changes and the file under this reports folder");
   rg->add_flag("--allow-weak", r->allow_weak, "take a fit with non-identifiable parameters; those keep their base values");
   rg->callback([r, &run] { run = [r] { return run_regen(*r); }; });
 
