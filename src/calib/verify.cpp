@@ -90,7 +90,10 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
     wagon::LinkElement el = lateral ? w.suspension().boxes[0].lateral : w.suspension().boxes[0].longitudinal;
     const fit::ForcedInput in = fit::prepare_forced(m);
     const double N = S.box_load[0], F_off = nuisance(nf, "force_offset");
-    el.pull_out(in.x[0], N);
+    // The recording starts mid-cycle: every branch starts at the fraction of its limit that the
+    // nuisance estimate found (f_init = phi T0), not at a pull-out from rest.
+    const double phi = nuisance(nf, "f_init_fraction");
+    for (auto& b : el.branches()) b.mode = Phase::stick, b.s = in.x[0] - phi * el.T0(b, N) / b.k1;
     for (size_t i = 0; i < m.t.size(); ++i) {
       if (i > 0)
         for (auto& b : el.branches()) {

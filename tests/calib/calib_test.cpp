@@ -56,6 +56,20 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
   fs::remove_all(dir);
 }
 
+// The set fitted to a decay reproduces the forced test of the same link on the wagon's link
+// element (the recording starts mid-cycle: the element starts from the estimated branch force).
+TEST(Verify, ForcedTestAgainstADecayFittedSet) {
+  const auto dir = test::scratch_dir("vforced");
+  const auto f = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-02.csv")}, {});
+  fit::write_fit(f, dir);
+  const auto r = regenerate(kEmpty, {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
+  io::write_param_file(dir / "set.toml", r.file, wagon::wagon_schema());
+  const auto v = verify_rig(dir / "set.toml", test::source_dir() / "measurements/lat-empty-forced-01.csv");
+  EXPECT_TRUE(v.consistent) << v.verdict;
+  EXPECT_LT(v.residual_rms / v.noise_sigma, 1.3) << v.verdict;
+  fs::remove_all(dir);
+}
+
 TEST(Regen, RefusesEveryMismatchAndNeverTouchesTheBase) {
   const auto dir = test::scratch_dir("refuse");
   const std::string before = test::slurp(kEmpty);
