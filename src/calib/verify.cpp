@@ -17,12 +17,6 @@ namespace uicfit::calib {
 namespace fs = std::filesystem;
 
 namespace {
-double nuisance(const fit::FitResult& f, const std::string& n) {
-  for (const auto& [k, v] : f.nuisance[0].values)
-    if (k == n) return v;
-  throw Error("internal: no nuisance " + n);
-}
-
 // Linear interpolation of (t, y) on a uniform grid starting at t0 with step h.
 double interp(const std::vector<double>& y, double t0, double h, double t) {
   const double u = (t - t0) / h;
@@ -58,8 +52,8 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
   R.data_unit = nf.data_unit;
   fit::FitSeries s = fit::evaluate_fit(nf, 0, m);  // measured side, element coordinates
   if (m.kind == TestKind::decay) {
-    const double x0 = nuisance(nf, "x0"), off = nuisance(nf, "offset"), t_rel = nuisance(nf, "release_time");
-    const double drift = nuisance(nf, "drift");
+    const double x0 = nf.nuisance.at(0).get("x0"), off = nf.nuisance.at(0).get("offset"), t_rel = nf.nuisance.at(0).get("release_time");
+    const double drift = nf.nuisance.at(0).get("drift");
     wagon::FreightWagon w(P);
     if (!opt.free_rotations) w.lock(wagon::kRoll), w.lock(wagon::kPitch), w.lock(wagon::kYaw);
     solve::CvodeOptions co;
@@ -89,18 +83,13 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
     const auto S = w.static_equilibrium();
     wagon::LinkElement el = lateral ? w.suspension().boxes[0].lateral : w.suspension().boxes[0].longitudinal;
     const fit::ForcedInput in = fit::prepare_forced(m);
-    const double N = S.box_load[0], F_off = nuisance(nf, "force_offset");
+    const double N = S.box_load[0], F_off = nf.nuisance.at(0).get("force_offset");
     // The recording starts mid-cycle: every branch starts at the fraction of its limit that the
     // nuisance estimate found (f_init = phi T0), not at a pull-out from rest.
-    const double phi = nuisance(nf, "f_init_fraction");
-    for (auto& b : el.branches()) b.mode = Phase::stick, b.s = in.x[0] - phi * el.T0(b, N) / b.k1;
+    const double phi = nf.nuisance.at(0).get("f_init_fraction");
+    el.start_at(in.x[0], phi, N);
     for (size_t i = 0; i < m.t.size(); ++i) {
-      if (i > 0)
-        for (auto& b : el.branches()) {
-          const double f = std::clamp(el.branch_force(b, in.x[i], N), -el.T0(b, N), el.T0(b, N));
-          b.mode = Phase::stick;
-          b.s = in.x[i] - f / b.k1;
-        }
+      el.follow(in.x[i], N);
       s.F_fit[i] = el.force(in.x[i], in.v[i], N) + F_off;
       s.residual[i] = m.force[i] - s.F_fit[i];
     }

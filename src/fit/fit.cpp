@@ -30,7 +30,7 @@ int phys_index(const std::string& name, const std::string& option) {
 
 double parse_number(const std::string& s, const std::string& option) {
   size_t pos = 0;
-  double v;
+  double v = 0;
   try {
     v = std::stod(s, &pos);
   } catch (...) {
@@ -310,18 +310,24 @@ RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, con
 }
 
 // Values layout: 4 physical, then each block's nuisance parameters (x0 first for decays).
+// The fitted decay solution of block `which` (a decay) and its release time.
+std::pair<RigDecaySolution<double>, double> decay_solution(const Problem& P, const std::vector<double>& values,
+                                                          size_t which) {
+  size_t col = 4;
+  for (size_t b = 0; b < which; ++b) col += P.blocks[b].nuis_names.size();
+  const Block& B = P.blocks[which];
+  const LinkParams<double> L{values[0], values[1], values[2], values[3]};
+  const double x0 = values[col], t_rel = values[col + 2];
+  return {RigDecaySolution<double>(pulled_out_setup(B.mass, L, x0), std::max(B.t.back() - t_rel, 1e-9)), t_rel};
+}
+
 template <class F>
 void for_each_decay_solution(const Problem& P, const std::vector<double>& values, F&& fn) {
-  const LinkParams<double> L{values[0], values[1], values[2], values[3]};
-  size_t col = 4;
-  for (const auto& B : P.blocks) {
-    if (B.kind == TestKind::decay) {
-      const double x0 = values[col], t_rel = values[col + 2];
-      RigDecaySolution<double> sol(pulled_out_setup(B.mass, L, x0), std::max(B.t.back() - t_rel, 1e-9));
-      fn(B, sol, t_rel);
+  for (size_t b = 0; b < P.blocks.size(); ++b)
+    if (P.blocks[b].kind == TestKind::decay) {
+      const auto [sol, t_rel] = decay_solution(P, values, b);
+      fn(P.blocks[b], sol, t_rel);
     }
-    col += B.nuis_names.size();
-  }
 }
 
 bool decay_slips(const Problem& P, const std::vector<double>& values) {
@@ -357,11 +363,8 @@ ActiveWindow active_window(const Problem& P, const std::vector<double>& values, 
   ActiveWindow w;
   const Block& B = P.blocks[which];
   if (B.kind != TestKind::decay) return w;
-  size_t col = 4;
-  for (size_t b = 0; b < which; ++b) col += P.blocks[b].nuis_names.size();
-  const double t_rel = values[col + 2];
+  const auto [sol, t_rel] = decay_solution(P, values, which);
   const LinkParams<double> L{values[0], values[1], values[2], values[3]};
-  RigDecaySolution<double> sol(pulled_out_setup(B.mass, L, values[col]), std::max(B.t.back() - t_rel, 1e-9));
   const auto& pcs = sol.pieces();
   double last_slip_end = 0;
   for (size_t i = 0; i + 1 < pcs.size(); ++i)

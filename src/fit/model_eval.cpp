@@ -11,13 +11,11 @@
 
 namespace uicfit::fit {
 
-namespace {
-double nuisance(const FitResult& f, size_t i, const std::string& name) {
-  for (const auto& [n, v] : f.nuisance.at(i).values)
+double NuisanceEstimate::get(const std::string& name) const {
+  for (const auto& [n, v] : values)
     if (n == name) return v;
-  throw Error("fit '" + f.name + "' has no nuisance '" + name + "' for " + f.tests.at(i));
+  throw Error("the fit has no nuisance value '" + name + "' for " + test);
 }
-}  // namespace
 
 FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   const LinkParams<double> L{fit.params[0].value, fit.params[1].value, fit.params[2].value, fit.params[3].value};
@@ -30,8 +28,8 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   s.stick_period = 2 * std::numbers::pi / std::sqrt((L.k + L.k1) / m.mass);
   const size_t N = m.t.size();
   if (m.kind == TestKind::decay) {
-    const double x0 = nuisance(fit, i, "x0"), off = nuisance(fit, i, "offset");
-    const double t_rel = nuisance(fit, i, "release_time"), drift = nuisance(fit, i, "drift");
+    const double x0 = fit.nuisance.at(i).get("x0"), off = fit.nuisance.at(i).get("offset");
+    const double t_rel = fit.nuisance.at(i).get("release_time"), drift = fit.nuisance.at(i).get("drift");
     RigDecaySolution<double> sol(pulled_out_setup(m.mass, L, x0), std::max(m.t.back() - t_rel, 1e-9));
     size_t hint = 0;
     for (size_t n = 0; n < N; ++n) {
@@ -74,7 +72,7 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
                   2 * s.sg_half + 1, (2 * s.sg_half + 1) * h * 1e3, s.stick_period * 1e3, F_noise, sigma * 1e6);
     s.note = buf;
   } else {
-    const double F_off = nuisance(fit, i, "force_offset"), phi = nuisance(fit, i, "f_init_fraction");
+    const double F_off = fit.nuisance.at(i).get("force_offset"), phi = fit.nuisance.at(i).get("f_init_fraction");
     const ForcedInput in = prepare_forced(m);
     el.branch_forces(in.x, phi * L.T0, [&](size_t n, double f) {
       s.f_fit.push_back(f);

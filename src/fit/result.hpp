@@ -28,6 +28,8 @@ struct Combination {  // an identifiable function of the parameters, e.g. k + k1
 struct NuisanceEstimate {
   std::string test;
   std::vector<std::pair<std::string, double>> values;  // name -> SI value
+  // Throws Error when the fit has no such nuisance value for this test.
+  double get(const std::string& name) const;
 };
 
 struct StartOutcome {

@@ -48,13 +48,6 @@ RigTrace simulate_decay_exact(const RigDecaySetup<double>& setup, std::span<cons
   return tr;
 }
 
-std::vector<double> simulate_decay_displacement(const RigDecaySetup<double>& setup, double t0, double h,
-                                                size_t count) {
-  RigDecaySolution<double> sol(setup, t0 + h * static_cast<double>(count));
-  std::vector<double> x(count);
-  sol.sample_uniform(t0, h, count, [&](size_t n, double v) { x[n] = v; });
-  return x;
-}
 
 // State y = [x, v, s]. Stick: sdot = 0, roots f - T0 (rising) and f + T0 (falling).
 // Slip(sigma): f = sigma T0 held exactly, sdot = v, root v (falling for slip+, rising for slip-).

@@ -22,8 +22,6 @@ struct RigTrace {
 std::vector<double> uniform_times(double duration, double rate);
 
 RigTrace simulate_decay_exact(const RigDecaySetup<double>& setup, std::span<const double> times);
-// Displacement only, on the uniform grid t0 + n h: the fast path of fits and benchmarks.
-std::vector<double> simulate_decay_displacement(const RigDecaySetup<double>& setup, double t0, double h, size_t count);
 
 struct CvodeRigStats {
   long steps = 0;

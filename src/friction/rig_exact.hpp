@@ -157,6 +157,19 @@ class RigDecaySolution {
     v = e * (pc.v0 * cw - (pc.w0sq * pc.y0 + pc.alpha * pc.v0) / pc.wd * sw);
   }
 
+  // First tau > after with v(tau) = 0, in closed form: v = e^{-alpha tau} R cos(wd tau + phi).
+  static T first_velocity_zero(const PhasePiece<T>& pc, double after) {
+    using std::atan2;
+    const T A = pc.v0, B = (pc.w0sq * pc.y0 + pc.alpha * pc.v0) / pc.wd;
+    const T phi = atan2(B, A);
+    // Zeros at wd tau + phi = pi/2 + n pi; pick the smallest tau > after.
+    T tau = (T(std::numbers::pi / 2) - phi) / pc.wd;
+    const double half = std::numbers::pi / value_of(pc.wd);
+    while (value_of(tau) - half > after) tau -= T(std::numbers::pi) / pc.wd;
+    while (value_of(tau) <= after) tau += T(std::numbers::pi) / pc.wd;
+    return tau;
+  }
+
  private:
   RigDecaySetup<T> su_;
   std::vector<PhasePiece<T>> pieces_;
@@ -184,19 +197,6 @@ class RigDecaySolution {
     return pc;
   }
 
-  // First tau > tiny with v(tau) = 0, in closed form: v = e^{-alpha tau} R cos(wd tau + phi).
-  static T first_velocity_zero(const PhasePiece<T>& pc, double after) {
-    using std::atan2;
-    const T A = pc.v0, B = (pc.w0sq * pc.y0 + pc.alpha * pc.v0) / pc.wd;
-    const T phi = atan2(B, A);
-    // Zeros at wd tau + phi = pi/2 + n pi; pick the smallest tau > after.
-    T tau = (T(std::numbers::pi / 2) - phi) / pc.wd;
-    const double half = std::numbers::pi / value_of(pc.wd);
-    while (value_of(tau) - half > after) tau -= T(std::numbers::pi) / pc.wd;
-    while (value_of(tau) <= after) tau += T(std::numbers::pi) / pc.wd;
-    return tau;
-  }
-
   // Stick: first tau where x reaches a slip level moving outward, or +inf if never before
   // tau_max. Writes which level was hit.
   bool find_breakaway(const PhasePiece<T>& pc, double tau_max, double& tau_hit, Phase& hit) const {
@@ -208,11 +208,10 @@ class RigDecaySolution {
     const double half = std::numbers::pi / d.wd;
     const double eps_t = 1e-12 * half;
     double a = 0.0;
-    double b = value_of(RigDecaySolution<double>::first_velocity_zero_d(d, eps_t));
+    double b = RigDecaySolution<double>::first_velocity_zero(d, eps_t);
     int misses = 0;
     while (a < tau_max) {
-      double ya, va, yb, vb;
-      RigDecaySolution<double>::state_in_piece(d, a, ya, va);
+      double yb, vb;
       RigDecaySolution<double>::state_in_piece(d, b, yb, vb);
       const double xb = d.xe + yb;
       // Direction of motion inside (a, b): the sign of v at the midpoint.
@@ -242,15 +241,15 @@ class RigDecaySolution {
       dg = v;
       return d.xe + y - level;
     };
-    double dga, dgb;
-    double ga = g(a, dga), gb = g(b, dgb);
+    double dga;
+    double ga = g(a, dga);
     double tau = 0.5 * (a + b);
     for (int it = 0; it < 200; ++it) {
       double dg;
       const double gt = g(tau, dg);
       if (gt == 0) return tau;
       if ((gt > 0) == (ga > 0)) a = tau, ga = gt;
-      else b = tau, gb = gt;
+      else b = tau;
       double next = dg != 0 ? tau - gt / dg : 0.5 * (a + b);
       if (!(next > a && next < b)) next = 0.5 * (a + b);
       if (std::abs(next - tau) <= 4 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(tau)) ||
@@ -258,7 +257,6 @@ class RigDecaySolution {
         return next;
       tau = next;
     }
-    (void)gb;
     return tau;
   }
 
@@ -305,12 +303,6 @@ class RigDecaySolution {
     }
     throw NumericalError("rig model: more than 100000 stick/slip events; parameters are degenerate");
   }
-
-  template <class U>
-  friend class RigDecaySolution;
-
- public:
-  static T first_velocity_zero_d(const PhasePiece<T>& pc, double after) { return first_velocity_zero(pc, after); }
 };
 
 }  // namespace uicfit

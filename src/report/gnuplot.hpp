@@ -23,7 +23,7 @@ struct Panel {
   std::vector<Series> series;
   bool three_d = false;
   double height = 1.0;  // relative
-  std::optional<std::pair<double, double>> xrange, yrange;
+  std::optional<std::pair<double, double>> xrange = {}, yrange = {};
 };
 
 struct Figure {

@@ -17,8 +17,17 @@ double LinkElement::force(double d, double ddot, double N) const {
 }
 
 void LinkElement::pull_out(double d, double N) {
+  start_at(0.0, 0.0, N);
+  follow(d, N);
+}
+
+void LinkElement::start_at(double d, double phi, double N) {
+  for (auto& b : branches_) b.mode = Phase::stick, b.s = d - phi * T0(b, N) / b.k1;
+}
+
+void LinkElement::follow(double d, double N) {
   for (auto& b : branches_) {
-    const double f = std::clamp(b.k1 * d, -T0(b, N), T0(b, N));
+    const double f = std::clamp(branch_force(b, d, N), -T0(b, N), T0(b, N));
     b.mode = Phase::stick;
     b.s = d - f / b.k1;
   }

@@ -42,6 +42,11 @@ class LinkElement {
   double force(double d, double ddot, double N) const;
   // Slider state of a quasi-static pull-out from the relaxed state to d.
   void pull_out(double d, double N);
+  // Every branch sticking at d with branch force phi T0 (|phi| <= 1).
+  void start_at(double d, double phi, double N);
+  // Stop operator: the branches follow a prescribed displacement step to d,
+  // f <- clamp(f + k1 (d - d_prev), -T0, T0).
+  void follow(double d, double N);
   // Roots: two per branch (stick: f - T0 rising, f + T0 falling; slip: ddot).
   void roots(double d, double ddot, double N, double* g) const;
   void root_directions(int* dirs) const;

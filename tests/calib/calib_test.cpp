@@ -154,7 +154,7 @@ TEST(Interrupted, KilledRunLeavesCompleteOutputs) {
         // output, never read. Every output file is complete.
         if (name.rfind(".", 0) == 0 && name.find(".tmp.") != std::string::npos) continue;
         if (e.path().extension() == ".json") {
-          EXPECT_NO_THROW((void)nlohmann::json::parse(test::slurp(e.path()))) << name;
+          EXPECT_NO_THROW({ const auto j = nlohmann::json::parse(test::slurp(e.path())); (void)j; }) << name;
           ++complete;
         }
       }
