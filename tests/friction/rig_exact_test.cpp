@@ -119,11 +119,14 @@ TEST(RigExact, FinalStickPeriodAndCoulombSlipHalfPeriod) {
   EXPECT_NEAR(ends[1] - ends[0], half, 2e-3 * half);
 }
 
-// Energy: initial elastic energy = final energy + T0 * (total slip distance) + int c v^2 dt.
+// Energy: initial elastic energy = final energy + T0 * (total slip distance) + int c v^2 dt
+// (+ with a static peak beta: every breakaway drops the branch force from beta T0 to T0, the
+// slider taking the branch spring's (beta^2 - 1) T0^2 / (2 k1)).
 TEST(RigExact, EnergyBalance) {
+  for (const double beta : {1.0, 1.3})
   for (const auto& c : rig_cases()) {
     const double t_end = 10.0;
-    RigDecaySolution<double> sol(pulled_out_setup(c.m, c.link, c.x0), t_end);
+    RigDecaySolution<double> sol(pulled_out_setup(c.m, c.link, c.x0, beta, beta), t_end);
     const auto& L = c.link;
     const auto& P = sol.pieces();
     double slip = 0, damper = 0;
@@ -150,13 +153,17 @@ TEST(RigExact, EnergyBalance) {
           }
       }
     }
-    const double f0 = UicLink<double>{L}.pulled_out_branch_force(c.x0);
+    const double f0 = sol.setup().f0;
     const double E0 = 0.5 * L.k * c.x0 * c.x0 + 0.5 * f0 * f0 / L.k1;
     double x, v, f;
     sol.eval(t_end, x, v, f);
     const double E1 = 0.5 * L.k * x * x + 0.5 * f * f / L.k1 + 0.5 * c.m * v * v;
-    const double lost = L.T0 * slip + damper;
-    EXPECT_NEAR((E0 - E1) / lost, 1.0, 1e-8) << c.name;
+    int breakaways = 0;
+    for (const auto& p : P) breakaways += p.phase != Phase::stick;
+    const double jumps = breakaways * (beta * beta - 1) * L.T0 * L.T0 / (2 * L.k1);
+    const double lost = L.T0 * slip + damper + jumps;
+    EXPECT_NEAR((E0 - E1) / lost, 1.0, 1e-8) << c.name << " beta " << beta;
+    if (beta > 1) EXPECT_GT(breakaways, 0) << c.name;
   }
 }
 
