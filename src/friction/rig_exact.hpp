@@ -93,17 +93,6 @@ class RigDecaySolution {
     return pc.phase;
   }
 
-  // Displacement at sample times t_i (sorted ascending, may start before 0).
-  template <class Times, class Out>
-  void sample(const Times& times, Out&& out) const {
-    size_t hint = 0;
-    T x, v, f;
-    for (size_t n = 0; n < times.size(); ++n) {
-      eval(T(times[n]), x, v, f, &hint);
-      out(n, x);
-    }
-  }
-
   // Displacement on a uniform grid tau_n = tau0 + n h (n = 0..count-1). Inside a piece,
   // y(tau) = Re(C e^{lambda tau}) with lambda = -alpha + i wd and C = y0 - i (v0 + alpha y0)/wd,
   // so consecutive samples follow w_{n+1} = w_n e^{lambda h}: one complex product per sample

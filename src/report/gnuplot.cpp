@@ -98,8 +98,10 @@ FigureFiles render(const Figure& fig, const fs::path& dir) {
   fs::create_directories(dir);
   const fs::path data = dir / (fig.name + ".dat"), script = dir / (fig.name + ".gp");
   std::ostringstream d;
+  // Figures of very long records stay light: every series keeps at most 20000 points.
   for (const auto& p : fig.panels)
-    for (const auto& s : p.series) {
+    for (const auto& full : p.series) {
+      const Series s = thin(full, 20000);
       d << "# " << s.title << "\n";
       for (size_t i = 0; i < s.x.size(); ++i) {
         d << format_double(s.x[i]) << " " << format_double(s.y[i]);

@@ -41,7 +41,8 @@ struct FigureFiles {
 
 FigureFiles render(const Figure& fig, const std::filesystem::path& dir);
 
-// Keeps every k-th sample so that no series carries more than `max_points` points.
+// Keeps every k-th sample so that no series carries more than `max_points` points (render
+// applies it to every series).
 Series thin(Series s, size_t max_points = 4000);
 
 }  // namespace uicfit::report

@@ -123,6 +123,19 @@ TEST(Report, PagesFiguresAndLinks) {
   fs::remove_all(dir);
 }
 
+TEST(Report, LongSeriesAreThinnedInTheFigureData) {
+  const auto dir = test::scratch_dir("thin");
+  report::Series big{"big", {}, {}, {}, "lines", 0};
+  for (int i = 0; i < 100000; ++i) big.x.push_back(i), big.y.push_back(std::sin(i * 1e-3));
+  const auto out = report::render(report::Figure{"big", "", {report::Panel{"", "x", "y", "", {big}}}}, dir);
+  ASSERT_TRUE(out.ok) << out.error;
+  const std::string dat = test::slurp(dir / "big.dat");
+  const auto lines = std::count(dat.begin(), dat.end(), '\n');
+  EXPECT_LE(lines, 20005);
+  EXPECT_GE(lines, 19000);
+  fs::remove_all(dir);
+}
+
 TEST(Report, AFigureThatCannotBeMadeIsSaid) {
   const auto dir = test::scratch_dir("nofig");
   report::Figure f{"bad", "", {report::Panel{"", "x", "y", "", {{"s", {0, 1}, {0, 1}, {}, "nonsense-style", 0}}}}};
