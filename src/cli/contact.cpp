@@ -28,11 +28,13 @@ int run_table(const ContactOptions& o) {
   std::cerr << "contact geometry of " << wheel->name() << " on " << rail->name() << ", |y| <= " << o.y_max * 1e3 << " mm ...\n";
   const contact::ContactGeometry g(wheel, rail, s);
   std::string csv = "y,roll,yc_right,yc_left,r_right,r_left,angle_right,angle_left,A_right,B_right,A_left,B_left\n";
-  for (const auto& c : g.table(o.y_max, o.step))
-    csv += format_double(c.y) + "," + format_double(c.roll) + "," + format_double(c.yc_right) + "," + format_double(c.yc_left) +
-           "," + format_double(c.r_right) + "," + format_double(c.r_left) + "," + format_double(c.angle_right) + "," +
-           format_double(c.angle_left) + "," + format_double(c.A_right) + "," + format_double(c.B_right) + "," +
-           format_double(c.A_left) + "," + format_double(c.B_left) + "\n";
+  for (const auto& c : g.table(o.y_max, o.step)) {
+    csv += format_double(c.y) + "," + format_double(c.roll);
+    for (auto f : {&contact::PointGeometry::yc, &contact::PointGeometry::r, &contact::PointGeometry::angle})
+      csv += "," + format_double(c.right.p[0].*f) + "," + format_double(c.left.p[0].*f);
+    for (const auto* w : {&c.right, &c.left}) csv += "," + format_double(w->p[0].A) + "," + format_double(w->p[0].B);
+    csv += "\n";
+  }
   io::write_file_atomic(o.out, csv);
   std::cout << "equivalent conicity (harmonic linearisation):\n  amplitude [mm]   tan(gamma_e) [-]\n";
   for (double A : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) std::printf("  %6.1f           %.4f\n", A, g.equivalent_conicity(A * 1e-3));

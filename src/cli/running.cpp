@@ -246,8 +246,9 @@ void add_wagon_running(CLI::App* wg, Action& run) {
       "The wagon running at constant speed on tangent or curved track, with an optional lateral\n"
       "alignment irregularity. Writes per sample: t [s], track position s [m], speed V [m/s], body\n"
       "motion [m, rad], wheelset lateral (absolute ws_y and relative to the track ws_u) [m] and yaw\n"
-      "[rad], per wheel Q, Y [N] and Y/Q [-] (Y positive pushing the rail outward), normal force N\n"
-      "[N] and contact angle [rad], the track shift force sumY per wheelset [N], and per box the\n"
+      "[rad], per wheel Q, Y [N] and Y/Q [-] (EN 14363: Y the force of the wheel on the rail,\n"
+      "positive outward on each wheel), normal force N [N] and contact angle [rad], the track shift\n"
+      "force sumY per wheelset [N] (the wheelset's force on the track, positive to the left), and per box the\n"
       "link forces [N] and phases (0 stick, 1 slip+, -1 slip-). A summary JSON beside it: maximum\n"
       "amplitudes, Y/Q, sum Y against the EN 14363 limit, dominant frequency, and whether it hunts.");
   shared_options(rn, *o);

@@ -9,8 +9,10 @@
 namespace uicfit::contact {
 
 namespace {
-constexpr double kStep = 0.05;  // mm, sampling of the wheel profile
-}
+constexpr double kStep = 0.05;       // mm, sampling of the wheel profile
+constexpr double kRollRange = 0.03;  // rad, bracket of the roll bisection
+}  // namespace
+
 
 ContactGeometry::ContactGeometry(std::shared_ptr<const Profile> wheel, std::shared_ptr<const Profile> rail, TrackSettings s)
     : wheel_(std::move(wheel)), rail_(std::move(rail)), s_(s) {
@@ -24,10 +26,10 @@ ContactGeometry::ContactGeometry(std::shared_ptr<const Profile> wheel, std::shar
     rail_Z_.push_back(u * std::sin(d) + h * std::cos(d));
   }
   for (double S = wheel_->y_min(); S <= wheel_->y_max(); S += kStep) wheel_S_.push_back(S), wheel_w_.push_back(wheel_->z(-S));
-  // Place the right rail so that its gauge point (14 mm below its top, gauge side) lies at
-  // gauge/2: with the crown at Y = c, search along the gauge face.
+  // Place the right rail so that its gauge point (14 mm below its top, the highest point of the
+  // canted head, on the gauge side) lies at gauge/2: search along the gauge face.
   rail_offset_ = 0;
-  const double top = rail_z(0.0, true);
+  const double top = *std::max_element(rail_Z_.begin(), rail_Z_.end());
   double Y = 0;
   for (double u = 0; u > -60; u -= 0.001) {
     if (rail_z(u, true) < top - 14.0) {
@@ -46,6 +48,10 @@ double ContactGeometry::rail_z(double Y, bool right) const {
   const size_t i = static_cast<size_t>(it - rail_Y_.begin()) - 1;
   const double a = (Yr - rail_Y_[i]) / (rail_Y_[i + 1] - rail_Y_[i]);
   return (1 - a) * rail_Z_[i] + a * rail_Z_[i + 1];
+}
+
+double ContactGeometry::rail_slope(double Y, bool right) const {
+  return (rail_z(Y + 0.05, right) - rail_z(Y - 0.05, right)) / 0.1;
 }
 
 // Curvature of a height function from central differences: kappa = z'' / (1 + z'^2)^{3/2}.
@@ -67,50 +73,66 @@ double ContactGeometry::wheel_curvature(double S) const {
   return -curvature([&](double s) { return wheel_->z(-s); }, S, 0.3);
 }
 
-ContactGeometry::Side ContactGeometry::side(double y, double roll, bool right, double z) const {
-  // Wheel surface: profile height w(S) is a radius increase; right wheel S = Y - 750 mm (taping
-  // line 70 mm from the flange back), left mirrored. Wheelset frame shifted by y and rolled.
-  const double taping = 0.5 * s_.flange_back * 1e3 + 70.0;
-  Side best{1e300, 0, 0, 0, 0};
+// The deepest point of one wheel (gap at z = 0). Right wheel: Yw = 750 mm + S (taping line
+// 70 mm outside the flange back), left mirrored.
+ContactGeometry::Candidate ContactGeometry::side(double y, double roll, bool right, double yaw) const {
+  const double taping = 0.5 * s_.flange_back * 1e3 + 70.0, r0 = s_.r0 * 1e3;
+  const double c = std::cos(roll), sn = std::sin(roll);
+  Candidate best;
   for (size_t k = 0; k < wheel_S_.size(); ++k) {
     // S along the closed form's coordinate (flange at negative S, towards the track centre).
-    const double S = wheel_S_[k], w = wheel_w_[k];
+    const double S = wheel_S_[k], w = wheel_w_[k], R = r0 + w;
     const double Yw = right ? taping + S : -(taping + S);
-    const double Yt = y + Yw, Zt = z - w + roll * Yw;  // small roll angle; wheel bottom at z - w
+    double Yt = y + Yw * c + R * sn, Zt = r0 + Yw * sn - R * c;
+    if (yaw != 0.0) {
+      const double cy = std::cos(yaw), sy = std::sin(yaw);
+      double th = 0;
+      for (int it = 0; it < 3; ++it) {
+        const double Y1 = Yw * c + R * std::cos(th) * sn;
+        const double Yp = y + R * std::sin(th) * sy + Y1 * cy, s = rail_slope(Yp, right);
+        th = std::atan(s * sy / (c + s * sn * cy));
+      }
+      const double Y1 = Yw * c + R * std::cos(th) * sn;
+      Yt = y + R * std::sin(th) * sy + Y1 * cy;
+      Zt = r0 + Yw * sn - R * std::cos(th) * c;
+    }
     const double gap = Zt - rail_z(Yt, right);
-    if (gap < best.gap) best = {gap, Yt, 0, w, S};
+    if (gap < best.gap) best = {gap, Yt, S, w};
   }
   return best;
 }
 
-ContactPoint ContactGeometry::solve(double y_m) const {
+PointGeometry ContactGeometry::point(const Candidate& c, bool right) const {
+  PointGeometry p;
+  p.yc = c.Y * 1e-3;
+  p.r = s_.r0 + c.w * 1e-3;
+  // Contact angle from the rail surface slope at the contact point (track coordinates).
+  p.angle = right ? std::atan(rail_slope(c.Y, true)) : -std::atan(rail_slope(c.Y, false));
+  p.A = 0.5 / p.r;
+  p.B = 0.5e3 * (rail_curvature(c.Y, right) + wheel_curvature(c.S));
+  return p;
+}
+
+ContactPoint ContactGeometry::solve(double y_m, double yaw) const {
   const double y = y_m * 1e3;
-  auto gaps = [&](double roll, double& gr, double& gl, Side& R, Side& L) {
-    R = side(y, roll, true, 0.0), L = side(y, roll, false, 0.0);
-    gr = R.gap, gl = L.gap;
-  };
   // Bisection on the roll for equal gaps (then the common vertical shift closes both).
-  double lo = -0.02, hi = 0.02, gr, gl;
-  Side R, L;
+  double lo = -kRollRange, hi = kRollRange;
+  Candidate R, L;
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
-    gaps(mid, gr, gl, R, L);
-    ((gr - gl) > 0 ? hi : lo) = mid;
+    R = side(y, mid, true, yaw), L = side(y, mid, false, yaw);
+    ((R.gap - L.gap) > 0 ? hi : lo) = mid;
   }
   const double roll = 0.5 * (lo + hi);
-  gaps(roll, gr, gl, R, L);
+  R = side(y, roll, true, yaw), L = side(y, roll, false, yaw);
   ContactPoint c;
   c.y = y_m, c.roll = roll;
-  c.z = -gr * 1e-3;  // the common drop that closes both gaps
-  c.yc_right = R.y_contact * 1e-3, c.yc_left = L.y_contact * 1e-3;
-  c.r_right = s_.r0 + R.z_w_at * 1e-3, c.r_left = s_.r0 + L.z_w_at * 1e-3;
-  // Contact angle from the rail surface slope at the contact point (track coordinates).
-  auto slope = [&](double Y, bool right) { return (rail_z(Y + 0.05, right) - rail_z(Y - 0.05, right)) / 0.1; };
-  c.angle_right = std::atan(slope(R.y_contact, true));
-  c.angle_left = -std::atan(slope(L.y_contact, false));
-  c.A_right = 0.5 / c.r_right, c.A_left = 0.5 / c.r_left;
-  c.B_right = 0.5e3 * (rail_curvature(R.y_contact, true) + wheel_curvature(R.S));
-  c.B_left = 0.5e3 * (rail_curvature(L.y_contact, false) + wheel_curvature(L.S));
+  c.z = -R.gap * 1e-3;  // the common drop that closes both gaps
+  c.right.p[0] = point(R, true), c.left.p[0] = point(L, false);
+  c.right.p[0].share = c.left.p[0].share = 1.0;
+  // One point per wheel: the second slot repeats the first, unloaded.
+  c.right.p[1] = c.right.p[0], c.left.p[1] = c.left.p[0];
+  c.right.p[1].share = c.left.p[1].share = 0.0;
   return c;
 }
 
@@ -126,7 +148,7 @@ double ContactGeometry::equivalent_conicity(double A) const {
   for (int i = 0; i < n; ++i) {
     const double th = (i + 0.5) * std::numbers::pi / n;
     const auto c = solve(A * std::sin(th));
-    s += (c.r_right - c.r_left) * std::sin(th);
+    s += (c.right.p[0].r - c.left.p[0].r) * std::sin(th);
   }
   const double dr1 = 2.0 / std::numbers::pi * s * std::numbers::pi / n;
   return dr1 / (2 * A);

@@ -1,10 +1,22 @@
 #pragma once
-// Contact geometry of a rigid wheelset on two rails, against its lateral displacement y:
-// rails canted inward by `cant` (1:40 default), gauge measured 14 mm below the top of rail,
-// wheel profiles placed with their flange backs at +/- flange_back/2. For each y the wheelset
-// roll phi is found such that both wheels touch (vertical gap closed on both sides, bisection
-// on the gap difference); the contact point on each side is where the vertical gap is least.
+// Contact geometry of a wheelset on two rails, against its lateral displacement y: rails canted
+// inward by `cant` (1:40 default), gauge measured 14 mm below the top of rail, wheel profiles
+// placed with their flange backs at +/- flange_back/2.
+//
+// The wheelset is a rigid body: a wheel point at lateral position Yw and radius R = r0 + w(S)
+// (below the axle) is placed, under the roll phi and the lift z of the axle, at
+//   Y = y + Yw cos phi + R sin phi,   Z = z + r0 + Yw sin phi - R cos phi   (track frame, exact),
+// so a roll shifts the low points of the wheels laterally by about R phi as well as vertically.
+// A yaw angle psi (used by benchmarks; the running model's table is at psi = 0) turns each wheel
+// circle about the vertical: its point at angle theta from the bottom lies at
+// x = R sin(theta) cos(psi) - Y1 sin(psi), Y = y + R sin(theta) sin(psi) + Y1 cos(psi) with Y1 the
+// rolled lateral position, and the deepest point of each circle, where the gap's derivative in
+// theta vanishes, leads the axle: tan(theta) = s sin(psi) / (cos(phi) + s sin(phi) cos(psi)),
+// s the rail slope there.
+// The roll is found such that both wheels touch (the deepest point of each wheel at equal
+// height, bisection on the gap difference): one rigid contact point per wheel.
 // Lengths in m at this interface; the profiles work in mm inside.
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -19,34 +31,52 @@ struct TrackSettings {
   double r0 = 0.46;            // m, nominal rolling radius at the taping line
 };
 
+// One contact point of one wheel.
+struct PointGeometry {
+  double yc = 0;     // m, lateral contact position in the track (from its centre)
+  double r = 0;      // m, rolling radius
+  double angle = 0;  // rad, contact angle (positive: flange side rising)
+  // 1/m, Hertz relative curvatures: A in the rolling direction (1 / 2r, the rail being
+  // straight), B across it (half the sum of the rail head's and the wheel profile's curvatures,
+  // a concave wheel counting negative).
+  double A = 0, B = 0;
+  double share = 0;  // -, this point's part of the wheel's vertical load (1 alone, 0 unloaded)
+};
+
+// Up to two contact points per wheel, as the ContactTable and the running model carry them; the
+// rigid geometry fills point 0 (share 1) and leaves point 1 unloaded (share 0).
+struct WheelGeometry {
+  std::array<PointGeometry, 2> p;
+  // The load-weighted point (for one-number summaries: rolling radius, contact position).
+  double r() const { return p[0].share * p[0].r + p[1].share * p[1].r; }
+  double yc() const { return p[0].share * p[0].yc + p[1].share * p[1].yc; }
+};
+
 struct ContactPoint {
-  double y;              // m, lateral wheelset displacement
-  double roll;           // rad, wheelset roll
-  double z;              // m, height of the wheelset centre (0: both wheels touching with the axle at the nominal height)
-  double yc_right, yc_left;  // m, lateral contact positions in the track (from its centre)
-  double r_right, r_left;    // m, rolling radii
-  double angle_right, angle_left;  // rad, contact angles (positive: flange side rising)
-  // 1/m, Hertz relative curvatures at each contact: A in the rolling direction (1 / 2r, the rail
-  // being straight), B across it (half the sum of the rail head's and the wheel profile's
-  // curvatures, a concave wheel counting negative).
-  double A_right, B_right, A_left, B_left;
+  double y;     // m, lateral wheelset displacement
+  double roll;  // rad, wheelset roll (positive lifts the right wheel)
+  double z;     // m, height of the wheelset centre (0: both wheels touching with the axle at the nominal height)
+  WheelGeometry right, left;
 };
 
 class ContactGeometry {
  public:
   ContactGeometry(std::shared_ptr<const Profile> wheel, std::shared_ptr<const Profile> rail, TrackSettings s);
-  ContactPoint solve(double y) const;
+  ContactPoint solve(double y, double yaw = 0.0) const;  // m, rad
   std::vector<ContactPoint> table(double y_max, double step) const;
-  // Equivalent conicity (harmonic linearisation, EN 15302 style): for y = A sin(theta),
-  // tan gamma_e = dr1 / (2 A), dr1 = (2/pi) int_0^pi (r_right - r_left)(A sin theta) sin theta dtheta.
+  // Equivalent conicity (harmonic linearisation, EN 15302 style): for
+  // y = A sin(theta), tan gamma_e = dr1 / (2 A),
+  // dr1 = (2/pi) int_0^pi (r_right - r_left)(A sin theta) sin theta dtheta.
   double equivalent_conicity(double amplitude) const;
 
  private:
-  struct Side {
-    double gap, y_contact, slope, z_w_at, S;  // mm
+  struct Candidate {
+    double gap = 1e300, Y = 0, S = 0, w = 0;  // mm
   };
-  Side side(double y_mm, double roll, bool right, double z_mm) const;
+  Candidate side(double y_mm, double roll, bool right, double yaw = 0.0) const;
+  PointGeometry point(const Candidate& c, bool right) const;
   double rail_z(double Y_mm, bool right) const;  // rail surface height (mm, up) in track coordinates
+  double rail_slope(double Y_mm, bool right) const;
   double rail_curvature(double Y_mm, bool right) const;  // 1/mm, convex positive
   double wheel_curvature(double S_mm) const;             // 1/mm, of the tread seen from the rail, convex positive
   std::shared_ptr<const Profile> wheel_, rail_;

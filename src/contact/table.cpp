@@ -16,27 +16,23 @@
 namespace uicfit::contact {
 
 namespace {
-// Row layout: roll, z, then per wheel (right, left): yc, r, delta, a1, b1, C11, C22, C23.
-constexpr size_t kRight = 2, kLeft = 10;
+// Row layout: roll, z, then per wheel (right, left) and point (tread, flange):
+// yc, r, delta, a1, b1, C11, C22, C23, share.
+constexpr size_t kP = ContactTable::kPointCols;
+constexpr size_t kRight = 2, kLeft = 2 + 2 * kP;
 
-// Hertz needs theta >= 10 degrees, i.e. B/A within [1/131, 131]; nearly conformal contacts
-// (B -> 0 on a worn or hollow tread) are clamped there and counted.
-bool clamp_curvatures(double A, double& B) {
-  const double lim = 131.0;
-  const double lo = A / lim, hi = A * lim;
-  if (B >= lo && B <= hi) return false;
-  B = std::clamp(B, lo, hi);
-  return true;
+size_t fill_point(ContactTable::Row& row, size_t o, const PointGeometry& g, const Material& m) {
+  double B = g.B;
+  const bool clamped = clamp_hertz_curvatures(g.A, B);
+  const Ellipse e = hertz_ellipse(g.A, B, 1.0, m.E, m.nu);
+  const KalkerCoefficients C = kalker(e.a, e.b, m.nu);
+  const double v[kP] = {g.yc, g.r, g.angle, e.a, e.b, C.C11, C.C22, C.C23, g.share};
+  std::copy(std::begin(v), std::end(v), row.begin() + static_cast<long>(o));
+  return clamped && g.share > 0 ? 1 : 0;
 }
 
-size_t fill_wheel(ContactTable::Row& row, size_t o, double yc, double r, double delta, double A, double B,
-                  const Material& m) {
-  const bool clamped = clamp_curvatures(A, B);
-  const Ellipse e = hertz_ellipse(A, B, 1.0, m.E, m.nu);
-  const KalkerCoefficients C = kalker(e.a, e.b, m.nu);
-  const double v[8] = {yc, r, delta, e.a, e.b, C.C11, C.C22, C.C23};
-  std::copy(std::begin(v), std::end(v), row.begin() + static_cast<long>(o));
-  return clamped ? 1 : 0;
+size_t fill_wheel(ContactTable::Row& row, size_t o, const WheelGeometry& w, const Material& m) {
+  return fill_point(row, o, w.p[0], m) + fill_point(row, o + kP, w.p[1], m);
 }
 
 // The row at -y from the row at y: roll and the lateral contact positions change sign, the
@@ -45,8 +41,8 @@ ContactTable::Row mirror_row(const ContactTable::Row& r, bool derivative) {
   const double s = derivative ? -1.0 : 1.0;
   ContactTable::Row m;
   m[0] = -s * r[0], m[1] = s * r[1];
-  for (size_t j = 0; j < 8; ++j) {
-    const double sign = j == 0 ? -s : s;  // j = 0: yc
+  for (size_t j = 0; j < 2 * kP; ++j) {
+    const double sign = j % kP == 0 ? -s : s;  // yc
     m[kRight + j] = sign * r[kLeft + j];
     m[kLeft + j] = sign * r[kRight + j];
   }
@@ -92,8 +88,7 @@ ContactTable ContactTable::build(const ContactGeometry& g, const Material& m, do
       const ContactPoint c = g.solve(step * static_cast<double>(k));
       Row& r = rows[half + k];
       r[0] = c.roll, r[1] = c.z;
-      clamped[half + k] += fill_wheel(r, kRight, c.yc_right, c.r_right, c.angle_right, c.A_right, c.B_right, m);
-      clamped[half + k] += fill_wheel(r, kLeft, c.yc_left, c.r_left, c.angle_left, c.A_left, c.B_left, m);
+      clamped[half + k] += fill_wheel(r, kRight, c.right, m) + fill_wheel(r, kLeft, c.left, m);
     }
   };
   std::vector<std::thread> pool;
@@ -131,7 +126,10 @@ void ContactTable::eval(double y, Row& val, Row* der) const {
 }
 
 WheelsetContact ContactTable::unpack(const Row& r) {
-  auto wheel = [&](size_t o) { return WheelContact{r[o], r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], r[o + 6], r[o + 7]}; };
+  auto point = [&](size_t o) {
+    return PointContact{r[o], r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], r[o + 6], r[o + 7], r[o + 8]};
+  };
+  auto wheel = [&](size_t o) { return WheelContact{{point(o), point(o + kP)}}; };
   return {r[0], r[1], wheel(kRight), wheel(kLeft)};
 }
 
@@ -195,7 +193,7 @@ ContactTable ContactTable::parse(const std::string& text, const std::string& key
 
 std::string contact_table_key(const Profile& wheel, const Profile& rail, const TrackSettings& s, const Material& m,
                               double y_max, double step) {
-  std::string d = "uicfit contact table v1\n";
+  std::string d = "uicfit contact table v2\n";
   for (const Profile* p : {&wheel, &rail}) {
     d += p->name() + "\n";
     for (double y = p->y_min(); y <= p->y_max(); y += 0.1) d += format_double(p->z(y)) + ",";

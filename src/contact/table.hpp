@@ -26,12 +26,18 @@ struct Material {
   double G() const { return E / (2 * (1 + nu)); }  // Pa, shear modulus
 };
 
-struct WheelContact {
+struct PointContact {
   double yc;              // m, lateral contact position in the track (geometry frame)
   double r;               // m, rolling radius
   double delta;           // rad, contact angle (positive: rising towards the flange)
   double a1, b1;          // m N^(-1/3), Hertz semi-axes at 1 N (a along the rolling direction)
   double C11, C22, C23;   // -, Kalker's linear coefficients
+  double share;           // -, part of the wheel's vertical load at the reference load (0: no contact)
+};
+
+// Up to two points per wheel; the rigid geometry loads point 0 only (point 1 has share 0).
+struct WheelContact {
+  std::array<PointContact, 2> p;
 };
 
 struct WheelsetContact {
@@ -42,7 +48,7 @@ struct WheelsetContact {
 
 class ContactTable {
  public:
-  static constexpr size_t kCols = 2 + 2 * 8;
+  static constexpr size_t kPointCols = 9, kCols = 2 + 4 * kPointCols;
   using Row = std::array<double, kCols>;
 
   ContactTable(double y_max, double step, std::vector<Row> rows);
@@ -58,7 +64,7 @@ class ContactTable {
   double y_max() const { return y_max_; }
   double step() const { return h_; }
   const std::vector<Row>& rows() const { return v_; }
-  // Number of grid points where the Hertz angle had to be clamped to the table's 10 degrees
+  // Number of contact points where the Hertz angle had to be clamped to 10 degrees
   // (very elongated ellipses near conformal contact).
   size_t clamped() const { return clamped_; }
 

@@ -425,14 +425,16 @@ WagonTrace FreightWagon::run_from(const RunSettings& rs, Suspension s, std::vect
     for (BodyDof d : {kY, kZ, kRoll, kYaw, kX, kPitch}) row.push_back(y[kQ + d]);
     for (size_t w = 0; w < 2; ++w) {
       const double* q = y + kW0 + 2 * kWheelsetDofs * w;
-      row.insert(row.end(), {q[kWy], q[kWyaw], E.wt[w].u, E.wt[w].psi, E.contact[w].Fy});
+      // sum Y: the force of the wheelset on the track, +y (left).
+      row.insert(row.end(), {q[kWy], q[kWyaw], E.wt[w].u, E.wt[w].psi, -E.contact[w].Fy});
     }
     for (size_t w = 0; w < 2; ++w)
       for (size_t j = 0; j < 2; ++j) {
         const WheelForces& f = E.contact[w].wheel[j];
-        // Y/Q with Y the force of the wheel on the rail, positive outward (towards the field side).
+        // Y (EN 14363): the force of the wheel on the rail, positive outward (towards the field
+        // side); f.Y is the rail's force on the wheel in +y (left).
         const double out = (j == 0 ? -1.0 : 1.0) * f.Y;
-        row.insert(row.end(), {f.Q, f.Y, f.Q > 0 ? out / f.Q : 0.0, f.N, f.delta});
+        row.insert(row.end(), {f.Q, out, f.Q > 0 ? out / f.Q : 0.0, f.N, f.delta});
       }
     for (size_t i = 0; i < 4; ++i)
       row.insert(row.end(), {E.F_lat[i], E.F_long[i], phase_code(s.boxes[i].lateral.branches()[0].mode),

@@ -13,7 +13,6 @@ namespace uicfit::wagon {
 
 ContactSettings contact_settings(const WagonParams& p) {
   ContactSettings s;
-  s.r0 = p.r0;
   s.mu = p.mu_wr;
   s.material = {p.E, p.nu};
   s.law = p.creep_law == "polach" ? CreepLaw::polach : (p.creep_law == "linear" ? CreepLaw::linear : CreepLaw::she);

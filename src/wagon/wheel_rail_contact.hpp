@@ -3,24 +3,27 @@
 // half the wheelset weight plus the vertical spring force of the axle box on that side.
 //
 // Running (wagon frame: x forward, y left, z up; wheel j = left (sigma = +1) or right (-1)):
-// the rigid wheelset at lateral displacement u from the track centre line takes its roll, height,
-// contact points, radii r_j, contact angles delta_j and contact-ellipse data from the
-// ContactTable. With the nominal spin Omega = V / r0, the yaw angle psi relative to the track,
-// the absolute yaw rate w_z (the curve's V kappa included) and the contact's lateral offset e_j
-// from the wheelset centre, the creepages are
-//   xi_x   = (1 - r_j / r0) - e_j w_z / V
-//   xi_eta = (udot + r_j phidot_w - V psi) / (V cos delta_j)       (in the contact plane)
-//   phi    = (w_z cos delta_j) / V - sigma_j sin delta_j / r0      (spin, 1/m)
+// the wheelset at lateral displacement u from the track centre line takes its roll, height and,
+// per wheel, up to two contact points p (tread and flange) with their radii r_p, contact angles
+// delta_p, contact-ellipse data and vertical-load shares s_p from the ContactTable. With the
+// reference radius r_c (the centred wheelset's rolling radius, so that a centred wheelset on
+// tangent track rolls without longitudinal creep), the nominal spin Omega = V / r_c, the yaw
+// angle psi relative to the track, the absolute yaw rate w_z (the curve's V kappa included) and
+// the contact's lateral offset e_p from the wheelset centre, the creepages are
+//   xi_x   = (1 - r_p / r_c) - e_p w_z / V
+//   xi_eta = (udot + r_p phidot_w - V psi) / (V cos delta_p)       (in the contact plane)
+//   phi    = (w_z cos delta_p) / V - sigma_j sin delta_p / r_c      (spin, 1/m)
 // (the contact point cannot leave the rail surface, hence the 1 / cos delta). The creep forces
 // (Fx, F_eta) follow from Kalker's coefficients with Shen-Hedrick-Elkins saturation, Polach, or
-// linear. In the wagon frame the rail acts on wheel j with
-//   Y_j = F_eta cos delta_j - sigma_j N_j sin delta_j,   Q_j = sigma_j F_eta sin delta_j + N_j cos delta_j,
+// linear. In the wagon frame the rail acts on wheel j through each point with
+//   Y_p = F_eta cos delta_p - sigma_j N_p sin delta_p,   Q_p = sigma_j F_eta sin delta_p + N_p cos delta_p,
 // and the vertical loads come from the wheelset's vertical and roll balance under the box forces
 // P_j at +/- b and its weight (its vertical and roll motion follow the table: constraints):
 //   Q_L + Q_R = P_L + P_R + m_w g,   e (Q_L - Q_R) = b (P_L - P_R),   e = (e_L - e_R) / 2,
-// the roll moment of the lateral contact forces left out, as in table-based models: with one
-// contact point per wheel a flange contact would otherwise have to carry the whole axle load.
-// Then N_j = (Q_j - sigma_j F_eta sin delta_j) / cos delta_j. The creep forces depend on N
+// with e_j the load-weighted contact offset of wheel j; the roll moment of the lateral contact
+// forces is left out, as in table-based models. A wheel's load is shared between its points as
+// the table's elastic (Hertz) solution at the reference load shares it: Q_p = s_p Q_j, so
+// N_p = (s_p Q_j - sigma_j F_eta,p sin delta_p) / cos delta_p. The creep forces depend on N
 // (saturation, ellipse size): two fixed-point passes, starting from N without creep forces,
 // keep the right-hand side a smooth function of the state; the reported N closes the vertical
 // balance with the final creep forces.
@@ -35,7 +38,6 @@ namespace uicfit::wagon {
 enum class CreepLaw { linear, she, polach };
 
 struct ContactSettings {
-  double r0 = 0.46;  // m, nominal rolling radius
   double mu = 0.3;   // -, wheel-rail friction coefficient
   contact::Material material;
   CreepLaw law = CreepLaw::she;
@@ -49,11 +51,20 @@ struct WheelsetKinematics {
   double P_left, P_right; // N, vertical axle-box forces pressing the wheelset down
 };
 
-struct WheelForces {
-  double N, Q, Y;            // N: normal force, vertical load, lateral force of the rail on the wheel
+// One contact point of one wheel.
+struct PointForces {
+  double N, Q, Y;            // N: normal force, vertical load, lateral force of the rail on the wheel (+y)
   double Fx, F_eta;          // N: creep forces (longitudinal, lateral in the contact plane)
   double xi_x, xi_eta, spin; // -, -, 1/m
   double delta, r, e;        // rad, m, m (lateral contact offset from the wheelset centre)
+  double share;              // -, part of the wheel's vertical load
+};
+
+// A wheel: the sums over its points, and the points (0 tread, 1 flange).
+struct WheelForces {
+  double N, Q, Y, Fx;        // N: normal (sum), vertical load, lateral force of the rail on the wheel (+y), longitudinal
+  double delta;              // rad, contact angle of the point with the larger normal force
+  std::array<PointForces, 2> p;
 };
 
 struct WheelsetForces {
@@ -71,8 +82,7 @@ class WheelRailContact {
   WheelRailContact() = default;
   explicit WheelRailContact(double wheelset_weight) : weight_(wheelset_weight) {}
   WheelRailContact(double wheelset_weight, double box_half_track, std::shared_ptr<const contact::ContactTable> table,
-                   ContactSettings s)
-      : weight_(wheelset_weight), b_(box_half_track), table_(std::move(table)), s_(s) {}
+                   ContactSettings s);
 
   // Q (N) on the left and right wheel at standstill from the vertical box forces (N).
   std::array<double, 2> standstill_wheel_loads(double box_left, double box_right) const {
@@ -82,22 +92,24 @@ class WheelRailContact {
   bool running() const { return table_ != nullptr; }
   const contact::ContactTable& table() const { return *table_; }
   const ContactSettings& settings() const { return s_; }
+  double reference_radius() const { return r_c_; }  // m, the centred wheelset's rolling radius
   WheelsetPose pose(double u) const;
   WheelsetForces forces(const WheelsetKinematics& k) const;
 
  private:
-  struct Wheel {
-    double sigma, r, delta, e, a1, b1;
+  struct Point {
+    double sigma, r, delta, e, a1, b1, share;
     contact::KalkerCoefficients C;
     double cd, sd;  // cos delta, sin delta (every force projection needs them)
   };
-  // The contacts in the wagon frame from the table at y = -u.
+  using Wheel = std::array<Point, 2>;
+  // The contacts in the wagon frame from the table at y = -u (shares normalised to sum 1).
   static std::array<Wheel, 2> wheels(const contact::WheelsetContact& T, double u);
-  void creep(const Wheel& w, const WheelsetKinematics& k, double phidot, double N, WheelForces& out) const;
-  std::array<double, 2> normal_forces(const std::array<Wheel, 2>& w, const WheelsetKinematics& k,
-                                      const std::array<double, 2>& F_eta) const;
+  void creep(const Point& w, const WheelsetKinematics& k, double phidot, double N, PointForces& out) const;
+  using PointLoads = std::array<std::array<double, 2>, 2>;  // [wheel][point]
+  PointLoads normal_forces(const std::array<Wheel, 2>& w, const WheelsetKinematics& k, const PointLoads& F_eta) const;
 
-  double weight_ = 0, b_ = 1.0;
+  double weight_ = 0, b_ = 1.0, r_c_ = 0.46;
   std::shared_ptr<const contact::ContactTable> table_;
   ContactSettings s_;
 };

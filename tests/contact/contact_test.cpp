@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "contact/creep.hpp"
 #include "contact/hertz.hpp"
@@ -40,17 +42,72 @@ TEST(Kalker, AsymptotesJoinTheTable) {
 
 TEST(Hertz, SphereOnPlaneClosedForm) {
   const double E = 2.1e11, nu = 0.28, R = 0.46, N = 1e5;
-  const auto e = hertz_ellipse(1 / (2 * R), 1 / (2 * R), N, E, nu);
+  const auto h = hertz(1 / (2 * R), 1 / (2 * R), N, E, nu);
   const double a = std::cbrt(3 * N * R * (1 - nu * nu) / (2 * E));
-  EXPECT_NEAR(e.a, a, 1e-12);
-  EXPECT_NEAR(e.b, a, 1e-12);
-  double m, n;
-  hertz_mn(47.5, m, n);  // between table entries
-  EXPECT_NEAR(m, 0.5 * (1.926 + 1.754), 1e-12);
-  EXPECT_NEAR(n, 0.5 * (0.604 + 0.641), 1e-12);
-  // Ellipse area grows as N^(2/3).
-  const auto e2 = hertz_ellipse(1.0, 3.0, 8 * N, E, nu), e1 = hertz_ellipse(1.0, 3.0, N, E, nu);
+  EXPECT_NEAR(h.a, a, 1e-12);
+  EXPECT_NEAR(h.b, a, 1e-12);
+  EXPECT_NEAR(h.delta, a * a / R, 1e-15);  // the sphere's approach
+  // Ellipse area grows as N^(2/3), the approach too: N = K delta^(3/2).
+  const auto e2 = hertz(1.0, 3.0, 8 * N, E, nu), e1 = hertz(1.0, 3.0, N, E, nu);
   EXPECT_NEAR(e2.a * e2.b / (e1.a * e1.b), 4.0, 1e-9);
+  EXPECT_NEAR(hertz_stiffness(1.0, 3.0, E, nu) * std::pow(e1.delta, 1.5), N, 1e-6 * N);
+}
+
+// An independent exact solution: the complete elliptic integrals by the arithmetic-geometric
+// mean (not std::comp_ellint), the eccentricity by bisection on k' = b/a in linear scale.
+struct AgmHertz {
+  static void KE(double k, double& K, double& E) {  // modulus k
+    double a = 1, b = std::sqrt(1 - k * k), c = k, sum = 0.5 * c * c, pow2 = 0.5;
+    while (std::abs(c) > 1e-16) {
+      const double an = 0.5 * (a + b);
+      c = 0.5 * (a - b), b = std::sqrt(a * b), a = an;
+      pow2 *= 2, sum += pow2 * c * c;
+    }
+    K = M_PI / (2 * a), E = K * (1 - sum);
+  }
+  // semi-axes a >= b (m) for curvatures A <= B, contact modulus E*
+  static std::pair<double, double> axes(double A, double B, double N, double Es) {
+    auto ratio = [](double kp) {
+      double K, E;
+      const double e = std::sqrt(1 - kp * kp);
+      KE(e, K, E);
+      return (E / (kp * kp) - K) / (K - E);
+    };
+    double lo = 1e-9, hi = 1.0;  // bisection on k' in linear scale: the ratio falls as k' grows
+    for (int it = 0; it < 200; ++it) {
+      const double m = 0.5 * (lo + hi);
+      (ratio(m) > B / A ? lo : hi) = m;
+    }
+    const double x1 = 0.5 * (lo + hi);
+    double K, E;
+    const double e = std::sqrt(1 - x1 * x1);
+    KE(e, K, E);
+    const double a = std::cbrt(3 * N * (K - E) / (2 * M_PI * A * Es * e * e));
+    return {a, a * x1};
+  }
+};
+
+TEST(Hertz, SemiAxesMatchAnIndependentExactSolutionFrom5To90Degrees) {
+  const double E = 2.1e11, nu = 0.28, N = 7e4, Es = E / (2 * (1 - nu * nu));
+  for (double th = 5; th < 89.9; th += 2.5) {
+    const double c = std::cos(th * M_PI / 180), A = 1 - c, B = 1 + c;  // relative curvatures, 1/m
+    const auto h = hertz(A, B, N, E, nu);
+    const auto [a, b] = AgmHertz::axes(A, B, N, Es);
+    EXPECT_NEAR(h.a / a, 1.0, 1e-3) << th;
+    EXPECT_NEAR(h.b / b, 1.0, 1e-3) << th;
+    // Swapping the curvatures turns the ellipse.
+    const auto t = hertz(B, A, N, E, nu);
+    EXPECT_NEAR(t.a, h.b, 1e-15) << th;
+  }
+  // The classical m, n: the exact values where the old table was off (m(20) 3.778, n(10) 0.319).
+  double m, n;
+  hertz_mn(20.0, m, n);
+  EXPECT_NEAR(m, 3.816, 2e-3);
+  hertz_mn(10.0, m, n);
+  EXPECT_NEAR(n, 0.311, 1e-3);
+  hertz_mn(90.0, m, n);
+  EXPECT_NEAR(m, 1.0, 1e-9);
+  EXPECT_NEAR(n, 1.0, 1e-9);
 }
 
 TEST(Creep, SmallCreepIsKalkerLinearAndLargeSaturatesAtMuN) {

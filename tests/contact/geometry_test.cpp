@@ -19,12 +19,23 @@ struct Cone : Profile {
   std::string name() const override { return "cone"; }
 };
 
-TEST(ContactGeometry, ConeGivesItsOwnConicity) {
+// A cone of slope g on a rail crown of radius rho, canted by c: the contact on the rail lies where
+// the rail's slope equals the wheel's (g + phi in the track frame), so a roll phi moves it by
+// rho phi on the rail while the wheel's points move by r0 phi laterally: the contact's wheel
+// coordinate shifts by y + (rho + r0) phi and dr = 2 g (y + (rho + r0) phi). The heights of both
+// contacts give phi = g y / (e - g r0 - rho c), e the contact's distance from the centre.
+TEST(ContactGeometry, ConeOnARoundedRailHasTheClosedFormRollingRadiusDifference) {
   for (double g : {0.025, 0.05, 0.1}) {
     const ContactGeometry cg(std::make_shared<Cone>(g), std::make_shared<Uic60Rail>(), TrackSettings{});
-    const auto c = cg.solve(0.003);
-    EXPECT_NEAR((c.r_right - c.r_left) / (2 * 0.003), g, 0.03 * g) << g;
-    EXPECT_NEAR(cg.equivalent_conicity(0.003), g, 0.03 * g) << g;
+    const double y = 0.003, r0 = 0.46, c = 1.0 / 40;
+    const double e = cg.solve(0.0).right.p[0].yc;
+    const double rho = 0.3 * (g - c) < 0.010228 ? 0.3 : 0.08;  // R300 crown, else the R80 arcs
+    const double phi = g * y / (e - g * r0 - rho * c);
+    const double expected = g * (1 + (rho + r0) * phi / y);
+    const auto p = cg.solve(y);
+    EXPECT_NEAR(p.roll / phi, 1.0, 0.02) << g;
+    EXPECT_NEAR((p.right.p[0].r - p.left.p[0].r) / (2 * y) / expected, 1.0, 0.005) << g;
+    EXPECT_NEAR(cg.equivalent_conicity(y) / expected, 1.0, 0.005) << g;
   }
 }
 
@@ -32,28 +43,30 @@ TEST(ContactGeometry, S1002OnUic60IsSymmetricAndFlanges) {
   const ContactGeometry cg(std::make_shared<S1002Wheel>(), std::make_shared<Uic60Rail>(), TrackSettings{});
   const auto c0 = cg.solve(0.0);
   EXPECT_NEAR(c0.roll, 0.0, 1e-9);
-  EXPECT_NEAR(c0.r_right, c0.r_left, 1e-9);
+  EXPECT_NEAR(c0.right.p[0].r, c0.left.p[0].r, 1e-9);
   for (double y : {0.002, 0.005}) {
     const auto p = cg.solve(y), m = cg.solve(-y);
-    EXPECT_NEAR(p.r_right, m.r_left, 1e-9);
+    EXPECT_NEAR(p.right.p[0].r, m.left.p[0].r, 1e-9);
     EXPECT_NEAR(p.roll, -m.roll, 1e-9);
-    EXPECT_NEAR(p.yc_right, -m.yc_left, 1e-9);
+    EXPECT_NEAR(p.right.p[0].yc, -m.left.p[0].yc, 1e-9);
   }
   // Flange contact: the right contact point jumps towards the gauge corner, the angle steepens.
   const auto t = cg.table(0.01, 0.0005);
   double jump = 0;
-  for (size_t i = 1; i < t.size(); ++i) jump = std::max(jump, std::abs(t[i].yc_right - t[i - 1].yc_right));
+  for (size_t i = 1; i < t.size(); ++i) jump = std::max(jump, std::abs(t[i].right.p[0].yc - t[i - 1].right.p[0].yc));
   EXPECT_GT(jump, 0.005);
-  EXPECT_GT(t.back().angle_right, 0.9);  // flank contact, ~70 degrees
+  // At 10 mm the contact is on the flange at about 46 degrees (the exact roll; Manchester
+  // confirms the roll there to 0.2 %).
+  EXPECT_GT(t.back().right.p[0].angle, 0.75);
   // Curvatures: A = 1/(2r) exactly. Across: the rail crown (R300, convex, 1/0.3 m) against the
   // S1002 tread, which is hollow near the taping line (w'' from the closed form's section B
   // polynomial at the contact point): B = (1/0.3 - w'')/2, a nearly conformal contact (b > a).
-  EXPECT_NEAR(c0.A_right, 0.5 / c0.r_right, 1e-12);
-  const double S = c0.yc_right * 1e3 - 750.0;  // mm
+  EXPECT_NEAR(c0.right.p[0].A, 0.5 / c0.right.p[0].r, 1e-12);
+  const double S = c0.right.p[0].yc * 1e3 - 750.0;  // mm
   const double w2 = 2 * 1.565681624e-3 - 6 * 2.810427944e-5 * S + 12 * 5.844240864e-8 * S * S;  // 1/mm
-  EXPECT_NEAR(c0.B_right, 0.5 * (1 / 0.3 - w2 * 1e3), 0.02);
-  EXPECT_NEAR(c0.B_right, c0.B_left, 1e-9);
-  const auto e = hertz_ellipse(c0.A_right, c0.B_right, 66661.0, 2.1e11, 0.28);
+  EXPECT_NEAR(c0.right.p[0].B, 0.5 * (1 / 0.3 - w2 * 1e3), 0.02);
+  EXPECT_NEAR(c0.right.p[0].B, c0.left.p[0].B, 1e-9);
+  const auto e = hertz_ellipse(c0.right.p[0].A, c0.right.p[0].B, 66661.0, 2.1e11, 0.28);
   std::printf("centred S1002/UIC60 1:40 at 66.7 kN: a = %.2f mm, b = %.2f mm (DTU table: 5.95, 6.65)\n", e.a * 1e3, e.b * 1e3);
   EXPECT_GT(e.b, e.a);
   // Equivalent conicity of new S1002 on UIC60 1:40 at 3 mm lies in the usual 0.1..0.25 band.

@@ -10,11 +10,12 @@ namespace uicfit::contact {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path shared_profile(const char* name) { return test::shared_dir() / "profiles" / name; }
+// The Manchester tables, copied into the project with their provenance (tests/data/contact/README.md).
+fs::path shared_profile(const char* name) { return test::source_dir() / "tests/data/contact" / name; }
 
 TEST(Profiles, S1002ClosedFormMatchesTheManchesterTable) {
   const auto p = shared_profile("s1002-manchester-v3.csv");
-  if (!fs::exists(p)) GTEST_SKIP() << "reference profiles not found at " << p << " (../shared absent): skipped";
+  ASSERT_TRUE(fs::exists(p)) << p;
   const auto T = TableProfile::read(p);
   const S1002Wheel w;
   double worst = 0;
@@ -25,7 +26,7 @@ TEST(Profiles, S1002ClosedFormMatchesTheManchesterTable) {
 
 TEST(Profiles, Uic60ArcsMatchTheUncantedManchesterTable) {
   const auto p = shared_profile("uic60-manchester-v3-uncanted.csv");
-  if (!fs::exists(p)) GTEST_SKIP() << "reference profiles not found at " << p << " (../shared absent): skipped";
+  ASSERT_TRUE(fs::exists(p)) << p;
   const std::string text = test::slurp(p);
   const Uic60Rail r;
   double worst = 0;

@@ -40,6 +40,21 @@ TEST(WagonRunning, CentredStartOnIdealTangentTrackStaysCentred) {
   EXPECT_NEAR(tr.series("Q_2R").back(), S.wheel_load[3], 1e-6 * S.wheel_load[3]);
 }
 
+// EN 14363's Y: the force of the wheel on the rail, positive outward. A wheelset started 6 mm to
+// the left (y up to the left) leans on the left rail: Y on the left wheel is positive; the sum Y
+// (the wheelset's force on the track, +y) is positive too.
+TEST(WagonRunning, WheelsetPressedAgainstTheLeftRailGivesPositiveYOnTheLeftWheel) {
+  const auto P = empty();
+  const FreightWagon w(P);
+  auto rs = settings(P, 60, 0.02);
+  rs.y0 = {0.006, 0.006};
+  const auto tr = w.run(rs);
+  EXPECT_GT(tr.series("Y_1L").front(), 1e3);
+  EXPECT_GT(tr.series("Y_1L").front(), std::abs(tr.series("Y_1R").front()));
+  EXPECT_GT(tr.series("sumY_1").front(), 1e3);
+  EXPECT_GT(tr.series("YQ_1L").front(), 0.0);
+}
+
 TEST(WagonRunning, MirroredInitialConditionsGiveMirroredResponses) {
   const auto P = empty();
   const FreightWagon w(P);
@@ -83,7 +98,8 @@ TEST(WagonRunning, CurvingPushesOutwardAndCantBalancesIt) {
   auto rails = [&](const WagonTrace& t) { return mean(t.series("sumY_1"), from) + mean(t.series("sumY_2"), from); };
   const double M = w.body().inertia().mass, m = P.values().wheelset_mass;
   EXPECT_NEAR(links(L), -M * a, 0.03 * M * a);
-  EXPECT_NEAR(rails(L), (M + 2 * m) * a, 0.03 * (M + 2 * m) * a);
+  // sum Y is the wheelsets' force on the track: outward (to the right, -y) on a left curve.
+  EXPECT_NEAR(rails(L), -(M + 2 * m) * a, 0.03 * (M + 2 * m) * a);
   EXPECT_NEAR(links(Rr), M * a, 0.03 * M * a);
   EXPECT_LT(std::abs(links(B)), 0.03 * M * a);
   EXPECT_LT(std::abs(rails(B)), 0.03 * (M + 2 * m) * a);

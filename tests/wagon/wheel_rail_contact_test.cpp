@@ -40,10 +40,10 @@ TEST(WheelRailContact, FreeWheelsetOnConesHasKlingelsWavelength) {
     const auto T = table(std::make_shared<Cone>(gamma), 0.004, 1e-4);
     ContactSettings cs;
     cs.law = CreepLaw::linear;
-    cs.r0 = T->at(0).right.r;
     const WheelRailContact c(kWeight, 1.0, T, cs);
+    const double r0 = c.reference_radius();
     const double V = 2.0, m = 1400, I = 750, A = 1e-3;
-    const double e0 = T->at(0).right.yc, gamma_e = (T->at(A).right.r - T->at(A).left.r) / (2 * A);
+    const double e0 = T->at(0).right.p[0].yc, gamma_e = (T->at(A).right.p[0].r - T->at(A).left.p[0].r) / (2 * A);
     solve::CvodeOptions o;
     o.rtol = 1e-10, o.atol = 1e-14, o.stiff = true;
     solve::Cvode cv(
@@ -57,8 +57,8 @@ TEST(WheelRailContact, FreeWheelsetOnConesHasKlingelsWavelength) {
     cv.restart(0.0, y0);
     // Klingel, with the roll term of the contact point's lateral velocity (u + r0 phi): on rounded
     // rails the wheelset rolls by phi' u, which lengthens the wave by sqrt(1 + r0 phi').
-    const double roll = cs.r0 * T->slope(A / 2).roll;
-    const double klingel = 2 * std::numbers::pi * std::sqrt(e0 * cs.r0 * (1 + roll) / gamma_e);
+    const double roll = r0 * T->slope(A / 2).roll;
+    const double klingel = 2 * std::numbers::pi * std::sqrt(e0 * r0 * (1 + roll) / gamma_e);
     std::vector<double> zeros;
     while (zeros.size() < 5 && cv.time() < 20 * klingel / V) {
       const auto r = cv.advance(20 * klingel / V);
@@ -76,6 +76,14 @@ TEST(WheelRailContact, CentredWheelsetFeelsNoLateralForceAndLoadsBalance) {
   EXPECT_EQ(F.Fy, 0.0);
   EXPECT_EQ(F.Mz, 0.0);
   EXPECT_EQ(F.wheel[0].Q, F.wheel[1].Q);
+  // The creepage's reference is the centred rolling radius (459.9 mm for S1002 on UIC60 1:40,
+  // not the file's 460 mm): a centred wheelset on tangent track has no longitudinal creep force.
+  EXPECT_NEAR(c.reference_radius(), s1002()->at(0).right.p[0].r, 1e-15);
+  EXPECT_LT(c.reference_radius(), 0.46);
+  for (const auto& w : F.wheel) {
+    EXPECT_EQ(w.Fx, 0.0);
+    EXPECT_EQ(w.p[0].xi_x, 0.0);
+  }
   // Vertical balance for an arbitrary running state, box loads unequal.
   for (double u : {-0.009, -0.003, 0.001, 0.0065}) {
     const auto G = c.forces({u, 0.02, 2e-3, 0.01, 30, 30e3, 42e3});
@@ -113,15 +121,15 @@ TEST(WheelRailContact, SmallCreepIsLinearAndLargeCreepSaturatesAtMuN) {
   const auto a = L.forces(small), b = S.forces(small), c = L.forces(lateral), d = P.forces(lateral);
   for (int j = 0; j < 2; ++j) {
     EXPECT_NEAR(b.wheel[j].Fx / a.wheel[j].Fx, 1.0, 1e-3);
-    EXPECT_NEAR(b.wheel[j].F_eta / a.wheel[j].F_eta, 1.0, 1e-3);
-    EXPECT_NEAR(d.wheel[j].F_eta / c.wheel[j].F_eta, 1.0, 1e-2);
+    EXPECT_NEAR(b.wheel[j].p[0].F_eta / a.wheel[j].p[0].F_eta, 1.0, 1e-3);
+    EXPECT_NEAR(d.wheel[j].p[0].F_eta / c.wheel[j].p[0].F_eta, 1.0, 1e-2);
   }
   const WheelRailContact S2(kWeight, 1.0, s1002(), she), P2(kWeight, 1.0, s1002(), pol);
   const auto big = S2.forces({0.0, 0.0, 0.05, 0.0, 30, kP, kP});
   // (the reported N closes the vertical balance; the creep forces used the pass before: 1e-4)
-  for (const auto& w : big.wheel) EXPECT_NEAR(std::hypot(w.Fx, w.F_eta), 0.3 * w.N, 1e-4 * w.N);
+  for (const auto& w : big.wheel) EXPECT_NEAR(std::hypot(w.p[0].Fx, w.p[0].F_eta), 0.3 * w.p[0].N, 1e-4 * w.p[0].N);
   const auto bigp = P2.forces({0.0, 0.0, 0.05, 0.0, 30, kP, kP});
-  for (const auto& w : bigp.wheel) EXPECT_NEAR(std::hypot(w.Fx, w.F_eta), 0.3 * w.N, 0.02 * w.N);
+  for (const auto& w : bigp.wheel) EXPECT_NEAR(std::hypot(w.p[0].Fx, w.p[0].F_eta), 0.3 * w.p[0].N, 0.02 * w.p[0].N);
 }
 
 }  // namespace
