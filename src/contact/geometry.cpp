@@ -13,7 +13,6 @@ constexpr double kStep = 0.05;       // mm, sampling of the wheel profile
 constexpr double kRollRange = 0.03;  // rad, bracket of the roll bisection
 }  // namespace
 
-
 ContactGeometry::ContactGeometry(std::shared_ptr<const Profile> wheel, std::shared_ptr<const Profile> rail, TrackSettings s)
     : wheel_(std::move(wheel)), rail_(std::move(rail)), s_(s) {
   // Canted rail surface: local point (u, h = -z(u)) rotated by the cant about the crown so that
@@ -83,19 +82,16 @@ ContactGeometry::Candidate ContactGeometry::side(double y, double roll, bool rig
     // S along the closed form's coordinate (flange at negative S, towards the track centre).
     const double S = wheel_S_[k], w = wheel_w_[k], R = r0 + w;
     const double Yw = right ? taping + S : -(taping + S);
-    double Yt = y + Yw * c + R * sn, Zt = r0 + Yw * sn - R * c;
-    if (yaw != 0.0) {
-      const double cy = std::cos(yaw), sy = std::sin(yaw);
-      double th = 0;
-      for (int it = 0; it < 3; ++it) {
-        const double Y1 = Yw * c + R * std::cos(th) * sn;
-        const double Yp = y + R * std::sin(th) * sy + Y1 * cy, s = rail_slope(Yp, right);
-        th = std::atan(s * sy / (c + s * sn * cy));
-      }
-      const double Y1 = Yw * c + R * std::cos(th) * sn;
-      Yt = y + R * std::sin(th) * sy + Y1 * cy;
-      Zt = r0 + Yw * sn - R * std::cos(th) * c;
+    // The point of the wheel circle at angle th from its bottom, rolled and yawed (th = 0 at
+    // zero yaw); with yaw, th is iterated to the circle's deepest point over the rail.
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    auto lateral = [&](double th) { return y + R * std::sin(th) * sy + (Yw * c + R * std::cos(th) * sn) * cy; };
+    double th = 0;
+    for (int it = 0; yaw != 0.0 && it < 3; ++it) {
+      const double s = rail_slope(lateral(th), right);
+      th = std::atan(s * sy / (c + s * sn * cy));
     }
+    const double Yt = lateral(th), Zt = r0 + Yw * sn - R * std::cos(th) * c;
     const double gap = Zt - rail_z(Yt, right);
     if (gap < best.gap) best = {gap, Yt, S, w};
   }

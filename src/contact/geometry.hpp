@@ -47,9 +47,6 @@ struct PointGeometry {
 // rigid geometry fills point 0 (share 1) and leaves point 1 unloaded (share 0).
 struct WheelGeometry {
   std::array<PointGeometry, 2> p;
-  // The load-weighted point (for one-number summaries: rolling radius, contact position).
-  double r() const { return p[0].share * p[0].r + p[1].share * p[1].r; }
-  double yc() const { return p[0].share * p[0].yc + p[1].share * p[1].yc; }
 };
 
 struct ContactPoint {

@@ -54,8 +54,6 @@ Ellipse hertz_ellipse(double A, double B, double N, double E, double nu) {
   return {h.a, h.b};
 }
 
-double hertz_stiffness(double A, double B, double E, double nu) { return std::pow(hertz(A, B, 1.0, E, nu).delta, -1.5); }
-
 double hertz_theta_deg(double A, double B) {
   return std::acos(std::min(1.0, std::abs(B - A) / (A + B))) * 180.0 / kPi;
 }

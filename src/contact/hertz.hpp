@@ -25,8 +25,6 @@ struct HertzSolution {
 
 HertzSolution hertz(double A, double B, double N, double E, double nu);
 Ellipse hertz_ellipse(double A, double B, double N, double E, double nu);
-// N / delta^(3/2) (N m^-3/2) of the contact with curvatures A, B.
-double hertz_stiffness(double A, double B, double E, double nu);
 
 double hertz_theta_deg(double A, double B);
 // m >= 1 >= n at the angle theta (degrees, 0 < theta <= 90), from the exact solution.

@@ -16,7 +16,7 @@
 namespace uicfit::contact {
 
 namespace {
-// Row layout: roll, z, then per wheel (right, left) and point (tread, flange):
+// Row layout: roll, z, then per wheel (right, left) and point (0, 1):
 // yc, r, delta, a1, b1, C11, C22, C23, share.
 constexpr size_t kP = ContactTable::kPointCols;
 constexpr size_t kRight = 2, kLeft = 2 + 2 * kP;

@@ -32,7 +32,7 @@ struct PointContact {
   double delta;           // rad, contact angle (positive: rising towards the flange)
   double a1, b1;          // m N^(-1/3), Hertz semi-axes at 1 N (a along the rolling direction)
   double C11, C22, C23;   // -, Kalker's linear coefficients
-  double share;           // -, part of the wheel's vertical load at the reference load (0: no contact)
+  double share;           // -, part of the wheel's vertical load (0: no contact)
 };
 
 // Up to two points per wheel; the rigid geometry loads point 0 only (point 1 has share 0).

@@ -4,7 +4,7 @@
 //
 // Running (wagon frame: x forward, y left, z up; wheel j = left (sigma = +1) or right (-1)):
 // the wheelset at lateral displacement u from the track centre line takes its roll, height and,
-// per wheel, up to two contact points p (tread and flange) with their radii r_p, contact angles
+// per wheel, up to two contact points p with their radii r_p, contact angles
 // delta_p, contact-ellipse data and vertical-load shares s_p from the ContactTable. With the
 // reference radius r_c (the centred wheelset's rolling radius, so that a centred wheelset on
 // tangent track rolls without longitudinal creep), the nominal spin Omega = V / r_c, the yaw
@@ -22,7 +22,7 @@
 //   Q_L + Q_R = P_L + P_R + m_w g,   e (Q_L - Q_R) = b (P_L - P_R),   e = (e_L - e_R) / 2,
 // with e_j the load-weighted contact offset of wheel j; the roll moment of the lateral contact
 // forces is left out, as in table-based models. A wheel's load is shared between its points as
-// the table's elastic (Hertz) solution at the reference load shares it: Q_p = s_p Q_j, so
+// the table's shares s_p say (the rigid geometry loads one point: s = 1, 0): Q_p = s_p Q_j, so
 // N_p = (s_p Q_j - sigma_j F_eta,p sin delta_p) / cos delta_p. The creep forces depend on N
 // (saturation, ellipse size): two fixed-point passes, starting from N without creep forces,
 // keep the right-hand side a smooth function of the state; the reported N closes the vertical
@@ -60,7 +60,7 @@ struct PointForces {
   double share;              // -, part of the wheel's vertical load
 };
 
-// A wheel: the sums over its points, and the points (0 tread, 1 flange).
+// A wheel: the sums over its points, and the points.
 struct WheelForces {
   double N, Q, Y, Fx;        // N: normal (sum), vertical load, lateral force of the rail on the wheel (+y), longitudinal
   double delta;              // rad, contact angle of the point with the larger normal force
