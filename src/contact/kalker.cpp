@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "common/error.hpp"
 
@@ -35,6 +36,13 @@ constexpr double kAGtB[10][3][3] = {
     {{3.40, 4.12, 5.20}, {3.40, 3.67, 3.98}, {1.33, 1.47, 1.63}},
 };
 
+// C33 for a <= b: [row g = 0.1 .. 1.0][nu = 0, 0.25, 0.5].
+constexpr double kC33LeB[10][3] = {{6.42, 8.28, 11.7}, {3.46, 4.27, 5.66}, {2.49, 2.96, 3.72}, {2.02, 2.32, 2.77},
+                                   {1.74, 1.93, 2.22}, {1.56, 1.68, 1.86}, {1.43, 1.50, 1.60}, {1.34, 1.37, 1.42},
+                                   {1.27, 1.27, 1.27}, {1.21, 1.19, 1.16}};
+// C33 for a > b at nu = 0.3 only: [row g = b/a = 0.1 .. 1.0].
+constexpr double kC33GtB03[10] = {0.4664, 0.549, 0.6284, 0.7074, 0.7852, 0.8638, 0.9424, 1.0228, 1.1, 1.184};
+
 // 1/C(nu) = 8(nu-.25)(nu-.5)/C0 - 16(nu-.5)nu/C.25 + 8nu(nu-.25)/C.5
 double in_nu(const double c[3], double nu) {
   const double inv = 8 * (nu - .25) * (nu - .5) / c[0] - 16 * (nu - .5) * nu / c[1] + 8 * nu * (nu - .25) / c[2];
@@ -44,11 +52,35 @@ double in_nu(const double c[3], double nu) {
 KalkerCoefficients asymptote(double g, double nu, bool a_le_b) {
   const double pi = std::numbers::pi;
   if (a_le_b)
-    return {pi * pi / (4 * (1 - nu)), pi * pi / 4, pi * std::sqrt(g) / (3 * (1 - nu)) * (1 + nu * (std::log(16 / g) - 5))};
+    return {pi * pi / (4 * (1 - nu)), pi * pi / 4, pi * std::sqrt(g) / (3 * (1 - nu)) * (1 + nu * (std::log(16 / g) - 5)), 0.0};
   const double L = std::log(16 / (g * g));
   return {2 * pi / ((L - 2 * nu) * g) * (1 + (3 - std::log(4.0)) / (L - 2 * nu)),
           2 * pi / g * (1 + (1 - nu) * (3 - std::log(4.0)) / ((1 - nu) * L + 2 * nu)) / ((1 - nu) * L + 2 * nu),
-          2 * pi / (3 * std::pow(g, 1.5) * ((1 - nu) * L - 2 + 4 * nu))};
+          2 * pi / (3 * std::pow(g, 1.5) * ((1 - nu) * L - 2 + 4 * nu)), 0.0};
+}
+
+// Linear in g between the table's rows: the row index and weight for g in [0.1, 1].
+std::pair<int, double> row_of(double g) {
+  const double u = std::min(9.0, (g - 0.1) / 0.1);
+  const int i = std::min(8, static_cast<int>(std::floor(u)));
+  return {i, u - i};
+}
+
+double c33_table_le(double g, double nu) {
+  const auto [i, w] = row_of(g);
+  return (1 - w) * in_nu(kC33LeB[i], nu) + w * in_nu(kC33LeB[i + 1], nu);
+}
+
+double c33(double g, double nu, bool a_le_b) {
+  if (a_le_b) {
+    if (g >= 0.1) return c33_table_le(g, nu);
+    // The 1/g asymptote, scaled to meet the table at g = 0.1 (it alone is 4-5 % off there).
+    const auto asym = [&](double x) { return std::numbers::pi * std::numbers::pi / (16 * (1 - nu) * x); };
+    return asym(g) * c33_table_le(0.1, nu) / asym(0.1);
+  }
+  const auto [i, w] = row_of(std::max(g, 0.1));
+  const double at03 = (1 - w) * kC33GtB03[i] + w * kC33GtB03[i + 1];
+  return at03 * c33_table_le(1.0, nu) / kC33GtB03[9];  // meets the a <= b half at a = b
 }
 }  // namespace
 
@@ -57,18 +89,16 @@ KalkerCoefficients kalker(double a, double b, double nu) {
   if (!(nu >= 0 && nu <= 0.5)) throw Error("Kalker coefficients: Poisson ratio must lie in [0, 0.5]");
   const bool a_le_b = a <= b;
   const double g = a_le_b ? a / b : b / a;
-  if (g < 0.1) return asymptote(g, nu, a_le_b);
-  const auto& T = a_le_b ? kALeB : kAGtB;
-  // Linear between rows g = 0.1 (row 0) .. 1.0 (row 9).
-  const double u = std::min(9.0, (g - 0.1) / 0.1);
-  const int i = std::min(8, static_cast<int>(std::floor(u)));
-  const double w = u - i;
-  double out[3];
-  for (int k = 0; k < 3; ++k) {
-    const double lo = in_nu(T[i][k], nu), hi = in_nu(T[i + 1][k], nu);
-    out[k] = (1 - w) * lo + w * hi;
+  KalkerCoefficients C = g < 0.1 ? asymptote(g, nu, a_le_b) : KalkerCoefficients{};
+  if (g >= 0.1) {
+    const auto& T = a_le_b ? kALeB : kAGtB;
+    const auto [i, w] = row_of(g);
+    double out[3];
+    for (int k = 0; k < 3; ++k) out[k] = (1 - w) * in_nu(T[i][k], nu) + w * in_nu(T[i + 1][k], nu);
+    C = {out[0], out[1], out[2], 0.0};
   }
-  return {out[0], out[1], out[2]};
+  C.C33 = c33(g, nu, a_le_b);
+  return C;
 }
 
 }  // namespace uicfit::contact

@@ -17,7 +17,7 @@ namespace uicfit::contact {
 
 namespace {
 // Row layout: roll, z, then per wheel (right, left) and point (0, 1):
-// yc, r, delta, a1, b1, C11, C22, C23, share.
+// yc, r, delta, a1, b1, C11, C22, C23, C33, share.
 constexpr size_t kP = ContactTable::kPointCols;
 constexpr size_t kRight = 2, kLeft = 2 + 2 * kP;
 
@@ -26,7 +26,7 @@ size_t fill_point(ContactTable::Row& row, size_t o, const PointGeometry& g, cons
   const bool clamped = clamp_hertz_curvatures(g.A, B);
   const Ellipse e = hertz_ellipse(g.A, B, 1.0, m.E, m.nu);
   const KalkerCoefficients C = kalker(e.a, e.b, m.nu);
-  const double v[kP] = {g.yc, g.r, g.angle, e.a, e.b, C.C11, C.C22, C.C23, g.share};
+  const double v[kP] = {g.yc, g.r, g.angle, e.a, e.b, C.C11, C.C22, C.C23, C.C33, g.share};
   std::copy(std::begin(v), std::end(v), row.begin() + static_cast<long>(o));
   return clamped && g.share > 0 ? 1 : 0;
 }
@@ -127,7 +127,7 @@ void ContactTable::eval(double y, Row& val, Row* der) const {
 
 WheelsetContact ContactTable::unpack(const Row& r) {
   auto point = [&](size_t o) {
-    return PointContact{r[o], r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], r[o + 6], r[o + 7], r[o + 8]};
+    return PointContact{r[o], r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], r[o + 6], r[o + 7], r[o + 8], r[o + 9]};
   };
   auto wheel = [&](size_t o) { return WheelContact{{point(o), point(o + kP)}}; };
   return {r[0], r[1], wheel(kRight), wheel(kLeft)};
@@ -193,7 +193,7 @@ ContactTable ContactTable::parse(const std::string& text, const std::string& key
 
 std::string contact_table_key(const Profile& wheel, const Profile& rail, const TrackSettings& s, const Material& m,
                               double y_max, double step) {
-  std::string d = "uicfit contact table v2\n";
+  std::string d = "uicfit contact table v3\n";
   for (const Profile* p : {&wheel, &rail}) {
     d += p->name() + "\n";
     for (double y = p->y_min(); y <= p->y_max(); y += 0.1) d += format_double(p->z(y)) + ",";

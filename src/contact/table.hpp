@@ -7,7 +7,7 @@
 // For each wheel the table holds the Hertz semi-axes at unit normal load (the ellipse shape
 // depends only on the curvatures, its size on N^(1/3)):
 //   a = a1 N^(1/3),  b = b1 N^(1/3),
-// and Kalker's C11, C22, C23 for that shape and the material's Poisson ratio.
+// and Kalker's C11, C22, C23, C33 for that shape and the material's Poisson ratio.
 //
 // Frame: the geometry's (y to the right rail). The wagon's frame (y to the left) maps onto it in
 // WheelRailContact.
@@ -31,7 +31,7 @@ struct PointContact {
   double r;               // m, rolling radius
   double delta;           // rad, contact angle (positive: rising towards the flange)
   double a1, b1;          // m N^(-1/3), Hertz semi-axes at 1 N (a along the rolling direction)
-  double C11, C22, C23;   // -, Kalker's linear coefficients
+  double C11, C22, C23, C33;  // -, Kalker's linear coefficients
   double share;           // -, part of the wheel's vertical load (0: no contact)
 };
 
@@ -48,7 +48,7 @@ struct WheelsetContact {
 
 class ContactTable {
  public:
-  static constexpr size_t kPointCols = 9, kCols = 2 + 4 * kPointCols;
+  static constexpr size_t kPointCols = 10, kCols = 2 + 4 * kPointCols;
   using Row = std::array<double, kCols>;
 
   ContactTable(double y_max, double step, std::vector<Row> rows);

@@ -20,14 +20,17 @@ class CarBody {
   explicit CarBody(const Inertia& I) : I_(I) {}
   const Inertia& inertia() const { return I_; }
 
-  // Displacement and velocity of body point r (relative to the centre of mass).
-  static std::array<double, 3> point(const double* q, const std::array<double, 3>& r) {
+  // Displacement and velocity of body point r (relative to the centre of mass). Templated on the
+  // scalar (double, or a Jet for the linearisation).
+  template <class T>
+  static std::array<T, 3> point(const T* q, const std::array<double, 3>& r) {
     return {q[kX] - q[kYaw] * r[1] + q[kPitch] * r[2], q[kY] + q[kYaw] * r[0] - q[kRoll] * r[2],
             q[kZ] + q[kRoll] * r[1] - q[kPitch] * r[0]};
   }
 
   // Generalised accelerations from the sum of forces and moments (gravity added here).
-  void accelerations(const std::array<double, 3>& F, const std::array<double, 3>& M, double g, double* qdd) const {
+  template <class T>
+  void accelerations(const std::array<T, 3>& F, const std::array<T, 3>& M, double g, T* qdd) const {
     qdd[kX] = F[0] / I_.mass;
     qdd[kY] = F[1] / I_.mass;
     qdd[kZ] = F[2] / I_.mass - g;
@@ -37,7 +40,8 @@ class CarBody {
   }
 
   // Moment of force F applied at r.
-  static std::array<double, 3> moment(const std::array<double, 3>& r, const std::array<double, 3>& F) {
+  template <class T>
+  static std::array<T, 3> moment(const std::array<double, 3>& r, const std::array<T, 3>& F) {
     return {r[1] * F[2] - r[2] * F[1], r[2] * F[0] - r[0] * F[2], r[0] * F[1] - r[1] * F[0]};
   }
 

@@ -1,6 +1,7 @@
 #include "wagon/freight_wagon.hpp"
 
 #include <Eigen/Dense>
+#include <ceres/jet.h>
 #include <cmath>
 #include <sstream>
 
@@ -41,30 +42,32 @@ struct FreightWagon::Running {
   double a_unbalanced(double V) const { return V * V * rs.track.curvature - WagonParams::g * rs.track.cant; }
 };
 
-FreightWagon::Boxes FreightWagon::kinematics(double t, const double* y, const Suspension& s, const Running* run,
-                                             std::array<WheelsetTrack, 2>* wt) const {
-  Boxes B{};
-  std::array<WheelsetPose, 2> pose{};
-  std::array<double, 2> u_dot{0, 0};
+template <class T>
+FreightWagon::BoxesT<T> FreightWagon::kinematics(double t, const T* y, const Suspension& s, const Running* run,
+                                                 std::array<WheelsetTrackT<T>, 2>* wt) const {
+  BoxesT<T> B{};
+  std::array<WheelsetPoseT<T>, 2> pose{};
+  std::array<T, 2> u_dot{T(0.0), T(0.0)};
+  for (auto& P : pose) P = {T(0.0), T(0.0), T(0.0), T(0.0)};
   if (run) {
     const double V = run->rs.speed.V(t), s_ref = run->rs.s_start + run->rs.speed.s(t);
     for (size_t w = 0; w < 2; ++w) {
-      const double* q = y + kW0 + 2 * kWheelsetDofs * w;
+      const T* q = y + kW0 + 2 * kWheelsetDofs * w;
       const double x_w = ws_[w].x, s_w = s_ref + x_w;
-      const Track& T = run->rs.track;
-      WheelsetTrack& k = (*wt)[w];
+      const Track& Tr = run->rs.track;
+      WheelsetTrackT<T>& k = (*wt)[w];
       k.s = s_w;
-      k.u = q[kWy] - T.lateral(x_w, s_w);
-      k.u_dot = q[kWheelsetDofs + kWy] - V * T.irregularity.dy(s_w);
-      k.psi = q[kWyaw] - T.heading(x_w, s_w);
+      k.u = q[kWy] - Tr.lateral(x_w, s_w);
+      k.u_dot = q[kWheelsetDofs + kWy] - V * Tr.irregularity.dy(s_w);
+      k.psi = q[kWyaw] - Tr.heading(x_w, s_w);
       pose[w] = run->contact.pose(k.u);
       u_dot[w] = k.u_dot;
     }
   }
   for (size_t i = 0; i < 4; ++i) {
     const AxleBox& b = s.boxes[i];
-    const double* w = y + kW0 + 2 * kWheelsetDofs * b.wheelset;
-    const double* wd = w + kWheelsetDofs;
+    const T* w = y + kW0 + 2 * kWheelsetDofs * b.wheelset;
+    const T* wd = w + kWheelsetDofs;
     const auto u = CarBody::point(y + kQ, b.r), ud = CarBody::point(y + kQd, b.r);
     const double y_rel = box_offset(i);
     B.d_lat[i] = u[1] - Wheelset::box_lateral(w);
@@ -73,45 +76,55 @@ FreightWagon::Boxes FreightWagon::kinematics(double t, const double* y, const Su
     B.v_long[i] = ud[0] - Wheelset::box_longitudinal(wd, y_rel);
     // The box sits on the wheelset at +/- b from its centre: it rises with the wheelset's
     // height and roll from the contact table (zero at standstill).
-    const WheelsetPose& P = pose[b.wheelset];
+    const WheelsetPoseT<T>& P = pose[b.wheelset];
     B.delta[i] = -(u[2] - P.z - P.roll * y_rel);
     B.delta_dot[i] = -(ud[2] - (P.dz_du + P.droll_du * y_rel) * u_dot[b.wheelset]);
-    const double F_el = leaf() ? y[kW0 + 4 * kWheelsetDofs + i] : s.vertical.elastic(B.delta[i]);
+    const T F_el = leaf() ? y[kW0 + 4 * kWheelsetDofs + i] : s.vertical.elastic(B.delta[i]);
     B.N[i] = F_el + s.vertical.c * B.delta_dot[i];
   }
   return B;
 }
 
-FreightWagon::Eval FreightWagon::evaluate(double t, const double* y, const Suspension& s, const Running* run) const {
-  Eval E;
+namespace {
+template <class T>
+T non_negative(const T& x) {
+  return value_of(x) > 0 ? x : T(0.0);
+}
+}  // namespace
+
+template <class T>
+FreightWagon::EvalT<T> FreightWagon::evaluate(double t, const T* y, const Suspension& s, const Running* run) const {
+  EvalT<T> E;
   E.B = kinematics(t, y, s, run, &E.wt);
-  const Boxes& B = E.B;
+  const BoxesT<T>& B = E.B;
   for (size_t i = 0; i < 4; ++i) {
     const AxleBox& b = s.boxes[i];
-    const double N = std::max(B.N[i], 0.0);
+    const T N = non_negative(B.N[i]);
     E.F_lat[i] = b.lateral.force(B.d_lat[i], B.v_lat[i], N) + impact_.force(B.d_lat[i], B.v_lat[i], impact_.gap_lat);
     E.F_long[i] = b.longitudinal.force(B.d_long[i], B.v_long[i], N) + impact_.force(B.d_long[i], B.v_long[i], impact_.gap_long);
   }
   if (run) {
     E.V = run->rs.speed.V(t);
     for (size_t w = 0; w < 2; ++w) {
-      const double* q = y + kW0 + 2 * kWheelsetDofs * w;
-      const WheelsetKinematics k{E.wt[w].u, E.wt[w].u_dot, E.wt[w].psi,
-                                 q[kWheelsetDofs + kWyaw] + E.V * run->rs.track.curvature, E.V,
-                                 std::max(B.N[2 * w], 0.0), std::max(B.N[2 * w + 1], 0.0)};
+      const T* q = y + kW0 + 2 * kWheelsetDofs * w;
+      const WheelsetKinematicsT<T> k{E.wt[w].u, E.wt[w].u_dot, E.wt[w].psi,
+                                     q[kWheelsetDofs + kWyaw] + E.V * run->rs.track.curvature, E.V,
+                                     non_negative(B.N[2 * w]), non_negative(B.N[2 * w + 1])};
       E.contact[w] = run->contact.forces(k);
     }
   }
   return E;
 }
 
-void FreightWagon::rhs(double t, const double* y, double* yd, const Suspension& s, const Running* run) const {
-  const Eval E = evaluate(t, y, s, run);
-  std::array<double, 3> F{0, 0, 0}, M{0, 0, 0};
-  std::array<std::array<double, 2>, 2> Fw{};  // forces on the wheelsets: (Fy, Mz)
+template <class T>
+void FreightWagon::rhs(double t, const T* y, T* yd, const Suspension& s, const Running* run) const {
+  const EvalT<T> E = evaluate(t, y, s, run);
+  std::array<T, 3> F{T(0.0), T(0.0), T(0.0)}, M{T(0.0), T(0.0), T(0.0)};
+  std::array<std::array<T, 2>, 2> Fw{};  // forces on the wheelsets: (Fy, Mz)
+  for (auto& f : Fw) f = {T(0.0), T(0.0)};
   for (size_t i = 0; i < 4; ++i) {
     const AxleBox& b = s.boxes[i];
-    const std::array<double, 3> Fi{-E.F_long[i], -E.F_lat[i], E.B.N[i]};  // on the body
+    const std::array<T, 3> Fi{-E.F_long[i], -E.F_lat[i], E.B.N[i]};  // on the body
     for (int k = 0; k < 3; ++k) F[k] += Fi[k];
     const auto Mi = CarBody::moment(b.r, Fi);
     for (int k = 0; k < 3; ++k) M[k] += Mi[k];
@@ -126,16 +139,16 @@ void FreightWagon::rhs(double t, const double* y, double* yd, const Suspension& 
       Fw[w][1] += E.contact[w].Mz;
     }
   }
-  double qdd[kBodyDofs];
+  T qdd[kBodyDofs];
   body_.accelerations(F, M, WagonParams::g, qdd);
   for (size_t k = 0; k < kBodyDofs; ++k) {
-    yd[kQ + k] = locked_[k] ? 0.0 : y[kQd + k];
-    yd[kQd + k] = locked_[k] ? 0.0 : qdd[k];
+    yd[kQ + k] = locked_[k] ? T(0.0) : y[kQd + k];
+    yd[kQd + k] = locked_[k] ? T(0.0) : qdd[k];
   }
   for (size_t w = 0; w < 2; ++w) {
     const size_t o = kW0 + 2 * kWheelsetDofs * w;
     if (!run) {  // standstill: held on the track
-      for (size_t k = 0; k < 2 * kWheelsetDofs; ++k) yd[o + k] = 0.0;
+      for (size_t k = 0; k < 2 * kWheelsetDofs; ++k) yd[o + k] = T(0.0);
     } else {
       yd[o + kWy] = y[o + kWheelsetDofs + kWy];
       yd[o + kWyaw] = y[o + kWheelsetDofs + kWyaw];
@@ -366,7 +379,7 @@ WagonTrace FreightWagon::rig(RigDirection dir, double D, double duration, double
   auto record = [&](double t, const double* y) {
     std::vector<double> row{t};
     for (size_t k = 0; k < kBodyDofs; ++k) row.push_back(y[kQ + k]);
-    const Boxes B = kinematics(t, y, s, nullptr, nullptr);
+    const Boxes B = kinematics<double>(t, y, s, nullptr, nullptr);
     for (size_t i = 0; i < 4; ++i) {
       const double N = std::max(B.N[i], 0.0);
       row.push_back(B.d_lat[i]);
@@ -444,6 +457,58 @@ WagonTrace FreightWagon::run_from(const RunSettings& rs, Suspension s, std::vect
   integrate(s, &run, std::move(y0), output_times(0.0, rs.duration, rs.rate), record, rs.opt, tr);
   tr.s_end = rs.s_start + rs.speed.s(rs.duration);
   return tr;
+}
+
+std::vector<double> FreightWagon::derivative(const RunSettings& rs, const Suspension& s, const std::vector<double>& y,
+                                             double t) const {
+  if (y.size() != n_states()) throw Error("wagon derivative: state of size " + std::to_string(y.size()) + ", expected " + std::to_string(n_states()));
+  const Running run{rs, WheelRailContact(p_.wheelset_mass * WagonParams::g, p_.box_half_track, rs.table, rs.contact)};
+  std::vector<double> yd(n_states());
+  rhs(t, y.data(), yd.data(), s, &run);
+  return yd;
+}
+
+Eigen::MatrixXd FreightWagon::jacobian(const RunSettings& rs, const Suspension& s, const std::vector<double>& y, double t) const {
+  using Jet = ceres::Jet<double, 1>;
+  const size_t n = n_states();
+  if (y.size() != n) throw Error("wagon jacobian: state of size " + std::to_string(y.size()) + ", expected " + std::to_string(n));
+  const Running run{rs, WheelRailContact(p_.wheelset_mass * WagonParams::g, p_.box_half_track, rs.table, rs.contact)};
+  Eigen::MatrixXd J(n, n);
+  std::vector<Jet> yj(n), ydj(n);
+  for (size_t c = 0; c < n; ++c) {
+    for (size_t i = 0; i < n; ++i) yj[i] = Jet(y[i]);
+    yj[c].v[0] = 1.0;
+    rhs(t, yj.data(), ydj.data(), s, &run);
+    for (size_t i = 0; i < n; ++i) J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = ydj[i].v[0];
+  }
+  if (!J.allFinite()) throw NumericalError("wagon jacobian: not finite (a state outside the contact table?)");
+  return J;
+}
+
+std::vector<std::string> FreightWagon::state_names() const {
+  std::vector<std::string> names;
+  std::vector<std::string> pos(kDofNames, kDofNames + kBodyDofs);
+  for (const auto& p : pos) names.push_back(p);
+  for (const auto& p : pos) names.push_back("d/dt " + p);
+  for (int w = 1; w <= 2; ++w) {
+    const std::string ws = "ws" + std::to_string(w);
+    names.insert(names.end(), {ws + ".y", ws + ".yaw", "d/dt " + ws + ".y", "d/dt " + ws + ".yaw"});
+  }
+  if (leaf())
+    for (int i = 1; i <= 4; ++i) names.push_back("leaf" + std::to_string(i));
+  return names;
+}
+
+std::vector<double> FreightWagon::state_inertia() const {
+  const Inertia& I = body_.inertia();
+  std::vector<double> m(n_states(), 0.0);
+  const double body[kBodyDofs] = {I.mass, I.mass, I.mass, I.I_roll, I.I_pitch, I.I_yaw};
+  for (size_t k = 0; k < kBodyDofs; ++k) m[kQd + k] = body[k];
+  for (size_t w = 0; w < 2; ++w) {
+    m[kW0 + 2 * kWheelsetDofs * w + kWheelsetDofs + kWy] = ws_[w].mass;
+    m[kW0 + 2 * kWheelsetDofs * w + kWheelsetDofs + kWyaw] = ws_[w].I_yaw;
+  }
+  return m;
 }
 
 }  // namespace uicfit::wagon

@@ -12,6 +12,7 @@
 // frame follows the track (see track.hpp); every body feels the unbalanced lateral acceleration
 // of a curve. The wheelsets' spin is the nominal V / r0 (no spin degree of freedom); a speed ramp
 // changes V without longitudinal inertia forces (the wagon is hauled).
+#include <Eigen/Core>
 #include <array>
 #include <functional>
 #include <memory>
@@ -94,25 +95,49 @@ class FreightWagon {
 
   const std::array<Wheelset, 2>& wheelsets() const { return ws_; }
 
+  // The running equations y' = f(t, y) with the links in the phases of s, and their Jacobian
+  // df/dy by forward-mode automatic differentiation (one ceres::Jet<double, 1> pass per state).
+  std::vector<double> derivative(const RunSettings& rs, const Suspension& s, const std::vector<double>& y, double t) const;
+  Eigen::MatrixXd jacobian(const RunSettings& rs, const Suspension& s, const std::vector<double>& y, double t) const;
+  // The centred running state on tangent track: the static equilibrium, wheelsets on the centre line.
+  std::vector<double> centred_state() const { return rest_state(); }
+  // Names of the state's entries ("body.y", "d/dt body.y", "ws1.yaw", "leaf1", ...) and, for each
+  // velocity entry, the mass or moment of inertia it carries (kg, kg m^2; 0 for the other entries),
+  // so that the kinetic energy of a state is sum m_i v_i^2 / 2.
+  std::vector<std::string> state_names() const;
+  std::vector<double> state_inertia() const;
+
  private:
   struct Running;  // per-run context: settings and the contact model
-  struct Boxes {   // kinematics at the four boxes
-    std::array<double, 4> d_lat, d_long, v_lat, v_long, delta, delta_dot, N;
+  // The right-hand side is templated on the scalar (double, or ceres::Jet<double, 1> for the
+  // linearisation); the link phases, the track and the speed are data.
+  template <class T>
+  struct BoxesT {  // kinematics at the four boxes
+    std::array<T, 4> d_lat, d_long, v_lat, v_long, delta, delta_dot, N;
   };
-  struct WheelsetTrack {  // a running wheelset relative to the track
-    double s, u, u_dot, psi;
+  using Boxes = BoxesT<double>;
+  template <class T>
+  struct WheelsetTrackT {  // a running wheelset relative to the track
+    double s;
+    T u, u_dot, psi;
   };
-  struct Eval {  // everything the right-hand side and the output need
-    Boxes B;
-    std::array<double, 4> F_lat, F_long;          // N, link + stop forces per box (on the wheelset)
-    std::array<WheelsetTrack, 2> wt{};
-    std::array<WheelsetForces, 2> contact{};
+  using WheelsetTrack = WheelsetTrackT<double>;
+  template <class T>
+  struct EvalT {  // everything the right-hand side and the output need
+    BoxesT<T> B;
+    std::array<T, 4> F_lat, F_long;          // N, link + stop forces per box (on the wheelset)
+    std::array<WheelsetTrackT<T>, 2> wt{};
+    std::array<WheelsetForcesT<T>, 2> contact{};
     double V = 0;
   };
-  Eval evaluate(double t, const double* y, const Suspension& s, const Running* run) const;
-  Boxes kinematics(double t, const double* y, const Suspension& s, const Running* run,
-                   std::array<WheelsetTrack, 2>* wt) const;
-  void rhs(double t, const double* y, double* yd, const Suspension& s, const Running* run) const;
+  using Eval = EvalT<double>;
+  template <class T>
+  EvalT<T> evaluate(double t, const T* y, const Suspension& s, const Running* run) const;
+  template <class T>
+  BoxesT<T> kinematics(double t, const T* y, const Suspension& s, const Running* run,
+                       std::array<WheelsetTrackT<T>, 2>* wt) const;
+  template <class T>
+  void rhs(double t, const T* y, T* yd, const Suspension& s, const Running* run) const;
   size_t n_states() const { return 2 * kBodyDofs + 4 * kWheelsetDofs + (leaf() ? 4 : 0); }
   size_t n_link_roots(const Suspension& s) const;
   size_t n_roots(const Suspension& s, bool running) const { return n_link_roots(s) + 16 + (running ? 4 : 0); }

@@ -6,15 +6,19 @@
 // and ends are CVODE roots (d -/+ gap), so the integrator never steps across a stiffness jump.
 #include <cmath>
 
+#include "friction/scalar.hpp"
+
 namespace uicfit::wagon {
 
 struct Impact {
   double gap_lat, gap_long;  // m
   double k_stop, c_stop;     // N/m, N s/m
 
-  double force(double d, double ddot, double gap) const {
-    if (std::abs(d) <= gap) return 0.0;
-    return k_stop * (std::abs(d) - gap) * (d > 0 ? 1 : -1) + c_stop * ddot;
+  template <class T>
+  T force(const T& d, const T& ddot, double gap) const {
+    const double dv = value_of(d);
+    if (std::abs(dv) <= gap) return T(0.0);
+    return dv > 0 ? k_stop * (d - gap) + c_stop * ddot : k_stop * (d + gap) + c_stop * ddot;
   }
 };
 

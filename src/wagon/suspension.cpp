@@ -10,12 +10,6 @@ LinkElement::LinkElement(const LinkSet& set) : set_(set) {
   for (auto [k1, T0] : set.extra_branches) branches_.push_back({k1, T0});
 }
 
-double LinkElement::force(double d, double ddot, double N) const {
-  double F = k(N) * d + set_.main.c * ddot;
-  for (const auto& b : branches_) F += branch_force(b, d, N);
-  return F;
-}
-
 void LinkElement::pull_out(double d, double N) {
   start_at(0.0, 0.0, N);
   follow(d, N);
@@ -64,27 +58,6 @@ void LinkElement::switch_mode(size_t i, int which, double d, double N) {
     b.mode = Phase::stick;
     b.s = d - f / b.k1;
   }
-}
-
-double VerticalSpring::elastic(double delta) const {
-  switch (model) {
-    case VerticalModel::linear: return k * delta;
-    case VerticalModel::parabolic: return delta <= knee ? k * delta : k * knee + k2 * (delta - knee);
-    case VerticalModel::leaf: return loading_curve(delta);
-  }
-  return 0.0;
-}
-
-double VerticalSpring::leaf_rate(double delta, double deltadot, double F_L) const {
-  const double env = k_env * delta + (deltadot > 0 ? F_c : -F_c);
-  return deltadot * (env - F_L) / beta;
-}
-
-// Leaf: monotone loading from F = 0 at delta = 0 solves dF/ddelta = (k_env delta + F_c - F)/beta:
-//   F = k_env delta + F_c - k_env beta + (k_env beta - F_c) e^{-delta/beta}.
-double VerticalSpring::loading_curve(double delta) const {
-  if (model != VerticalModel::leaf) return elastic(delta);
-  return k_env * delta + F_c - k_env * beta + (k_env * beta - F_c) * std::exp(-delta / beta);
 }
 
 double VerticalSpring::loading_slope(double delta) const {

@@ -7,13 +7,14 @@
 // Vertical, for compression delta (m) and its rate:
 //   linear:    F = k delta + c deltadot
 //   parabolic: F = k delta (delta <= knee), k knee + k2 (delta - knee) beyond, + c deltadot
-//   leaf:      F = F_L + c deltadot, dF_L/dt = deltadot (F_env - F_L) / beta,
+//   leaf:      F = F_L + c deltadot, dF_L/dt = |deltadot| (F_env - F_L) / beta,
 //              F_env = k_env delta +/- F_c (loading / unloading): the force approaches the
 //              upper or lower envelope over a deflection of about beta (Fancher).
 // Links, for relative displacement d of car body and axle box:
 //   F = k d + sum_b f_b + c ddot,  branch b: stick f_b = k1_b (d - s_b), slip f_b = +/-T0_b;
 //   load dependent: T0_b = T0_b,nom (mu N / T0_nom) and k = N / pendulum_length.
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "friction/uic_link.hpp"
@@ -31,15 +32,26 @@ class LinkElement {
  public:
   LinkElement() = default;
   explicit LinkElement(const LinkSet& set);
-  double k(double N) const { return set_.load_dependent ? N / set_.pendulum_length : set_.main.k; }
-  double T0(const Branch& b, double N) const {
-    return set_.load_dependent ? b.T0_nominal * set_.mu * N / set_.main.T0 : b.T0_nominal;
+  // Templated on the scalar (double, or a Jet for the linearisation); the phases are data.
+  template <class T>
+  T k(const T& N) const {
+    return set_.load_dependent ? N / set_.pendulum_length : T(set_.main.k);
   }
-  double branch_force(const Branch& b, double d, double N) const {
+  template <class T>
+  T T0(const Branch& b, const T& N) const {
+    return set_.load_dependent ? b.T0_nominal * set_.mu * N / set_.main.T0 : T(b.T0_nominal);
+  }
+  template <class T>
+  T branch_force(const Branch& b, const T& d, const T& N) const {
     if (b.mode == Phase::stick) return b.k1 * (d - b.s);
     return b.mode == Phase::slip_pos ? T0(b, N) : -T0(b, N);
   }
-  double force(double d, double ddot, double N) const;
+  template <class T>
+  T force(const T& d, const T& ddot, const T& N) const {
+    T F = k(N) * d + set_.main.c * ddot;
+    for (const auto& b : branches_) F += branch_force(b, d, N);
+    return F;
+  }
   // Slider state of a quasi-static pull-out from the relaxed state to d.
   void pull_out(double d, double N);
   // Every branch sticking at d with branch force phi T0 (|phi| <= 1).
@@ -65,10 +77,32 @@ struct VerticalSpring {
   VerticalModel model;
   double k, c, k2, knee, k_env, F_c, beta;
   // Elastic force for the memory-free models; for leaf the force comes from the state F_L.
-  double elastic(double delta) const;
-  double leaf_rate(double delta, double deltadot, double F_L) const;
+  template <class T>
+  T elastic(const T& delta) const {
+    switch (model) {
+      case VerticalModel::linear: return k * delta;
+      case VerticalModel::parabolic: return value_of(delta) <= knee ? k * delta : k * knee + k2 * (delta - knee);
+      case VerticalModel::leaf: return loading_curve(delta);
+    }
+    return T(0.0);
+  }
+  template <class T>
+  T leaf_rate(const T& delta, const T& deltadot, const T& F_L) const {
+    // |deltadot|: on either side the force moves towards its envelope (a plain deltadot raised
+    // the force while unloading).
+    const bool loading = value_of(deltadot) > 0;
+    const T env = k_env * delta + (loading ? F_c : -F_c);
+    return (loading ? deltadot : -deltadot) * (env - F_L) / beta;
+  }
   // Force on the loading curve from the unloaded state (static equilibrium, monotone loading).
-  double loading_curve(double delta) const;
+  // Leaf: monotone loading from F = 0 at delta = 0 solves dF/ddelta = (k_env delta + F_c - F)/beta:
+  //   F = k_env delta + F_c - k_env beta + (k_env beta - F_c) e^{-delta/beta}.
+  template <class T>
+  T loading_curve(const T& delta) const {
+    using std::exp;
+    if (model != VerticalModel::leaf) return elastic(delta);
+    return k_env * delta + F_c - k_env * beta + (k_env * beta - F_c) * exp(-delta / beta);
+  }
   double loading_slope(double delta) const;
 };
 

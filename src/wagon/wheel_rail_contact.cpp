@@ -1,10 +1,23 @@
 #include "wagon/wheel_rail_contact.hpp"
 
+#include <ceres/jet.h>
+
 #include <cmath>
 
 #include "contact/creep.hpp"
+#include "friction/scalar.hpp"
 
 namespace uicfit::wagon {
+
+namespace {
+// A table field at u: its value, and for a Jet the first-order change with u (the slope times
+// u's derivative part). Exact to first order, which is all a Jacobian needs.
+template <class T>
+T lift(double value, double slope_du, const T& u) {
+  if constexpr (std::is_same_v<T, double>) return value;
+  else return T(value) + slope_du * (u - value_of(u));
+}
+}  // namespace
 
 WheelRailContact::WheelRailContact(double wheelset_weight, double box_half_track,
                                    std::shared_ptr<const contact::ContactTable> table, ContactSettings s)
@@ -15,45 +28,61 @@ WheelRailContact::WheelRailContact(double wheelset_weight, double box_half_track
 }
 
 // The table is in the geometry's frame (y to the right): the wagon's u maps to y = -u; its left
-// and right wheels are the table's; contact positions and roll change sign.
-std::array<WheelRailContact::Wheel, 2> WheelRailContact::wheels(const contact::WheelsetContact& T, double u) {
-  auto make = [&](const contact::WheelContact& c, double sigma) {
-    const double total = std::max(c.p[0].share, 0.0) + std::max(c.p[1].share, 0.0);
-    Wheel w;
+// and right wheels are the table's; contact positions and roll change sign. Slopes d/du are
+// -d/dy.
+template <class T>
+std::array<WheelRailContact::Wheel<T>, 2> WheelRailContact::wheels(const contact::WheelsetContact& V,
+                                                                   const contact::WheelsetContact& D, const T& u) {
+  using std::cos;
+  using std::sin;
+  auto make = [&](const contact::WheelContact& c, const contact::WheelContact& dc, double sigma) {
+    auto f = [&](double contact::PointContact::*m, size_t i) { return lift(c.p[i].*m, -(dc.p[i].*m), u); };
+    auto shr = [&](size_t i) { return c.p[i].share > 0 ? f(&contact::PointContact::share, i) : T(0.0); };
+    const T total = shr(0) + shr(1);
+    Wheel<T> w;
     for (size_t i = 0; i < 2; ++i) {
-      const auto& p = c.p[i];
-      w[i] = {sigma, p.r, p.delta, -p.yc - u, p.a1, p.b1, std::max(p.share, 0.0) / total, {p.C11, p.C22, p.C23},
-              std::cos(p.delta), std::sin(p.delta)};
+      using P = contact::PointContact;
+      const T delta = f(&P::delta, i);
+      w[i] = {sigma, f(&P::r, i), delta, -f(&P::yc, i) - u, f(&P::a1, i), f(&P::b1, i), shr(i) / total,
+              {f(&P::C11, i), f(&P::C22, i), f(&P::C23, i), f(&P::C33, i)}, cos(delta), sin(delta)};
     }
     return w;
   };
-  return {make(T.left, +1.0), make(T.right, -1.0)};
+  return {make(V.left, D.left, +1.0), make(V.right, D.right, -1.0)};
 }
 
-WheelsetPose WheelRailContact::pose(double u) const {
-  contact::WheelsetContact T, D;
-  table_->lookup(-u, &T, &D);
-  return {T.z, -T.roll, -D.z, D.roll};
+template <class T>
+WheelsetPoseT<T> WheelRailContact::pose(const T& u) const {
+  contact::WheelsetContact V, D;
+  table_->lookup(-value_of(u), &V, &D);
+  // d/du of the slopes (second derivatives) is left out: they multiply u_dot, zero at the
+  // linearisation's centred state.
+  return {lift(V.z, -D.z, u), lift(-V.roll, D.roll, u), T(-D.z), T(D.roll)};
 }
 
-void WheelRailContact::creep(const Point& w, const WheelsetKinematics& k, double phidot, double N, PointForces& out) const {
-  const double cd = w.cd, sd = w.sd;
-  out.xi_x = (1 - w.r / r_c_) - w.e * k.w_z / k.V;
+template <class T>
+void WheelRailContact::creep(const Point<T>& w, const WheelsetKinematicsT<T>& k, const T& phidot, const T& N,
+                             PointForcesT<T>& out) const {
+  using std::cbrt;
+  const T cd = w.cd, sd = w.sd;
+  out.xi_x = (1.0 - w.r / r_c_) - w.e * k.w_z / k.V;
   out.xi_eta = (k.u_dot + w.r * phidot - k.V * k.psi) / (k.V * cd);
   out.spin = k.w_z * cd / k.V - w.sigma * sd / r_c_;
   out.N = N, out.delta = w.delta, out.r = w.r, out.e = w.e, out.share = w.share;
-  out.Fx = out.F_eta = 0;
-  if (N > 1.0) {  // an unloaded point (N ~ 0) carries no creep force
-    const double n3 = std::cbrt(N), a = w.a1 * n3, b = w.b1 * n3, G = s_.material.G();
-    contact::CreepForce<double> F{};
+  out.Fx = out.F_eta = out.Mz = T(0.0);
+  if (value_of(N) > 1.0) {  // an unloaded point (N ~ 0) carries no creep force
+    const T n3 = cbrt(N), a = w.a1 * n3, b = w.b1 * n3;
+    const double G = s_.material.G();
+    contact::CreepForce<T> F{};
     switch (s_.law) {
       case CreepLaw::linear: F = contact::kalker_linear(out.xi_x, out.xi_eta, out.spin, G, a, b, w.C); break;
       case CreepLaw::she:
-        F = contact::shen_hedrick_elkins(contact::kalker_linear(out.xi_x, out.xi_eta, out.spin, G, a, b, w.C), s_.mu * N);
+        F = contact::shen_hedrick_elkins(contact::kalker_linear(out.xi_x, out.xi_eta, out.spin, G, a, b, w.C),
+                                         T(s_.mu * N));
         break;
       case CreepLaw::polach: F = contact::polach(out.xi_x, out.xi_eta, out.spin, G, a, b, w.C, N, s_.mu); break;
     }
-    out.Fx = F.Fx, out.F_eta = F.Fy;
+    out.Fx = F.Fx, out.F_eta = F.Fy, out.Mz = F.Mz;
   }
   out.Y = out.F_eta * cd - w.sigma * N * sd;
   out.Q = w.sigma * out.F_eta * sd + N * cd;
@@ -62,28 +91,33 @@ void WheelRailContact::creep(const Point& w, const WheelsetKinematics& k, double
 // Vertical loads from the wheelset's vertical and roll balance under the box forces (at +/- b)
 // and its weight, with the load-weighted contacts at e_L, e_R; each wheel's load shared between
 // its points; then N from Q_p = sigma F_eta sin delta + N cos delta.
-WheelRailContact::PointLoads WheelRailContact::normal_forces(const std::array<Wheel, 2>& w, const WheelsetKinematics& k,
-                                                             const PointLoads& F_eta) const {
-  auto offset = [](const Wheel& v) { return v[0].share * v[0].e + v[1].share * v[1].e; };
-  const double e = 0.5 * (offset(w[0]) - offset(w[1]));
-  const double total = k.P_left + k.P_right + weight_, transfer = b_ * (k.P_left - k.P_right) / e;
-  const double Q[2] = {0.5 * (total + transfer), 0.5 * (total - transfer)};
-  PointLoads N{};
+template <class T>
+WheelRailContact::PointLoads<T> WheelRailContact::normal_forces(const std::array<Wheel<T>, 2>& w,
+                                                                const WheelsetKinematicsT<T>& k,
+                                                                const PointLoads<T>& F_eta) const {
+  auto offset = [](const Wheel<T>& v) { return v[0].share * v[0].e + v[1].share * v[1].e; };
+  const T e = 0.5 * (offset(w[0]) - offset(w[1]));
+  const T total = k.P_left + k.P_right + weight_, transfer = b_ * (k.P_left - k.P_right) / e;
+  const T Q[2] = {0.5 * (total + transfer), 0.5 * (total - transfer)};
+  PointLoads<T> N{};
   for (size_t j = 0; j < 2; ++j)
     for (size_t p = 0; p < 2; ++p) {
-      const Point& q = w[j][p];
-      N[j][p] = q.share > 0 ? std::max(0.0, (q.share * Q[j] - q.sigma * F_eta[j][p] * q.sd) / q.cd) : 0.0;
+      const Point<T>& q = w[j][p];
+      const T n = (q.share * Q[j] - q.sigma * F_eta[j][p] * q.sd) / q.cd;
+      N[j][p] = value_of(q.share) > 0 && value_of(n) > 0 ? n : T(0.0);
     }
   return N;
 }
 
-WheelsetForces WheelRailContact::forces(const WheelsetKinematics& k) const {
-  contact::WheelsetContact T, D;  // one interpolation for the contacts and the roll rate
-  table_->lookup(-k.u, &T, &D);
-  const auto w = wheels(T, k.u);
-  const double phidot = D.roll * k.u_dot;  // d(wagon roll)/du = d(table roll)/dy
-  WheelsetForces out{};
-  PointLoads F_eta{};
+template <class T>
+WheelsetForcesT<T> WheelRailContact::forces(const WheelsetKinematicsT<T>& k) const {
+  contact::WheelsetContact V, D;  // one interpolation for the contacts and the roll rate
+  table_->lookup(-value_of(k.u), &V, &D);
+  const auto w = wheels(V, D, k.u);
+  const T phidot = D.roll * k.u_dot;  // d(wagon roll)/du = d(table roll)/dy
+  WheelsetForcesT<T> out{};
+  PointLoads<T> F_eta{};
+  for (auto& wheel : F_eta) wheel = {T(0.0), T(0.0)};
   for (int pass = 0; pass < 2; ++pass) {
     const auto N = normal_forces(w, k, F_eta);
     for (size_t j = 0; j < 2; ++j)
@@ -94,23 +128,29 @@ WheelsetForces WheelRailContact::forces(const WheelsetKinematics& k) const {
   }
   // The normal forces for the final creep forces: the vertical balance then holds exactly.
   const auto N = normal_forces(w, k, F_eta);
-  out.Fy = out.Mz = 0;
+  out.Fy = out.Mz = T(0.0);
   for (size_t j = 0; j < 2; ++j) {
-    WheelForces& f = out.wheel[j];
-    f.N = f.Q = f.Y = f.Fx = 0;
+    WheelForcesT<T>& f = out.wheel[j];
+    f.N = f.Q = f.Y = f.Fx = T(0.0);
     for (size_t p = 0; p < 2; ++p) {
-      PointForces& q = f.p[p];
-      const Point& g = w[j][p];
+      PointForcesT<T>& q = f.p[p];
+      const Point<T>& g = w[j][p];
       q.N = N[j][p];
       q.Y = q.F_eta * g.cd - g.sigma * q.N * g.sd;
       q.Q = g.sigma * q.F_eta * g.sd + q.N * g.cd;
       f.N += q.N, f.Q += q.Q, f.Y += q.Y, f.Fx += q.Fx;
-      out.Mz -= q.e * q.Fx;
+      out.Mz += q.Mz * g.cd - q.e * q.Fx;  // the spin moment's vertical component, the creep forces' lever
     }
-    f.delta = f.p[1].N > f.p[0].N ? f.p[1].delta : f.p[0].delta;
+    f.delta = value_of(f.p[1].N) > value_of(f.p[0].N) ? f.p[1].delta : f.p[0].delta;
     out.Fy += f.Y;
   }
   return out;
 }
+
+using Jet1 = ceres::Jet<double, 1>;
+template WheelsetPoseT<double> WheelRailContact::pose(const double&) const;
+template WheelsetPoseT<Jet1> WheelRailContact::pose(const Jet1&) const;
+template WheelsetForcesT<double> WheelRailContact::forces(const WheelsetKinematicsT<double>&) const;
+template WheelsetForcesT<Jet1> WheelRailContact::forces(const WheelsetKinematicsT<Jet1>&) const;
 
 }  // namespace uicfit::wagon

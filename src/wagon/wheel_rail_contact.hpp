@@ -14,8 +14,9 @@
 //   xi_eta = (udot + r_p phidot_w - V psi) / (V cos delta_p)       (in the contact plane)
 //   phi    = (w_z cos delta_p) / V - sigma_j sin delta_p / r_c      (spin, 1/m)
 // (the contact point cannot leave the rail surface, hence the 1 / cos delta). The creep forces
-// (Fx, F_eta) follow from Kalker's coefficients with Shen-Hedrick-Elkins saturation, Polach, or
-// linear. In the wagon frame the rail acts on wheel j through each point with
+// (Fx, F_eta) and the spin moment M_s about the contact normal follow from Kalker's coefficients
+// with Shen-Hedrick-Elkins saturation, Polach, or linear; M_s cos delta_p acts on the wheelset's
+// yaw, beside the creep forces' moment -e_p Fx. In the wagon frame the rail acts on wheel j through each point with
 //   Y_p = F_eta cos delta_p - sigma_j N_p sin delta_p,   Q_p = sigma_j F_eta sin delta_p + N_p cos delta_p,
 // and the vertical loads come from the wheelset's vertical and roll balance under the box forces
 // P_j at +/- b and its weight (its vertical and roll motion follow the table: constraints):
@@ -43,39 +44,52 @@ struct ContactSettings {
   CreepLaw law = CreepLaw::she;
 };
 
-struct WheelsetKinematics {
-  double u, u_dot;        // m, m/s: lateral displacement relative to the track (left positive)
-  double psi;             // rad, yaw relative to the track
-  double w_z;             // rad/s, absolute yaw rate of the wheelset (V kappa on a curve included)
+// The contact model is templated on the scalar (double, or a Jet for the linearisation): the
+// table's values enter with their slopes d/du, so a Jet carries the exact first derivative.
+template <class T>
+struct WheelsetKinematicsT {
+  T u, u_dot;             // m, m/s: lateral displacement relative to the track (left positive)
+  T psi;                  // rad, yaw relative to the track
+  T w_z;                  // rad/s, absolute yaw rate of the wheelset (V kappa on a curve included)
   double V;               // m/s, forward speed
-  double P_left, P_right; // N, vertical axle-box forces pressing the wheelset down
+  T P_left, P_right;      // N, vertical axle-box forces pressing the wheelset down
 };
+using WheelsetKinematics = WheelsetKinematicsT<double>;
 
 // One contact point of one wheel.
-struct PointForces {
-  double N, Q, Y;            // N: normal force, vertical load, lateral force of the rail on the wheel (+y)
-  double Fx, F_eta;          // N: creep forces (longitudinal, lateral in the contact plane)
-  double xi_x, xi_eta, spin; // -, -, 1/m
-  double delta, r, e;        // rad, m, m (lateral contact offset from the wheelset centre)
-  double share;              // -, part of the wheel's vertical load
+template <class T>
+struct PointForcesT {
+  T N, Q, Y;            // N: normal force, vertical load, lateral force of the rail on the wheel (+y)
+  T Fx, F_eta;          // N: creep forces (longitudinal, lateral in the contact plane)
+  T Mz;                 // N m: spin moment about the contact normal
+  T xi_x, xi_eta, spin; // -, -, 1/m
+  T delta, r, e;        // rad, m, m (lateral contact offset from the wheelset centre)
+  T share;              // -, part of the wheel's vertical load
 };
+using PointForces = PointForcesT<double>;
 
 // A wheel: the sums over its points, and the points.
-struct WheelForces {
-  double N, Q, Y, Fx;        // N: normal (sum), vertical load, lateral force of the rail on the wheel (+y), longitudinal
-  double delta;              // rad, contact angle of the point with the larger normal force
-  std::array<PointForces, 2> p;
+template <class T>
+struct WheelForcesT {
+  T N, Q, Y, Fx;        // N: normal (sum), vertical load, lateral force of the rail on the wheel (+y), longitudinal
+  T delta;              // rad, contact angle of the point with the larger normal force
+  std::array<PointForcesT<T>, 2> p;
 };
+using WheelForces = WheelForcesT<double>;
 
-struct WheelsetForces {
-  std::array<WheelForces, 2> wheel;  // 0 left, 1 right
-  double Fy, Mz;                     // N, N m on the wheelset from both contacts
+template <class T>
+struct WheelsetForcesT {
+  std::array<WheelForcesT<T>, 2> wheel;  // 0 left, 1 right
+  T Fy, Mz;                              // N, N m on the wheelset from both contacts
 };
+using WheelsetForces = WheelsetForcesT<double>;
 
-struct WheelsetPose {
-  double z, roll;            // m, rad (wagon frame: positive roll lifts the left wheel)
-  double dz_du, droll_du;    // per m of lateral displacement
+template <class T>
+struct WheelsetPoseT {
+  T z, roll;                 // m, rad (wagon frame: positive roll lifts the left wheel)
+  T dz_du, droll_du;         // per m of lateral displacement
 };
+using WheelsetPose = WheelsetPoseT<double>;
 
 class WheelRailContact {
  public:
@@ -93,21 +107,34 @@ class WheelRailContact {
   const contact::ContactTable& table() const { return *table_; }
   const ContactSettings& settings() const { return s_; }
   double reference_radius() const { return r_c_; }  // m, the centred wheelset's rolling radius
-  WheelsetPose pose(double u) const;
-  WheelsetForces forces(const WheelsetKinematics& k) const;
+  // Instantiated for double and ceres::Jet<double, 1>.
+  template <class T>
+  WheelsetPoseT<T> pose(const T& u) const;
+  template <class T>
+  WheelsetForcesT<T> forces(const WheelsetKinematicsT<T>& k) const;
+  WheelsetForces forces(const WheelsetKinematics& k) const { return forces<double>(k); }
 
  private:
+  template <class T>
   struct Point {
-    double sigma, r, delta, e, a1, b1, share;
-    contact::KalkerCoefficients C;
-    double cd, sd;  // cos delta, sin delta (every force projection needs them)
+    double sigma;
+    T r, delta, e, a1, b1, share;
+    contact::KalkerT<T> C;
+    T cd, sd;  // cos delta, sin delta (every force projection needs them)
   };
-  using Wheel = std::array<Point, 2>;
-  // The contacts in the wagon frame from the table at y = -u (shares normalised to sum 1).
-  static std::array<Wheel, 2> wheels(const contact::WheelsetContact& T, double u);
-  void creep(const Point& w, const WheelsetKinematics& k, double phidot, double N, PointForces& out) const;
-  using PointLoads = std::array<std::array<double, 2>, 2>;  // [wheel][point]
-  PointLoads normal_forces(const std::array<Wheel, 2>& w, const WheelsetKinematics& k, const PointLoads& F_eta) const;
+  template <class T>
+  using Wheel = std::array<Point<T>, 2>;
+  // The contacts in the wagon frame at displacement u, from the table's values and slopes at
+  // y = -u (shares normalised to sum 1).
+  template <class T>
+  static std::array<Wheel<T>, 2> wheels(const contact::WheelsetContact& V, const contact::WheelsetContact& D, const T& u);
+  template <class T>
+  void creep(const Point<T>& w, const WheelsetKinematicsT<T>& k, const T& phidot, const T& N, PointForcesT<T>& out) const;
+  template <class T>
+  using PointLoads = std::array<std::array<T, 2>, 2>;  // [wheel][point]
+  template <class T>
+  PointLoads<T> normal_forces(const std::array<Wheel<T>, 2>& w, const WheelsetKinematicsT<T>& k,
+                              const PointLoads<T>& F_eta) const;
 
   double weight_ = 0, b_ = 1.0, r_c_ = 0.46;
   std::shared_ptr<const contact::ContactTable> table_;

@@ -13,8 +13,10 @@ struct Wheelset {
   double I_yaw;    // kg m^2
 
   // Lateral and longitudinal displacement of the axle box at lateral offset y_box.
-  static double box_lateral(const double* w) { return w[kWy]; }
-  static double box_longitudinal(const double* w, double y_box) { return -w[kWyaw] * y_box; }
+  template <class T>
+  static T box_lateral(const T* w) { return w[kWy]; }
+  template <class T>
+  static T box_longitudinal(const T* w, double y_box) { return -w[kWyaw] * y_box; }
 };
 
 }  // namespace uicfit::wagon

@@ -167,5 +167,40 @@ TEST(Creep, PolachSpinLinearLimitAndBound) {
   EXPECT_LT(std::abs(polach(0.0, 0.0, 1e3, G, a, b, C, Q, f).Fy), 1e-3 * f * Q);
 }
 
+// C33 against the published table (reference facts 3.1): the a <= b nodes at nu = 0, 0.25, 0.5,
+// the a > b column at nu = 0.3 (published as 0.8 C(.25) + 0.2 C(.5), which CONTACT's parabola in
+// 1/C reproduces to within 1 % there), the two halves meeting at a = b, and below g = 0.1 the
+// asymptote's 1/g law, continuous with the table.
+TEST(Kalker, SpinMomentCoefficientC33) {
+  EXPECT_NEAR(kalker(0.5, 1.0, 0.25).C33, 1.93, 1e-12);
+  EXPECT_NEAR(kalker(0.1, 1.0, 0.0).C33, 6.42, 1e-12);
+  EXPECT_NEAR(kalker(0.8, 1.0, 0.5).C33, 1.42, 1e-12);
+  const double gt03[] = {0.4664, 0.549, 0.6284, 0.7074, 0.7852, 0.8638, 0.9424, 1.0228, 1.1, 1.184};
+  for (int i = 0; i < 10; ++i) EXPECT_NEAR(kalker(1.0, 0.1 * (i + 1), 0.3).C33 / gt03[i], 1.0, 0.01) << i;
+  for (double nu : {0.0, 0.28, 0.5}) {
+    EXPECT_NEAR(kalker(1.0, 1.0 + 1e-12, nu).C33, kalker(1.0 + 1e-12, 1.0, nu).C33, 1e-9) << nu;
+    EXPECT_NEAR(kalker(0.0999999, 1.0, nu).C33 / kalker(0.1, 1.0, nu).C33, 1.0, 1e-5) << nu;
+    EXPECT_NEAR(kalker(0.025, 1.0, nu).C33 / kalker(0.05, 1.0, nu).C33, 2.0, 1e-12) << nu;
+  }
+}
+
+// The spin moment: Kalker's linear Mz = G (ab)^{3/2} C23 xi_y - G (ab)^2 C33 phi, which the
+// saturating laws reproduce for small spin and creepage and reduce with the force at large.
+TEST(Creep, SpinMomentIsKalkersLinearMomentForSmallSpin) {
+  const double G = 8.2e10, a = 7.257e-3, b = 5.155e-3, mu = 0.3, N = 9e4;
+  const auto C = kalker(a, b, 0.28);
+  const double phi = 1e-5, xi = 2e-7;  // 1/m, -
+  const double expect = -G * std::pow(a * b, 2) * C.C33 * phi, cross = G * std::pow(a * b, 1.5) * C.C23 * xi;
+  const auto lin = kalker_linear(0.0, 0.0, phi, G, a, b, C);
+  EXPECT_NEAR(lin.Mz / expect, 1.0, 1e-12);
+  EXPECT_NEAR(kalker_linear(0.0, xi, 0.0, G, a, b, C).Mz / cross, 1.0, 1e-12);
+  EXPECT_NEAR(shen_hedrick_elkins(lin, mu * N).Mz / expect, 1.0, 1e-4);
+  EXPECT_NEAR(polach(0.0, 0.0, phi, G, a, b, C, N, mu).Mz / expect, 1.0, 1e-4);
+  // Opposes the spin; saturated with the force.
+  EXPECT_LT(lin.Mz, 0.0);
+  const auto big = kalker_linear(0.05, 0.0, phi, G, a, b, C);
+  EXPECT_NEAR(shen_hedrick_elkins(big, mu * N).Mz / big.Mz, mu * N / std::abs(big.Fx), 1e-9);
+}
+
 }  // namespace
 }  // namespace uicfit::contact

@@ -86,6 +86,31 @@ TEST(Static, SagEqualsTheSpringModelsClosedForm) {
   }
 }
 
+// The leaf spring follows its envelopes: loading from rest traces the closed-form loading curve,
+// and unloading from a point on it approaches the lower envelope k_env d - F_c as
+//   F(d) = k_env d - F_c + k_env beta + (F0 - k_env d0 + F_c - k_env beta) e^{(d - d0)/beta}.
+TEST(Suspension, LeafSpringLoadsAndUnloadsAlongItsEnvelopes) {
+  const VerticalSpring v{VerticalModel::leaf, 0, 0, 0, 0, 8e5, 2000.0, 0.003};
+  auto sweep = [&](double d0, double F0, double d1) {  // RK4 in d with |d'| = 1
+    const int n = 20000;
+    const double h = (d1 - d0) / n, rate = d1 > d0 ? 1.0 : -1.0;
+    double d = d0, F = F0;
+    auto f = [&](double dd, double FF) { return v.leaf_rate(dd, rate, FF) / rate; };  // dF/dd
+    for (int i = 0; i < n; ++i, d += h) {
+      const double k1 = f(d, F), k2 = f(d + h / 2, F + h / 2 * k1), k3 = f(d + h / 2, F + h / 2 * k2), k4 = f(d + h, F + h * k3);
+      F += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    return F;
+  };
+  const double d0 = 0.02, F0 = sweep(0.0, 0.0, d0);
+  EXPECT_NEAR(F0, v.loading_curve(d0), 1e-6 * F0);
+  const double d1 = d0 - 2 * v.beta;
+  const double expect = v.k_env * d1 - v.F_c + v.k_env * v.beta +
+                        (F0 - v.k_env * d0 + v.F_c - v.k_env * v.beta) * std::exp((d1 - d0) / v.beta);
+  EXPECT_NEAR(sweep(d0, F0, d1), expect, 1e-6 * F0);
+  EXPECT_GT(std::abs(expect - v.loading_curve(d1)), 100.0);  // not back on the loading curve: hysteresis
+}
+
 solve::CvodeOptions tight() {
   solve::CvodeOptions o;
   o.rtol = 1e-10;
