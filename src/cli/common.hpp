@@ -17,6 +17,6 @@ void add_report(CLI::App& app, Action& run);
 void add_wagon(CLI::App& app, Action& run);
 void add_calib(CLI::App& app, Action& run);
 void add_contact(CLI::App& app, Action& run);
-void add_wagon_running(CLI::App* wagon, Action& run);  // wagon run | critical-speed
+void add_wagon_running(CLI::App* wagon, Action& run);  // wagon run | critical-speed | eigen
 
 }  // namespace uicfit::cli

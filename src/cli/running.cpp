@@ -1,6 +1,7 @@
 // uicfit wagon run | critical-speed: the wagon running at speed.
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +11,7 @@
 #include "io/text_file.hpp"
 #include "report/fit_report.hpp"
 #include "report/running_report.hpp"
+#include "wagon/eigen.hpp"
 #include "wagon/running.hpp"
 
 namespace uicfit::cli {
@@ -26,6 +28,9 @@ struct RunOptions {
   wagon::CriticalSpeedSettings cs;
   double disturbance_mm = 6.0, small_mm = 0.5;
   std::string out_dir;
+  // eigen
+  wagon::EigenSettings es;
+  std::string links = "stuck";
 };
 
 struct Prepared {
@@ -224,6 +229,111 @@ int run_critical(RunOptions o) {
   return kExitOk;
 }
 
+// Root locus (frequency against real part) and damping ratio against speed, one series per mode
+// name; the heavily damped creep modes lie far left, so the locus shows sigma >= -25 /s.
+void eigen_page(const wagon::EigenResult& R, const std::string& params, const std::string& links, const std::filesystem::path& dir) {
+  // One series per family (the first part of the name, without phase): a legend a reader can use.
+  auto family = [](std::string n) {
+    for (const char* cut : {" + ", " (", ","})
+      if (const auto i = n.find(cut); i != std::string::npos) n = n.substr(0, i);
+    return n;
+  };
+  std::map<std::string, std::pair<report::Series, report::Series>> by_name;
+  for (const auto& P : R.points)
+    for (const auto& m : P.modes) {
+      if (m.neutral || m.frequency_hz > 15) continue;
+      auto [it, fresh] = by_name.try_emplace(family(m.name));
+      auto& [locus, zeta] = it->second;
+      if (fresh) {
+        const int c = static_cast<int>(by_name.size()) - 1;
+        const std::string style = "points pt " + std::to_string(5 + 2 * (c / 7)) + " ps 0.7";
+        locus = {it->first, {}, {}, {}, style, c};
+        zeta = {it->first, {}, {}, {}, style, c};
+      }
+      locus.x.push_back(m.lambda.real()), locus.y.push_back(m.frequency_hz);
+      zeta.x.push_back(P.speed_kmh), zeta.y.push_back(m.damping_ratio);
+    }
+  report::Panel locus{"root locus, " + format_double(R.points.front().speed_kmh) + " to " + format_double(R.points.back().speed_kmh) + " km/h",
+                      "real part sigma [1/s]", "frequency [Hz]", "", {}, false, 1.0};
+  locus.xrange = std::pair{-20.0, 2.0};
+  locus.yrange = std::pair{0.0, 8.0};
+  locus.key = "outside right top box";
+  report::Panel damping{"damping ratio of the modes below 15 Hz (zeta = 1: aperiodic)", "speed [km/h]", "damping ratio zeta [-]", "", {}, false, 1.0};
+  damping.yrange = std::pair{-0.1, 1.05};
+  damping.key = "outside right top box";
+  for (auto& [name, s] : by_name) locus.series.push_back(s.first), damping.series.push_back(s.second);
+  const auto f = report::render({"eigen", "Linear stability, links " + links, {locus, damping}, 1000, 900}, dir);
+  if (!f.ok) std::cerr << "warning: the root-locus figure could not be made: " << f.error << "\n";
+  const std::string name = std::filesystem::path(params).stem().string();
+  std::string body = "<p><a href=\"../index.html\">&larr; index</a></p><h1>Linear stability: " + report::html_escape(name) +
+                     "</h1>\n<p>" + report::html_escape(R.verdict) + "</p>\n";
+  body += "<p>Eigenvalues of the running equations linearised about the centred state on tangent track (automatic "
+          "differentiation through the contact table, creep law, links and body; links " + report::html_escape(links) +
+          "). A mode is named by the coordinates holding most of its kinetic energy.</p>\n";
+  if (f.ok)
+    body += "<figure><img src=\"" + f.svg.filename().string() + "\"><figcaption>root locus and damping ratios (<a href=\"" +
+            f.png.filename().string() + "\">PNG</a>; data: <a href=\"eigen-modes.csv\">modes</a>, <a href=\"eigen.json\">JSON</a>)</figcaption></figure>\n";
+  else body += "<p class=bad>Figure not made: " + report::html_escape(f.error) + "</p>\n";
+  body += "<table><tr><th>speed [km/h]</th><th>least damped mode</th><th>f [Hz]</th><th>sigma [1/s]</th><th>zeta [-]</th></tr>\n";
+  for (const auto& P : R.points) {
+    const wagon::Mode* best = nullptr;
+    for (const auto& m : P.modes)
+      if (!m.neutral && (!best || m.lambda.real() > best->lambda.real())) best = &m;
+    if (!best) continue;
+    char row[320];
+    std::snprintf(row, sizeof row, "<tr><td>%.1f</td><td>%s</td><td>%.3f</td><td>%.4f</td><td>%.4f</td></tr>\n", P.speed_kmh,
+                  report::html_escape(best->name).c_str(), best->frequency_hz, best->lambda.real(), best->damping_ratio);
+    body += row;
+  }
+  body += "</table>\n";
+  io::write_file_atomic(dir / "index.html", report::html_page("uicfit linear stability: " + name, body));
+  io::write_file_atomic(dir / "summary.json", nlohmann::json{{"page_title", "Linear stability: " + name + " (" + R.verdict + ")"}}.dump() + "\n");
+}
+
+int run_eigen(RunOptions o) {
+  auto [P, rs] = prepare(o);
+  const wagon::FreightWagon w(P);
+  o.es.links = wagon::link_linearisation_named(o.links);
+  const auto R = wagon::eigen_study(w, rs, o.es, [](const std::string& m) { std::cerr << "  " << m << "\n"; });
+  const std::filesystem::path dir = o.out_dir;
+  std::filesystem::create_directories(dir);
+  std::string csv = "speed_kmh,mode,name,dominant,energy_share,sigma_per_s,omega_rad_s,frequency_hz,damping_ratio\n";
+  nlohmann::json pts = nlohmann::json::array();
+  for (const auto& Pt : R.points) {
+    nlohmann::json modes = nlohmann::json::array();
+    for (size_t i = 0; i < Pt.modes.size(); ++i) {
+      const auto& m = Pt.modes[i];
+      csv += format_double(Pt.speed_kmh) + "," + std::to_string(i) + ",\"" + m.name + "\"," + m.dominant + "," + format_double(m.share) + "," +
+             format_double(m.lambda.real()) + "," + format_double(m.lambda.imag()) + "," + format_double(m.frequency_hz) + "," +
+             format_double(m.damping_ratio) + "\n";
+      modes.push_back({{"name", m.name}, {"dominant", m.dominant}, {"energy_share", m.share}, {"sigma_per_s", m.lambda.real()},
+                       {"omega_rad_s", m.lambda.imag()}, {"frequency_hz", m.frequency_hz}, {"damping_ratio", m.damping_ratio},
+                       {"neutral", m.neutral}});
+    }
+    pts.push_back({{"speed_kmh", Pt.speed_kmh}, {"max_sigma_per_s", Pt.max_real}, {"modes", modes}});
+  }
+  nlohmann::json crit;
+  if (R.critical_mode)
+    crit = {{"name", R.critical_mode->name}, {"frequency_hz", R.critical_mode->frequency_hz}, {"dominant", R.critical_mode->dominant}};
+  nlohmann::json js{{"params", o.params},
+                    {"links", o.links},
+                    {"creep_law", P.values().creep_law},
+                    {"from_kmh", o.es.from_kmh},
+                    {"to_kmh", o.es.to_kmh},
+                    {"step_kmh", o.es.step_kmh},
+                    {"critical_kmh", R.critical_kmh ? nlohmann::json(*R.critical_kmh) : nlohmann::json()},
+                    {"critical_mode", crit},
+                    {"verdict", R.verdict},
+                    {"speeds", pts}};
+  io::write_file_atomic(dir / "eigen-modes.csv", csv);
+  io::write_file_atomic(dir / "eigen.json", js.dump(2) + "\n");
+  eigen_page(R, o.params, o.links, dir);
+  std::printf("linear stability of %s (links %s, creep law %s)\n", o.params.c_str(), o.links.c_str(), P.values().creep_law.c_str());
+  std::printf("  %s\n", R.verdict.c_str());
+  std::cerr << "wrote " << (dir / "eigen.json").string() << ", eigen-modes.csv, the root-locus figure and index.html\n";
+  return kExitOk;
+}
+
 void shared_options(CLI::App* s, RunOptions& o) {
   s->add_option("--params", o.params, "wagon parameter set (TOML) with a [contact] section")->required()->check(CLI::ExistingFile);
   s->add_option("--wheel-csv", o.wheel_csv, "wheel profile CSV (y_mm, z_mm) instead of the built-in S1002")->check(CLI::ExistingFile);
@@ -287,6 +397,23 @@ void add_wagon_running(CLI::App* wg, Action& run) {
   cs->add_option("--small-disturbance", o->small_mm, "the small disturbance of the branch near the centre [mm]");
   cs->add_option("--out", o->out_dir, "output folder")->required();
   cs->callback([o, &run] { run = [o] { return run_critical(*o); }; });
+
+  auto* eg = wg->add_subcommand(
+      "eigen",
+      "Linear stability on ideal tangent track: the running equations linearised about the centred\n"
+      "state (automatic differentiation through contact table, creep law, links and body), the\n"
+      "eigenvalues at each speed from --from to --to, each mode's frequency [Hz], damping ratio [-]\n"
+      "and name (from the coordinates holding most of its kinetic energy), and the linear critical\n"
+      "speed where the first mode's real part crosses zero (bisection to 0.01 km/h). --links stuck\n"
+      "holds every slider (k + k1), slipping lets them slide (k alone). Writes eigen.json,\n"
+      "eigen-modes.csv, a root-locus figure and index.html to --out.");
+  shared_options(eg, *o);
+  eg->add_option("--from", o->es.from_kmh, "lowest speed [km/h]")->check(CLI::PositiveNumber);
+  eg->add_option("--to", o->es.to_kmh, "highest speed [km/h]")->check(CLI::PositiveNumber);
+  eg->add_option("--step", o->es.step_kmh, "speed step [km/h]")->check(CLI::PositiveNumber);
+  eg->add_option("--links", o->links, "the links in the linearisation: stuck | slipping")->check(CLI::IsMember({"stuck", "slipping"}));
+  eg->add_option("--out", o->out_dir, "output folder")->required();
+  eg->callback([o, &run] { run = [o] { return run_eigen(*o); }; });
 }
 
 }  // namespace uicfit::cli

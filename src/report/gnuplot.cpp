@@ -59,7 +59,7 @@ std::string plot_commands(const Figure& fig, const std::string& data_file) {
   for (const auto& p : fig.panels) {
     const double h = avail * p.height / total;
     g << "set origin 0," << top - h << "\nset size 1," << h << "\n";
-    g << "set title " << quote(p.title) << "\n";
+    g << "set title " << quote(p.title) << "\nset key " << p.key << "\n";
     g << "set xlabel " << quote(p.xlabel) << "\nset ylabel " << quote(p.ylabel) << "\n";
     if (p.xrange) g << "set xrange [" << format_double(p.xrange->first) << ":" << format_double(p.xrange->second) << "]\n";
     else g << "set xrange [*:*]\n";

@@ -24,6 +24,7 @@ struct Panel {
   bool three_d = false;
   double height = 1.0;  // relative
   std::optional<std::pair<double, double>> xrange = {}, yrange = {};
+  std::string key = "top right box opaque";  // gnuplot "set key" placement
 };
 
 struct Figure {
