@@ -5,12 +5,16 @@
 #include <numbers>
 
 #include "common/error.hpp"
+#include "contact/hertz.hpp"
 
 namespace uicfit::contact {
 
 namespace {
 constexpr double kStep = 0.05;       // mm, sampling of the wheel profile
 constexpr double kRollRange = 0.03;  // rad, bracket of the roll bisection
+constexpr size_t kHertzGrid = 801;
+constexpr double kMaxRatio = 200.0;  // beyond the clamp of clamp_hertz_curvatures (131)
+constexpr double kBand = 0.5;        // mm, penetrations searched beyond the first touch (Hertz approach ~0.1 to 0.2 mm)
 }  // namespace
 
 ContactGeometry::ContactGeometry(std::shared_ptr<const Profile> wheel, std::shared_ptr<const Profile> rail, TrackSettings s)
@@ -37,6 +41,21 @@ ContactGeometry::ContactGeometry(std::shared_ptr<const Profile> wheel, std::shar
     }
   }
   rail_offset_ = 0.5 * s_.gauge * 1e3 - Y;
+  // h(ratio) = delta_1 A_min^{-1/3} E*^{2/3} from the exact solution at A = 1, E* = 1.
+  hertz_h_.resize(kHertzGrid);
+  for (size_t i = 0; i < kHertzGrid; ++i) {
+    const double ratio = std::exp(std::log(kMaxRatio) * static_cast<double>(i) / (kHertzGrid - 1));
+    hertz_h_[i] = hertz(1.0, ratio, 1.0, 2 * (1 - 0.25 * 0.25), 0.25).delta;  // E chosen so that E* = 1
+  }
+}
+
+double ContactGeometry::approach_1N(double A, double B, double E, double nu) const {
+  const double a_min = std::min(A, B), ratio = std::max(A, B) / a_min;
+  const double u = std::clamp(std::log(ratio) / std::log(kMaxRatio), 0.0, 1.0) * (kHertzGrid - 1);
+  const size_t i = std::min(static_cast<size_t>(u), kHertzGrid - 2);
+  const double t = u - static_cast<double>(i), h = (1 - t) * hertz_h_[i] + t * hertz_h_[i + 1];
+  const double Es = E / (2 * (1 - nu * nu));
+  return h * std::cbrt(a_min) / std::cbrt(Es * Es);
 }
 
 // Rail surface height (mm, up) at track lateral position Y (mm); the left rail mirrors the right.
@@ -129,6 +148,120 @@ ContactPoint ContactGeometry::solve(double y_m, double yaw) const {
   // One point per wheel: the second slot repeats the first, unloaded.
   c.right.p[1] = c.right.p[0], c.left.p[1] = c.left.p[0];
   c.right.p[1].share = c.left.p[1].share = 0.0;
+  return c;
+}
+
+std::vector<ContactGeometry::Sample> ContactGeometry::samples(double y, double roll, bool right, double band) const {
+  const double taping = 0.5 * s_.flange_back * 1e3 + 70.0, r0 = s_.r0 * 1e3;
+  const double c = std::cos(roll), sn = std::sin(roll);
+  std::vector<Sample> all(wheel_S_.size());
+  double g_min = 1e300;
+  std::array<size_t, 2> deepest{0, 0};
+  std::array<double, 2> zone_min{1e300, 1e300};
+  for (size_t k = 0; k < wheel_S_.size(); ++k) {
+    const double S = wheel_S_[k], w = wheel_w_[k], R = r0 + w;
+    const double Yw = right ? taping + S : -(taping + S);
+    const double Yt = y + Yw * c + R * sn, Zt = r0 + Yw * sn - R * c;
+    all[k] = {Zt - rail_z(Yt, right), Yt, S, w, 0.0};
+    g_min = std::min(g_min, all[k].gap);
+    const size_t zn = S > kZoneBoundary ? 0 : 1;
+    if (all[k].gap < zone_min[zn]) zone_min[zn] = all[k].gap, deepest[zn] = k;
+  }
+  std::vector<Sample> near;
+  for (size_t k = 0; k < all.size(); ++k)
+    if (all[k].gap < g_min + band || k == deepest[0] || k == deepest[1]) {
+      near.push_back(all[k]);
+      near.back().slope_angle = std::atan(rail_slope(all[k].Y, right));
+    }
+  return near;
+}
+
+std::array<ContactGeometry::Zone, 2> ContactGeometry::zones(const std::vector<Sample>& s, double z, bool right, double E,
+                                                            double nu) const {
+  struct Sums {
+    double W = 0, Y = 0, S = 0, S2 = 0, w = 0, ang = 0, p_max = 0;
+    const Sample* deepest = nullptr;
+  };
+  std::array<Sums, 2> m{};
+  for (const Sample& q : s) {
+    Sums& a = m[q.S > kZoneBoundary ? 0 : 1];
+    if (!a.deepest || q.gap < a.deepest->gap) a.deepest = &q;
+    const double p = z - q.gap;
+    if (p <= 0) continue;
+    a.W += p, a.Y += p * q.Y, a.S += p * q.S, a.S2 += p * q.S * q.S, a.w += p * q.w, a.ang += p * q.slope_angle;
+    a.p_max = std::max(a.p_max, p);
+  }
+  std::array<Zone, 2> out{};
+  for (size_t zn = 0; zn < 2; ++zn) {
+    const Sums& a = m[zn];
+    if (!a.deepest) continue;
+    if (a.W <= 0) {
+      out[zn].g = point({a.deepest->gap, a.deepest->Y, a.deepest->S, a.deepest->w}, right);
+      continue;
+    }
+    PointGeometry& g = out[zn].g = point({z - a.p_max, a.Y / a.W, a.S / a.W, a.w / a.W}, right);
+    g.angle = (right ? 1.0 : -1.0) * a.ang / a.W;  // the weighted angle, not the slope at the mean position
+    // The lateral relative curvature from the penetration's spread, not from the profiles'
+    // curvatures at one point: for p(s) = p_max - B s^2 the p-weighted variance of s is
+    // p_max / (5 B). Near conformal contact the point curvatures are noisy and change sign from
+    // one sample to the next; the moments are continuous. (A sample cell's own variance h^2/12
+    // keeps a one-sample patch finite.)
+    const double var = std::max(a.S2 / a.W - (a.S / a.W) * (a.S / a.W), 0.0) + kStep * kStep / 12;  // mm^2
+    g.B = 1e3 * a.p_max / (5 * var);  // 1/m
+    double B = g.B;
+    clamp_hertz_curvatures(g.A, B);
+    const double delta1 = approach_1N(g.A, B, E, nu);             // m at 1 N
+    const double delta = a.p_max * 1e-3 * std::cos(a.ang / a.W);  // m, normal approach
+    out[zn].N = std::pow(delta / delta1, 1.5);
+  }
+  return out;
+}
+
+ContactPoint ContactGeometry::solve_elastic(double y_m, double Q, double E, double nu) const {
+  if (!(Q > 0)) throw Error("elastic contact: the wheel load must be > 0 N");
+  const double y = y_m * 1e3;
+  struct Wheel {
+    double z;
+    std::array<Zone, 2> zn;
+  };
+  // The drop (mm below touching) at which a wheel carries Q: vertical load sum N cos(angle).
+  auto carry = [&](const std::vector<Sample>& s, bool right) {
+    double g_min = 1e300;
+    for (const Sample& q : s) g_min = std::min(g_min, q.gap);
+    double lo = g_min, hi = g_min + kBand;
+    Wheel W{};
+    for (int it = 0; it < 32; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const auto zn = zones(s, mid, right, E, nu);
+      const double load = zn[0].N * std::cos(zn[0].g.angle) + zn[1].N * std::cos(zn[1].g.angle);
+      (load > Q ? hi : lo) = mid;
+    }
+    W.z = 0.5 * (lo + hi);
+    W.zn = zones(s, W.z, right, E, nu);
+    return W;
+  };
+  double lo = -kRollRange, hi = kRollRange;
+  Wheel R{}, L{};
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    R = carry(samples(y, mid, true, kBand), true), L = carry(samples(y, mid, false, kBand), false);
+    ((R.z - L.z) > 0 ? hi : lo) = mid;  // the right wheel needs the larger drop: roll it down
+  }
+  const double roll = 0.5 * (lo + hi);
+  R = carry(samples(y, roll, true, kBand), true), L = carry(samples(y, roll, false, kBand), false);
+  ContactPoint c;
+  c.y = y_m, c.roll = roll;
+  c.z = -0.5 * (R.z + L.z) * 1e-3;
+  auto fill = [](WheelGeometry& g, const Wheel& w) {
+    double total = 0;
+    for (const Zone& z : w.zn) total += z.N * std::cos(z.g.angle);
+    for (size_t i = 0; i < 2; ++i) {
+      g.p[i] = w.zn[i].g;
+      g.p[i].N = w.zn[i].N;
+      g.p[i].share = total > 0 ? w.zn[i].N * std::cos(w.zn[i].g.angle) / total : 0.0;
+    }
+  };
+  fill(c.right, R), fill(c.left, L);
   return c;
 }
 

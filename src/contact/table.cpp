@@ -75,7 +75,8 @@ ContactTable::ContactTable(double y_max, double step, std::vector<Row> rows) : y
   }
 }
 
-ContactTable ContactTable::build(const ContactGeometry& g, const Material& m, double y_max, double step, int threads) {
+ContactTable ContactTable::build(const ContactGeometry& g, const Material& m, double y_max, double step, int threads,
+                                 double wheel_load) {
   if (!(y_max > 0 && step > 0 && step < y_max)) throw Error("contact table: need 0 < step < y_max");
   // The wheelset and the track are mirror-symmetric: solve y >= 0 at exact multiples of the
   // step and mirror, so that a centred wheelset feels exactly no lateral force.
@@ -85,7 +86,8 @@ ContactTable ContactTable::build(const ContactGeometry& g, const Material& m, do
   std::vector<size_t> clamped(n, 0);
   auto work = [&](size_t first) {
     for (size_t k = first; k <= half; k += static_cast<size_t>(std::max(threads, 1))) {
-      const ContactPoint c = g.solve(step * static_cast<double>(k));
+      const double y = step * static_cast<double>(k);
+      const ContactPoint c = wheel_load > 0 ? g.solve_elastic(y, wheel_load, m.E, m.nu) : g.solve(y);
       Row& r = rows[half + k];
       r[0] = c.roll, r[1] = c.z;
       clamped[half + k] += fill_wheel(r, kRight, c.right, m) + fill_wheel(r, kLeft, c.left, m);
@@ -192,14 +194,14 @@ ContactTable ContactTable::parse(const std::string& text, const std::string& key
 }
 
 std::string contact_table_key(const Profile& wheel, const Profile& rail, const TrackSettings& s, const Material& m,
-                              double y_max, double step) {
-  std::string d = "uicfit contact table v3\n";
+                              double y_max, double step, double wheel_load) {
+  std::string d = "uicfit contact table v4\n";
   for (const Profile* p : {&wheel, &rail}) {
     d += p->name() + "\n";
     for (double y = p->y_min(); y <= p->y_max(); y += 0.1) d += format_double(p->z(y)) + ",";
     d += "\n";
   }
-  for (double v : {s.gauge, s.flange_back, s.cant, s.r0, m.E, m.nu, y_max, step}) d += format_double(v) + ",";
+  for (double v : {s.gauge, s.flange_back, s.cant, s.r0, m.E, m.nu, y_max, step, wheel_load}) d += format_double(v) + ",";
   return io::sha256_hex(d);
 }
 
@@ -212,8 +214,8 @@ std::filesystem::path contact_cache_dir() {
 
 CachedTable cached_contact_table(std::shared_ptr<const Profile> wheel, std::shared_ptr<const Profile> rail,
                                  const TrackSettings& s, const Material& m, double y_max, double step,
-                                 const std::filesystem::path& dir, int threads) {
-  const std::string key = contact_table_key(*wheel, *rail, s, m, y_max, step);
+                                 const std::filesystem::path& dir, int threads, double wheel_load) {
+  const std::string key = contact_table_key(*wheel, *rail, s, m, y_max, step, wheel_load);
   std::filesystem::path file;
   if (!dir.empty()) {
     file = dir / ("contact-" + key.substr(0, 16) + ".csv");
@@ -227,7 +229,7 @@ CachedTable cached_contact_table(std::shared_ptr<const Profile> wheel, std::shar
     }
   }
   const ContactGeometry g(std::move(wheel), std::move(rail), s);
-  ContactTable t = ContactTable::build(g, m, y_max, step, threads);
+  ContactTable t = ContactTable::build(g, m, y_max, step, threads, wheel_load);
   if (!file.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);

@@ -52,8 +52,10 @@ class ContactTable {
   using Row = std::array<double, kCols>;
 
   ContactTable(double y_max, double step, std::vector<Row> rows);
-  // Solves the geometry at every grid point in [-y_max, y_max] (with `threads` workers).
-  static ContactTable build(const ContactGeometry& g, const Material& m, double y_max, double step, int threads = 1);
+  // Solves the geometry at every grid point in [-y_max, y_max] (with `threads` workers): rigid
+  // (one point per wheel) when wheel_load is 0, else elastic at that vertical load per wheel (N).
+  static ContactTable build(const ContactGeometry& g, const Material& m, double y_max, double step, int threads = 1,
+                            double wheel_load = 0.0);
 
   // Values and their derivatives d/dy at y; outside the grid the end values hold (a simulation
   // stops there with its own root).
@@ -83,7 +85,7 @@ class ContactTable {
 
 // Everything a table depends on, as text: its SHA-256 is the cache key.
 std::string contact_table_key(const Profile& wheel, const Profile& rail, const TrackSettings& s, const Material& m,
-                              double y_max, double step);
+                              double y_max, double step, double wheel_load = 0.0);
 
 // The cache folder: $UICFIT_CACHE_DIR, else $XDG_CACHE_HOME/uicfit, else $HOME/.cache/uicfit;
 // empty when none of these is set (no caching).
@@ -98,6 +100,6 @@ struct CachedTable {
 // exists, otherwise built and stored (atomically; a damaged entry is rebuilt).
 CachedTable cached_contact_table(std::shared_ptr<const Profile> wheel, std::shared_ptr<const Profile> rail,
                                  const TrackSettings& s, const Material& m, double y_max, double step,
-                                 const std::filesystem::path& cache_dir, int threads = 1);
+                                 const std::filesystem::path& cache_dir, int threads = 1, double wheel_load = 0.0);
 
 }  // namespace uicfit::contact

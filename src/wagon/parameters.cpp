@@ -67,6 +67,7 @@ Parameters Parameters::from(io::ParamFile file) {
   v.r0 = get("contact", "r0"), v.mu_wr = get("contact", "mu"), v.E = get("contact", "E"), v.nu = get("contact", "nu");
   v.table_y_max = get("contact", "table_y_max"), v.table_step = get("contact", "table_step");
   v.creep_law = f.choice_or_default(s, "contact", "creep_law");
+  v.normal_contact = f.choice_or_default(s, "contact", "normal_contact");
   return P;
 }
 

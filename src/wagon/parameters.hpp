@@ -84,8 +84,10 @@ inline constexpr ParamSpec kContactSpecs[] = {
     {"table_step", "m", "grid step of the contact table", 1e-4, 1e-6, 0.005, true},
 };
 inline constexpr std::string_view kCreepLaws[] = {"she", "polach", "linear"};
+inline constexpr std::string_view kNormalContacts[] = {"elastic", "rigid"};
 inline constexpr ChoiceSpec kContactChoices[] = {
     {"creep_law", "creep-force law: Shen-Hedrick-Elkins saturation of Kalker's linear forces, Polach (with spin), or linear Kalker", kCreepLaws, "she"},
+    {"normal_contact", "normal contact of the table: elastic (tread and flange zones, Hertz load sharing at the static wheel load) or rigid (one point per wheel)", kNormalContacts, "elastic"},
 };
 
 io::ParamSchema wagon_schema();
@@ -109,7 +111,7 @@ struct WagonParams {
   LinkSet lateral, longitudinal;
   double gap_lat, gap_long, k_stop, c_stop;
   double gauge, flange_back, rail_cant, r0, mu_wr, E, nu, table_y_max, table_step;
-  std::string creep_law;
+  std::string creep_law, normal_contact;
   static constexpr double g = 9.81;  // m/s^2
 };
 

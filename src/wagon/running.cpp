@@ -19,6 +19,10 @@ ContactSettings contact_settings(const WagonParams& p) {
   return s;
 }
 
+double static_wheel_load(const WagonParams& p) {
+  return loaded_inertia(p, p.freight_mass, p.freight_density).mass * WagonParams::g / 4 + 0.5 * p.wheelset_mass * WagonParams::g;
+}
+
 contact::TrackSettings track_settings(const WagonParams& p) { return {p.gauge, p.flange_back, p.rail_cant, p.r0}; }
 
 std::shared_ptr<const contact::ContactTable> contact_table_for(const WagonParams& p, const ProfileChoice& prof,
@@ -29,11 +33,13 @@ std::shared_ptr<const contact::ContactTable> contact_table_for(const WagonParams
   if (!prof.wheel_csv.empty()) wheel = std::make_shared<contact::TableProfile>(contact::TableProfile::read(prof.wheel_csv));
   if (!prof.rail_csv.empty()) rail = std::make_shared<contact::TableProfile>(contact::TableProfile::read(prof.rail_csv));
   const std::string names = wheel->name() + " on " + rail->name();
+  const double Q = p.normal_contact == "rigid" ? 0.0 : static_wheel_load(p);
   auto c = contact::cached_contact_table(wheel, rail, track_settings(p), {p.E, p.nu}, p.table_y_max, p.table_step,
-                                         cache_dir, threads);
+                                         cache_dir, threads, Q);
   if (note)
     *note = "contact table of " + names + " (|y| <= " + format_double(p.table_y_max * 1e3) + " mm, step " +
-            format_double(p.table_step * 1e3) + " mm): " +
+            format_double(p.table_step * 1e3) + " mm, " +
+            (Q > 0 ? "elastic at " + format_double(std::round(Q) * 1e-3) + " kN per wheel" : std::string("rigid")) + "): " +
             (c.from_cache ? "from the cache " + c.file.string()
                           : (c.file.empty() ? std::string("built (no cache folder)") : "built, cached in " + c.file.string()));
   return std::make_shared<const contact::ContactTable>(std::move(c.table));

@@ -27,6 +27,8 @@ namespace uicfit::wagon {
 
 ContactSettings contact_settings(const WagonParams& p);
 contact::TrackSettings track_settings(const WagonParams& p);
+// N, the vertical load on each wheel of the wagon at rest (the elastic contact table's load).
+double static_wheel_load(const WagonParams& p);
 
 struct ProfileChoice {
   std::filesystem::path wheel_csv, rail_csv;  // empty: the built-in S1002 / UIC60

@@ -1,0 +1,113 @@
+// Elastic two-zone contact (ContactGeometry::solve_elastic): the load balance, two loaded points
+// in the tread-to-flange transition, the lateral force balance that only a continuous contact
+// has, the mirror image, and the one-point result on the tread.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "contact/geometry.hpp"
+#include "contact/table.hpp"
+
+namespace uicfit::contact {
+namespace {
+
+constexpr double kQ = 35e3, kE = 2.1e11, kNu = 0.28;  // N per wheel (the empty wagon), Pa, -
+
+const ContactGeometry& s1002() {
+  static const ContactGeometry g(std::make_shared<S1002Wheel>(), std::make_shared<Uic60Rail>(), TrackSettings{});
+  return g;
+}
+
+double vertical(const WheelGeometry& w) {
+  return w.p[0].N * std::cos(w.p[0].angle) + w.p[1].N * std::cos(w.p[1].angle);
+}
+// The rails' lateral force on the wheelset from the normal forces (geometry frame: + to the right).
+double lateral(const ContactPoint& c) {
+  double F = 0;
+  for (const auto& p : c.right.p) F -= p.N * std::sin(p.angle);
+  for (const auto& p : c.left.p) F += p.N * std::sin(p.angle);
+  return F;
+}
+
+TEST(ElasticContact, EachWheelCarriesItsLoadAndBothZonesShareItInTheTransition) {
+  // Densely through the transitions (tread to flange root at 5 mm, root to flank at 6.3 mm), where
+  // a load bisection on a non-monotone load would land anywhere.
+  std::vector<double> ys{0.0, 0.002, 0.01};
+  for (double y = 0.004; y < 0.007; y += 5e-5) ys.push_back(y);
+  for (double y : ys) {
+    const ContactPoint c = s1002().solve_elastic(y, kQ, kE, kNu);
+    for (const WheelGeometry* w : {&c.right, &c.left}) {
+      EXPECT_NEAR(vertical(*w), kQ, 1e-6 * kQ) << y;
+      EXPECT_NEAR(w->p[0].share + w->p[1].share, 1.0, 1e-12) << y;
+    }
+  }
+  // At 5 mm the right wheel touches at the tread and at the flange root at once.
+  const ContactPoint c = s1002().solve_elastic(0.005, kQ, kE, kNu);
+  EXPECT_GT(c.right.p[0].share, 0.2);
+  EXPECT_GT(c.right.p[1].share, 0.2);
+  EXPECT_GT(c.right.p[1].angle, c.right.p[0].angle + 0.1);  // the flange point is steeper
+}
+
+// A wheelset pressed to the right by H, each wheel carrying Q: the rails' lateral force must
+// balance it. With the rigid contact the force (about Q tan(delta) at the flange) jumps where the
+// contact leaves the flange root for the flank (y = 6.25 to 6.5 mm, 35 to 68 degrees), so a force
+// in that gap has no balance; the elastic contact is continuous and the balance closes to 1e-6
+// by bisection on y.
+TEST(ElasticContact, LateralForceBalanceOfAWheelsetPressedAgainstTheRail) {
+  const ContactGeometry& g = s1002();
+  const double H = 1.2 * kQ;  // N, between the rigid contact's Q tan(35 deg) and Q tan(68 deg)
+  double lo = 0.004, hi = 0.0066;
+  ASSERT_GT(lateral(g.solve_elastic(lo, kQ, kE, kNu)) + H, 0.0);
+  ASSERT_LT(lateral(g.solve_elastic(hi, kQ, kE, kNu)) + H, 0.0);
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (lateral(g.solve_elastic(mid, kQ, kE, kNu)) + H > 0 ? lo : hi) = mid;
+  }
+  const ContactPoint c = g.solve_elastic(0.5 * (lo + hi), kQ, kE, kNu);
+  EXPECT_NEAR(lateral(c), -H, 1e-6 * H) << "at y = " << c.y * 1e3 << " mm";
+  // The rigid contact has no such balance: its flange force Q tan(delta) jumps over H.
+  EXPECT_LT(std::tan(g.solve(0.00625).right.p[0].angle) * kQ, H);
+  EXPECT_GT(std::tan(g.solve(0.0065).right.p[0].angle) * kQ, H);
+}
+
+TEST(ElasticContact, MirrorImage) {
+  const ContactGeometry& g = s1002();
+  for (double y : {0.0013, 0.005, 0.0075}) {
+    const ContactPoint a = g.solve_elastic(y, kQ, kE, kNu), b = g.solve_elastic(-y, kQ, kE, kNu);
+    EXPECT_NEAR(a.roll, -b.roll, 1e-9) << y;
+    EXPECT_NEAR(a.z, b.z, 1e-9) << y;
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_NEAR(a.right.p[i].yc, -b.left.p[i].yc, 1e-9) << y;
+      EXPECT_NEAR(a.right.p[i].angle, b.left.p[i].angle, 1e-9) << y;
+      EXPECT_NEAR(a.right.p[i].share, b.left.p[i].share, 1e-9) << y;
+    }
+  }
+  // The table mirrors to the bit.
+  const ContactTable T = ContactTable::build(g, Material{}, 0.008, 1e-3, 2, kQ);
+  const auto p = T.at(0.0052), m = T.at(-0.0052);
+  EXPECT_EQ(p.roll, -m.roll);
+  EXPECT_EQ(p.right.p[1].share, m.left.p[1].share);
+}
+
+// On the tread (3 mm) the flange zone is unloaded and the tread point is the rigid contact
+// (within the patch: its weighted centre lies within 1 mm of the rigid point, a fifth of the
+// ellipse's lateral half-width at this load; roll within 5 %).
+TEST(ElasticContact, TreadOnlyGivesTheOnePointResult) {
+  const ContactGeometry& g = s1002();
+  const ContactPoint e = g.solve_elastic(0.003, kQ, kE, kNu), r = g.solve(0.003);
+  for (const auto [E, R] : {std::pair{&e.right, &r.right}, std::pair{&e.left, &r.left}}) {
+    EXPECT_EQ(E->p[1].share, 0.0);
+    EXPECT_NEAR(E->p[0].yc, R->p[0].yc, 1e-3);
+    EXPECT_NEAR(E->p[0].angle, R->p[0].angle, 0.3 * M_PI / 180);
+    EXPECT_NEAR(E->p[0].r, R->p[0].r, 2e-5);
+  }
+  EXPECT_NEAR(e.roll / r.roll, 1.0, 0.05);
+  // The approach: the wheelset sinks by Hertz's delta at the static load on the tread (the table
+  // then measures heights from the centred wheelset).
+  EXPECT_GT(e.z - r.z, -0.2e-3);
+  EXPECT_LT(e.z - r.z, -0.05e-3);
+}
+
+}  // namespace
+}  // namespace uicfit::contact
