@@ -72,21 +72,29 @@ const wagon::Parameters& empty_wagon() {
   return P;
 }
 
+wagon::WagonParams with_contact(wagon::WagonParams v, bool elastic) {
+  v.normal_contact = elastic ? "elastic" : "rigid";
+  return v;
+}
+
 // The S1002 / UIC60 table of the parameter sets (+/- 14 mm, 0.1 mm), built without the cache.
+// Args: threads, normal contact (0 rigid one-point, the model before issue #13; 1 elastic two-zone).
 void BM_ContactTableBuild(benchmark::State& st) {
-  const auto& v = empty_wagon().values();
+  const auto v = with_contact(empty_wagon().values(), st.range(1) == 1);
   for (auto _ : st)
     benchmark::DoNotOptimize(wagon::contact_table_for(v, {}, {}, static_cast<int>(st.range(0))));
 }
-BENCHMARK(BM_ContactTableBuild)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ContactTableBuild)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // 60 s at 100 km/h on tangent track, empty wagon, from a 6 mm disturbance of the leading
 // wheelset onto its limit cycle (a centred start would stay centred and cost nothing); the
-// solver settings of `uicfit wagon run`. Arg 1: with a random alignment irregularity of 1.5 mm RMS.
+// solver settings of `uicfit wagon run`. Arg 0: with a random alignment irregularity of 1.5 mm
+// RMS; arg 1: the normal contact (0 rigid, 1 elastic two-zone: the default since issue #13).
 void BM_WagonRun60s(benchmark::State& st) {
   const auto& P = empty_wagon();
   const wagon::FreightWagon w(P);
-  wagon::RunSettings rs = wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, {}, 2));
+  const auto v = with_contact(P.values(), st.range(1) == 1);
+  wagon::RunSettings rs = wagon::running_settings(v, wagon::contact_table_for(v, {}, {}, 2));
   rs.speed = wagon::SpeedProfile::constant(100 / 3.6);
   rs.duration = 60, rs.rate = 100, rs.y0 = {0.006, 0.0};
   if (st.range(0) == 1) {
@@ -96,7 +104,7 @@ void BM_WagonRun60s(benchmark::State& st) {
   }
   for (auto _ : st) benchmark::DoNotOptimize(w.run(rs));
 }
-BENCHMARK(BM_WagonRun60s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WagonRun60s)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -10,10 +10,14 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_FitBatchBundled/1": (None, "#4: batch of all bundled recordings, 1 thread"),
     "BM_FitBatchBundled/2": (None, "#4: batch of all bundled recordings, 2 threads"),
     "BM_WagonRigStandstill10s": (50.0, "#6: 10 s standstill rig run on the whole wagon <= 50 ms"),
-    "BM_ContactTableBuild/1": (None, "#9: contact table S1002/UIC60, +/-14 mm at 0.1 mm, 1 thread"),
-    "BM_ContactTableBuild/2": (None, "#9: contact table, 2 threads"),
-    "BM_WagonRun60s/0": (1200.0, "#7: 60 s at 100 km/h, tangent, empty wagon <= 1.2 s (50x real time)"),
-    "BM_WagonRun60s/1": (None, "#7: the same with a random alignment irregularity, 1.5 mm RMS"),
+    "BM_ContactTableBuild/1/0": (None, "#9: contact table S1002/UIC60, +/-14 mm at 0.1 mm, rigid, 1 thread"),
+    "BM_ContactTableBuild/2/0": (None, "#9: contact table, rigid, 2 threads"),
+    "BM_ContactTableBuild/1/1": (None, "#13: contact table, elastic two-zone, 1 thread"),
+    "BM_ContactTableBuild/2/1": (None, "#13: contact table, elastic two-zone, 2 threads"),
+    "BM_WagonRun60s/0/0": (1200.0, "#7: 60 s at 100 km/h, tangent, empty wagon, rigid contact <= 1.2 s (50x real time)"),
+    "BM_WagonRun60s/1/0": (None, "#7: the same with a random alignment irregularity, 1.5 mm RMS"),
+    "BM_WagonRun60s/0/1": (1200.0, "#13: 60 s at 100 km/h, elastic two-zone contact (the default) <= 1.2 s"),
+    "BM_WagonRun60s/1/1": (None, "#13: the same with the random irregularity"),
 }
 UNIT = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
 
@@ -37,7 +41,9 @@ def ratio(a, b, label):
         print(f"ratio {label}: {med[a] / med[b]:.3f}")
 ratio("BM_RigExact2000", "BM_RigCvode2000", "exact / CVODE")
 ratio("BM_FitBatchBundled/1", "BM_FitBatchBundled/2", "1 thread / 2 threads")
-ratio("BM_ContactTableBuild/1", "BM_ContactTableBuild/2", "contact table 1 thread / 2 threads")
-for n in ("BM_WagonRun60s/0", "BM_WagonRun60s/1"):
+ratio("BM_ContactTableBuild/1/0", "BM_ContactTableBuild/2/0", "contact table 1 thread / 2 threads")
+ratio("BM_ContactTableBuild/2/1", "BM_ContactTableBuild/2/0", "contact table elastic / rigid (after / before #13)")
+ratio("BM_WagonRun60s/0/1", "BM_WagonRun60s/0/0", "60 s run elastic / rigid (after / before #13)")
+for n in ("BM_WagonRun60s/0/0", "BM_WagonRun60s/1/0", "BM_WagonRun60s/0/1", "BM_WagonRun60s/1/1"):
     if n in med:
         print(f"real-time factor {n}: {60e3 / med[n]:.1f}x (simulated 60 s / wall time)")

@@ -1,4 +1,6 @@
 // uicfit contact table: wheelset-rail contact geometry and equivalent conicity.
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -8,6 +10,7 @@
 #include "io/text_file.hpp"
 #include "report/gnuplot.hpp"
 #include "wagon/parameters.hpp"
+#include "wagon/running.hpp"
 
 namespace uicfit::cli {
 
@@ -22,38 +25,62 @@ int run_table(const ContactOptions& o) {
   const auto f = io::read_param_file(o.params, sch);
   contact::TrackSettings s{f.get_or_default(sch, "contact", "gauge"), f.get_or_default(sch, "contact", "flange_back"),
                            f.get_or_default(sch, "contact", "cant"), f.get_or_default(sch, "contact", "r0")};
+  const wagon::Parameters P = wagon::Parameters::read(o.params);
+  const double Q = wagon::static_wheel_load(P.values());  // N, the elastic contact's load per wheel
   std::shared_ptr<const contact::Profile> wheel = std::make_shared<contact::S1002Wheel>();
   std::shared_ptr<const contact::Profile> rail = std::make_shared<contact::Uic60Rail>();
   if (!o.wheel_csv.empty()) wheel = std::make_shared<contact::TableProfile>(contact::TableProfile::read(o.wheel_csv));
   if (!o.rail_csv.empty()) rail = std::make_shared<contact::TableProfile>(contact::TableProfile::read(o.rail_csv));
-  std::cerr << "contact geometry of " << wheel->name() << " on " << rail->name() << ", |y| <= " << o.y_max * 1e3 << " mm ...\n";
+  std::cerr << "contact geometry of " << wheel->name() << " on " << rail->name() << ", |y| <= " << o.y_max * 1e3
+            << " mm, rigid and elastic at " << format_double(std::round(Q) * 1e-3) << " kN per wheel ...\n";
   const contact::ContactGeometry g(wheel, rail, s);
-  std::string csv = "y,roll,yc_right,yc_left,r_right,r_left,angle_right,angle_left,A_right,B_right,A_left,B_left\n";
-  report::Series roll{"roll [mrad]", {}, {}, {}, "lines lw 2", 0}, dr{"dr = r(right) - r(left) [mm]", {}, {}, {}, "lines lw 2", 1};
-  report::Series ycr{"right wheel", {}, {}, {}, "lines lw 2", 2}, ycl{"left wheel", {}, {}, {}, "lines lw 2", 3};
+  std::string csv = "y,roll,yc_right,yc_left,r_right,r_left,angle_right,angle_left,A_right,B_right,A_left,B_left,elastic_roll";
+  for (const char* w : {"right", "left"})
+    for (int p = 1; p <= 2; ++p)
+      for (const char* c : {"yc", "r", "angle", "share", "N"}) csv += std::string(",e") + std::to_string(p) + "_" + c + "_" + w;
+  csv += "\n";
+  report::Series roll{"roll, rigid [mrad]", {}, {}, {}, "lines lw 2", 0}, dr{"dr = r(right) - r(left), rigid [mm]", {}, {}, {}, "lines lw 2", 1};
+  report::Series eroll{"roll, elastic [mrad]", {}, {}, {}, "lines lw 1 dt 2", 0}, edr{"dr, elastic (load-weighted r) [mm]", {}, {}, {}, "lines lw 1 dt 2", 1};
+  report::Series ycr{"right wheel, rigid", {}, {}, {}, "lines lw 2", 2}, ycl{"left wheel, rigid", {}, {}, {}, "lines lw 2", 3};
+  std::array<report::Series, 2> epts{report::Series{"right wheel, elastic tread point (loaded)", {}, {}, {}, "points pt 7 ps 0.4", 4},
+                                     report::Series{"right wheel, elastic flange point (loaded)", {}, {}, {}, "points pt 5 ps 0.4", 5}};
+  report::Series share{"right wheel: flange point's share of the load [-]", {}, {}, {}, "lines lw 2", 5};
+  auto weighted_r = [](const contact::WheelGeometry& w) { return w.p[0].share * w.p[0].r + w.p[1].share * w.p[1].r; };
   for (const auto& c : g.table(o.y_max, o.step)) {
+    const contact::ContactPoint e = g.solve_elastic(c.y, Q, P.values().E, P.values().nu);
     csv += format_double(c.y) + "," + format_double(c.roll);
     for (auto f : {&contact::PointGeometry::yc, &contact::PointGeometry::r, &contact::PointGeometry::angle})
       csv += "," + format_double(c.right.p[0].*f) + "," + format_double(c.left.p[0].*f);
     for (const auto* w : {&c.right, &c.left}) csv += "," + format_double(w->p[0].A) + "," + format_double(w->p[0].B);
+    csv += "," + format_double(e.roll);
+    for (const auto* w : {&e.right, &e.left})
+      for (const auto& p : w->p)
+        for (double v : {p.yc, p.r, p.angle, p.share, p.N}) csv += "," + format_double(v);
     csv += "\n";
     const double y = c.y * 1e3;
     roll.x.push_back(y), roll.y.push_back(c.roll * 1e3);
     dr.x.push_back(y), dr.y.push_back((c.right.p[0].r - c.left.p[0].r) * 1e3);
+    eroll.x.push_back(y), eroll.y.push_back(e.roll * 1e3);
+    edr.x.push_back(y), edr.y.push_back((weighted_r(e.right) - weighted_r(e.left)) * 1e3);
     // Contact positions on each rail, from its gauge point (positive towards the field side).
     ycr.x.push_back(y), ycr.y.push_back(c.right.p[0].yc * 1e3 - 0.5e3 * s.gauge);
     ycl.x.push_back(y), ycl.y.push_back(-c.left.p[0].yc * 1e3 - 0.5e3 * s.gauge);
+    for (size_t i = 0; i < 2; ++i)
+      if (e.right.p[i].share > 0) epts[i].x.push_back(y), epts[i].y.push_back(e.right.p[i].yc * 1e3 - 0.5e3 * s.gauge);
+    share.x.push_back(y), share.y.push_back(e.right.p[1].share);
   }
   io::write_file_atomic(o.out, csv);
   std::cout << "equivalent conicity (harmonic linearisation):\n  amplitude [mm]   tan(gamma_e) [-]\n";
   for (double A : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) std::printf("  %6.1f           %.4f\n", A, g.equivalent_conicity(A * 1e-3));
   std::cout << "table: " << o.out << " (SI: m, rad)\n";
-  const report::Panel p1{"wheelset roll and rolling-radius difference", "", "roll [mrad], dr [mm]", "", {roll, dr}};
-  const report::Panel p2{"contact points on the rails", "lateral wheelset displacement y [mm] (+ towards the right rail)",
-                         "from the gauge point [mm] (+ field side)", "", {ycr, ycl}};
+  const report::Panel p1{"wheelset roll and rolling-radius difference", "", "roll [mrad], dr [mm]", "", {roll, dr, eroll, edr}};
+  const report::Panel p2{"contact points on the rails", "", "from the gauge point [mm] (+ field side)", "", {ycr, ycl, epts[0], epts[1]}};
+  report::Panel p3{"two-point contact: load sharing at the static wheel load " + format_double(std::round(Q / 100) / 10) + " kN",
+                   "lateral wheelset displacement y [mm] (+ towards the right rail)", "share [-]", "", {share}, false, 0.6};
+  p3.yrange = std::pair{-0.05, 1.05};
   const auto out = std::filesystem::path(o.out);
   const auto fig = report::render({out.stem().string() + "-geometry", "Contact geometry: " + wheel->name() + " on " + rail->name(),
-                                   {p1, p2}, 960, 800},
+                                   {p1, p2, p3}, 960, 1000},
                                   out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path());
   if (fig.ok) std::cout << "figure: " << fig.png.string() << "\n";
   else std::cerr << "figure not made: " << fig.error << "\n";
@@ -68,7 +95,9 @@ void add_contact(CLI::App& app, Action& run) {
   auto* tb = ct->add_subcommand("table",
                                 "Contact geometry of a rigid wheelset against its lateral displacement y [m]: roll [rad],\n"
                                 "contact positions [m], rolling radii [m], contact angles [rad], Hertz relative\n"
-                                "curvatures A, B [1/m]; and the equivalent\n"
+                                "curvatures A, B [1/m]; the elastic two-zone contact at the set's static wheel load\n"
+                                "(roll, and per wheel and point: position, radius, angle, load share [-], normal force [N]);\n"
+                                "and the equivalent\n"
                                 "conicity [-] against amplitude [mm]; a figure (PNG, SVG) of roll, rolling-radius difference and\n"
                                 "contact positions against y beside the CSV. Profiles: S1002 and UIC60 built in, or CSV (y_mm,z_mm).");
   tb->add_option("--params", o->params, "parameter set with a [contact] section")->required()->check(CLI::ExistingFile);

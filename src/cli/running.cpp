@@ -334,6 +334,13 @@ int run_eigen(RunOptions o) {
   return kExitOk;
 }
 
+// --from, --to, --step in km/h (the critical speed goes down from --from, eigen up).
+void speed_range(CLI::App* s, double& from, double& to, double& step, const std::string& from_is, const std::string& to_is) {
+  s->add_option("--from", from, from_is + " speed [km/h]")->check(CLI::PositiveNumber);
+  s->add_option("--to", to, to_is + " speed [km/h]")->check(CLI::PositiveNumber);
+  s->add_option("--step", step, "speed step [km/h]")->check(CLI::PositiveNumber);
+}
+
 void shared_options(CLI::App* s, RunOptions& o) {
   s->add_option("--params", o.params, "wagon parameter set (TOML) with a [contact] section")->required()->check(CLI::ExistingFile);
   s->add_option("--wheel-csv", o.wheel_csv, "wheel profile CSV (y_mm, z_mm) instead of the built-in S1002")->check(CLI::ExistingFile);
@@ -387,9 +394,7 @@ void add_wagon_running(CLI::App* wg, Action& run) {
       "centre). Reports the two steps that bracket the end of the hunting branch. Writes\n"
       "critical-speed.json, critical-speed-steps.csv, critical-speed-ramp.csv and a figure to --out.");
   shared_options(cs, *o);
-  cs->add_option("--from", o->cs.from_kmh, "highest speed [km/h]")->check(CLI::PositiveNumber);
-  cs->add_option("--to", o->cs.to_kmh, "lowest speed [km/h]")->check(CLI::PositiveNumber);
-  cs->add_option("--step", o->cs.step_kmh, "speed step of the diagram [km/h]")->check(CLI::PositiveNumber);
+  speed_range(cs, o->cs.from_kmh, o->cs.to_kmh, o->cs.step_kmh, "highest", "lowest");
   cs->add_option("--decel", o->cs.decel_kmh_s, "speed ramp [km/h per s]")->check(CLI::PositiveNumber);
   cs->add_option("--settle", o->cs.settle_s, "time at the start speed before the ramp [s]");
   cs->add_option("--step-duration", o->cs.step_duration_s, "simulated time per speed step [s]")->check(CLI::PositiveNumber);
@@ -408,9 +413,7 @@ void add_wagon_running(CLI::App* wg, Action& run) {
       "holds every slider (k + k1), slipping lets them slide (k alone). Writes eigen.json,\n"
       "eigen-modes.csv, a root-locus figure and index.html to --out.");
   shared_options(eg, *o);
-  eg->add_option("--from", o->es.from_kmh, "lowest speed [km/h]")->check(CLI::PositiveNumber);
-  eg->add_option("--to", o->es.to_kmh, "highest speed [km/h]")->check(CLI::PositiveNumber);
-  eg->add_option("--step", o->es.step_kmh, "speed step [km/h]")->check(CLI::PositiveNumber);
+  speed_range(eg, o->es.from_kmh, o->es.to_kmh, o->es.step_kmh, "lowest", "highest");
   eg->add_option("--links", o->links, "the links in the linearisation: stuck | slipping")->check(CLI::IsMember({"stuck", "slipping"}));
   eg->add_option("--out", o->out_dir, "output folder")->required();
   eg->callback([o, &run] { run = [o] { return run_eigen(*o); }; });

@@ -1,7 +1,11 @@
 // wagon run and wagon critical-speed through the real binary.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
 
 #include "cli_util.hpp"
 #include "test_util.hpp"
@@ -72,6 +76,63 @@ TEST(CliRunning, CriticalSpeedIsDeterministicAndBracketsTheOnset) {
   };
   EXPECT_TRUE(hunts(hi)) << "no hunting at the upper bracket " << hi << " km/h";
   EXPECT_FALSE(hunts(lo - 10)) << "hunting below the lower bracket " << lo << " km/h";
+  std::filesystem::remove_all(dir);
+}
+
+// wagon eigen writes its JSON, CSV, figure and page; the critical speed it reports separates a
+// speed with every mode damped from one with a growing mode (read back from its own CSV), and the
+// links' choice is validated.
+TEST(CliRunning, WagonEigenWritesModesAndTheLinearCriticalSpeed) {
+  const auto dir = scratch_dir("cli-eigen");
+  const auto r = uicfit("wagon eigen --params " + params("hbbills311-empty.toml") + " --from 40 --to 160 --step 20 --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto js = nlohmann::json::parse(slurp(dir / "eigen.json"));
+  ASSERT_TRUE(js["critical_kmh"].is_number()) << js["verdict"];
+  const double vc = js["critical_kmh"].get<double>();
+  bool below = false, above = false;
+  for (const auto& p : js["speeds"]) {
+    const double v = p["speed_kmh"].get<double>(), s = p["max_sigma_per_s"].get<double>();
+    if (v < vc) {
+      EXPECT_LT(s, 0.0) << v;
+      below = true;
+    }
+    if (v > vc) {
+      EXPECT_GT(s, 0.0) << v;
+      above = true;
+    }
+  }
+  EXPECT_TRUE(below && above);
+  EXPECT_EQ(slurp(dir / "eigen-modes.csv").substr(0, 19), "speed_kmh,mode,name");
+  EXPECT_TRUE(std::filesystem::exists(dir / "eigen.svg"));
+  EXPECT_NE(slurp(dir / "index.html").find("Linear stability"), std::string::npos);
+  const auto bad = uicfit("wagon eigen --params " + params("hbbills311-empty.toml") + " --links loose --out " + (dir / "x").string());
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  std::filesystem::remove_all(dir);
+}
+
+// contact table writes both points of the elastic contact per wheel; their shares sum to 1 and
+// at 5 mm the right wheel's flange point carries part of the load.
+TEST(CliRunning, ContactTableWritesTheSecondPoint) {
+  const auto dir = scratch_dir("cli-contact");
+  const auto out = dir / "t.csv";
+  const auto r = uicfit("contact table --params " + params("hbbills311-empty.toml") + " --y-max 0.008 --step 0.001 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::istringstream in(slurp(out));
+  std::string header, line;
+  std::getline(in, header);
+  std::vector<std::string> cols;
+  for (std::istringstream h(header); std::getline(h, line, ',');) cols.push_back(line);
+  auto col = [&](const std::string& n) { return static_cast<size_t>(std::find(cols.begin(), cols.end(), n) - cols.begin()); };
+  for (const char* c : {"e2_yc_right", "e2_r_right", "e2_angle_right", "e2_share_right", "e2_N_left"}) EXPECT_LT(col(c), cols.size()) << c;
+  bool two = false;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    for (std::istringstream l(line); std::getline(l, header, ',');) v.push_back(std::stod(header));
+    EXPECT_NEAR(v[col("e1_share_right")] + v[col("e2_share_right")], 1.0, 1e-12);
+    if (std::abs(v[0] - 0.005) < 1e-9) two = v[col("e2_share_right")] > 0.2 && v[col("e1_share_right")] > 0.2;
+  }
+  EXPECT_TRUE(two);
+  EXPECT_TRUE(std::filesystem::exists(dir / "t-geometry.png"));
   std::filesystem::remove_all(dir);
 }
 

@@ -3,21 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include "cone_profile.hpp"
+
 #include <cmath>
 
 namespace uicfit::contact {
 namespace {
 
-// A conical wheel of conicity gamma: the radius falls by gamma per unit lateral distance away from
-// the flange side (closed-form S grows toward the field side).
-struct Cone : Profile {
-  double gamma;
-  explicit Cone(double g) : gamma(g) {}
-  double z(double y) const override { return gamma * y; }  // table y = -S: radius increases toward the flange
-  double y_min() const override { return -40.0; }
-  double y_max() const override { return 40.0; }
-  std::string name() const override { return "cone"; }
-};
+using test::Cone;
 
 // A cone of slope g on a rail crown of radius rho, canted by c: the contact on the rail lies where
 // the rail's slope equals the wheel's (g + phi in the track frame), so a roll phi moves it by

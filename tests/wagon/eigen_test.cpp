@@ -6,6 +6,8 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include "cone_profile.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <numbers>
@@ -102,33 +104,38 @@ Growth measure(const WagonTrace& tr, double t0, double a_max) {
 // The eigenvalue analysis against the time domain: a start of the leading wheelset at 5 km/h
 // below and 5 and 10 km/h above the linear critical speed grows or decays with the least damped
 // eigenvalue's real part and frequency (3 %), and the onset interpolated between the two speeds
-// around it lies within 1 km/h of eigen's critical speed. The start is 0.005 mm: S1002 on UIC60
-// 1:40 is linear only for a few hundredths of a millimetre about the centre (its contact point
-// jumps at 0.25 mm), and a growing 0.05 mm start grows 13-20 % faster than the linear rate by the
-// time it is measurable. Below the critical speed, where it decays, the 0.05 mm start is checked
-// too.
+// around it lies within 1 km/h of eigen's critical speed. The start is 0.002 mm: the table is
+// linear only within a fraction of its 0.1 mm step about the centre (the elastic tread contact
+// moves 7 mm across the hollow tread within the first 0.75 mm, the Hermite cubics follow it), and
+// a growing 0.05 mm start grows 13-20 % faster than the linear rate by the time it is
+// measurable. Below the critical speed, where it decays, the 0.05 mm start is checked too.
 TEST(Eigen, AgreesWithTheTimeDomain) {
   const Parameters P = stuck_empty();
   const FreightWagon w(P);
   const RunSettings base = settings(P);
   EigenSettings es;
-  es.from_kmh = 100, es.to_kmh = 200, es.step_kmh = 10;
+  es.from_kmh = 30, es.to_kmh = 200, es.step_kmh = 10;
   const EigenResult R = eigen_study(w, base, es);
   ASSERT_TRUE(R.critical_kmh.has_value()) << R.verdict;
   const double Vc = *R.critical_kmh;
   std::vector<std::pair<double, double>> sigma_td;  // (km/h, 1/s)
   for (double dv : {-5.0, 5.0, 10.0}) {
     const double kmh = Vc + dv;
+    // The branch that crosses at Vc: below it another mode (the body's lower sway, which a
+    // wheelset start hardly excites) can be the least damped, so the mode followed is the one of
+    // the crossing mode's name nearest to it in frequency.
     const EigenPoint E = modes_at(w, base, kmh / 3.6, LinkLinearisation::stuck);
     const Mode* m = nullptr;
+    const double fc = R.critical_mode->frequency_hz;
     for (const Mode& q : E.modes)
-      if (!q.neutral && (!m || q.lambda.real() > m->lambda.real())) m = &q;
-    for (double y0 : {5e-6, 5e-5}) {
+      if (q.name == R.critical_mode->name && (!m || std::abs(q.frequency_hz - fc) < std::abs(m->frequency_hz - fc))) m = &q;
+    ASSERT_NE(m, nullptr);
+    for (double y0 : {2e-6, 5e-5}) {
       if (y0 > 1e-5 && dv > 0) continue;
       RunSettings rs = base;
       rs.speed = SpeedProfile::constant(kmh / 3.6);
       rs.duration = 30, rs.rate = 200, rs.y0 = {y0, 0.0};
-      const Growth g = measure(w.run(rs), 4.0, 8 * y0);
+      const Growth g = measure(w.run(rs), 3.0, 20 * y0);
       EXPECT_NEAR(g.sigma / m->lambda.real(), 1.0, 0.03) << kmh << " km/h, start " << y0 * 1e3 << " mm: " << g.sigma << " against " << m->lambda.real();
       EXPECT_NEAR(g.frequency / m->frequency_hz, 1.0, 0.03) << kmh << " km/h, start " << y0 * 1e3 << " mm";
       if (dv <= 5 && y0 < 1e-5) sigma_td.emplace_back(kmh, g.sigma);
@@ -144,17 +151,9 @@ TEST(Eigen, AgreesWithTheTimeDomain) {
 // Klingel's V / L with L = 2 pi sqrt(e0 r0 (1 + r0 phi') / gamma_e) (within 1 %; creep forces
 // dominate inertia at this speed), from the contact model's own Jet linearisation.
 TEST(Eigen, FreeWheelsetEigenvalueGivesKlingel) {
-  struct Cone : contact::Profile {
-    double gamma;
-    explicit Cone(double g) : gamma(g) {}
-    double z(double y) const override { return gamma * y; }
-    double y_min() const override { return -40.0; }
-    double y_max() const override { return 40.0; }
-    std::string name() const override { return "cone " + std::to_string(gamma); }
-  };
   using Jet = ceres::Jet<double, 1>;
   for (double gamma : {0.05, 0.1}) {
-    const contact::ContactGeometry g(std::make_shared<Cone>(gamma), std::make_shared<contact::Uic60Rail>(), contact::TrackSettings{});
+    const contact::ContactGeometry g(std::make_shared<test::Cone>(gamma), std::make_shared<contact::Uic60Rail>(), contact::TrackSettings{});
     const auto T = std::make_shared<const contact::ContactTable>(contact::ContactTable::build(g, contact::Material{}, 0.004, 1e-4, 2));
     ContactSettings cs;
     cs.law = CreepLaw::linear;

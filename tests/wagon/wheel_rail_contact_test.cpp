@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "cone_profile.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -11,14 +13,7 @@
 namespace uicfit::wagon {
 namespace {
 
-struct Cone : contact::Profile {
-  double gamma;
-  explicit Cone(double g) : gamma(g) {}
-  double z(double y) const override { return gamma * y; }
-  double y_min() const override { return -40.0; }
-  double y_max() const override { return 40.0; }
-  std::string name() const override { return "cone " + std::to_string(gamma); }
-};
+using test::Cone;
 
 std::shared_ptr<const contact::ContactTable> table(std::shared_ptr<const contact::Profile> wheel, double y_max, double step) {
   const contact::ContactGeometry g(std::move(wheel), std::make_shared<contact::Uic60Rail>(), contact::TrackSettings{});
