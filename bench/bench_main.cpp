@@ -37,6 +37,15 @@ void BM_FitDecay2000(benchmark::State& st) {
 }
 BENCHMARK(BM_FitDecay2000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same fit with profile-likelihood intervals of the four parameters (fit --intervals profile).
+void BM_FitDecayProfile2000(benchmark::State& st) {
+  const Measurement m = read_measurement(kData / "long-empty-decay-01.csv");
+  fit::FitOptions o;
+  o.profile = true;
+  for (auto _ : st) benchmark::DoNotOptimize(fit::fit_tests({m}, o));
+}
+BENCHMARK(BM_FitDecayProfile2000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_FitJointEmptyLateral(benchmark::State& st) {
   std::vector<Measurement> ms;
   for (const char* n : {"lat-empty-decay-01", "lat-empty-decay-02", "lat-empty-decay-03"})

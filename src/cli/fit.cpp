@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli/common.hpp"
+#include "common/param_spec.hpp"
 #include "common/error.hpp"
 #include "fit/fit.hpp"
 #include "fit/result_json.hpp"
@@ -11,7 +12,7 @@ namespace uicfit::cli {
 namespace {
 struct FitCli {
   std::vector<std::string> paths, fix, bound, start;
-  std::string out = "fits", zero_shift = "fit", loss = "none", name;
+  std::string out = "fits", zero_shift = "fit", loss = "none", name, intervals = "wald";
   bool joint = false, no_drift = false, quiet = false;
   int threads = 0, starts = 8, max_iterations = 200;
 };
@@ -28,6 +29,7 @@ int run_fit(const FitCli& c) {
   o.threads = c.threads;
   o.starts = c.starts;
   o.max_iterations = c.max_iterations;
+  o.profile = c.intervals == "profile";
   int rc = kExitOk;
   std::vector<Measurement> ms;
   for (const auto& p : c.paths) {
@@ -42,6 +44,13 @@ int run_fit(const FitCli& c) {
   auto report = [&](const fit::FitResult& r) {
     fit::write_fit(r, c.out);
     std::cout << fit::one_line_summary(r) << "\n";
+    if (o.profile)
+      for (const auto& p : r.params)
+        if (p.profiled) {
+          auto side = [](const std::optional<double>& v) { return v ? format_double(*v) : std::string("unbounded"); };
+          std::cout << "    profile 95 % " << p.name << ": [" << side(p.profile_lo) << ", " << side(p.profile_hi) << "] " << p.unit
+                    << (p.ci95 ? "  (Wald [" + format_double((*p.ci95)[0]) + ", " + format_double((*p.ci95)[1]) + "])" : "") << "\n";
+        }
     if (!c.quiet)
       for (const auto& w : r.warnings) std::cout << "    warning: " << w << "\n";
     if (!r.converged) rc = kExitFailed;
@@ -91,6 +100,10 @@ void add_fit(CLI::App& app, Action& run) {
   sub->add_option("--starts", c->starts, "number of starts [default: 8, at most 12]");
   sub->add_option("--max-iterations", c->max_iterations, "iteration limit per start; a fit stopped there is not converged");
   sub->add_flag("--quiet", c->quiet, "do not print warnings under the summary lines");
+  sub->add_option("--intervals", c->intervals,
+                  "95 % intervals: wald (from the Jacobian at the optimum) or profile (also the profile likelihood\n"
+                  "of each parameter, the others re-optimised; one-sided or unbounded where the data do not bound it)")
+      ->check(CLI::IsMember({"wald", "profile"}));
   sub->callback([c, &run] { run = [c] { return run_fit(*c); }; });
 }
 

@@ -252,14 +252,9 @@ void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vec
   }
 }
 
-RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, const FitOptions& opt) {
-  RunOutput out;
-  for (int i = 0; i < 4; ++i) out.theta[i] = start_si[i] / P.scale[i];
-  for (const auto& B : P.blocks) {
-    std::vector<double> n(B.nuis_start.size());
-    for (size_t j = 0; j < n.size(); ++j) n[j] = B.nuis_start[j] / B.nuis_scale[j];
-    out.nuis.push_back(n);
-  }
+// Levenberg-Marquardt from `out`'s scaled values (the physics start, or the neighbouring point of
+// a profile), with P's fixed parameters held.
+RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt) {
   ceres::Problem::Options po;
   ceres::Problem pb(po);
   add_residuals(pb, P, out.theta.data(), out.nuis, opt.loss);
@@ -300,13 +295,24 @@ RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, con
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary sum;
   ceres::Solve(so, &pb, &sum);
-  out.outcome.start = start_si;
   out.outcome.cost = sum.final_cost;
   out.outcome.iterations = static_cast<int>(sum.iterations.size()) - 1;
   out.outcome.converged = sum.termination_type == ceres::CONVERGENCE && sum.IsSolutionUsable();
   out.outcome.termination = std::string(ceres::TerminationTypeToString(sum.termination_type)) + ": " + sum.message;
   if (!sum.IsSolutionUsable()) out.outcome.cost = std::numeric_limits<double>::infinity();
   return out;
+}
+
+RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, const FitOptions& opt) {
+  RunOutput init;
+  init.outcome.start = start_si;
+  for (int i = 0; i < 4; ++i) init.theta[i] = start_si[i] / P.scale[i];
+  for (const auto& B : P.blocks) {
+    std::vector<double> n(B.nuis_start.size());
+    for (size_t j = 0; j < n.size(); ++j) n[j] = B.nuis_start[j] / B.nuis_scale[j];
+    init.nuis.push_back(n);
+  }
+  return solve_from(P, std::move(init), opt);
 }
 
 // Values layout: 4 physical, then each block's nuisance parameters (x0 first for decays).
@@ -388,10 +394,13 @@ std::vector<std::array<double, 4>> start_design(const std::array<double, 4>& s, 
   return out;
 }
 
-}  // namespace
+struct Setup {
+  Problem P;
+  std::array<double, 4> start{};  // SI
+};
 
-FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt) {
-  const auto t_begin = std::chrono::steady_clock::now();
+// The problem: validation, one block per test, the joint physics start, scales and bounds.
+Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt) {
   if (tests.empty()) throw Error("no tests to fit");
   for (const auto& t : tests) {
     if (t.direction != tests[0].direction)
@@ -402,7 +411,9 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
                   to_string(tests[0].kind) + "): join tests of one kind");
   }
   validate_loss(opt.loss);
-  Problem P;
+  Setup S;
+  Problem& P = S.P;
+  std::array<double, 4>& start = S.start;
   std::vector<std::array<double, 4>> starts_per_test;
   for (const auto& m : tests) {
     std::array<double, 4> s{};
@@ -410,7 +421,6 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
     starts_per_test.push_back(s);
   }
   // Joint start: the geometric mean over tests (the same physics).
-  std::array<double, 4> start{};
   for (int i = 0; i < 4; ++i) {
     double lg = 0;
     for (const auto& s : starts_per_test) lg += std::log(std::max(s[i], 1e-12));
@@ -436,9 +446,12 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
     }
   }
   if (P.fixed[3] && start[3] == 0) P.scale[3] = 1.0;
+  return S;
+}
 
-  // Multi-start on all cores; each start is deterministic, so the result does not depend on
-  // the thread count (ties go to the lower start index).
+// Multi-start on all cores; each start is deterministic, so the result does not depend on
+// the thread count (ties go to the lower start index).
+std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>& start, const FitOptions& opt) {
   auto design = start_design(start, std::max(opt.starts, 1));
   for (auto& d : design)
     for (int i = 0; i < 4; ++i) {
@@ -464,12 +477,22 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
   }
   for (const auto& e : thread_errors)
     if (!e.empty()) throw NumericalError("fit failed: " + e);
+  return runs;
+}
+
+size_t best_run(const std::vector<RunOutput>& runs) {
   size_t best = 0;
   for (size_t i = 1; i < runs.size(); ++i)
     if (runs[i].outcome.cost < runs[best].outcome.cost) best = i;
   if (!std::isfinite(runs[best].outcome.cost))
     throw NumericalError("fit failed: no start reached a usable solution (" + runs[best].outcome.termination + ")");
+  return best;
+}
 
+// The result at the best start: estimates, uncertainty and identifiability from the Jacobian,
+// nuisances and per-test diagnostics.
+FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
+                   const FitOptions& opt) {
   FitResult R;
   for (const auto& t : tests) {
     R.tests.push_back(t.name);
@@ -614,6 +637,116 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
   for (const auto& d : R.diagnostics) R.model_mismatch = R.model_mismatch || d.systematic_misfit;
   R.residual_rms = std::sqrt(ss / static_cast<double>(ntot));
   R.noise_sigma = std::sqrt(ssn / static_cast<double>(ntot));
+  R.residual_count = ntot;
+  return R;
+}
+
+
+// Profile likelihood of each free physical parameter: theta_i held on a path away from the
+// optimum in both directions, everything else re-optimised from the previous point (a warm
+// start); lr = N ln(C / C_min) against the chi-square(1) 95 % quantile. The noise variance is a
+// parameter of the likelihood too, maximised out, which gives the N ln form (for small changes
+// 2 dC / s^2 with s^2 = 2 C_min / N, so a misjudged noise level does not move the interval).
+// Steps: half a Wald standard error (5 % of the value without one), growing by 1.6 while the
+// profile stays flat, at most 40 per side and at most 20 times the estimate (or the step) away;
+// a side that reaches the parameter's bound, that range or its last step below the threshold is
+// unbounded. The crossing is refined by three bisection solves.
+void profile_intervals(const Problem& P, const RunOutput& best, const FitOptions& opt, FitResult& R) {
+  const double C0 = best.outcome.cost, N = static_cast<double>(R.residual_count);
+  auto lr = [&](double c) { return N * std::log(c / C0); };
+  std::vector<int> free;
+  for (int i = 0; i < 4; ++i)
+    if (!P.fixed[i]) free.push_back(i);
+  std::vector<std::string> errors(4);
+  std::vector<double> lowest(4, C0);
+  auto one = [&](int i) {
+    Problem Q = P;
+    Q.fixed[i] = true;
+    ParamEstimate& e = R.params[static_cast<size_t>(i)];
+    std::vector<ProfilePoint> pts{{e.value, 0.0}};
+    const double v0 = best.theta[i];
+    const double h0 = e.std_error ? 0.5 * *e.std_error / P.scale[i] : 0.05 * std::max(std::abs(v0), 1e-3);
+    const double lo_b = P.bounds[i].first / P.scale[i];
+    const double hi_b = std::min(std::isfinite(P.bounds[i].second) ? P.bounds[i].second / P.scale[i] : std::numeric_limits<double>::infinity(),
+                                 v0 + 20 * std::max(std::abs(v0), h0));
+    auto solve_at = [&](const RunOutput& from, double v) {
+      RunOutput init = from;
+      init.theta[i] = v;
+      RunOutput r = solve_from(Q, std::move(init), opt);
+      if (std::isfinite(r.outcome.cost)) {
+        lowest[static_cast<size_t>(i)] = std::min(lowest[static_cast<size_t>(i)], r.outcome.cost);
+        pts.push_back({v * P.scale[i], std::max(0.0, lr(r.outcome.cost))});
+      }
+      return r;
+    };
+    for (int dir : {-1, +1}) {
+      RunOutput cur = best;
+      double v = v0, h = h0, prev_lr = 0;
+      std::optional<double> end;
+      for (int k = 0; k < 40; ++k) {
+        const double nv = std::clamp(v + dir * h, lo_b, hi_b);
+        const bool at_bound = nv == lo_b || nv == hi_b;
+        const RunOutput r = solve_at(cur, nv);
+        if (!std::isfinite(r.outcome.cost)) break;
+        const double l = lr(r.outcome.cost);
+        if (l >= kProfileThreshold) {
+          double a = v, b = nv, la = prev_lr, lb = l;
+          RunOutput ra = cur;
+          for (int it = 0; it < 3; ++it) {
+            const double m = 0.5 * (a + b);
+            const RunOutput rm = solve_at(ra, m);
+            if (!std::isfinite(rm.outcome.cost)) break;
+            const double lm = lr(rm.outcome.cost);
+            if (lm < kProfileThreshold) a = m, la = lm, ra = rm;
+            else b = m, lb = lm;
+          }
+          end = (a + (kProfileThreshold - la) * (b - a) / (lb - la)) * P.scale[i];
+          break;
+        }
+        if (at_bound || nv == v) break;
+        if (l - prev_lr < 0.1 * kProfileThreshold) h *= 1.6;
+        prev_lr = l, v = nv, cur = r;
+      }
+      (dir < 0 ? e.profile_lo : e.profile_hi) = end;
+    }
+    std::sort(pts.begin(), pts.end(), [](const ProfilePoint& a, const ProfilePoint& b) { return a.value < b.value; });
+    e.profile = std::move(pts);
+    e.profiled = true;
+  };
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int nthreads = std::min<int>(opt.threads > 0 ? opt.threads : hw, static_cast<int>(free.size()));
+  std::atomic<size_t> next{0};
+  {
+    std::vector<std::jthread> pool;
+    for (int w = 0; w < nthreads; ++w)
+      pool.emplace_back([&] {
+        for (size_t j; (j = next.fetch_add(1)) < free.size();) {
+          try {
+            one(free[j]);
+          } catch (const std::exception& ex) {
+            errors[static_cast<size_t>(free[j])] = ex.what();
+          }
+        }
+      });
+  }
+  for (int i : free)
+    if (!errors[static_cast<size_t>(i)].empty())
+      throw NumericalError("profile of " + R.params[static_cast<size_t>(i)].name + " failed: " + errors[static_cast<size_t>(i)]);
+  const double low = *std::min_element(lowest.begin(), lowest.end());
+  if (low < C0 * (1 - 1e-9))
+    R.warnings.push_back("the profile found a lower cost than the fit (" + std::to_string(low) + " against " + std::to_string(C0) +
+                         "): the multi-start missed the optimum");
+}
+
+}  // namespace
+
+FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  const Setup S = setup_problem(tests, opt);
+  const std::vector<RunOutput> runs = run_starts(S.P, S.start, opt);
+  const size_t best = best_run(runs);
+  FitResult R = assemble(S.P, tests, runs, best, opt);
+  if (opt.profile) profile_intervals(S.P, runs[best], opt, R);
   R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return R;
 }

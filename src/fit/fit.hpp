@@ -28,7 +28,11 @@ struct FitOptions {
   int max_iterations = 200;
   int starts = 8;
   std::string name;      // joint fits: output stem
+  bool profile = false;  // also profile-likelihood intervals (fit --intervals profile)
 };
+
+// The 95 % threshold of the profile: the chi-square quantile with one degree of freedom.
+inline constexpr double kProfileThreshold = 3.841458820694124;
 
 // Parses "name=value", "name=lo:hi" items; throws Error naming the option on bad input.
 void parse_fix(const std::string& item, FitOptions& o);

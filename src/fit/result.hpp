@@ -8,6 +8,13 @@
 
 namespace uicfit::fit {
 
+// One point of a profile likelihood: the parameter held at `value` (SI), every other parameter
+// and nuisance re-optimised; lr = N ln(C / C_min), the likelihood-ratio statistic with the noise
+// variance profiled out.
+struct ProfilePoint {
+  double value, lr;
+};
+
 struct ParamEstimate {
   std::string name, unit;
   double value = 0;
@@ -18,6 +25,11 @@ struct ParamEstimate {
   bool at_bound = false;
   std::optional<double> lower_bound;  // for a parameter only bounded from below
   std::string note;
+  // Profile-likelihood interval (fit --intervals profile): where lr crosses the 95 % chi-square
+  // threshold on each side; a side that never crosses is unbounded (absent).
+  bool profiled = false;
+  std::optional<double> profile_lo, profile_hi;
+  std::vector<ProfilePoint> profile;  // sorted by value
 };
 
 struct Combination {  // an identifiable function of the parameters, e.g. k + k1
@@ -66,6 +78,7 @@ struct FitResult {
   std::vector<std::string> corr_names;
   std::vector<std::vector<double>> correlation;  // NaN where undefined
   double residual_rms = 0, noise_sigma = 0;       // pooled, in the data unit
+  size_t residual_count = 0;                      // residuals of all tests together
   std::string data_unit;                          // "m" (decay) or "N" (forced)
   bool converged = false;
   std::string termination;

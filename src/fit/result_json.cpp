@@ -1,5 +1,7 @@
 #include "fit/result_json.hpp"
 
+#include "fit/fit.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -32,6 +34,15 @@ nlohmann::json to_json(const FitResult& r) {
     e["ci95"] = p.ci95 ? json{num((*p.ci95)[0]), num((*p.ci95)[1])} : json(nullptr);
     if (p.lower_bound) e["lower_bound"] = *p.lower_bound;
     if (!p.note.empty()) e["note"] = p.note;
+    if (p.profiled) {
+      json pts = json::array();
+      for (const auto& q : p.profile) pts.push_back({q.value, q.lr});
+      // null: unbounded on that side (the profile never crossed the threshold)
+      e["profile"] = {{"ci95", {p.profile_lo ? json(*p.profile_lo) : json(nullptr), p.profile_hi ? json(*p.profile_hi) : json(nullptr)}},
+                      {"threshold", kProfileThreshold},
+                      {"statistic", "N ln(C / C_min), noise variance profiled out; chi-square(1) 95 % threshold"},
+                      {"points", pts}};
+    }
     params[p.name] = e;
   }
   j["parameters"] = params;

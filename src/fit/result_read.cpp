@@ -53,6 +53,18 @@ FitResult read_fit(const std::filesystem::path& path) {
         p.ci95 = std::array<double, 2>{e["ci95"][0].get<double>(), e["ci95"][1].get<double>()};
       if (e.contains("lower_bound")) p.lower_bound = e["lower_bound"].get<double>();
       p.note = e.value("note", "");
+      if (e.contains("profile") && e["profile"].is_object()) {
+        const json& pr = e["profile"];
+        p.profiled = true;
+        if (pr.contains("ci95") && pr["ci95"].is_array() && pr["ci95"].size() == 2) {
+          if (pr["ci95"][0].is_number()) p.profile_lo = pr["ci95"][0].get<double>();
+          if (pr["ci95"][1].is_number()) p.profile_hi = pr["ci95"][1].get<double>();
+        }
+        if (pr.contains("points") && pr["points"].is_array())
+          for (const auto& q : pr["points"])
+            if (q.is_array() && q.size() == 2 && q[0].is_number() && q[1].is_number())
+              p.profile.push_back({q[0].get<double>(), q[1].get<double>()});
+      }
       r.params.push_back(p);
     }
     if (j.contains("identifiable_combinations"))

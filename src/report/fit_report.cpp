@@ -1,5 +1,8 @@
 #include "report/fit_report.hpp"
 
+#include "fit/fit.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -200,16 +203,21 @@ namespace {
 
 std::string param_table(const fit::FitResult& r) {
   std::ostringstream o;
-  o << "<table><tr><th class=l>parameter</th><th>value</th><th>std. error</th><th>95 % interval</th><th class=l>unit</th>"
-       "<th class=l>status</th></tr>\n";
+  const bool profiled = std::any_of(r.params.begin(), r.params.end(), [](const fit::ParamEstimate& p) { return p.profiled; });
+  o << "<table><tr><th class=l>parameter</th><th>value</th><th>std. error</th><th>95 % interval (Wald)</th>"
+    << (profiled ? "<th>95 % interval (profile)</th>" : "") << "<th class=l>unit</th><th class=l>status</th></tr>\n";
   for (const auto& p : r.params) {
     std::string status = p.fixed ? "fixed" : (p.identifiable ? "identified" : "<span class=bad>not identifiable</span>");
     if (p.at_bound) status += " <span class=warn>(at bound)</span>";
     std::string value = p.identifiable || p.fixed ? fmt(p.value, 6) : "<span class=bad>n.i.</span>";
     if (!p.identifiable && p.lower_bound) value = "&ge; " + fmt(*p.lower_bound, 4);
     o << "<tr><td class=l><b>" << p.name << "</b></td><td>" << value << "</td><td>" << fmt_opt(p.std_error, 3)
-      << "</td><td>" << (p.ci95 ? fmt((*p.ci95)[0], 6) + " &hellip; " + fmt((*p.ci95)[1], 6) : "&ndash;") << "</td><td class=l>"
-      << p.unit << "</td><td class=l>" << status << (p.note.empty() ? "" : "<br><small>" + html_escape(p.note) + "</small>")
+      << "</td><td>" << (p.ci95 ? fmt((*p.ci95)[0], 6) + " &hellip; " + fmt((*p.ci95)[1], 6) : "&ndash;") << "</td>";
+    if (profiled) {
+      auto side = [](const std::optional<double>& v, const char* inf) { return v ? fmt(*v, 6) : std::string(inf); };
+      o << "<td>" << (p.profiled ? side(p.profile_lo, "&minus;&infin;") + " &hellip; " + side(p.profile_hi, "+&infin;") : "&ndash;") << "</td>";
+    }
+    o << "<td class=l>" << p.unit << "</td><td class=l>" << status << (p.note.empty() ? "" : "<br><small>" + html_escape(p.note) + "</small>")
       << "</td></tr>\n";
   }
   o << "</table>\n";
@@ -276,6 +284,36 @@ std::string metrics_html(const TestComparison& c) {
   return o.str();
 }
 
+// The profiles N ln(C / C_min) of the four parameters with the 95 % threshold and both intervals.
+FigureRef profile_figure(const fit::FitResult& r, const fs::path& dir) {
+  Figure f{r.name + "-profiles", r.name + ": profile likelihood of each parameter", {}, 960, 900};
+  for (const auto& p : r.params) {
+    if (!p.profiled) continue;
+    Panel q{p.name + " [" + p.unit + "]", p.name + " [" + p.unit + "]", "N ln(C / C_min) [-]", "", {}, false, 1.0};
+    Series prof{"profile", {}, {}, {}, "linespoints pt 7 ps 0.5", 0};
+    for (const auto& pt : p.profile) prof.x.push_back(pt.value), prof.y.push_back(pt.lr);
+    if (prof.x.empty()) continue;
+    const double x0 = prof.x.front(), x1 = prof.x.back();
+    Series thr{"95 % threshold", {x0, x1}, {fit::kProfileThreshold, fit::kProfileThreshold}, {}, "lines dt 2 lw 1", 3};
+    q.series = {prof, thr};
+    const double top = 2.5 * fit::kProfileThreshold;
+    auto marks = [&](const std::string& title, std::optional<double> lo, std::optional<double> hi, int color) {
+      Series m{title, {}, {}, {}, "impulses lw 2", color};
+      for (const auto& v : {lo, hi})
+        if (v) m.x.push_back(*v), m.y.push_back(top);
+      if (!m.x.empty()) q.series.push_back(m);
+    };
+    marks("profile interval", p.profile_lo, p.profile_hi, 1);
+    if (p.ci95) marks("Wald interval", (*p.ci95)[0], (*p.ci95)[1], 2);
+    q.yrange = std::pair{0.0, top};
+    q.key = "outside right top box";
+    f.panels.push_back(q);
+  }
+  return {"Profile likelihood: each parameter held, the others and the nuisances re-optimised; where the profile stays "
+          "below the threshold the interval is open on that side (not identifiable there). Bars: profile and Wald 95 % intervals.",
+          render(f, dir)};
+}
+
 std::string figure_html(const FigureRef& f, const fs::path& page_dir) {
   if (!f.files.ok)
     return "<p class=bad>Figure not made: " + html_escape(f.files.error) + "</p>\n";
@@ -295,7 +333,10 @@ fs::path write_fit_report(const fit::FitResult& r, const fs::path& fit_json, con
   body << "<p><a href=\"../index.html\">&larr; all fits</a></p>\n<h1>" << html_escape(r.name) << "</h1>\n<p>" << r.kind << " fit, "
        << r.direction << ", " << r.tests.size() << " test(s): ";
   for (const auto& t : r.tests) body << html_escape(t) << " ";
-  body << "</p>\n<h2>Parameters</h2>\n" << param_table(r) << "<h2>Diagnostics</h2>\n" << diagnostics_html(r);
+  body << "</p>\n<h2>Parameters</h2>\n" << param_table(r);
+  if (std::any_of(r.params.begin(), r.params.end(), [](const fit::ParamEstimate& p) { return p.profiled; }))
+    body << "<h2>Profile likelihood</h2>\n" << figure_html(profile_figure(r, dir), dir);
+  body << "<h2>Diagnostics</h2>\n" << diagnostics_html(r);
   nlohmann::json summary = {{"name", r.name}, {"tests", r.tests}, {"kind", r.kind}, {"direction", r.direction},
                             {"fit_json", fs::absolute(fit_json).string()}, {"page", "index.html"}};
   summary["fit"] = fit::to_json(r);

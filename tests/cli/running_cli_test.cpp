@@ -47,8 +47,8 @@ TEST(CliRunning, WagonRunWritesTraceAndSummary) {
 }
 
 // The critical-speed command is deterministic, and the two speed steps it reports bracket the
-// hunting onset: independent runs from a large disturbance hunt at the upper one and not at a
-// speed below the lower one.
+// hunting onset: the continued branch hunts at the upper one, independent runs from a large
+// disturbance hunt above it and not below the lower one.
 TEST(CliRunning, CriticalSpeedIsDeterministicAndBracketsTheOnset) {
   const auto dir = scratch_dir("cli-critical");
   // The loaded wagon's limit cycle (about 1 mm) stands well clear of a 0.5 mm threshold.
@@ -74,7 +74,15 @@ TEST(CliRunning, CriticalSpeedIsDeterministicAndBracketsTheOnset) {
     auto p = out;
     return nlohmann::json::parse(slurp(p.replace_extension(".json")))["hunting"].get<bool>();
   };
-  EXPECT_TRUE(hunts(hi)) << "no hunting at the upper bracket " << hi << " km/h";
+  // At the upper bracket the continued branch hunts; there the limit cycle coexists with a stable
+  // centre that a fresh 6 mm start may reach (it does at 70 km/h with the elastic contact), so the
+  // independent runs check one step above it (hunting from a large disturbance) and one below the
+  // lower bracket (no hunting).
+  bool continued_hunts = false;
+  for (const auto& st : js["steps"])
+    if (st["speed_kmh"].get<double>() == hi) continued_hunts = st["hunting_from_above"].get<bool>();
+  EXPECT_TRUE(continued_hunts) << "the continued branch does not hunt at the upper bracket " << hi << " km/h";
+  EXPECT_TRUE(hunts(hi + 10)) << "no hunting above the upper bracket " << hi << " km/h";
   EXPECT_FALSE(hunts(lo - 10)) << "hunting below the lower bracket " << lo << " km/h";
   std::filesystem::remove_all(dir);
 }

@@ -1,0 +1,98 @@
+// Profile-likelihood intervals: coverage on fresh noise realisations beside the Wald intervals,
+// agreement with Wald where the fit is well determined, and what a record that never slips can
+// and cannot bound.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "fit/fit.hpp"
+#include "synth.hpp"
+#include "test_util.hpp"
+
+namespace uicfit {
+namespace {
+
+namespace fs = std::filesystem;
+using test::SynthCase;
+
+bool covers(const std::optional<double>& lo, const std::optional<double>& hi, double truth) {
+  return (!lo || *lo <= truth) && (!hi || truth <= *hi);
+}
+
+// 100 realisations each of a decay and of a forced test: the profile intervals of k, k1 and T0
+// cover the truth; the Wald intervals' coverage is printed beside them. The bound is 90 of 100:
+// an exact 95 % interval falls below it with probability 0.01 (binomial), so the test fails for
+// an interval that is really too narrow and not for sampling luck. (These seeds give 92 to 97;
+// profile and Wald coincide here, the profiles being quadratic at the scale of the intervals.)
+void coverage(bool forced) {
+  const auto dir = test::scratch_dir(forced ? "profile-forced" : "profile-decay");
+  const SynthCase c = forced ? SynthCase{"pf", 3391, {2.0e5, 1.5e6, 2000, 500}, 0.0, 30.0, 0, 0, 0, 100, 12.0}
+                             : SynthCase{"pd", 3391, {2.0e5, 1.5e6, 2000, 800}, 0.05, 50e-6, 2e-3, 0.0, 0.5, 200, 6.0};
+  const double truth[3] = {c.link.k, c.link.k1, c.link.T0};
+  int prof[3] = {0, 0, 0}, wald[3] = {0, 0, 0};
+  const int runs = 100;
+  fit::FitOptions o;
+  o.starts = 2;
+  o.profile = true;
+  for (int i = 0; i < runs; ++i) {
+    const auto path = forced ? test::write_forced(dir, c, 0.025, 0.25, 7000 + i) : test::write_decay(dir, c, 5000 + i);
+    const fit::FitResult r = fit::fit_tests({read_measurement(path)}, o);
+    for (int j = 0; j < 3; ++j) {
+      const auto& p = r.params[static_cast<size_t>(j)];
+      ASSERT_TRUE(p.profiled);
+      prof[j] += covers(p.profile_lo, p.profile_hi, truth[j]);
+      wald[j] += p.ci95 && (*p.ci95)[0] <= truth[j] && truth[j] <= (*p.ci95)[1];
+    }
+  }
+  std::printf("%s, 95 %% intervals covering the truth in %d realisations: profile k %d, k1 %d, T0 %d; Wald k %d, k1 %d, T0 %d\n",
+              forced ? "forced" : "decay", runs, prof[0], prof[1], prof[2], wald[0], wald[1], wald[2]);
+  for (int j = 0; j < 3; ++j) EXPECT_GE(prof[j], 90) << "parameter " << j;
+  fs::remove_all(dir);
+}
+
+TEST(Profile, CoversTheTruthOnDecays) { coverage(false); }
+TEST(Profile, CoversTheTruthOnForcedTests) { coverage(true); }
+
+// A well-determined fit (a bundled decay): profile and Wald intervals agree within 10 % of their
+// width at both ends, and the profile is 0 at the estimate and rises on both sides.
+TEST(Profile, AgreesWithWaldOnAWellDeterminedFit) {
+  fit::FitOptions o;
+  o.profile = true;
+  const auto r = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-02.csv")}, o);
+  for (const auto& p : r.params) {
+    ASSERT_TRUE(p.ci95 && p.profile_lo && p.profile_hi) << p.name;
+    const double w = (*p.ci95)[1] - (*p.ci95)[0];
+    EXPECT_NEAR(*p.profile_lo, (*p.ci95)[0], 0.1 * w) << p.name;
+    EXPECT_NEAR(*p.profile_hi, (*p.ci95)[1], 0.1 * w) << p.name;
+    EXPECT_GT(p.profile.front().lr, fit::kProfileThreshold) << p.name;
+    EXPECT_GT(p.profile.back().lr, fit::kProfileThreshold) << p.name;
+  }
+}
+
+// A record that never slips identifies only k + k1 and T0 / k1 >= the slip displacement. The
+// profile says so: k and k1 are bounded above only (each at most k + k1, as the other cannot go
+// negative), unbounded below; T0 is unbounded on both sides, because a smaller T0 with a
+// proportionally smaller k1 (and a larger k) never slips either and fits the same; Wald gives k,
+// k1 and T0 no interval at all, and k + k1 a finite one.
+TEST(Profile, ARecordThatNeverSlipsBoundsOnlyWhatItCan) {
+  fit::FitOptions o;
+  o.profile = true;
+  const auto r = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-small.csv")}, o);
+  const auto &k = r.params[0], &k1 = r.params[1], &T0 = r.params[2];
+  double sum_hi = 0;
+  for (const auto& cmb : r.combinations)
+    if (cmb.name == "k + k1") sum_hi = cmb.value + 1.96 * cmb.std_error;
+  ASSERT_GT(sum_hi, 0.0);
+  for (const auto* p : {&k, &k1}) {
+    EXPECT_FALSE(p->ci95.has_value()) << p->name;
+    EXPECT_FALSE(p->profile_lo.has_value()) << p->name;
+    ASSERT_TRUE(p->profile_hi.has_value()) << p->name;
+    EXPECT_LT(*p->profile_hi, 1.01 * sum_hi) << p->name;
+  }
+  EXPECT_FALSE(T0.profile_lo.has_value());
+  EXPECT_FALSE(T0.profile_hi.has_value());
+  for (const auto& q : T0.profile) EXPECT_LT(q.lr, fit::kProfileThreshold);
+}
+
+}  // namespace
+}  // namespace uicfit
