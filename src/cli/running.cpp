@@ -62,6 +62,14 @@ Prepared prepare(const RunOptions& o) {
   return {std::move(P), std::move(rs)};
 }
 
+// A study's progress on stderr, indented under the command's own lines.
+void progress_line(const std::string& m) { std::cerr << "  " << m << "\n"; }
+
+std::filesystem::path out_folder(const RunOptions& o) {
+  std::filesystem::create_directories(o.out_dir);
+  return o.out_dir;
+}
+
 nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, const wagon::WagonParams& p) {
   return {{"params", o.params},
           {"speed_kmh", S.speed_kmh},
@@ -177,9 +185,8 @@ int run_critical(RunOptions o) {
   o.cs.threshold = o.threshold_mm * 1e-3;
   o.cs.threads = o.threads;
   o.cs.rate = o.rate;
-  const auto R = wagon::critical_speed(w, rs, o.cs, [](const std::string& m) { std::cerr << "  " << m << "\n"; });
-  const std::filesystem::path dir = o.out_dir;
-  std::filesystem::create_directories(dir);
+  const auto R = wagon::critical_speed(w, rs, o.cs, progress_line);
+  const std::filesystem::path dir = out_folder(o);
   std::string steps = "speed_kmh,amplitude_from_above_mm,amplitude_from_small_mm,frequency_hz,sumY_rms_kN,hunting_from_above,hunting_from_small\n";
   nlohmann::json js_steps = nlohmann::json::array();
   for (const auto& b : R.steps) {
@@ -294,9 +301,8 @@ int run_eigen(RunOptions o) {
   auto [P, rs] = prepare(o);
   const wagon::FreightWagon w(P);
   o.es.links = wagon::link_linearisation_named(o.links);
-  const auto R = wagon::eigen_study(w, rs, o.es, [](const std::string& m) { std::cerr << "  " << m << "\n"; });
-  const std::filesystem::path dir = o.out_dir;
-  std::filesystem::create_directories(dir);
+  const auto R = wagon::eigen_study(w, rs, o.es, progress_line);
+  const std::filesystem::path dir = out_folder(o);
   std::string csv = "speed_kmh,mode,name,dominant,energy_share,sigma_per_s,omega_rad_s,frequency_hz,damping_ratio\n";
   nlohmann::json pts = nlohmann::json::array();
   for (const auto& Pt : R.points) {
