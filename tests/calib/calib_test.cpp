@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 
 #include "calib/regen.hpp"
 #include "calib/verify.hpp"
@@ -70,6 +71,23 @@ TEST(Verify, ForcedTestAgainstADecayFittedSet) {
   fs::remove_all(dir);
 }
 
+// verify must also say no: the worn link (it slips at about 1930 N) against the set regenerated
+// from a healthy decay (T0 = 2050 N) is not reproduced at the noise level (the README reports
+// 6.9 x the noise with the joint fit's set), while that same set reproduces the healthy decay.
+TEST(Verify, TheWornLinkIsInconsistentWithTheHealthySet) {
+  const auto dir = test::scratch_dir("vworn");
+  const auto f = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-02.csv")}, {});
+  fit::write_fit(f, dir);
+  const auto r = regenerate(kEmpty, {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
+  io::write_param_file(dir / "set.toml", r.file, wagon::wagon_schema());
+  const auto worn = verify_rig(dir / "set.toml", test::source_dir() / "measurements/lat-empty-decay-worn.csv");
+  EXPECT_FALSE(worn.consistent) << worn.verdict;
+  EXPECT_GT(worn.residual_rms / worn.noise_sigma, 3.0) << worn.verdict;
+  const auto healthy = verify_rig(dir / "set.toml", test::source_dir() / "measurements/lat-empty-decay-03.csv");
+  EXPECT_TRUE(healthy.consistent) << healthy.verdict;
+  fs::remove_all(dir);
+}
+
 TEST(Regen, RefusesEveryMismatchAndNeverTouchesTheBase) {
   const auto dir = test::scratch_dir("refuse");
   const std::string before = test::slurp(kEmpty);
@@ -119,7 +137,11 @@ TEST(Regen, RefusesEveryMismatchAndNeverTouchesTheBase) {
   fs::remove_all(dir);
 }
 
-// Killed mid-way, a batch leaves every output it wrote complete and readable (atomic writes).
+// Killed mid-way, a batch leaves every output it wrote complete and readable (atomic writes). The
+// kill is deterministic: a watcher kills the batch as soon as the k-th fit's JSON has appeared
+// (k = 2, 5, 9), while later fits are being computed and written; then every JSON and TOML
+// output present must parse completely, at least k of each must be there, and nothing else but
+// a hidden temporary of the write in progress.
 TEST(Interrupted, KilledRunLeavesCompleteOutputs) {
   const auto dir = test::scratch_dir("kill");
   std::vector<std::string> inputs;
@@ -128,8 +150,17 @@ TEST(Interrupted, KilledRunLeavesCompleteOutputs) {
     fs::create_directories(dir / "in");
     inputs.push_back(test::write_decay(dir / "in", c, i).string());
   }
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    const fs::path out = dir / ("out" + std::to_string(attempt));
+  auto count = [](const fs::path& out, const std::string& ext) {
+    int n = 0;
+    if (fs::exists(out))
+      for (const auto& e : fs::directory_iterator(out)) {
+        const std::string name = e.path().filename().string();
+        n += name[0] != '.' && e.path().extension() == ext;
+      }
+    return n;
+  };
+  for (int k : {2, 5, 9}) {
+    const fs::path out = dir / ("out" + std::to_string(k));
     const pid_t pid = fork();
     if (pid == 0) {
       std::vector<char*> argv;
@@ -142,23 +173,41 @@ TEST(Interrupted, KilledRunLeavesCompleteOutputs) {
       execv(bin.c_str(), argv.data());
       _exit(127);
     }
-    usleep(300000 + 200000 * attempt);
+    bool exited = false;
+    for (int polls = 0; polls < 120000 && count(out, ".json") < k; ++polls) {
+      int st;
+      if (waitpid(pid, &st, WNOHANG) == pid) {
+        exited = true;
+        break;
+      }
+      usleep(500);
+    }
+    ASSERT_FALSE(exited) << "the batch ended before its " << k << "th output";
     kill(pid, SIGKILL);
     int st;
     waitpid(pid, &st, 0);
-    int complete = 0;
-    if (fs::exists(out))
-      for (const auto& e : fs::directory_iterator(out)) {
-        const std::string name = e.path().filename().string();
-        // A kill during a write leaves that write's hidden temporary (.NAME.tmp.XXXXXX): never an
-        // output, never read. Every output file is complete.
-        if (name.rfind(".", 0) == 0 && name.find(".tmp.") != std::string::npos) continue;
-        if (e.path().extension() == ".json") {
-          EXPECT_NO_THROW({ const auto j = nlohmann::json::parse(test::slurp(e.path())); (void)j; }) << name;
-          ++complete;
-        }
+    ASSERT_TRUE(WIFSIGNALED(st)) << "the batch was not killed mid-way";
+    int json = 0, toml = 0;
+    for (const auto& e : fs::directory_iterator(out)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind(".", 0) == 0) {
+        EXPECT_NE(name.find(".tmp."), std::string::npos) << "unexpected hidden file " << name;
+        continue;
       }
-    std::printf("attempt %d: %d complete fit files when killed\n", attempt, complete);
+      if (e.path().extension() == ".json") {
+        EXPECT_NO_THROW({ const auto j = nlohmann::json::parse(test::slurp(e.path())); (void)j; }) << name;
+        ++json;
+      } else if (e.path().extension() == ".toml") {
+        EXPECT_NO_THROW({ const auto t = toml::parse(test::slurp(e.path())); (void)t; }) << name;
+        ++toml;
+      } else {
+        ADD_FAILURE() << "unexpected output " << name;
+      }
+    }
+    std::printf("killed after the %dth output: %d complete JSON, %d complete TOML files\n", k, json, toml);
+    EXPECT_GE(json, k);
+    EXPECT_GE(toml, k - 1);  // the k-th fit's TOML may be the write the kill interrupted
+    EXPECT_LT(json, 30);
   }
   fs::remove_all(dir);
 }

@@ -45,6 +45,14 @@ TEST(VerifyRunning, FittedBesideBaseWithNominalSpeedByLoadState) {
   EXPECT_EQ(r.fitted.critical.steps.size(), 3u);
   // Pass or fail follows the EN 14363 comparison it reports.
   EXPECT_EQ(r.passed, r.fitted.nominal.sumY_rms_max_kN <= r.fitted.nominal.sumY_rms_limit_kN);
+  // The limit by hand: half of Prud'homme's 0.85 (10 + P0/3) kN, P0 the static axle load in kN,
+  // here the empty body's weight over two axles plus a wheelset's (masses from the file).
+  {
+    const auto f = io::read_param_file(test::source_dir() / "params/hbbills311-empty.toml", wagon::wagon_schema());
+    const double g = 9.81, M = f.get("carbody", "mass").value(), m_w = f.get("wheelset", "mass").value();
+    const double P0 = (M * g / 2 + m_w * g) / 1e3;
+    EXPECT_NEAR(r.fitted.nominal.sumY_rms_limit_kN, 0.5 * 0.85 * (10 + P0 / 3), 1e-6);
+  }
   EXPECT_NE(r.verdict.find("base set"), std::string::npos) << r.verdict;
   const auto page = write_running_report(r, dir / "page");
   EXPECT_TRUE(fs::exists(page));

@@ -59,9 +59,9 @@ TEST(ContactGeometry, S1002OnUic60IsSymmetricAndFlanges) {
   const double w2 = 2 * 1.565681624e-3 - 6 * 2.810427944e-5 * S + 12 * 5.844240864e-8 * S * S;  // 1/mm
   EXPECT_NEAR(c0.right.p[0].B, 0.5 * (1 / 0.3 - w2 * 1e3), 0.02);
   EXPECT_NEAR(c0.right.p[0].B, c0.left.p[0].B, 1e-9);
-  const auto e = hertz_ellipse(c0.right.p[0].A, c0.right.p[0].B, 66661.0, 2.1e11, 0.28);
-  std::printf("centred S1002/UIC60 1:40 at 66.7 kN: a = %.2f mm, b = %.2f mm (DTU table: 5.95, 6.65)\n", e.a * 1e3, e.b * 1e3);
-  EXPECT_GT(e.b, e.a);
+  // (The DTU table's Hertz patch for this case, a = 5.95, b = 6.65 mm at 66.7 kN, is not checked:
+  // its source gives neither the rail inclination nor the radii it used, so it cannot be set up as
+  // there; Hertz itself is checked against an independent elliptic-integral solution.)
   // Equivalent conicity of new S1002 on UIC60 1:40 at 3 mm lies in the usual 0.1..0.25 band.
   const double ge = cg.equivalent_conicity(0.003);
   EXPECT_GT(ge, 0.1);

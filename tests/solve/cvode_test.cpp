@@ -19,8 +19,15 @@ TEST(Cvode, HarmonicOscillatorAndRootOfPosition) {
   ASSERT_TRUE(r.root);
   EXPECT_NEAR(r.t, std::numbers::pi / (2 * w), 1e-9);
   EXPECT_EQ(r.root_info[0], -1);
+  // The next zero crossing, rising, at 3 pi / (2 w) = 1.571 s, before the requested 2 s: it must
+  // be found, not stepped over.
   r = cv.advance(2.0);
-  EXPECT_FALSE(r.root && r.t < 2.0 && std::abs(r.t - 3 * std::numbers::pi / (2 * w)) > 1e-6);
+  ASSERT_TRUE(r.root) << "the second root was missed";
+  EXPECT_NEAR(r.t, 3 * std::numbers::pi / (2 * w), 1e-9);
+  EXPECT_EQ(r.root_info[0], 1);
+  r = cv.advance(2.0);
+  EXPECT_FALSE(r.root);
+  EXPECT_NEAR(cv.time(), 2.0, 1e-12);
 }
 
 TEST(Cvode, FailureIsAnErrorNamingTimeAndState) {

@@ -28,8 +28,10 @@ TEST(Freight, CarBodyMassIsTheSumOfTable71) {
 // inertia to its unit. The roll inertias of the table do not follow from Steiner's theorem with
 // these floor dimensions; computed correctly they differ by up to 2 % (documented).
 TEST(Freight, Table73CentreOfMassAndYawInertia) {
-  struct Row { const char* file; double z, I_roll, I_yaw; };
-  for (const Row& r : {Row{"h2o", 0.610, 48428, 854314}, Row{"au", 0.489, 49893, 854314}, Row{"packed", 1.182, 58014, 854314}}) {
+  // I_roll_own: uicfit's Steiner values as the README states them (47 837, 48 927, 59 186 kg m^2).
+  struct Row { const char* file; double z, I_roll, I_yaw, I_roll_own; };
+  for (const Row& r : {Row{"h2o", 0.610, 48428, 854314, 47837}, Row{"au", 0.489, 49893, 854314, 48927},
+                       Row{"packed", 1.182, 58014, 854314, 59186}}) {
     const Parameters P = params(r.file);
     const auto& v = P.values();
     const Inertia I = loaded_inertia(v, v.freight_mass, v.freight_density);
@@ -39,6 +41,7 @@ TEST(Freight, Table73CentreOfMassAndYawInertia) {
     EXPECT_NEAR(I.I_yaw, r.I_yaw, 0.5) << r.file;
     EXPECT_NEAR(I.I_roll / r.I_roll, 1.0, 0.025) << r.file;
     EXPECT_GT(std::abs(I.I_roll / r.I_roll - 1.0), 0.005) << r.file << ": the table's roll inertia is not Steiner's";
+    EXPECT_NEAR(I.I_roll, r.I_roll_own, 0.5) << r.file << ": the README's value";
     EXPECT_NEAR(I.mass, 33563.0, 1e-9);
   }
 }
@@ -141,7 +144,8 @@ TEST(WagonRig, QuarterMassSingleElementInvariant) {
     }
     std::printf("%s: max deviation from the quarter-mass single element %.3g m over %zu samples, %ld events\n",
                 dir == RigDirection::lateral ? "lateral" : "longitudinal", worst, tr.rows.size(), tr.events);
-    EXPECT_LE(worst, 1e-6) << (dir == RigDirection::lateral ? "lateral" : "longitudinal");
+    // The README states 7.5e-10 m laterally and 6.4e-10 m longitudinally: held to 1e-9 m.
+    EXPECT_LE(worst, 1e-9) << (dir == RigDirection::lateral ? "lateral" : "longitudinal");
     EXPECT_GT(tr.events, 2);
   }
 }
