@@ -70,6 +70,26 @@ TEST(VerifyRunning, FittedBesideBaseWithNominalSpeedByLoadState) {
   fs::remove_all(dir);
 }
 
+// A set that fails at speed: longitudinally rigid links (no yaw freedom for the wheelsets),
+// laterally almost free ones, heavy wheelsets and mu = 0.9 hunt in flange contact at 120 km/h;
+// sum Y exceeds the EN 14363 limit, verify says FAILED and exits with 1.
+TEST(VerifyRunning, ASetThatFailsAtSpeedExitsWithOne) {
+  const auto dir = test::scratch_dir("verify-fails");
+  auto f = io::read_param_file(test::source_dir() / "params/hbbills311-empty.toml", wagon::wagon_schema());
+  f.set("suspension.longitudinal", "k", 2e7);
+  f.set("suspension.longitudinal", "T0", 1e6);
+  f.set("suspension.lateral", "k", 2e4);
+  f.set("suspension.lateral", "T0", 100.0);
+  f.set("wheelset", "mass", 3000.0);
+  f.set("contact", "mu", 0.9);
+  const fs::path set = dir / "fails.toml";
+  io::write_param_file(set, f, wagon::wagon_schema());
+  const auto r = test::uicfit("verify --running --params " + set.string() + " --from 80 --to 40 --step 20 --step-duration 6");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("FAILED: at 120 km/h the track shift force"), std::string::npos) << r.out;
+  fs::remove_all(dir);
+}
+
 TEST(VerifyRunning, CliNeedsMeasurementsOrRunning) {
   const auto r = test::uicfit("verify --params " + (test::source_dir() / "params/hbbills311-empty.toml").string());
   EXPECT_EQ(r.status, 1) << r.out;
