@@ -49,17 +49,38 @@ file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
      src/common/*.cpp src/friction/*.cpp src/solve/*.cpp src/io/*.cpp
      src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp)
 add_library(uicfit_core STATIC ${UICFIT_LIB_SOURCES})
-target_include_directories(uicfit_core PUBLIC ${CMAKE_SOURCE_DIR}/src
-                           ${CMAKE_BINARY_DIR}/generated ${FCCP_INCLUDE_DIR})
+add_library(uicfit::uicfit ALIAS uicfit_core)
+set_target_properties(uicfit_core PROPERTIES EXPORT_NAME uicfit OUTPUT_NAME uicfit)
+# Installed, the headers sit under include/uicfit/<folder>/ (one public root: #include
+# <uicfit/fit/fit.hpp>); include/uicfit is on the path too, for the headers' own includes.
+target_include_directories(uicfit_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
+  $<BUILD_INTERFACE:${FCCP_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/uicfit>)
 target_link_libraries(uicfit_core PUBLIC
   Eigen3::Eigen Ceres::ceres
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto
-  PRIVATE uicfit_warnings)
+  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
+target_compile_options(uicfit_core PRIVATE -Wall -Wextra -Wpedantic)
 
 file(GLOB UICFIT_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(uicfit ${UICFIT_CLI_SOURCES})
 target_link_libraries(uicfit PRIVATE uicfit_core CLI11::CLI11 uicfit_warnings)
+
+# The C++ package: cmake --install puts the library, the headers, the uicfit command and
+# uicfitConfig.cmake into the prefix; find_package(uicfit 0.1) then gives uicfit::uicfit.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS uicfit_core EXPORT uicfitTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS uicfit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/uicfit FILES_MATCHING PATTERN "*.hpp" PATTERN "cli" EXCLUDE)
+install(FILES ${CMAKE_BINARY_DIR}/generated/uicfit/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/uicfit)
+install(EXPORT uicfitTargets NAMESPACE uicfit:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uicfit)
+configure_package_config_file(cmake/uicfitConfig.cmake.in ${CMAKE_BINARY_DIR}/uicfitConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uicfit)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/uicfitConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/uicfitConfig.cmake ${CMAKE_BINARY_DIR}/uicfitConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uicfit)
 
 if(UICFIT_TESTS)
   enable_testing()

@@ -10,7 +10,9 @@ function(uicfit_test name)
   target_compile_definitions(${name} PRIVATE
     UICFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     UICFIT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
-    UICFIT_BINARY="$<TARGET_FILE:uicfit>")
+    UICFIT_BINARY="$<TARGET_FILE:uicfit>"
+    UICFIT_BUILD_DIR="${CMAKE_BINARY_DIR}"
+    UICFIT_CMAKE="${CMAKE_COMMAND}")
   # Contact tables are cached in the build tree, so that test programs share them.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT}
                        ENVIRONMENT "UICFIT_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
