@@ -11,6 +11,7 @@ endif()
 option(UICFIT_TESTS "Build the GoogleTest suite" ON)
 option(UICFIT_BENCH "Build the Google Benchmark programs" ON)
 option(UICFIT_FUZZ "Build only the libFuzzer harnesses (needs clang)" OFF)
+option(UICFIT_PYTHON "Build the Python module (pybind11)" ON)
 option(UICFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(UICFIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -62,6 +63,7 @@ target_link_libraries(uicfit_core PUBLIC
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
 target_compile_options(uicfit_core PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(uicfit_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 
 file(GLOB UICFIT_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(uicfit ${UICFIT_CLI_SOURCES})
@@ -81,6 +83,24 @@ configure_package_config_file(cmake/uicfitConfig.cmake.in ${CMAKE_BINARY_DIR}/ui
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/uicfitConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/uicfitConfig.cmake ${CMAKE_BINARY_DIR}/uicfitConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uicfit)
+
+# The Python module: build/python/uicfit (importable from the build tree with PYTHONPATH), and
+# installed into <prefix>/lib/python3/dist-packages/uicfit.
+if(UICFIT_PYTHON)
+  # The Debian interpreter, whose numpy and pytest scripts/setup installs (not whatever python3
+  # comes first on PATH, e.g. a pyenv shim).
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_uicfit src/python/module.cpp)
+  target_link_libraries(_uicfit PRIVATE uicfit_core)
+  set_target_properties(_uicfit PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/uicfit)
+  configure_file(src/python/__init__.py ${CMAKE_BINARY_DIR}/python/uicfit/__init__.py COPYONLY)
+  install(TARGETS _uicfit LIBRARY DESTINATION lib/python3/dist-packages/uicfit)
+  install(FILES src/python/__init__.py DESTINATION lib/python3/dist-packages/uicfit)
+endif()
 
 if(UICFIT_TESTS)
   enable_testing()

@@ -44,3 +44,10 @@ if(CLI_TESTS)
   uicfit_test(test_cli ${CLI_TESTS})
   add_dependencies(test_cli uicfit)
 endif()
+
+# The Python module through pytest, against the CLI built beside it.
+if(UICFIT_PYTHON)
+  add_test(NAME Python.module COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.module PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT} ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;UICFIT_SOURCE_DIR=${CMAKE_SOURCE_DIR};UICFIT_BINARY=$<TARGET_FILE:uicfit>;UICFIT_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+endif()

@@ -1,0 +1,81 @@
+"""The Python module against the CLI: the same fits to the bit, the same rig traces, errors that
+name file and line, the GIL released during long calls, and the README's example."""
+import json
+import os
+import pathlib
+import re
+import sys
+import subprocess
+import tempfile
+import threading
+
+import numpy as np
+import pytest
+
+import uicfit
+
+SRC = pathlib.Path(os.environ["UICFIT_SOURCE_DIR"])
+BIN = os.environ["UICFIT_BINARY"]
+BUNDLED = sorted((SRC / "measurements").glob("*.csv"))
+VARYING = {"seconds"}  # wall time of the fit
+
+
+def strip(d):
+    return {k: v for k, v in d.items() if k not in VARYING}
+
+
+def test_fit_of_every_bundled_recording_equals_the_cli_json_to_the_bit(tmp_path):
+    subprocess.run([BIN, "fit", *map(str, BUNDLED), "--out", str(tmp_path), "--quiet"], check=False, capture_output=True)
+    results = uicfit.fit([str(p) for p in BUNDLED])
+    assert len(results) == len(BUNDLED)
+    for p, r in zip(BUNDLED, results):
+        cli = json.loads((tmp_path / (p.stem + ".json")).read_text())
+        assert strip(r) == strip(cli), p.name
+
+
+def test_rig_simulation_equals_the_cli_csv(tmp_path):
+    out = tmp_path / "rig.csv"
+    subprocess.run([BIN, "rig", "simulate", "--mass", "3391", "--k", "2e5", "--k1", "1.5e6", "--T0", "2000", "--c", "800",
+                    "--x0", "0.05", "--duration", "4", "--rate", "200", "--out", str(out)], check=True, capture_output=True)
+    cli = np.genfromtxt(out, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    py = uicfit.simulate_rig(3391, 2e5, 1.5e6, 2000, 800, 0.05, 4.0, 200.0)
+    for c in ("t", "x", "v", "F", "f"):
+        assert np.array_equal(py[c], cli[c].astype(float)), c  # shortest round-trip decimals: the same doubles
+    code = {"stick": 0.0, "slip+": 1.0, "slip-": -1.0}
+    assert np.array_equal(py["phase"], np.array([code[p] for p in cli["phase"]]))
+
+
+def test_bad_input_raises_an_error_naming_file_and_line(tmp_path):
+    (tmp_path / "bad.csv").write_text("t,x\n0,1\n0.01,oops\n")
+    (tmp_path / "bad.toml").write_text('[test]\nname = "bad"\nkind = "decay"\ndirection = "lateral"\n\n[rig]\nmass = 100.0\n\n'
+                                       '[channels]\ntime = "t"\ndisplacement = "x"\n\n[units]\ntime = "s"\ndisplacement = "m"\n')
+    with pytest.raises(uicfit.Error) as e:
+        uicfit.read_measurement(str(tmp_path / "bad.csv"))
+    assert re.search(r"bad\.csv:3\b", str(e.value)), str(e.value)  # file and line
+    with pytest.raises(uicfit.Error):
+        uicfit.fit([str(SRC / "measurements" / "lat-empty-decay-01.csv")], fix=["q=1"])
+
+
+def test_the_gil_is_released_during_a_fit():
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+
+    t = threading.Thread(target=count)
+    t.start()
+    uicfit.fit([str(p) for p in BUNDLED[:3]], threads=1)
+    done.set()
+    t.join()
+    assert len(ticks) > 1000  # the counting thread ran while C++ fitted
+
+
+def test_the_readme_python_example_runs(tmp_path):
+    text = (SRC / "README.md").read_text()
+    code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    (tmp_path / "measurements").symlink_to(SRC / "measurements")
+    env = dict(os.environ, MPLBACKEND="Agg")
+    subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, check=True, timeout=120)
+    assert (tmp_path / "decay.png").stat().st_size > 10000
