@@ -59,13 +59,18 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
 
 // The set fitted to a decay reproduces the forced test of the same link on the wagon's link
 // element (the recording starts mid-cycle: the element starts from the estimated branch force).
-TEST(Verify, ForcedTestAgainstADecayFittedSet) {
-  const auto dir = test::scratch_dir("vforced");
+// The empty set regenerated from the fit of the healthy bundled decay 02: dir / "set.toml".
+fs::path set_from_decay_02(const fs::path& dir) {
   const auto f = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-02.csv")}, {});
   fit::write_fit(f, dir);
   const auto r = regenerate(kEmpty, {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
   io::write_param_file(dir / "set.toml", r.file, wagon::wagon_schema());
-  const auto v = verify_rig(dir / "set.toml", test::source_dir() / "measurements/lat-empty-forced-01.csv");
+  return dir / "set.toml";
+}
+
+TEST(Verify, ForcedTestAgainstADecayFittedSet) {
+  const auto dir = test::scratch_dir("vforced");
+  const auto v = verify_rig(set_from_decay_02(dir), test::source_dir() / "measurements/lat-empty-forced-01.csv");
   EXPECT_TRUE(v.consistent) << v.verdict;
   EXPECT_LT(v.residual_rms / v.noise_sigma, 1.3) << v.verdict;
   fs::remove_all(dir);
@@ -76,14 +81,11 @@ TEST(Verify, ForcedTestAgainstADecayFittedSet) {
 // 6.9 x the noise with the joint fit's set), while that same set reproduces the healthy decay.
 TEST(Verify, TheWornLinkIsInconsistentWithTheHealthySet) {
   const auto dir = test::scratch_dir("vworn");
-  const auto f = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-02.csv")}, {});
-  fit::write_fit(f, dir);
-  const auto r = regenerate(kEmpty, {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
-  io::write_param_file(dir / "set.toml", r.file, wagon::wagon_schema());
-  const auto worn = verify_rig(dir / "set.toml", test::source_dir() / "measurements/lat-empty-decay-worn.csv");
+  const fs::path set = set_from_decay_02(dir);
+  const auto worn = verify_rig(set, test::source_dir() / "measurements/lat-empty-decay-worn.csv");
   EXPECT_FALSE(worn.consistent) << worn.verdict;
   EXPECT_GT(worn.residual_rms / worn.noise_sigma, 3.0) << worn.verdict;
-  const auto healthy = verify_rig(dir / "set.toml", test::source_dir() / "measurements/lat-empty-decay-03.csv");
+  const auto healthy = verify_rig(set, test::source_dir() / "measurements/lat-empty-decay-03.csv");
   EXPECT_TRUE(healthy.consistent) << healthy.verdict;
   fs::remove_all(dir);
 }
