@@ -150,4 +150,75 @@ PYBIND11_MODULE(_uicfit, m) {
       },
       py::arg("params"), py::arg("speed_kmh"), py::arg("duration") = 30.0, py::arg("y0_mm") = 0.0,
       "The wagon at constant speed on ideal tangent track: the trace's columns (as `uicfit wagon run` writes them, SI) as numpy arrays.");
+
+  m.def(
+      "critical_speed",
+      [](const std::string& params, double from_kmh, double to_kmh, double step_kmh, double decel_kmh_s, double settle_s,
+         double step_duration_s, double disturbance_mm, double small_disturbance_mm, double threshold_mm, int threads) {
+        const auto P = wagon::Parameters::read(params);
+        wagon::CriticalSpeedResult R;
+        {
+          py::gil_scoped_release nogil;
+          const wagon::FreightWagon w(P);
+          const auto rs = wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, contact::contact_cache_dir(), threads));
+          wagon::CriticalSpeedSettings c;
+          c.from_kmh = from_kmh, c.to_kmh = to_kmh, c.step_kmh = step_kmh, c.decel_kmh_s = decel_kmh_s, c.settle_s = settle_s;
+          c.step_duration_s = step_duration_s, c.disturbance = disturbance_mm * 1e-3, c.small_disturbance = small_disturbance_mm * 1e-3;
+          c.threshold = threshold_mm * 1e-3, c.threads = threads;
+          R = wagon::critical_speed(w, rs, c);
+        }
+        std::vector<double> t, v, a;
+        for (const auto& q : R.ramp) t.push_back(q.t), v.push_back(q.speed_kmh), a.push_back(q.amplitude_mm);
+        py::dict ramp;
+        ramp["t_s"] = array(t), ramp["speed_kmh"] = array(v), ramp["amplitude_mm"] = array(a);
+        py::list steps;
+        for (const auto& b : R.steps) {
+          py::dict d;
+          d["speed_kmh"] = b.speed_kmh, d["amplitude_from_above_mm"] = b.amplitude_from_above_mm;
+          d["amplitude_from_small_mm"] = b.amplitude_from_small_mm, d["frequency_hz"] = b.frequency_hz;
+          d["sumY_rms_kN"] = b.sumY_rms_kN, d["hunting_from_above"] = b.hunting_from_above, d["hunting_from_small"] = b.hunting_from_small;
+          steps.append(d);
+        }
+        py::dict d;
+        d["ramp"] = ramp, d["steps"] = steps, d["ramp_hunting_at_start"] = R.ramp_hunting_at_start;
+        d["ramp_critical_kmh"] = R.ramp_critical_kmh ? py::cast(*R.ramp_critical_kmh) : py::none();
+        d["bracket_kmh"] = R.bracket_kmh ? py::cast(std::vector<double>(R.bracket_kmh->begin(), R.bracket_kmh->end())) : py::none();
+        d["verdict"] = R.verdict;
+        return d;
+      },
+      py::arg("params"), py::arg("from_kmh") = 160.0, py::arg("to_kmh") = 20.0, py::arg("step_kmh") = 10.0, py::arg("decel_kmh_s") = 1.0,
+      py::arg("settle_s") = 10.0, py::arg("step_duration_s") = 15.0, py::arg("disturbance_mm") = 6.0, py::arg("small_disturbance_mm") = 0.5,
+      py::arg("threshold_mm") = 0.3, py::arg("threads") = 2,
+      "The critical speed on ideal tangent track as `uicfit wagon critical-speed` finds it (same defaults): the speed ramp "
+      "(arrays), the speed steps (list), the bracket [km/h] and the verdict.");
+
+  m.def(
+      "contact_table",
+      [](const std::string& params) {
+        const auto P = wagon::Parameters::read(params);
+        std::shared_ptr<const contact::ContactTable> T;
+        {
+          py::gil_scoped_release nogil;
+          T = wagon::contact_table_for(P.values(), {}, contact::contact_cache_dir(), 2);
+        }
+        const size_t n = T->rows().size();
+        auto col = [&](size_t c) {
+          std::vector<double> v(n);
+          for (size_t i = 0; i < n; ++i) v[i] = T->rows()[i][c];
+          return array(v);
+        };
+        std::vector<double> y(n);
+        for (size_t i = 0; i < n; ++i) y[i] = -T->y_max() + T->step() * static_cast<double>(i);
+        py::dict d;
+        d["y"] = array(y), d["roll"] = col(0), d["z"] = col(1);
+        static const char* fields[] = {"yc", "r", "delta", "a1", "b1", "C11", "C22", "C23", "C33", "share"};
+        size_t c = 2;
+        for (const char* wheel : {"right", "left"})
+          for (int p = 1; p <= 2; ++p)
+            for (const char* f : fields) d[py::str(std::string(wheel) + "_p" + std::to_string(p) + "_" + f)] = col(c++);
+        return d;
+      },
+      py::arg("params"),
+      "The parameter set's contact table (geometry frame, y to the right, SI): y, roll, z, and per wheel and point the position, "
+      "radius, contact angle, Hertz semi-axes at 1 N, Kalker's coefficients and the load share.");
 }

@@ -79,3 +79,26 @@ def test_the_readme_python_example_runs(tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
     subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, check=True, timeout=120)
     assert (tmp_path / "decay.png").stat().st_size > 10000
+
+
+def test_critical_speed_equals_the_cli(tmp_path):
+    args = dict(from_kmh=80, to_kmh=40, step_kmh=20, step_duration_s=6, decel_kmh_s=10, settle_s=2, threads=2, threshold_mm=0.5)
+    params = str(SRC / "params" / "hbbills311-h2o.toml")
+    subprocess.run([BIN, "wagon", "critical-speed", "--params", params, "--from", "80", "--to", "40", "--step", "20",
+                    "--step-duration", "6", "--decel", "10", "--settle", "2", "--threads", "2", "--threshold", "0.5",
+                    "--out", str(tmp_path)], check=True, capture_output=True)
+    cli = json.loads((tmp_path / "critical-speed.json").read_text())
+    py = uicfit.critical_speed(params, **args)
+    assert py["steps"] == cli["steps"]
+    assert py["bracket_kmh"] == cli["bracket_kmh"] and py["verdict"] == cli["verdict"]
+    assert py["ramp_critical_kmh"] == cli["ramp_critical_kmh"]
+
+
+def test_contact_table_is_mirror_symmetric_and_shares_sum_to_one():
+    t = uicfit.contact_table(str(SRC / "params" / "hbbills311-empty.toml"))
+    n = len(t["y"])
+    assert np.array_equal(t["roll"], -t["roll"][::-1])
+    assert np.array_equal(t["right_p1_r"], t["left_p1_r"][::-1])
+    for w in ("right", "left"):
+        assert np.allclose(t[w + "_p1_share"] + t[w + "_p2_share"], 1.0, atol=1e-12)
+    assert n == 281 and t["y"][0] == -0.014
