@@ -21,11 +21,8 @@ struct ContactOptions {
 };
 
 int run_table(const ContactOptions& o) {
-  const auto sch = wagon::wagon_schema();
-  const auto f = io::read_param_file(o.params, sch);
-  contact::TrackSettings s{f.get_or_default(sch, "contact", "gauge"), f.get_or_default(sch, "contact", "flange_back"),
-                           f.get_or_default(sch, "contact", "cant"), f.get_or_default(sch, "contact", "r0")};
   const wagon::Parameters P = wagon::Parameters::read(o.params);
+  const contact::TrackSettings s = wagon::track_settings(P.values());
   const double Q = wagon::static_wheel_load(P.values());  // N, the elastic contact's load per wheel
   std::shared_ptr<const contact::Profile> wheel = std::make_shared<contact::S1002Wheel>();
   std::shared_ptr<const contact::Profile> rail = std::make_shared<contact::Uic60Rail>();

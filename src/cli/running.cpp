@@ -188,32 +188,22 @@ int run_critical(RunOptions o) {
   const auto R = wagon::critical_speed(w, rs, o.cs, progress_line);
   const std::filesystem::path dir = out_folder(o);
   std::string steps = "speed_kmh,amplitude_from_above_mm,amplitude_from_small_mm,frequency_hz,sumY_rms_kN,hunting_from_above,hunting_from_small\n";
-  nlohmann::json js_steps = nlohmann::json::array();
-  for (const auto& b : R.steps) {
+  for (const auto& b : R.steps)
     steps += format_double(b.speed_kmh) + "," + format_double(b.amplitude_from_above_mm) + "," + format_double(b.amplitude_from_small_mm) +
              "," + format_double(b.frequency_hz) + "," + format_double(b.sumY_rms_kN) + "," + (b.hunting_from_above ? "1" : "0") + "," +
              (b.hunting_from_small ? "1" : "0") + "\n";
-    js_steps.push_back({{"speed_kmh", b.speed_kmh}, {"amplitude_from_above_mm", b.amplitude_from_above_mm},
-                        {"amplitude_from_small_mm", b.amplitude_from_small_mm}, {"frequency_hz", b.frequency_hz},
-                        {"sumY_rms_kN", b.sumY_rms_kN}, {"hunting_from_above", b.hunting_from_above},
-                        {"hunting_from_small", b.hunting_from_small}});
-  }
   std::string ramp = "t_s,speed_kmh,amplitude_mm\n";
   for (const auto& r : R.ramp) ramp += format_double(r.t) + "," + format_double(r.speed_kmh) + "," + format_double(r.amplitude_mm) + "\n";
-  nlohmann::json js{{"params", o.params},
-                    {"from_kmh", o.cs.from_kmh},
-                    {"to_kmh", o.cs.to_kmh},
-                    {"step_kmh", o.cs.step_kmh},
-                    {"decel_kmh_per_s", o.cs.decel_kmh_s},
-                    {"step_duration_s", o.cs.step_duration_s},
-                    {"disturbance_mm", o.disturbance_mm},
-                    {"threshold_mm", o.threshold_mm},
-                    {"creep_law", P.values().creep_law},
-                    {"ramp_hunting_at_start", R.ramp_hunting_at_start},
-                    {"ramp_critical_kmh", R.ramp_critical_kmh ? nlohmann::json(*R.ramp_critical_kmh) : nlohmann::json()},
-                    {"bracket_kmh", R.bracket_kmh ? nlohmann::json(*R.bracket_kmh) : nlohmann::json()},
-                    {"verdict", R.verdict},
-                    {"steps", js_steps}};
+  nlohmann::json js = report::critical_speed_json(R);
+  js.update({{"params", o.params},
+             {"from_kmh", o.cs.from_kmh},
+             {"to_kmh", o.cs.to_kmh},
+             {"step_kmh", o.cs.step_kmh},
+             {"decel_kmh_per_s", o.cs.decel_kmh_s},
+             {"step_duration_s", o.cs.step_duration_s},
+             {"disturbance_mm", o.disturbance_mm},
+             {"threshold_mm", o.threshold_mm},
+             {"creep_law", P.values().creep_law}});
   io::write_file_atomic(dir / "critical-speed-steps.csv", steps);
   io::write_file_atomic(dir / "critical-speed-ramp.csv", ramp);
   io::write_file_atomic(dir / "critical-speed.json", js.dump(2) + "\n");
@@ -237,7 +227,7 @@ int run_critical(RunOptions o) {
 }
 
 // Root locus (frequency against real part) and damping ratio against speed, one series per mode
-// name; the heavily damped creep modes lie far left, so the locus shows sigma >= -25 /s.
+// family; the heavily damped creep modes lie far left, so the locus shows sigma from -20 to 2 /s.
 void eigen_page(const wagon::EigenResult& R, const std::string& params, const std::string& links, const std::filesystem::path& dir) {
   // One series per family (the first part of the name, without phase): a legend a reader can use.
   auto family = [](std::string n) {
@@ -283,9 +273,7 @@ void eigen_page(const wagon::EigenResult& R, const std::string& params, const st
   else body += "<p class=bad>Figure not made: " + report::html_escape(f.error) + "</p>\n";
   body += "<table><tr><th>speed [km/h]</th><th>least damped mode</th><th>f [Hz]</th><th>sigma [1/s]</th><th>zeta [-]</th></tr>\n";
   for (const auto& P : R.points) {
-    const wagon::Mode* best = nullptr;
-    for (const auto& m : P.modes)
-      if (!m.neutral && (!best || m.lambda.real() > best->lambda.real())) best = &m;
+    const wagon::Mode* best = wagon::least_damped(P);
     if (!best) continue;
     char row[320];
     std::snprintf(row, sizeof row, "<tr><td>%.1f</td><td>%s</td><td>%.3f</td><td>%.4f</td><td>%.4f</td></tr>\n", P.speed_kmh,

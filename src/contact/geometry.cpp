@@ -91,28 +91,31 @@ double ContactGeometry::wheel_curvature(double S) const {
   return -curvature([&](double s) { return wheel_->z(-s); }, S, 0.3);
 }
 
-// The deepest point of one wheel (gap at z = 0). Right wheel: Yw = 750 mm + S (taping line
-// 70 mm outside the flange back), left mirrored.
-ContactGeometry::Candidate ContactGeometry::side(double y, double roll, bool right, double yaw) const {
+// Wheel sample k placed: right wheel Yw = 750 mm + S (taping line 70 mm outside the flange
+// back), left mirrored; the point of its circle at angle th from the bottom, rolled (c, sn: cos
+// and sin of the roll) and yawed (cy, sy); th = 0 at zero yaw.
+ContactGeometry::Placed ContactGeometry::place(size_t k, double y, double c, double sn, bool right, double th, double cy,
+                                               double sy) const {
   const double taping = 0.5 * s_.flange_back * 1e3 + 70.0, r0 = s_.r0 * 1e3;
-  const double c = std::cos(roll), sn = std::sin(roll);
+  const double S = wheel_S_[k], R = r0 + wheel_w_[k];
+  const double Yw = right ? taping + S : -(taping + S);
+  return {y + R * std::sin(th) * sy + (Yw * c + R * std::cos(th) * sn) * cy, r0 + Yw * sn - R * std::cos(th) * c};
+}
+
+// The deepest point of one wheel (gap at z = 0).
+ContactGeometry::Candidate ContactGeometry::side(double y, double roll, bool right, double yaw) const {
+  const double c = std::cos(roll), sn = std::sin(roll), cy = std::cos(yaw), sy = std::sin(yaw);
   Candidate best;
   for (size_t k = 0; k < wheel_S_.size(); ++k) {
-    // S along the closed form's coordinate (flange at negative S, towards the track centre).
-    const double S = wheel_S_[k], w = wheel_w_[k], R = r0 + w;
-    const double Yw = right ? taping + S : -(taping + S);
-    // The point of the wheel circle at angle th from its bottom, rolled and yawed (th = 0 at
-    // zero yaw); with yaw, th is iterated to the circle's deepest point over the rail.
-    const double cy = std::cos(yaw), sy = std::sin(yaw);
-    auto lateral = [&](double th) { return y + R * std::sin(th) * sy + (Yw * c + R * std::cos(th) * sn) * cy; };
+    // With yaw, th is iterated to the circle's deepest point over the rail.
     double th = 0;
     for (int it = 0; yaw != 0.0 && it < 3; ++it) {
-      const double s = rail_slope(lateral(th), right);
+      const double s = rail_slope(place(k, y, c, sn, right, th, cy, sy).Y, right);
       th = std::atan(s * sy / (c + s * sn * cy));
     }
-    const double Yt = lateral(th), Zt = r0 + Yw * sn - R * std::cos(th) * c;
-    const double gap = Zt - rail_z(Yt, right);
-    if (gap < best.gap) best = {gap, Yt, S, w};
+    const Placed P = place(k, y, c, sn, right, th, cy, sy);
+    const double gap = P.Z - rail_z(P.Y, right);
+    if (gap < best.gap) best = {gap, P.Y, wheel_S_[k], wheel_w_[k]};
   }
   return best;
 }
@@ -152,17 +155,15 @@ ContactPoint ContactGeometry::solve(double y_m, double yaw) const {
 }
 
 std::vector<ContactGeometry::Sample> ContactGeometry::samples(double y, double roll, bool right, double band) const {
-  const double taping = 0.5 * s_.flange_back * 1e3 + 70.0, r0 = s_.r0 * 1e3;
   const double c = std::cos(roll), sn = std::sin(roll);
   std::vector<Sample> all(wheel_S_.size());
   double g_min = 1e300;
   std::array<size_t, 2> deepest{0, 0};
   std::array<double, 2> zone_min{1e300, 1e300};
   for (size_t k = 0; k < wheel_S_.size(); ++k) {
-    const double S = wheel_S_[k], w = wheel_w_[k], R = r0 + w;
-    const double Yw = right ? taping + S : -(taping + S);
-    const double Yt = y + Yw * c + R * sn, Zt = r0 + Yw * sn - R * c;
-    all[k] = {Zt - rail_z(Yt, right), Yt, S, w, 0.0};
+    const Placed P = place(k, y, c, sn, right);
+    const double S = wheel_S_[k];
+    all[k] = {P.Z - rail_z(P.Y, right), P.Y, S, wheel_w_[k], 0.0};
     g_min = std::min(g_min, all[k].gap);
     const size_t zn = S > kZoneBoundary ? 0 : 1;
     if (all[k].gap < zone_min[zn]) zone_min[zn] = all[k].gap, deepest[zn] = k;

@@ -87,6 +87,11 @@ class ContactGeometry {
   struct Candidate {
     double gap = 1e300, Y = 0, S = 0, w = 0;  // mm
   };
+  struct Placed {
+    double Y, Z;  // mm, track position and height of a wheel point
+  };
+  Placed place(size_t k, double y_mm, double cos_roll, double sin_roll, bool right, double th = 0.0, double cos_yaw = 1.0,
+               double sin_yaw = 0.0) const;
   Candidate side(double y_mm, double roll, bool right, double yaw = 0.0) const;
   struct Sample {
     double gap, Y, S, w;  // mm

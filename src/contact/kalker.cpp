@@ -89,8 +89,10 @@ KalkerCoefficients kalker(double a, double b, double nu) {
   if (!(nu >= 0 && nu <= 0.5)) throw Error("Kalker coefficients: Poisson ratio must lie in [0, 0.5]");
   const bool a_le_b = a <= b;
   const double g = a_le_b ? a / b : b / a;
-  KalkerCoefficients C = g < 0.1 ? asymptote(g, nu, a_le_b) : KalkerCoefficients{};
-  if (g >= 0.1) {
+  KalkerCoefficients C;
+  if (g < 0.1) {
+    C = asymptote(g, nu, a_le_b);
+  } else {
     const auto& T = a_le_b ? kALeB : kAGtB;
     const auto [i, w] = row_of(g);
     double out[3];

@@ -197,7 +197,7 @@ std::string contact_table_key(const Profile& wheel, const Profile& rail, const T
                               double y_max, double step, double wheel_load) {
   // The version names the algorithm: bump it with every change of the geometry or of what a row
   // holds, or a cache filled by the older code is read as if it were current.
-  std::string d = "uicfit contact table v5\n";
+  std::string d = "uicfit contact table v6\n";
   for (const Profile* p : {&wheel, &rail}) {
     d += p->name() + "\n";
     for (double y = p->y_min(); y <= p->y_max(); y += 0.1) d += format_double(p->z(y)) + ",";

@@ -13,6 +13,7 @@
 #include "fit/result_json.hpp"
 #include "friction/rig.hpp"
 #include "io/measurement.hpp"
+#include "report/running_report.hpp"
 #include "wagon/running.hpp"
 
 namespace py = pybind11;
@@ -171,19 +172,8 @@ PYBIND11_MODULE(_uicfit, m) {
         for (const auto& q : R.ramp) t.push_back(q.t), v.push_back(q.speed_kmh), a.push_back(q.amplitude_mm);
         py::dict ramp;
         ramp["t_s"] = array(t), ramp["speed_kmh"] = array(v), ramp["amplitude_mm"] = array(a);
-        py::list steps;
-        for (const auto& b : R.steps) {
-          py::dict d;
-          d["speed_kmh"] = b.speed_kmh, d["amplitude_from_above_mm"] = b.amplitude_from_above_mm;
-          d["amplitude_from_small_mm"] = b.amplitude_from_small_mm, d["frequency_hz"] = b.frequency_hz;
-          d["sumY_rms_kN"] = b.sumY_rms_kN, d["hunting_from_above"] = b.hunting_from_above, d["hunting_from_small"] = b.hunting_from_small;
-          steps.append(d);
-        }
-        py::dict d;
-        d["ramp"] = ramp, d["steps"] = steps, d["ramp_hunting_at_start"] = R.ramp_hunting_at_start;
-        d["ramp_critical_kmh"] = R.ramp_critical_kmh ? py::cast(*R.ramp_critical_kmh) : py::none();
-        d["bracket_kmh"] = R.bracket_kmh ? py::cast(std::vector<double>(R.bracket_kmh->begin(), R.bracket_kmh->end())) : py::none();
-        d["verdict"] = R.verdict;
+        py::dict d = to_python(report::critical_speed_json(R));
+        d["ramp"] = ramp;
         return d;
       },
       py::arg("params"), py::arg("from_kmh") = 160.0, py::arg("to_kmh") = 20.0, py::arg("step_kmh") = 10.0, py::arg("decel_kmh_s") = 1.0,

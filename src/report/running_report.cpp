@@ -15,6 +15,20 @@ std::vector<Series> bifurcation_series(const wagon::CriticalSpeedResult& r, cons
   return {ramp, above, small};
 }
 
+nlohmann::json critical_speed_json(const wagon::CriticalSpeedResult& r) {
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& b : r.steps)
+    steps.push_back({{"speed_kmh", b.speed_kmh}, {"amplitude_from_above_mm", b.amplitude_from_above_mm},
+                     {"amplitude_from_small_mm", b.amplitude_from_small_mm}, {"frequency_hz", b.frequency_hz},
+                     {"sumY_rms_kN", b.sumY_rms_kN}, {"hunting_from_above", b.hunting_from_above},
+                     {"hunting_from_small", b.hunting_from_small}});
+  return {{"ramp_hunting_at_start", r.ramp_hunting_at_start},
+          {"ramp_critical_kmh", r.ramp_critical_kmh ? nlohmann::json(*r.ramp_critical_kmh) : nlohmann::json()},
+          {"bracket_kmh", r.bracket_kmh ? nlohmann::json(*r.bracket_kmh) : nlohmann::json()},
+          {"verdict", r.verdict},
+          {"steps", steps}};
+}
+
 Panel bifurcation_panel() { return {"", "speed [km/h]", "wheelset 1 lateral amplitude [mm]", "", {}, false, 1.0}; }
 
 Series lateral_series(const wagon::WagonTrace& tr, int w, const std::string& title, int color) {

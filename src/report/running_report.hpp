@@ -1,6 +1,8 @@
 #pragma once
 // Figures of running studies in the house style: the bifurcation diagram (wheelset amplitude
-// against speed: the speed ramp and both branches of the speed steps) and time histories.
+// against speed: the speed ramp and both branches of the speed steps) and time histories; and a
+// critical-speed study's results as JSON (the CLI's file, the Python module's dict).
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "report/gnuplot.hpp"
@@ -11,6 +13,9 @@ namespace uicfit::report {
 // The series of one critical-speed study; `label` prefixes the titles, `color` the first colour.
 std::vector<Series> bifurcation_series(const wagon::CriticalSpeedResult& r, const std::string& label, int color);
 Panel bifurcation_panel();  // axes only: speed [km/h], amplitude [mm]
+
+// steps[], bracket_kmh, ramp_critical_kmh (null where absent), ramp_hunting_at_start, verdict.
+nlohmann::json critical_speed_json(const wagon::CriticalSpeedResult& r);
 
 // Lateral displacement of wheelset `w` (1 or 2) relative to the track [mm] against time [s].
 Series lateral_series(const wagon::WagonTrace& tr, int w, const std::string& title, int color);

@@ -119,11 +119,16 @@ EigenPoint modes_at(const FreightWagon& w, const RunSettings& base, double V, Li
   return P;
 }
 
-namespace {
-const Mode& least_damped(const EigenPoint& P) {
+const Mode* least_damped(const EigenPoint& P) {
   const Mode* best = nullptr;
   for (const Mode& m : P.modes)
     if (!m.neutral && (!best || m.lambda.real() > best->lambda.real())) best = &m;
+  return best;
+}
+
+namespace {
+const Mode& least_damped_or_throw(const EigenPoint& P) {
+  const Mode* best = least_damped(P);
   if (!best) throw NumericalError("eigen: no mode at " + format_double(P.speed_kmh) + " km/h");
   return *best;
 }
@@ -139,13 +144,13 @@ EigenResult eigen_study(const FreightWagon& w, const RunSettings& base, const Ei
     const double v = s.from_kmh + i * s.step_kmh;
     R.points.push_back(modes_at(w, base, v / 3.6, s.links));
     if (progress) {
-      const Mode& m = least_damped(R.points.back());
+      const Mode& m = least_damped_or_throw(R.points.back());
       progress(format_double(v) + " km/h: least damped " + m.name + ", " + format_double(m.frequency_hz) + " Hz, sigma " +
                format_double(m.lambda.real()) + " 1/s");
     }
   }
   if (R.points.front().max_real > 0) {
-    R.verdict = "unstable already at " + format_double(s.from_kmh) + " km/h (" + least_damped(R.points.front()).name + ")";
+    R.verdict = "unstable already at " + format_double(s.from_kmh) + " km/h (" + least_damped_or_throw(R.points.front()).name + ")";
     return R;
   }
   for (size_t i = 1; i < R.points.size(); ++i) {
@@ -156,7 +161,7 @@ EigenResult eigen_study(const FreightWagon& w, const RunSettings& base, const Ei
       (modes_at(w, base, mid / 3.6, s.links).max_real > 0 ? hi : lo) = mid;
     }
     R.critical_kmh = 0.5 * (lo + hi);
-    R.critical_mode = least_damped(modes_at(w, base, *R.critical_kmh / 3.6, s.links));
+    R.critical_mode = least_damped_or_throw(modes_at(w, base, *R.critical_kmh / 3.6, s.links));
     char line[200];
     std::snprintf(line, sizeof line, "linear critical speed %.2f km/h: %s at %.2f Hz (links %s)", *R.critical_kmh,
                   R.critical_mode->name.c_str(), R.critical_mode->frequency_hz, to_string(s.links).c_str());

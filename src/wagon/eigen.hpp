@@ -58,6 +58,8 @@ struct EigenResult {
 // The wagon's modes at speed V (m/s) about the centred state, for the running settings base
 // (contact table and law; its track and speed are replaced by tangent track at V).
 EigenPoint modes_at(const FreightWagon& w, const RunSettings& base, double V, LinkLinearisation links);
+// The non-neutral mode with the largest real part; null when every mode is neutral.
+const Mode* least_damped(const EigenPoint& P);
 // The system matrix A itself (for tests and other analyses).
 Eigen::MatrixXd system_matrix(const FreightWagon& w, const RunSettings& base, double V, LinkLinearisation links);
 
