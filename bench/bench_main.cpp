@@ -5,6 +5,8 @@
 #include <filesystem>
 
 #include "fit/fit.hpp"
+#include "fit/model_eval.hpp"
+#include "report/compare.hpp"
 #include "friction/rig.hpp"
 #include "io/measurement.hpp"
 #include "wagon/freight_wagon.hpp"
@@ -66,6 +68,17 @@ void BM_FitBatchBundled(benchmark::State& st) {
     for (const auto& m : ms) benchmark::DoNotOptimize(fit::fit_tests({m}, o));
 }
 BENCHMARK(BM_FitBatchBundled)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// uicfit compare's work for one recording: fitted series and 200 noise realisations through
+// the measured pipeline (figures not included). Arg: 0 lat-empty-decay-01 (1800 samples),
+// 1 lat-empty-decay-03 (5000 samples), 2 lat-empty-forced-01.
+void BM_Compare200(benchmark::State& st) {
+  const char* names[] = {"lat-empty-decay-01", "lat-empty-decay-03", "lat-empty-forced-01"};
+  const Measurement m = read_measurement(kData / (std::string(names[st.range(0)]) + ".csv"));
+  const fit::FitResult r = fit::fit_tests({m}, {});
+  for (auto _ : st) benchmark::DoNotOptimize(report::compare_test(fit::evaluate_fit(r, 0, m)));
+}
+BENCHMARK(BM_Compare200)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_WagonRigStandstill10s(benchmark::State& st) {
   const auto P = wagon::Parameters::read(std::filesystem::path(UICFIT_SOURCE_DIR) / "params/hbbills311-empty.toml");

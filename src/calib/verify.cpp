@@ -51,6 +51,7 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
   R.direction = to_string(m.direction);
   R.data_unit = nf.data_unit;
   fit::FitSeries s = fit::evaluate_fit(nf, 0, m);  // measured side, element coordinates
+  s.draw_trajectory = nullptr;  // the bands are noise-only around the wagon's trajectory
   if (m.kind == TestKind::decay) {
     const double x0 = nf.nuisance.at(0).get("x0"), off = nf.nuisance.at(0).get("offset"), t_rel = nf.nuisance.at(0).get("release_time");
     const double drift = nf.nuisance.at(0).get("drift");
@@ -105,7 +106,7 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
                              : "INCONSISTENT, the wagon with this parameter set does not reproduce the rig test");
   R.verdict = b;
   R.series = s;
-  R.loops = report::compare_test(s, R.noise_sigma);
+  R.loops = report::compare_test(s);
   return R;
 }
 

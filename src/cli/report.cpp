@@ -13,6 +13,7 @@ namespace {
 struct CompareOptions {
   std::string fit, out;
   bool json = false;
+  report::BandOptions band;
 };
 struct ReportOptions {
   std::vector<std::string> fits;
@@ -29,10 +30,11 @@ int run_compare(const CompareOptions& o) {
   int rc = kExitOk;
   for (size_t i = 0; i < ms.size(); ++i) {
     const auto s = fit::evaluate_fit(r, i, ms[i]);
-    const auto c = report::compare_test(s, i < r.diagnostics.size() ? r.diagnostics[i].noise_sigma : r.noise_sigma);
+    std::cerr << "[" << i + 1 << "/" << ms.size() << "] " << s.test << ": " << o.band.realisations << " noise realisations\n";
+    const auto c = report::compare_test(s, o.band);
     auto j = report::to_json(c);
     nlohmann::json figs = nlohmann::json::array();
-    for (const auto& f : report::test_figures(s, dir)) {
+    for (const auto& f : report::test_figures(s, dir, &c)) {
       figs.push_back({{"caption", f.caption}, {"svg", f.files.ok ? f.files.svg.string() : ""},
                       {"png", f.files.ok ? f.files.png.string() : ""}, {"error", f.files.error}});
       if (!f.files.ok) {
@@ -70,12 +72,21 @@ int run_report(const ReportOptions& o) {
 void add_report(CLI::App& app, Action& run) {
   auto c = std::make_shared<CompareOptions>();
   auto* cmp = app.add_subcommand("compare",
-                                 "Compare fitted and measured hysteresis loops of a fit: loop metrics per test (dissipated\n"
-                                 "energy [J], peak force [N], stick and slip stiffness [N/m], breakout force [N], equivalent\n"
-                                 "viscous damping [N s/m]) with relative differences, and the figures (SVG and PNG).");
+                                 "Compare fitted and measured tests of a fit, with what noise alone would do. Metrics per test:\n"
+                                 "loop metrics (dissipated energy [J], peak force [N], stick and slip stiffness [N/m], breakout\n"
+                                 "force [N], equivalent viscous damping [N s/m]) and, for decays, displacement metrics without a\n"
+                                 "derivative (half-cycle amplitudes [m], drop over the first slipping half cycle [m], slip and stick\n"
+                                 "frequency [Hz], time [s] and amplitude [m] of the last slip, centre and amplitude [m] of the\n"
+                                 "final oscillation). Each gets a noise band (2.5-97.5 % over noise realisations of the fitted\n"
+                                 "test through the same pipeline) and a verdict; the test an overall verdict. Figures: SVG, PNG.\n"
+                                 "Exit status 0 also when a test is not consistent (the verdict is output, not an error).");
   cmp->add_option("fit", c->fit, "fit JSON written by 'uicfit fit'")->required()->check(CLI::ExistingFile);
   cmp->add_option("--out", c->out, "folder for the figures [default: reports/<name>/figures]");
   cmp->add_flag("--json", c->json, "print JSON instead of the table");
+  cmp->add_option("--realisations", c->band.realisations, "noise realisations per test (0: no bands)")
+      ->default_val(200)
+      ->check(CLI::Range(0, 100000));
+  cmp->add_option("--seed", c->band.seed, "seed of the noise realisations")->default_val(c->band.seed);
   cmp->callback([c, &run] { run = [c] { return run_compare(*c); }; });
 
   auto r = std::make_shared<ReportOptions>();

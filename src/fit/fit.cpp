@@ -107,6 +107,7 @@ struct Block {
   bool slips = true;
   double amplitude = 0;
   double uniform_step = 0;  // s, when the decay's time axis is uniform to 1e-9 of the step
+  NoiseEstimate noise;      // decay: how sigma was found
   size_t n() const { return kind == TestKind::decay ? t.size() : F.size(); }
 };
 
@@ -183,6 +184,7 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     b.warnings = p.warnings;
     b.t = p.t, b.x = p.x;
     b.sigma = p.noise_sigma;
+    b.noise = p.noise;
     decimate(b, p);
     b.uniform_step = uniform_step(b.t);
     b.final_mean = p.final_mean;
@@ -623,6 +625,14 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
     TestDiagnostics d = residual_diagnostics(r, Bk.kind == TestKind::decay ? Bk.t : std::vector<double>{}, Bk.sigma,
                                              aw.lo, aw.hi, aw.block);
     d.test = Bk.name;
+    if (Bk.kind == TestKind::decay) {
+      d.noise_source = Bk.noise.source;
+      d.noise_white = Bk.noise.white, d.quantum = Bk.noise.quantum;
+      if (Bk.noise.hold) d.noise_hold = Bk.noise.hold->sigma;
+      if (Bk.noise.final_oscillation) d.noise_final = Bk.noise.final_oscillation->sigma;
+      if (Bk.noise.sigma == Bk.sigma)  // not re-estimated on block means
+        if (auto w = check_against_residual(Bk.noise, d.residual_rms, n)) R.warnings.push_back(Bk.name + ": " + *w);
+    }
     for (double v : r) ss += v * v;
     ssn += Bk.sigma * Bk.sigma * static_cast<double>(n);
     ntot += n;

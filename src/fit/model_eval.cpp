@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include <Eigen/Dense>
+
 #include "common/error.hpp"
 #include "fit/forced_input.hpp"
 #include "fit/signal.hpp"
@@ -17,6 +19,61 @@ double NuisanceEstimate::get(const std::string& name) const {
   throw Error("the fit has no nuisance value '" + name + "' for " + test);
 }
 
+std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkParams<double>& L, double mass,
+                                     const std::vector<double>& t) {
+  const double x0 = fit.nuisance.at(i).get("x0"), off = fit.nuisance.at(i).get("offset");
+  const double t_rel = fit.nuisance.at(i).get("release_time"), drift = fit.nuisance.at(i).get("drift");
+  RigDecaySolution<double> sol(pulled_out_setup(mass, L, x0), std::max(t.back() - t_rel, 1e-9));
+  std::vector<double> x(t.size());
+  size_t hint = 0;
+  for (size_t n = 0; n < t.size(); ++n) {
+    double xe, v, f;
+    sol.eval(t[n] - t_rel, xe, v, f, &hint);
+    x[n] = off + drift * (t[n] - t_rel) + xe;
+  }
+  return x;
+}
+
+ParameterDraws::ParameterDraws(const FitResult& fit) {
+  for (int j = 0; j < 4; ++j) {
+    value_[j] = fit.params[j].value;
+    if (fit.params[j].std_error && fit.params[j].identifiable && !fit.params[j].fixed && *fit.params[j].std_error > 0)
+      free_.push_back(j);
+  }
+  if (free_.empty()) return;
+  const auto n = static_cast<Eigen::Index>(free_.size());
+  Eigen::MatrixXd C(n, n);
+  for (Eigen::Index a = 0; a < n; ++a)
+    for (Eigen::Index b = 0; b < n; ++b) {
+      const int i = free_[a], j = free_[b];
+      double rho = a == b ? 1.0 : 0.0;
+      if (a != b && i < static_cast<int>(fit.correlation.size()) && j < static_cast<int>(fit.correlation[i].size()) &&
+          std::isfinite(fit.correlation[i][j]))
+        rho = fit.correlation[i][j];
+      C(a, b) = rho * *fit.params[i].std_error * *fit.params[j].std_error;
+    }
+  // Symmetric square root through the eigen decomposition: a correlation of +-1 to rounding
+  // still gives a factor.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
+  const Eigen::MatrixXd F = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  chol_.assign(free_.size(), std::vector<double>(free_.size()));
+  for (Eigen::Index a = 0; a < n; ++a)
+    for (Eigen::Index b = 0; b < n; ++b) chol_[a][b] = F(a, b);
+}
+
+LinkParams<double> ParameterDraws::operator()(std::mt19937_64& rng) const {
+  std::normal_distribution<double> z(0.0, 1.0);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    std::array<double, 4> v = value_;
+    std::vector<double> zs(free_.size());
+    for (double& q : zs) q = z(rng);
+    for (size_t a = 0; a < free_.size(); ++a)
+      for (size_t b = 0; b < free_.size(); ++b) v[free_[a]] += chol_[a][b] * zs[b];
+    if (v[0] > 0 && v[1] > 0 && v[2] > 0 && v[3] >= 0) return {v[0], v[1], v[2], v[3]};
+  }
+  return {value_[0], value_[1], value_[2], value_[3]};
+}
+
 FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   const LinkParams<double> L{fit.params[0].value, fit.params[1].value, fit.params[2].value, fit.params[3].value};
   UicLink<double> el{L};
@@ -26,10 +83,21 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   s.t = m.t;
   s.x_meas = m.x;
   s.stick_period = 2 * std::numbers::pi / std::sqrt((L.k + L.k1) / m.mass);
+  s.mass = m.mass;
+  s.step = 1.0 / m.sample_rate;
+  const TestDiagnostics* diag = i < fit.diagnostics.size() ? &fit.diagnostics[i] : nullptr;
+  s.noise_sigma = diag ? diag->noise_sigma : fit.noise_sigma;
+  s.noise_white = diag && diag->noise_white > 0 ? diag->noise_white : s.noise_sigma;
+  s.quantum = diag ? diag->quantum : 0.0;
   const size_t N = m.t.size();
   if (m.kind == TestKind::decay) {
     const double x0 = fit.nuisance.at(i).get("x0"), off = fit.nuisance.at(i).get("offset");
     const double t_rel = fit.nuisance.at(i).get("release_time"), drift = fit.nuisance.at(i).get("drift");
+    s.offset = off, s.drift = drift, s.release_time = t_rel;
+    if (const ParameterDraws draws(fit); !draws.empty())
+      s.draw_trajectory = [draws, fit, i, mass = m.mass, t = m.t](std::mt19937_64& rng) {
+        return decay_trajectory(fit, i, draws(rng), mass, t);
+      };
     RigDecaySolution<double> sol(pulled_out_setup(m.mass, L, x0), std::max(m.t.back() - t_rel, 1e-9));
     size_t hint = 0;
     for (size_t n = 0; n < N; ++n) {
@@ -54,7 +122,7 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
     s.sg_order = 4;
     double peak = 0;
     for (double F : s.F_fit) peak = std::max(peak, std::abs(F));
-    const double h = 1.0 / m.sample_rate, sigma = i < fit.diagnostics.size() ? fit.diagnostics[i].noise_sigma : fit.noise_sigma;
+    const double h = s.step, sigma = s.noise_sigma;
     const int half_max = std::max(3, static_cast<int>(std::lround(s.stick_period * m.sample_rate / 6.0)));
     s.sg_half = 3;
     while (s.sg_half < half_max && m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h) > 0.02 * peak)

@@ -1,5 +1,7 @@
 #pragma once
 // The fitted model along a measured test, for loops, figures and verification.
+#include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,36 @@ struct FitSeries {
   int sg_half = 0, sg_order = 0;  // differentiator window (decay)
   double stick_period = 0;        // s, 2 pi / sqrt((k + k1) / m)
   std::string note;               // how F_meas was obtained
+  double mass = 0;                // kg
+  double step = 0;                // s, sampling step
+  double offset = 0, drift = 0, release_time = 0;  // decay nuisances: m, m/s, s
+  // Noise of the data channel (m for decays, N for forced tests): level, white part, recorder
+  // step, from the fit's diagnostics.
+  double noise_sigma = 0, noise_white = 0, quantum = 0;
+  // Decay: the fitted trajectory (sensor coordinates) with the link parameters drawn from the
+  // fit's covariance, for predictive noise bands; empty when the fit has no covariance or the
+  // series is not the fitted rig model.
+  std::function<std::vector<double>(std::mt19937_64&)> draw_trajectory;
+};
+
+// x(t) in sensor coordinates: offset + drift (t - t_rel) + the rig solution of link L pulled
+// out to x0 and released at t_rel (nuisances of test i of the fit).
+std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkParams<double>& L, double mass,
+                                     const std::vector<double>& t);
+
+// Link parameters drawn from N(estimate, covariance), the covariance from the standard errors
+// and correlations of the identifiable free parameters (the others held at their values);
+// a draw outside the positive range is drawn again.
+class ParameterDraws {
+ public:
+  explicit ParameterDraws(const FitResult& fit);
+  bool empty() const { return free_.empty(); }
+  LinkParams<double> operator()(std::mt19937_64& rng) const;
+
+ private:
+  std::array<double, 4> value_{};
+  std::vector<int> free_;
+  std::vector<std::vector<double>> chol_;  // lower factor of the free parameters' covariance
 };
 
 // Mass, nuisance values and sources come from the fit; the measurement is re-read by the caller.

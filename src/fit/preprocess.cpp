@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/error.hpp"
+#include "fit/noise.hpp"
 #include "fit/signal.hpp"
 
 namespace uicfit::fit {
@@ -68,14 +69,11 @@ PreparedDecay prepare_decay(const Measurement& m) {
   p.held_samples = last_hold + 1;
   std::vector<double> hold(m.x.begin(), m.x.begin() + static_cast<long>(p.held_samples));
   p.hold_level = mean(hold);
-  if (p.held_samples >= 20) {
-    // White-noise estimate from the held part (its mean and slope removed by differences).
-    const double s_hold = noise_sigma_second_differences(hold);
-    p.noise_sigma = s_hold > 0 ? s_hold : sigma_all;
-  } else {
-    p.noise_sigma = sigma_all;
-    p.warnings.push_back("held segment shorter than 20 samples: noise estimated from the whole record");
-  }
+  // A first noise level from the hold (or the whole record) places the release; the final
+  // estimate below adds the final oscillation once the release is known.
+  const SigmaEstimate s_hold = sigma_second_differences(hold);
+  p.noise_sigma = p.held_samples >= 20 && s_hold.sigma > 0 ? s_hold.sigma : sigma_all;
+  if (p.held_samples < 20) p.warnings.push_back("held segment shorter than 20 samples: the hold gives no noise estimate");
   if (!(p.noise_sigma > 0)) p.noise_sigma = 1e-9;  // quantised noiseless data
   // Parabola x - hold = -a/2 (t - tr)^2 through the departure: sqrt|x - hold| is linear in t.
   // The samples used span the departure up to 30 noise sigma (at least 6), so that the fit sees
@@ -98,6 +96,16 @@ PreparedDecay prepare_decay(const Measurement& m) {
     }
   }
   p.release_time = tr;
+  DecayFeatures features;
+  try {
+    features = decay_features(m.t, m.x, tr, p.noise_sigma);
+  } catch (const Error& e) {
+    p.warnings.push_back(std::string("final oscillation not used for the noise: ") + e.what());
+  }
+  p.noise = estimate_noise(hold, features, detect_quantum(m.x));
+  if (p.noise.sigma > 0) p.noise_sigma = std::max(p.noise.sigma, 1e-9);
+  else p.noise.sigma = p.noise.white = p.noise_sigma, p.noise.source = "whole record (second differences)";
+  for (const auto& w : p.noise.warnings) p.warnings.push_back(w);
   // Keep up to 10 held samples before the release: they pin x0 + offset and the release time.
   const size_t first = last_hold >= 10 ? last_hold - 10 : 0;
   p.t.assign(m.t.begin() + static_cast<long>(first), m.t.end());

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/noise.hpp"
 #include "io/measurement.hpp"
 
 namespace uicfit::fit {
@@ -22,7 +23,8 @@ struct PreparedDecay {
   std::vector<double> t, x;   // s, m: the samples fitted (a short stretch of the hold kept)
   double release_time = 0;    // s, estimated release instant (measurement clock)
   double hold_level = 0;      // m, mean of the held segment
-  double noise_sigma = 0;     // m, estimated sensor noise
+  double noise_sigma = 0;     // m, estimated sensor noise (noise.sigma)
+  NoiseEstimate noise;        // how it was found
   double final_mean = 0;      // m, mean of the last 20 % of the record
   size_t held_samples = 0;    // samples before release in the recording
   bool released = true;       // false: no release found (flat or pure noise)

@@ -2,6 +2,7 @@
 // What a fit returns: estimates with honest uncertainty, identifiability, diagnostics,
 // provenance. Values in SI.
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,6 +63,11 @@ struct TestDiagnostics {
   size_t block = 0;                     // samples per block
   double lowfreq_z = 0;                 // Wilson-Hilferty score of the block-mean chi^2
   bool systematic_misfit = false;
+  // Decay: where noise_sigma comes from (fit/noise.hpp), its white part, the recorder step and
+  // the two estimates behind it (NaN: not available). Forced tests leave them empty.
+  std::string noise_source;
+  double noise_white = 0, quantum = 0;                 // m
+  double noise_hold = std::nan(""), noise_final = std::nan("");  // m
 };
 
 struct Source {

@@ -75,11 +75,17 @@ nlohmann::json to_json(const FitResult& r) {
   j["gradient_norm"] = r.gradient_norm;
   j["active_bounds"] = r.active_bounds;
   json diags = json::array();
-  for (const auto& d : r.diagnostics)
+  for (const auto& d : r.diagnostics) {
     diags.push_back({{"test", d.test}, {"residual_rms", d.residual_rms}, {"noise_sigma", d.noise_sigma},
                      {"runs_z", d.runs_z}, {"lag1_autocorr", d.lag1_autocorr}, {"lowfreq_z", d.lowfreq_z},
                      {"active_window", {d.window_lo, d.window_hi}}, {"block_samples", d.block},
                      {"systematic_misfit", d.systematic_misfit}});
+    if (!d.noise_source.empty()) {
+      auto& e = diags.back();
+      e["noise_source"] = d.noise_source, e["noise_white"] = d.noise_white, e["quantum"] = d.quantum;
+      e["noise_hold"] = num(d.noise_hold), e["noise_final_oscillation"] = num(d.noise_final);
+    }
+  }
   j["diagnostics"] = diags;
   j["model_mismatch"] = r.model_mismatch;
   json so = json::array();

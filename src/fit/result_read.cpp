@@ -108,6 +108,12 @@ FitResult read_fit(const std::filesystem::path& path) {
         td.lag1_autocorr = d["lag1_autocorr"];
         td.lowfreq_z = d.value("lowfreq_z", 0.0);
         td.systematic_misfit = d["systematic_misfit"];
+        td.noise_source = d.value("noise_source", "");
+        td.noise_white = d.value("noise_white", td.noise_sigma);
+        td.quantum = d.value("quantum", 0.0);
+        if (d.contains("noise_hold") && d["noise_hold"].is_number()) td.noise_hold = d["noise_hold"];
+        if (d.contains("noise_final_oscillation") && d["noise_final_oscillation"].is_number())
+          td.noise_final = d["noise_final_oscillation"];
         r.diagnostics.push_back(td);
       }
     for (const auto& s : need(j, "sources", file, ""))

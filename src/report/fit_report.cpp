@@ -53,75 +53,7 @@ std::string fmt(double v, int prec = 4) {
 std::string fmt_opt(const std::optional<double>& v, int prec = 4) { return v ? fmt(*v, prec) : "&ndash;"; }
 }  // namespace
 
-TestComparison compare_test(const fit::FitSeries& s, double noise_sigma) {
-  TestComparison c;
-  c.test = s.test;
-  c.force_note = s.note;
-  // Hysteresis for cycle detection: well above the noise, well below the motion.
-  const double hyst = std::max(10 * noise_sigma, 1e-6);
-  if (s.kind == "decay") {
-    // Only the released part: the held segment is no loop.
-    size_t first = 0;
-    while (first < s.t.size() && s.v_fit[first] == 0 && first + 1 < s.t.size()) ++first;
-    first = first > 0 ? first - 1 : 0;
-    const std::span<const double> t(s.t.data() + first, s.t.size() - first);
-    c.measured = loop_metrics(t, std::span(s.x_elem).subspan(first), std::span(s.F_meas).subspan(first), hyst);
-    c.fitted = loop_metrics(t, std::span(s.x_elem_fit).subspan(first), std::span(s.F_fit_filtered).subspan(first), hyst);
-    c.force_note += "; the fitted loop's metrics use -m a of the fitted trajectory through the same differentiator";
-  } else {
-    c.measured = loop_metrics(s.t, s.x_elem, s.F_meas, 1e-4);
-    c.fitted = loop_metrics(s.t, s.x_elem_fit, s.F_fit, 1e-4);
-  }
-  c.rows = compare_metrics(c.measured, c.fitted);
-  return c;
-}
-
-nlohmann::json to_json(const TestComparison& c) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (const auto& r : c.rows) {
-    nlohmann::json e = {{"metric", r.name}, {"unit", r.unit}};
-    e["measured"] = r.measured ? nlohmann::json(*r.measured) : nlohmann::json(nullptr);
-    e["fitted"] = r.fitted ? nlohmann::json(*r.fitted) : nlohmann::json(nullptr);
-    const auto d = r.relative_difference();
-    e["relative_difference"] = d ? nlohmann::json(*d) : nlohmann::json(nullptr);
-    rows.push_back(e);
-  }
-  nlohmann::json cyc = nlohmann::json::array();
-  for (size_t i = 0; i < c.measured.cycles.size(); ++i) {
-    const auto& m = c.measured.cycles[i];
-    nlohmann::json e = {{"t_start", m.t_start}, {"t_end", m.t_end}, {"amplitude_m", m.amplitude},
-                        {"energy_measured_J", m.energy}, {"peak_force_measured_N", m.peak_force}};
-    if (i < c.fitted.cycles.size()) e["energy_fitted_J"] = c.fitted.cycles[i].energy, e["peak_force_fitted_N"] = c.fitted.cycles[i].peak_force;
-    cyc.push_back(e);
-  }
-  return {{"test", c.test}, {"metrics", rows}, {"cycles", cyc}, {"force_note", c.force_note}};
-}
-
-std::string format_table(const TestComparison& c) {
-  std::ostringstream o;
-  o << c.test << ": loop metrics, measured vs fitted (" << c.measured.cycles.size() << " cycles)\n";
-  char b[256];
-  std::snprintf(b, sizeof b, "  %-32s %-6s %14s %14s %9s\n", "metric", "unit", "measured", "fitted", "rel.diff");
-  o << b;
-  for (const auto& r : c.rows) {
-    auto s = [](const std::optional<double>& v) {
-      char x[32];
-      if (!v) return std::string("-");
-      std::snprintf(x, sizeof x, "%.5g", *v);
-      return std::string(x);
-    };
-    const auto d = r.relative_difference();
-    char dd[32] = "-";
-    if (d) std::snprintf(dd, sizeof dd, "%+.2f %%", 100 * *d);
-    std::snprintf(b, sizeof b, "  %-32s %-6s %14s %14s %9s\n", r.name.c_str(), r.unit.c_str(), s(r.measured).c_str(),
-                  s(r.fitted).c_str(), dd);
-    o << b;
-  }
-  o << "  (" << c.force_note << ")\n";
-  return o.str();
-}
-
-std::vector<FigureRef> test_figures(const fit::FitSeries& s, const fs::path& dir) {
+std::vector<FigureRef> test_figures(const fit::FitSeries& s, const fs::path& dir, const TestComparison* c) {
   std::vector<FigureRef> out;
   const std::string stem = s.test;
   if (s.kind == "decay") {
@@ -146,9 +78,22 @@ std::vector<FigureRef> test_figures(const fit::FitSeries& s, const fs::path& dir
       meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
       fitted.x.push_back(s.x_elem_fit[i] * 1e3), fitted.y.push_back(s.F_fit[i] * 1e-3);
     }
-    p.series = {meas, fitted};
+    std::string caption = "Hysteresis loop overlay. " + s.note + ".";
+    if (c && !c->env_lo.empty()) {
+      // Noise envelope first, the measured loop drawn last, on top.
+      Series lo{"noise band 2.5-97.5 %", {}, {}, {}, "lines lw 1", 7}, hi{"", {}, {}, {}, "lines lw 1", 7};
+      for (size_t i = 0; i < c->env_lo.size(); ++i) {
+        lo.x.push_back(c->env_x[i] * 1e3), lo.y.push_back(c->env_lo[i] * 1e-3);
+        hi.x.push_back(c->env_x[i] * 1e3), hi.y.push_back(c->env_hi[i] * 1e-3);
+      }
+      p.series = {lo, hi, fitted, meas};
+      caption += " The grey lines bound the force of " + std::to_string(std::min(c->realisations, 100)) +
+                 " noise realisations of the fitted test through the measured pipeline (2.5 and 97.5 % at each sample).";
+    } else {
+      p.series = {meas, fitted};
+    }
     lp.panels = {p};
-    out.push_back({"Hysteresis loop overlay. " + s.note + ".", render(lp, dir)});
+    out.push_back({caption, render(lp, dir)});
   }
   if (s.kind == "decay") {
     // Zoom on the final stick cycles: the last fifth of the record, off-centre oscillation.
@@ -273,14 +218,22 @@ std::string diagnostics_html(const fit::FitResult& r) {
 
 std::string metrics_html(const TestComparison& c) {
   std::ostringstream o;
-  o << "<table><tr><th class=l>loop metric</th><th class=l>unit</th><th>measured</th><th>fitted</th><th>rel. difference</th></tr>\n";
+  if (c.realisations > 0)
+    o << "<p class=" << (c.consistent ? "ok" : "bad") << "><b>" << html_escape(verdict_line(c)) << "</b></p>\n";
+  o << "<table><tr><th class=l>metric</th><th class=l>unit</th><th>measured</th><th>fitted</th><th>noise band 2.5&ndash;97.5 %</th>"
+       "<th class=l>verdict</th></tr>\n";
   for (const auto& r : c.rows) {
-    const auto d = r.relative_difference();
-    o << "<tr><td class=l>" << r.name << "</td><td class=l>" << r.unit << "</td><td>" << fmt_opt(r.measured, 5)
-      << "</td><td>" << fmt_opt(r.fitted, 5) << "</td><td>" << (d ? fmt(100 * *d, 3) + " %" : "&ndash;") << "</td></tr>\n";
+    const std::string v = verdict_word(r);
+    const char* cls = v == "within noise" ? "ok" : (v == "not judged" ? "warn" : "bad");
+    o << "<tr><td class=l>" << html_escape(r.name) << "</td><td class=l>" << r.unit << "</td><td>" << fmt_opt(r.measured, 5)
+      << "</td><td>" << fmt_opt(r.fitted, 5) << "</td><td>" << (r.lo ? "[" + fmt(*r.lo, 4) + ", " + fmt(*r.hi, 4) + "]" : "&ndash;")
+      << "</td><td class=l><span class=" << cls << ">" << v << "</span>"
+      << (r.note.empty() ? "" : "<br><small>" + html_escape(r.note) + "</small>") << "</td></tr>\n";
   }
-  o << "</table><p><small>" << html_escape(c.force_note) << ". " << c.measured.cycles.size()
-    << " cycles (maximum to maximum). Per-cycle values are in summary.json.</small></p>\n";
+  o << "</table><p><small>" << html_escape(c.noise_note) << ". " << html_escape(c.force_note) << ". " << c.measured.cycles.size()
+    << " loop cycles (maximum to maximum). A metric is judged when its band is narrower than its value; the test is "
+       "consistent when no more judged metrics fall outside than noise alone would put there (binomial, 5 %) and none "
+       "falls beyond twice its band. Per-cycle values are in summary.json.</small></p>\n";
   return o.str();
 }
 
@@ -343,10 +296,10 @@ fs::path write_fit_report(const fit::FitResult& r, const fs::path& fit_json, con
   nlohmann::json comparisons = nlohmann::json::array();
   for (size_t i = 0; i < ms.size(); ++i) {
     const fit::FitSeries s = fit::evaluate_fit(r, i, ms[i]);
-    const TestComparison c = compare_test(s, i < r.diagnostics.size() ? r.diagnostics[i].noise_sigma : r.noise_sigma);
+    const TestComparison c = compare_test(s);
     comparisons.push_back(to_json(c));
     body << "<h2>" << html_escape(s.test) << "</h2>\n" << metrics_html(c);
-    for (const auto& f : test_figures(s, dir / "figures")) body << figure_html(f, dir);
+    for (const auto& f : test_figures(s, dir / "figures", &c)) body << figure_html(f, dir);
   }
   summary["comparisons"] = comparisons;
   body << "<h2>Provenance</h2>\n<table><tr><th class=l>file</th><th class=l>SHA-256</th></tr>\n";
@@ -385,7 +338,8 @@ void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::s
   o << "<h1>uicfit: fitted UIC link parameters</h1>\n<p>" << rows.size()
     << " fit(s). Values in SI; &plusmn; one standard error; n.i.: not identifiable from that test.</p>\n"
     << "<table><tr><th class=l>fit</th><th class=l>kind</th><th class=l>direction</th><th>k [N/m]</th><th>k1 [N/m]</th>"
-       "<th>T0 [N]</th><th>c [N s/m]</th><th>RMS / noise</th><th class=l>status</th><th class=l>warnings</th></tr>\n";
+       "<th>T0 [N]</th><th>c [N s/m]</th><th>RMS / noise</th><th class=l>status</th><th class=l>loops</th>"
+       "<th class=l>warnings</th></tr>\n";
   for (const auto& j : rows) {
     const auto& f = j["fit"];
     o << "<tr><td class=l><a href=\"" << j["dir"].get<std::string>() << "/index.html\">" << html_escape(j["name"]) << "</a></td><td class=l>"
@@ -403,6 +357,11 @@ void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::s
     o << "<td>" << fmt(ratio, 3) << "</td><td class=l>"
       << (f["converged"].get<bool>() ? "<span class=ok>converged</span>" : "<span class=bad>NOT converged</span>")
       << (f.value("model_mismatch", false) ? " <span class=bad>model mismatch</span>" : "") << "</td><td class=l>";
+    for (const auto& cmp : j.value("comparisons", nlohmann::json::array()))
+      if (cmp.contains("consistent"))
+        o << (cmp["consistent"].get<bool>() ? "<span class=ok>within noise</span>" : "<span class=bad>outside noise</span>")
+          << " <small>(" << cmp["outside"].get<int>() << "/" << cmp["judged"].get<int>() << " out)</small><br>";
+    o << "</td><td class=l>";
     for (const auto& w : f["warnings"]) o << "<small class=warn>" << html_escape(w.get<std::string>()) << "</small><br>";
     o << "</td></tr>\n";
   }

@@ -9,28 +9,19 @@
 
 #include "fit/model_eval.hpp"
 #include "fit/result.hpp"
+#include "report/compare.hpp"
 #include "report/gnuplot.hpp"
 #include "report/loops.hpp"
 
 namespace uicfit::report {
 
-struct TestComparison {
-  std::string test;
-  std::vector<MetricRow> rows;
-  LoopMetrics measured, fitted;
-  std::string force_note;
-};
-
-// Loop metrics of the measured and the fitted loop of one test.
-TestComparison compare_test(const fit::FitSeries& s, double noise_sigma);
-nlohmann::json to_json(const TestComparison& c);
-std::string format_table(const TestComparison& c);
-
 struct FigureRef {
   std::string caption;
   FigureFiles files;
 };
-std::vector<FigureRef> test_figures(const fit::FitSeries& s, const std::filesystem::path& dir);
+// The loop figure shows the comparison's noise envelope when one is given.
+std::vector<FigureRef> test_figures(const fit::FitSeries& s, const std::filesystem::path& dir,
+                                    const TestComparison* c = nullptr);
 
 // Re-reads the fit's measurements (paths as recorded, else relative to `fit_dir`'s parent),
 // checks their SHA-256 against the fit, and returns them with a note per changed file.

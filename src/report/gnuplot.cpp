@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 
 namespace {
 // A colour-blind-safe palette (Okabe-Ito).
-const char* kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
+const char* kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#A0A0A0"};
+constexpr int kPaletteSize = sizeof kPalette / sizeof kPalette[0];
 
 std::string quote(const std::string& s) {
   std::string o = "'";
@@ -70,7 +71,7 @@ std::string plot_commands(const Figure& fig, const std::string& data_file) {
     for (size_t i = 0; i < p.series.size(); ++i) {
       const auto& s = p.series[i];
       g << (i ? ", " : "") << quote(data_file) << " index " << block++ << (p.three_d ? " using 1:2:3" : " using 1:2")
-        << " with " << s.style << " lc rgb '" << kPalette[s.color % 7] << "' title " << quote(s.title);
+        << " with " << s.style << " lc rgb '" << kPalette[s.color % kPaletteSize] << "' title " << quote(s.title);
     }
     g << "\n";
     if (p.three_d) g << "unset zlabel\n";

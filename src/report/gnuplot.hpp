@@ -15,7 +15,7 @@ struct Series {
   std::string title;
   std::vector<double> x, y, z;  // z only in 3-D panels
   std::string style = "lines";  // gnuplot "with" clause: lines, points pt 7 ps 0.3, ...
-  int color = 0;                // index into the house palette
+  int color = 0;                // index into the house palette (7: light grey, for bands)
 };
 
 struct Panel {

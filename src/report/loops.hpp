@@ -47,6 +47,13 @@ double loop_work(std::span<const double> x, std::span<const double> F, size_t a,
 struct MetricRow {
   std::string name, unit;
   std::optional<double> measured, fitted;
+  // Noise band (report/compare.hpp): 2.5 / 50 / 97.5 % of the noise realisations.
+  std::optional<double> lo, median, hi;
+  double scale = 0;                 // what "too wide to say anything" is measured against
+  bool informative = false;         // judged
+  std::optional<bool> within;       // measured inside the band (judged metrics only)
+  bool far = false;                 // beyond twice the band's half-width
+  std::string note;                 // why not judged, or what is missing
   std::optional<double> relative_difference() const {
     if (!measured || !fitted || *measured == 0) return std::nullopt;
     return (*fitted - *measured) / std::abs(*measured);

@@ -105,3 +105,34 @@ TEST(Cli, RigSimulateAndWagonInertia) {
 
 }  // namespace
 }  // namespace uicfit
+
+namespace uicfit {
+namespace {
+// compare --json carries the fields: metrics[] with name, unit, measured, fitted,
+// band95 and within_noise, and a top-level consistent; the same seed gives the same bands.
+TEST(Cli, CompareJsonHasBandsAndVerdicts) {
+  const fs::path out = test::scratch_dir("cli-compare");
+  ASSERT_EQ(test::uicfit("fit --quiet --out " + out.string() + " " + kMeas + "/lat-empty-decay-02.csv").status, 0);
+  const std::string fit = (out / "lat-empty-decay-02.json").string();
+  const auto a = test::uicfit("compare --json --realisations 40 --out " + (out / "fig").string() + " " + fit);
+  ASSERT_EQ(a.status, 0) << a.out;
+  const auto j = nlohmann::json::parse(a.out.substr(a.out.find("[\n")));
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_TRUE(j[0]["consistent"].is_boolean());
+  EXPECT_EQ(j[0]["realisations"], 40);
+  int judged = 0;
+  for (const auto& m : j[0]["metrics"]) {
+    for (const char* k : {"name", "unit", "measured", "fitted", "band95", "within_noise"}) EXPECT_TRUE(m.contains(k)) << k;
+    if (m["judged"].get<bool>()) {
+      ++judged;
+      EXPECT_LE(m["band95"][0].get<double>(), m["band95"][1].get<double>());
+      EXPECT_TRUE(m["within_noise"].is_boolean());
+    }
+  }
+  EXPECT_GE(judged, 8);
+  const auto b = test::uicfit("compare --json --realisations 40 --out " + (out / "fig").string() + " " + fit);
+  EXPECT_EQ(nlohmann::json::parse(b.out.substr(b.out.find("[\n")))[0]["metrics"], j[0]["metrics"]);
+  EXPECT_NE(test::uicfit("compare --realisations -1 " + fit).status, 0);
+}
+}  // namespace
+}  // namespace uicfit

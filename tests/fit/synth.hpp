@@ -24,6 +24,7 @@ struct SynthCase {
   double rate = 200.0;     // Hz
   double duration = 9.0;   // s
   bool lateral = true;
+  bool si_units = false;   // CSV in s and m instead of ms and mm
 };
 
 inline std::filesystem::path write_decay(const std::filesystem::path& dir, const SynthCase& c, unsigned seed) {
@@ -40,7 +41,8 @@ inline std::filesystem::path write_decay(const std::filesystem::path& dir, const
     double x, v, f;
     sol.eval(tau[i], x, v, f);
     const double meas = x + c.offset + c.drift * tau[i] + n(rng);
-    std::snprintf(buf, sizeof buf, "%.4f,%.5f\n", times[i] * 1e3, meas * 1e3);  // ms, mm
+    if (c.si_units) std::snprintf(buf, sizeof buf, "%.7f,%.8f\n", times[i], meas);
+    else std::snprintf(buf, sizeof buf, "%.4f,%.5f\n", times[i] * 1e3, meas * 1e3);  // ms, mm
     csv += buf;
   }
   const auto stem = dir / c.name;
@@ -48,8 +50,8 @@ inline std::filesystem::path write_decay(const std::filesystem::path& dir, const
   write(stem.string() + ".toml", "[test]\nname = \"" + c.name + "\"\nkind = \"decay\"\ndirection = \"" +
                                      (c.lateral ? "lateral" : "longitudinal") + "\"\n\n[rig]\nmass = " +
                                      std::to_string(c.m) +
-                                     "\n\n[channels]\ntime = \"t\"\ndisplacement = \"x\"\n\n[units]\ntime = \"ms\"\n"
-                                     "displacement = \"mm\"\n");
+                                     "\n\n[channels]\ntime = \"t\"\ndisplacement = \"x\"\n\n[units]\ntime = \"" +
+                                     (c.si_units ? "s" : "ms") + "\"\ndisplacement = \"" + (c.si_units ? "m" : "mm") + "\"\n");
   return stem.string() + ".csv";
 }
 

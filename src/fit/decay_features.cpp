@@ -1,0 +1,204 @@
+#include "fit/decay_features.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "common/error.hpp"
+#include "fit/signal.hpp"
+
+namespace uicfit::fit {
+
+double DampedHarmonic::amplitude() const { return std::hypot(a, b); }
+double DampedHarmonic::sigma() const { return dof > 0 ? std::sqrt(rss / static_cast<double>(dof)) : 0.0; }
+
+namespace {
+
+// r_i = x_i - [c + s tau + e^{-d tau}(a cos w tau + b sin w tau)] over all samples; blocks (c, s, a, b)
+// and (w, d), so that the frequency can be held when the oscillation is not visible.
+class HarmonicResidual final : public ceres::CostFunction {
+ public:
+  HarmonicResidual(std::span<const double> t, std::span<const double> x, double t0) : t_(t), x_(x), t0_(t0) {
+    set_num_residuals(static_cast<int>(t.size()));
+    mutable_parameter_block_sizes()->push_back(4);
+    mutable_parameter_block_sizes()->push_back(2);
+  }
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    const double c = p[0][0], sl = p[0][1], a = p[0][2], b = p[0][3], w = p[1][0], d = p[1][1];
+    for (size_t i = 0; i < t_.size(); ++i) {
+      const double tau = t_[i] - t0_, E = std::exp(-d * tau), cs = std::cos(w * tau), sn = std::sin(w * tau);
+      r[i] = x_[i] - (c + sl * tau + E * (a * cs + b * sn));
+      if (J && J[0]) J[0][4 * i] = -1, J[0][4 * i + 1] = -tau, J[0][4 * i + 2] = -E * cs, J[0][4 * i + 3] = -E * sn;
+      if (J && J[1]) J[1][2 * i] = -E * tau * (b * cs - a * sn), J[1][2 * i + 1] = tau * E * (a * cs + b * sn);
+    }
+    return true;
+  }
+
+ private:
+  std::span<const double> t_, x_;
+  double t0_;
+};
+
+// Linear least squares of x on the columns (1, tau, e^{-d tau} cos, e^{-d tau} sin), or on
+// (1, tau) only.
+Eigen::VectorXd linear_fit(std::span<const double> t, std::span<const double> x, double t0, double w, double d,
+                           bool oscillating) {
+  const int cols = oscillating ? 4 : 2;
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(t.size()), cols);
+  Eigen::VectorXd y(static_cast<Eigen::Index>(t.size()));
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double tau = t[i] - t0, E = std::exp(-d * tau);
+    const auto r = static_cast<Eigen::Index>(i);
+    A(r, 0) = 1, A(r, 1) = tau;
+    if (oscillating) A(r, 2) = E * std::cos(w * tau), A(r, 3) = E * std::sin(w * tau);
+    y(r) = x[i];
+  }
+  return A.colPivHouseholderQr().solve(y);
+}
+
+}  // namespace
+
+DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const double> x, double omega0,
+                                   double decay0, double visible) {
+  DampedHarmonic h;
+  h.t_start = t.empty() ? 0.0 : t.front();
+  h.n = t.size();
+  if (t.size() < 8) throw Error("damped-harmonic fit: fewer than 8 samples");
+  const Eigen::VectorXd lin = linear_fit(t, x, h.t_start, omega0, decay0, true);
+  h.centre = lin(0), h.slope = lin(1), h.a = lin(2), h.b = lin(3), h.omega = omega0, h.decay = decay0;
+  h.oscillates = omega0 > 0 && std::hypot(h.a, h.b) > visible && t.size() >= 12;
+  if (!h.oscillates) {
+    // Centre and slope: the stuck element at rest, or an oscillation drowned in the noise.
+    const Eigen::VectorXd cl = linear_fit(t, x, h.t_start, 0, 0, false);
+    h.centre = cl(0), h.slope = cl(1), h.a = h.b = 0;
+    for (size_t i = 0; i < t.size(); ++i) h.rss += std::pow(x[i] - cl(0) - cl(1) * (t[i] - h.t_start), 2);
+    h.dof = t.size() - 2;
+    return h;
+  }
+  double lp[4] = {h.centre, h.slope, h.a, h.b}, np[2] = {h.omega, h.decay};
+  ceres::Problem problem;
+  problem.AddResidualBlock(new HarmonicResidual(t, x, h.t_start), nullptr, lp, np);
+  problem.SetParameterLowerBound(np, 0, 0.5 * omega0);
+  problem.SetParameterUpperBound(np, 0, 2.0 * omega0);
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.max_num_iterations = 50;
+  o.logging_type = ceres::SILENT;
+  ceres::Solver::Summary s;
+  ceres::Solve(o, &problem, &s);
+  if (!s.IsSolutionUsable() || s.termination_type == ceres::NO_CONVERGENCE)
+    throw Error("damped-harmonic fit of the final oscillation failed: " + s.BriefReport());
+  h.centre = lp[0], h.slope = lp[1], h.a = lp[2], h.b = lp[3], h.omega = np[0], h.decay = np[1];
+  h.rss = 2 * s.final_cost;
+  h.dof = t.size() - 6;
+  return h;
+}
+
+namespace {
+
+// Parabola through the raw samples i-w..i+w; the vertex when it lies inside the window.
+void refine_extreme(std::span<const double> t, std::span<const double> x, size_t i, size_t w, double& te,
+                    double& xe) {
+  te = t[i], xe = x[i];
+  if (i < w || i + w >= t.size() || w < 1) return;
+  double S[5] = {0, 0, 0, 0, 0}, R[3] = {0, 0, 0};
+  for (size_t j = i - w; j <= i + w; ++j) {
+    const double u = t[j] - t[i];
+    double p = 1;
+    for (int k = 0; k < 5; ++k) S[k] += p, p *= u;
+    R[0] += x[j], R[1] += x[j] * u, R[2] += x[j] * u * u;
+  }
+  Eigen::Matrix3d M;
+  M << S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4];
+  const Eigen::Vector3d c = M.ldlt().solve(Eigen::Vector3d(R[0], R[1], R[2]));
+  if (c(2) == 0) return;
+  const double u = -c(1) / (2 * c(2));
+  if (std::abs(u) > t[i + w] - t[i]) return;
+  te = t[i] + u, xe = c(0) + c(1) * u + c(2) * u * u;
+}
+
+size_t first_at_or_after(std::span<const double> t, double when) {
+  return static_cast<size_t>(std::lower_bound(t.begin(), t.end(), when) - t.begin());
+}
+
+// The slipping half cycles are the leading run: once the plain element sticks in a free decay
+// its amplitude only falls, so a later long half cycle is noise in the turning-point times.
+void classify(DecayFeatures& f) {
+  f.slipping = 0;
+  for (size_t i = 0; i < f.half.size(); ++i) {
+    f.half[i].slipping = f.slipping == i && f.half[i].duration() > (1 + kSlipExcess) * f.stick_half_period;
+    if (f.half[i].slipping) f.slipping = i + 1;
+  }
+}
+
+// Start of the final-oscillation fit from its half cycles: the mean half period over all of
+// them (far more precise than any one), the decay from the log amplitudes against time.
+void final_start(const DecayFeatures& f, size_t from, double& w0, double& d0) {
+  const size_t n = f.half.size() - from;
+  if (n < 2) return;
+  w0 = std::numbers::pi * static_cast<double>(n) / (f.half.back().t1 - f.half[from].t0);
+  double st = 0, sy = 0, stt = 0, sty = 0;
+  for (size_t i = from; i < f.half.size(); ++i) {
+    const double tm = 0.5 * (f.half[i].t0 + f.half[i].t1), y = std::log(std::max(f.half[i].amplitude(), 1e-12));
+    st += tm, sy += y, stt += tm * tm, sty += tm * y;
+  }
+  const double den = static_cast<double>(n) * stt - st * st;
+  if (den > 0) d0 = std::max(0.0, -(static_cast<double>(n) * sty - st * sy) / den);
+}
+
+}  // namespace
+
+DecayFeatures decay_features(std::span<const double> t, std::span<const double> x, double release_time,
+                             double noise_sigma, const DecayFeatures* guess) {
+  DecayFeatures f;
+  const size_t r0 = first_at_or_after(t, release_time);
+  if (t.size() < r0 + 30) return f;
+  const std::span<const double> tr = t.subspan(r0), xr = x.subspan(r0);
+  const double h = (tr.back() - tr.front()) / static_cast<double>(tr.size() - 1);
+  const auto xs = savitzky_golay(xr, 3, 2, 0, h);
+  const auto tp = turning_points(xs, std::max(10 * noise_sigma, 1e-9));
+  // The release is the first turning point: the level of the held samples just before it.
+  double x_rel = xr.front();
+  if (r0 > 0) {
+    const size_t from = r0 > 10 ? r0 - 10 : 0;
+    x_rel = mean(x.subspan(from, r0 - from));
+  }
+  std::vector<double> T{release_time}, X{x_rel};
+  for (size_t k = 0; k < tp.size(); ++k) {
+    const size_t prev = k == 0 ? 0 : tp[k - 1], next = k + 1 < tp.size() ? tp[k + 1] : xr.size() - 1;
+    const size_t w = std::max<size_t>(2, static_cast<size_t>(0.25 * static_cast<double>(std::min(tp[k] - prev, next - tp[k]))));
+    double te, xe;
+    refine_extreme(tr, xr, tp[k], w, te, xe);
+    T.push_back(te), X.push_back(xe);
+  }
+  for (size_t i = 0; i + 1 < T.size(); ++i) f.half.push_back({T[i], T[i + 1], X[i], X[i + 1], false});
+  if (f.half.empty()) return f;
+  // Stick half period: first from the last half cycles, then from the final oscillation's fit.
+  std::vector<double> last;
+  for (size_t i = f.half.size() >= 3 ? f.half.size() - 3 : 0; i < f.half.size(); ++i) last.push_back(f.half[i].duration());
+  f.stick_half_period = guess && guess->stick_half_period > 0 ? guess->stick_half_period : median(last);
+  classify(f);
+  for (int pass = 0; pass < 2; ++pass) {
+    // The first half cycle after the last slip may still carry the end of the transition:
+    // the fit starts one half cycle later when three or more follow.
+    const size_t skip = f.slipping > 0 && f.half.size() >= f.slipping + 3 ? 1 : 0;
+    const size_t from = first_at_or_after(t, f.slipping > 0 ? f.half[f.slipping - 1 + skip].t1 : release_time);
+    if (t.size() < from + 12) break;
+    double w0 = std::numbers::pi / f.stick_half_period, d0 = 0;
+    if (guess && guess->has_final && guess->final.oscillates) w0 = guess->final.omega, d0 = guess->final.decay;
+    else final_start(f, f.slipping + skip, w0, d0);
+    f.final = fit_damped_harmonic(t.subspan(from), x.subspan(from), w0, d0, 3 * noise_sigma);
+    f.has_final = true;
+    if (!f.final.oscillates) break;
+    const size_t before = f.slipping;
+    f.stick_half_period = std::numbers::pi / f.final.omega;
+    classify(f);
+    if (f.slipping == before) break;
+  }
+  return f;
+}
+
+}  // namespace uicfit::fit

@@ -1,0 +1,344 @@
+#include "report/compare.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+#include "common/error.hpp"
+#include "fit/decay_features.hpp"
+#include "fit/signal.hpp"
+
+namespace uicfit::report {
+
+int allowed_outside(int M, double p, double alpha) {
+  // P(X > k) = 1 - sum_{j <= k} C(M, j) p^j (1 - p)^(M - j)
+  double cdf = 0, term = std::pow(1 - p, M);
+  for (int k = 0; k <= M; ++k) {
+    cdf += term;
+    if (1 - cdf <= alpha) return k;
+    term *= static_cast<double>(M - k) / static_cast<double>(k + 1) * p / (1 - p);
+  }
+  return M;
+}
+
+namespace {
+
+using Values = std::vector<std::optional<double>>;
+
+struct MetricDef {
+  std::string name, unit;
+};
+
+std::optional<double> opt_if(bool ok, double v) { return ok ? std::optional<double>(v) : std::nullopt; }
+
+const std::vector<MetricDef>& loop_defs() {
+  static const std::vector<MetricDef> d = {{"dissipated energy (all cycles)", "J"}, {"peak force", "N"},
+                                           {"stick stiffness", "N/m"},             {"slip stiffness", "N/m"},
+                                           {"breakout force", "N"},                {"equivalent viscous damping", "N s/m"}};
+  return d;
+}
+
+void append_loop(const LoopMetrics& L, Values& v) {
+  const bool any = !L.cycles.empty();
+  v.push_back(opt_if(any, L.energy));
+  v.push_back(opt_if(any, L.peak_force));
+  v.push_back(L.stick_stiffness), v.push_back(L.slip_stiffness), v.push_back(L.breakout_force), v.push_back(L.c_eq);
+}
+
+// The measured pipeline of a free decay: a displacement record in sensor coordinates goes to
+// element coordinates (fitted offset and drift), to F = -m a through the fit's differentiator,
+// to the loop metrics of the released part and to the displacement features.
+struct DecayPipeline {
+  const fit::FitSeries& s;
+  size_t first = 0;   // first released sample
+  double hyst = 0;    // m, cycle detection
+  size_t n_amp = 0;   // half-cycle amplitudes judged
+  double t_ref = 0;   // s, where the final oscillation's centre and amplitude are read
+
+  std::vector<MetricDef> defs() const {
+    std::vector<MetricDef> d = loop_defs();
+    for (size_t i = 0; i < n_amp; ++i) d.push_back({"half-cycle " + std::to_string(i + 1) + " amplitude", "m"});
+    for (const MetricDef& m : std::vector<MetricDef>{{"drop over the first slipping half cycle", "m"},
+                                                     {"slip frequency", "Hz"},
+                                                     {"stick frequency", "Hz"},
+                                                     {"time of last slip (after release)", "s"},
+                                                     {"amplitude of last slip", "m"},
+                                                     {"final oscillation centre", "m"},
+                                                     {"final oscillation amplitude", "m"}})
+      d.push_back(m);
+    return d;
+  }
+
+  Values run(std::span<const double> x, const fit::DecayFeatures* guess, fit::DecayFeatures* f_out,
+             std::vector<double>* F_out, LoopMetrics* L_out) const {
+    const size_t N = x.size();
+    std::vector<double> xe(N), F(N);
+    for (size_t i = 0; i < N; ++i) xe[i] = x[i] - s.offset - s.drift * (s.t[i] - s.release_time);
+    const auto a = fit::savitzky_golay(x, s.sg_half, s.sg_order, 2, s.step);
+    for (size_t i = 0; i < N; ++i) F[i] = -s.mass * a[i];
+    const std::span<const double> t(s.t);
+    const LoopMetrics L = loop_metrics(t.subspan(first), std::span<const double>(xe).subspan(first),
+                                       std::span<const double>(F).subspan(first), hyst);
+    Values v;
+    append_loop(L, v);
+    fit::DecayFeatures f;
+    bool ok = true;
+    try {
+      f = fit::decay_features(s.t, xe, s.release_time, s.noise_sigma, guess);
+    } catch (const Error&) {
+      ok = false;  // the final oscillation could not be fitted: its metrics are missing
+    }
+    for (size_t i = 0; i < n_amp; ++i) v.push_back(opt_if(ok && i < f.half.size(), ok && i < f.half.size() ? f.half[i].amplitude() : 0));
+    const size_t ns = ok ? f.slipping : 0;
+    double slip_time = 0;
+    for (size_t i = 0; i < ns; ++i) slip_time += f.half[i].duration();
+    // The Coulomb drop between the first two half cycles: defined whatever the count of
+    // slipping half cycles, which noise can move by one at the end of slipping.
+    v.push_back(opt_if(ns >= 2, ns >= 2 ? f.half[0].amplitude() - f.half[1].amplitude() : 0));
+    v.push_back(opt_if(ns >= 1, ns >= 1 ? static_cast<double>(ns) / (2 * slip_time) : 0));
+    v.push_back(opt_if(ok && f.has_final && f.final.oscillates, f.final.omega / (2 * std::numbers::pi)));
+    v.push_back(opt_if(ns >= 1, ns >= 1 ? f.half[ns - 1].t1 - s.release_time : 0));
+    v.push_back(opt_if(ns >= 1, ns >= 1 ? f.half[ns - 1].amplitude() : 0));
+    // Centre and amplitude at one time for all records (where the fitted trajectory's final
+    // oscillation starts), not where each record's own fit starts.
+    const double dt = ok && f.has_final ? t_ref - f.final.t_start : 0.0;
+    v.push_back(opt_if(ok && f.has_final, f.final.centre + f.final.slope * dt));
+    v.push_back(opt_if(ok && f.has_final && f.final.oscillates, f.final.amplitude() * std::exp(-f.final.decay * dt)));
+    if (f_out) *f_out = f;
+    if (F_out) *F_out = std::move(F);
+    if (L_out) *L_out = L;
+    return v;
+  }
+};
+
+double quantile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(pos);
+  const double w = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1 - w) + v[i + 1] * w : v[i];
+}
+
+std::mt19937_64 realisation_rng(std::uint64_t seed, int r) {
+  return std::mt19937_64(seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(r + 1));
+}
+
+// White Gaussian noise at the estimated level, then the recorder's grid.
+std::vector<double> noisy(const std::vector<double>& clean, double white, double quantum, double origin,
+                          std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, white);
+  std::vector<double> y(clean.size());
+  for (size_t i = 0; i < y.size(); ++i) {
+    y[i] = clean[i] + n(rng);
+    if (quantum > 0) y[i] = origin + quantum * std::round((y[i] - origin) / quantum);
+  }
+  return y;
+}
+
+// Band, verdict and note of every row from the realisations' values.
+void judge(std::vector<MetricRow>& rows, const std::vector<Values>& real, TestComparison& c) {
+  const size_t R = real.size();
+  for (size_t j = 0; j < rows.size(); ++j) {
+    MetricRow& row = rows[j];
+    std::vector<double> v;
+    for (const auto& rv : real)
+      if (rv[j]) v.push_back(*rv[j]);
+    if (v.size() < 0.9 * static_cast<double>(R)) {
+      row.note = "shows in only " + std::to_string(v.size()) + " of " + std::to_string(R) + " noise realisations: not judged";
+      continue;
+    }
+    row.lo = quantile(v, 0.025), row.median = quantile(v, 0.5), row.hi = quantile(v, 0.975);
+    if (row.scale <= 0) row.scale = std::abs(row.fitted ? *row.fitted : *row.median);
+    if (*row.hi - *row.lo > row.scale) {
+      row.note = "band wider than the value itself: noise alone decides this metric, not judged";
+      continue;
+    }
+    row.informative = true;
+    ++c.judged;
+    if (!row.measured) {
+      row.within = false;
+      row.note = "not found in the measured record";
+    } else {
+      row.within = *row.measured >= *row.lo && *row.measured <= *row.hi;
+      const double m = *row.measured, md = *row.median;
+      row.far = m < md - 2 * (md - *row.lo) || m > md + 2 * (*row.hi - md);
+    }
+    if (!*row.within) ++c.outside;
+    c.any_far = c.any_far || row.far;
+  }
+  c.allowed = allowed_outside(c.judged);
+  c.consistent = c.outside <= c.allowed && !c.any_far;
+}
+
+void envelope(const std::vector<std::vector<double>>& F, size_t first, TestComparison& c) {
+  if (F.empty()) return;
+  const size_t N = F.front().size();
+  std::vector<double> col(F.size());
+  for (size_t i = first; i < N; ++i) {
+    for (size_t r = 0; r < F.size(); ++r) col[r] = F[r][i];
+    c.env_lo.push_back(quantile(col, 0.025)), c.env_hi.push_back(quantile(col, 0.975));
+  }
+}
+
+std::string noise_note(const fit::FitSeries& s, const BandOptions& o, const std::string& unit) {
+  char b[300];
+  const double k = unit == "m" ? 1e6 : 1.0;
+  const char* u = unit == "m" ? "um" : "N";
+  std::snprintf(b, sizeof b, "%d noise realisations (seed %llu): white noise %.4g %s%s", o.realisations,
+                static_cast<unsigned long long>(o.seed), s.noise_white * k, u, s.quantum > 0 ? ", then the recorder step " : "");
+  std::string n = b;
+  if (s.quantum > 0) {
+    std::snprintf(b, sizeof b, "%.4g %s", s.quantum * k, u);
+    n += b;
+  }
+  return n + (s.draw_trajectory ? " on fitted trajectories with the link parameters drawn from the fit's covariance"
+                                 : " on the fitted trajectory") +
+         ", through the measured pipeline";
+}
+
+}  // namespace
+
+TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
+  TestComparison c;
+  c.test = s.test;
+  c.force_note = s.note;
+  c.realisations = opt.realisations;
+  std::vector<MetricDef> defs;
+  Values measured, fitted;
+  std::vector<Values> real;
+  std::vector<std::vector<double>> Fr;
+  const int keep_F = std::min(opt.realisations, 100);
+  size_t env_first = 0;
+  if (s.kind == "decay") {
+    DecayPipeline P{s};
+    // Only the released part: the held segment is no loop.
+    while (P.first < s.t.size() && s.v_fit[P.first] == 0 && P.first + 1 < s.t.size()) ++P.first;
+    P.first = P.first > 0 ? P.first - 1 : 0;
+    P.hyst = std::max(10 * s.noise_sigma, 1e-6);  // well above the noise, well below the motion
+    fit::DecayFeatures ff;
+    P.n_amp = 0;
+    fitted = P.run(s.x_fit, nullptr, &ff, nullptr, &c.fitted);
+    P.t_ref = ff.has_final ? ff.final.t_start : s.release_time;
+    while (P.n_amp < std::min<size_t>(ff.half.size(), 8) && ff.half[P.n_amp].amplitude() >= 20 * s.noise_sigma) ++P.n_amp;
+    fitted = P.run(s.x_fit, nullptr, &ff, nullptr, &c.fitted);
+    measured = P.run(s.x_meas, &ff, nullptr, nullptr, &c.measured);
+    defs = P.defs();
+    for (int r = 0; r < opt.realisations; ++r) {
+      std::vector<double> F;
+      auto rng = realisation_rng(opt.seed, r);
+      const std::vector<double> clean = s.draw_trajectory ? s.draw_trajectory(rng) : s.x_fit;
+      real.push_back(P.run(noisy(clean, s.noise_white, s.quantum, s.x_meas.front(), rng), &ff, nullptr,
+                           r < keep_F ? &F : nullptr, nullptr));
+      if (r < keep_F) Fr.push_back(std::move(F));
+    }
+    c.rows.resize(defs.size());
+    // Positions are judged against the release amplitude, not against their own value (a
+    // centre may sit at zero).
+    const double release_amp = ff.half.empty() ? 0.0 : ff.half.front().amplitude();
+    for (size_t j = 0; j < defs.size(); ++j)
+      if (defs[j].name == "final oscillation centre") c.rows[j].scale = release_amp;
+    env_first = P.first;
+    c.env_x.assign(s.x_elem_fit.begin() + static_cast<long>(P.first), s.x_elem_fit.end());
+    c.force_note += "; the fitted loop's metrics use -m a of the fitted trajectory through the same differentiator";
+  } else {
+    defs = loop_defs();
+    c.measured = loop_metrics(s.t, s.x_elem, s.F_meas, 1e-4);
+    c.fitted = loop_metrics(s.t, s.x_elem_fit, s.F_fit, 1e-4);
+    append_loop(c.measured, measured), append_loop(c.fitted, fitted);
+    for (int r = 0; r < opt.realisations; ++r) {
+      auto rng = realisation_rng(opt.seed, r);
+      auto F = noisy(s.F_fit, s.noise_white, s.quantum, s.F_meas.front(), rng);
+      Values v;
+      append_loop(loop_metrics(s.t, s.x_elem, F, 1e-4), v);
+      real.push_back(v);
+      if (r < keep_F) Fr.push_back(std::move(F));
+    }
+    c.rows.resize(defs.size());
+    c.env_x = s.x_elem;
+  }
+  for (size_t j = 0; j < defs.size(); ++j) {
+    c.rows[j].name = defs[j].name, c.rows[j].unit = defs[j].unit;
+    c.rows[j].measured = measured[j], c.rows[j].fitted = fitted[j];
+  }
+  if (opt.realisations > 0) {
+    c.noise_note = noise_note(s, opt, s.kind == "decay" ? "m" : "N");
+    judge(c.rows, real, c);
+    envelope(Fr, env_first, c);
+  }
+  return c;
+}
+
+nlohmann::json to_json(const TestComparison& c) {
+  using nlohmann::json;
+  auto o = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  json rows = json::array();
+  for (const auto& r : c.rows) {
+    json e = {{"name", r.name}, {"unit", r.unit}, {"measured", o(r.measured)}, {"fitted", o(r.fitted)}};
+    e["relative_difference"] = o(r.relative_difference());
+    e["band95"] = r.lo ? json{*r.lo, *r.hi} : json(nullptr);
+    e["band_median"] = o(r.median);
+    e["judged"] = r.informative;
+    e["within_noise"] = r.within ? json(*r.within) : json(nullptr);
+    e["far_outside"] = r.far;
+    if (!r.note.empty()) e["note"] = r.note;
+    rows.push_back(e);
+  }
+  json cyc = json::array();
+  for (size_t i = 0; i < c.measured.cycles.size(); ++i) {
+    const auto& m = c.measured.cycles[i];
+    json e = {{"t_start", m.t_start}, {"t_end", m.t_end}, {"amplitude_m", m.amplitude},
+              {"energy_measured_J", m.energy}, {"peak_force_measured_N", m.peak_force}};
+    if (i < c.fitted.cycles.size()) e["energy_fitted_J"] = c.fitted.cycles[i].energy, e["peak_force_fitted_N"] = c.fitted.cycles[i].peak_force;
+    cyc.push_back(e);
+  }
+  json j = {{"test", c.test}, {"metrics", rows}, {"cycles", cyc}, {"force_note", c.force_note}};
+  if (c.realisations > 0) {
+    j["consistent"] = c.consistent;
+    j["realisations"] = c.realisations;
+    j["judged"] = c.judged, j["outside"] = c.outside, j["allowed_outside"] = c.allowed, j["far_outside"] = c.any_far;
+    j["noise"] = c.noise_note;
+  }
+  return j;
+}
+
+std::string verdict_word(const MetricRow& r) {
+  if (!r.lo || !r.informative) return "not judged";
+  if (r.far) return "FAR OUTSIDE";
+  return *r.within ? "within noise" : "OUTSIDE";
+}
+
+std::string verdict_line(const TestComparison& c) {
+  std::ostringstream o;
+  o << (c.consistent ? "consistent with the fit" : "NOT consistent with the fit") << ": " << c.outside << " of " << c.judged
+    << " judged metrics outside their noise bands (noise alone leaves up to " << c.allowed << " outside)"
+    << (c.any_far ? ", at least one far outside" : "");
+  return o.str();
+}
+
+std::string format_table(const TestComparison& c) {
+  std::ostringstream o;
+  o << c.test << ": measured against fitted (" << c.measured.cycles.size() << " loop cycles)\n";
+  char b[400];
+  std::snprintf(b, sizeof b, "  %-36s %-6s %12s %12s %27s  %s\n", "metric", "unit", "measured", "fitted", "noise band 2.5-97.5 %",
+                "verdict");
+  o << b;
+  auto s = [](const std::optional<double>& v) {
+    char x[32] = "-";
+    if (v) std::snprintf(x, sizeof x, "%.5g", *v);
+    return std::string(x);
+  };
+  for (const auto& r : c.rows) {
+    const std::string band = r.lo ? "[" + s(r.lo) + ", " + s(r.hi) + "]" : "-";
+    std::snprintf(b, sizeof b, "  %-36s %-6s %12s %12s %27s  %s\n", r.name.c_str(), r.unit.c_str(), s(r.measured).c_str(),
+                  s(r.fitted).c_str(), band.c_str(), c.realisations > 0 ? verdict_word(r).c_str() : "");
+    o << b;
+  }
+  if (c.realisations > 0) o << "  verdict: " << verdict_line(c) << "\n  (" << c.noise_note << ")\n";
+  o << "  (" << c.force_note << ")\n";
+  return o.str();
+}
+
+}  // namespace uicfit::report

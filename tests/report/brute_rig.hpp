@@ -1,0 +1,104 @@
+#pragma once
+// A second rig simulator, independent of the fitter's exact piecewise solution: explicit
+// time stepping (semi-implicit Euler, 10 us) of m x'' = -(k x + sum_j f_j + c x') with each
+// slider branch f_j integrated as an elastic-plastic spring, df_j = k1_j dx clipped to its
+// limits. Richer elements than the fitted one: asymmetric limits (-T_neg, +T_pos), a static
+// peak (a branch at rest holds up to T_static; once slipping the limit drops to its T until
+// the motion reverses), several branches in parallel.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "test_util.hpp"
+
+namespace uicfit::test {
+
+struct Branch {
+  double k1;           // N/m
+  double T_pos, T_neg; // N, slip limits in the + and - directions (both > 0)
+  double T_static = 0; // N, breakout after a stick (0: none beyond T)
+};
+
+struct BruteDecay {
+  std::string name;
+  double m, k, c;               // kg, N/m, N s/m
+  std::vector<Branch> branches;
+  double x0;                    // m, pull-out displacement (the branches slipped there)
+  double noise = 50e-6, offset = 2e-3, hold = 0.5, rate = 200, duration = 9.0;
+};
+
+class BruteRig {
+ public:
+  explicit BruteRig(const BruteDecay& d) : d_(d), f_(d.branches.size(), 0.0), slipping_(d.branches.size(), false) {}
+
+  // Quasi-static pull-out from rest to x0, then release.
+  void pull_out() {
+    const int n = 20000;
+    for (int i = 1; i <= n; ++i) advance_branches(d_.x0 / n, d_.x0 > 0 ? 1 : -1);
+    x_ = d_.x0, v_ = 0;
+  }
+  double x() const { return x_; }
+
+  void step(double dt) {
+    double F = d_.k * x_ + d_.c * v_;
+    for (double f : f_) F += f;
+    v_ += -F / d_.m * dt;
+    const double dx = v_ * dt;
+    x_ += dx;
+    advance_branches(dx, v_ > 0 ? 1 : (v_ < 0 ? -1 : 0));
+  }
+
+ private:
+  void advance_branches(double dx, int dir) {
+    for (size_t j = 0; j < f_.size(); ++j) {
+      const Branch& b = d_.branches[j];
+      if (dir != last_dir_) slipping_[j] = false;  // a reversal sticks every branch
+      const double hi_lim = !slipping_[j] && b.T_static > 0 ? b.T_static : b.T_pos;
+      const double lo_lim = !slipping_[j] && b.T_static > 0 ? b.T_static : b.T_neg;
+      double f = f_[j] + b.k1 * dx;
+      if (f > hi_lim) f = b.T_pos, slipping_[j] = true;
+      else if (f < -lo_lim) f = -b.T_neg, slipping_[j] = true;
+      f_[j] = f;
+    }
+    last_dir_ = dir;
+  }
+
+  BruteDecay d_;
+  std::vector<double> f_;
+  std::vector<bool> slipping_;
+  double x_ = 0, v_ = 0;
+  int last_dir_ = 0;
+};
+
+// CSV (s, mm) and sidecar of a decay recorded from the brute-force rig.
+inline std::filesystem::path write_brute_decay(const std::filesystem::path& dir, const BruteDecay& d, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, d.noise);
+  BruteRig rig(d);
+  rig.pull_out();
+  const double dt = 1e-5, h = 1.0 / d.rate;
+  const double t_rel = d.hold + 0.0013;
+  std::string csv = "t,x\n";
+  char buf[96];
+  double t_sim = t_rel;
+  const size_t N = static_cast<size_t>(std::lround(d.duration * d.rate));
+  for (size_t i = 0; i < N; ++i) {
+    const double t = static_cast<double>(i) * h;
+    while (t_sim + dt <= t) rig.step(dt), t_sim += dt;
+    std::snprintf(buf, sizeof buf, "%.6f,%.5f\n", t, (rig.x() + d.offset + n(rng)) * 1e3);
+    csv += buf;
+  }
+  const auto stem = dir / d.name;
+  write(stem.string() + ".csv", csv);
+  write(stem.string() + ".toml", "[test]\nname = \"" + d.name + "\"\nkind = \"decay\"\ndirection = \"lateral\"\n\n[rig]\nmass = " +
+                                     std::to_string(d.m) +
+                                     "\n\n[channels]\ntime = \"t\"\ndisplacement = \"x\"\n\n[units]\ntime = \"s\"\n"
+                                     "displacement = \"mm\"\n");
+  return stem.string() + ".csv";
+}
+
+}  // namespace uicfit::test
