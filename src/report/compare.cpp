@@ -322,7 +322,7 @@ std::string format_table(const TestComparison& c) {
   std::ostringstream o;
   o << c.test << ": measured against fitted (" << c.measured.cycles.size() << " loop cycles)\n";
   char b[400];
-  std::snprintf(b, sizeof b, "  %-36s %-6s %12s %12s %27s  %s\n", "metric", "unit", "measured", "fitted", "noise band 2.5-97.5 %",
+  std::snprintf(b, sizeof b, "  %-40s %-6s %12s %12s %27s  %s\n", "metric", "unit", "measured", "fitted", "noise band 2.5-97.5 %",
                 "verdict");
   o << b;
   auto s = [](const std::optional<double>& v) {
@@ -332,7 +332,7 @@ std::string format_table(const TestComparison& c) {
   };
   for (const auto& r : c.rows) {
     const std::string band = r.lo ? "[" + s(r.lo) + ", " + s(r.hi) + "]" : "-";
-    std::snprintf(b, sizeof b, "  %-36s %-6s %12s %12s %27s  %s\n", r.name.c_str(), r.unit.c_str(), s(r.measured).c_str(),
+    std::snprintf(b, sizeof b, "  %-40s %-6s %12s %12s %27s  %s\n", r.name.c_str(), r.unit.c_str(), s(r.measured).c_str(),
                   s(r.fitted).c_str(), band.c_str(), c.realisations > 0 ? verdict_word(r).c_str() : "");
     o << b;
   }
