@@ -3,6 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <fstream>
+#include <random>
 
 #include "fit/fit.hpp"
 #include "fit/model_eval.hpp"
@@ -38,6 +40,41 @@ void BM_FitDecay2000(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(fit::fit_tests({m}, {}));
 }
 BENCHMARK(BM_FitDecay2000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A 60 s record at 1 kHz (a long tail after the decay, as rigs write them), written once to a
+// scratch folder: the fit of issue 20's first row (decimated to block means of 3).
+Measurement long_record() {
+  const auto dir = std::filesystem::temp_directory_path() / "uicfit-bench-long";
+  std::filesystem::create_directories(dir);
+  const auto csv = dir / "long-60s-1khz.csv";
+  if (!std::filesystem::exists(csv)) {
+    const auto times = uniform_times(60.0, 1000.0);
+    std::vector<double> tau(times.size());
+    for (size_t i = 0; i < times.size(); ++i) tau[i] = times[i] - 0.5;
+    RigDecaySolution<double> sol(pulled_out_setup(3391.0, LinkParams<double>{2.3e5, 1.9e6, 2100.0, 850.0}, 0.05), 60.0);
+    std::mt19937_64 rng(1);
+    std::normal_distribution<double> n(0.0, 40e-6);
+    std::string text = "t,x\n";
+    char b[64];
+    for (size_t i = 0; i < times.size(); ++i) {
+      double x, v, f;
+      sol.eval(tau[i], x, v, f);
+      std::snprintf(b, sizeof b, "%.6f,%.6f\n", times[i], (x + 1e-3 + n(rng)) * 1e3);
+      text += b;
+    }
+    std::ofstream(csv) << text;
+    std::ofstream(dir / "long-60s-1khz.toml") << "[test]\nname = \"long-60s-1khz\"\nkind = \"decay\"\ndirection = \"lateral\"\n"
+                                                 "[rig]\nmass = 3391.0\n[channels]\ntime = \"t\"\ndisplacement = \"x\"\n"
+                                                 "[units]\ntime = \"s\"\ndisplacement = \"mm\"\n";
+  }
+  return read_measurement(csv);
+}
+
+void BM_FitDecay60s1kHz(benchmark::State& st) {
+  const Measurement m = long_record();
+  for (auto _ : st) benchmark::DoNotOptimize(fit::fit_tests({m}, {}));
+}
+BENCHMARK(BM_FitDecay60s1kHz)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same fit with profile-likelihood intervals of the four parameters (fit --intervals profile).
 void BM_FitDecayProfile2000(benchmark::State& st) {

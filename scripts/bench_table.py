@@ -6,6 +6,7 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_RigExact2000": (0.050, "#3: exact decay sim, 2000 samples <= 50 us"),
     "BM_RigCvode2000": (None, "#3: CVODE decay sim, 2000 samples"),
     "BM_FitDecay2000": (50.0, "#4: one 2000-sample decay fit <= 50 ms"),
+    "BM_FitDecay60s1kHz": (None, "#20: a 60 s, 1 kHz decay record (60000 samples, fitted on block means of 3)"),
     "BM_FitDecayProfile2000": (1000.0, "#19: the same fit with profile-likelihood intervals <= 1 s on 2 cores"),
     "BM_FitJointEmptyLateral": (None, "#4: joint fit, 3 empty lateral decays"),
     "BM_FitBatchBundled/1": (None, "#4: batch of all bundled recordings, 1 thread"),

@@ -7,6 +7,7 @@
 #include "cli/common.hpp"
 #include "common/error.hpp"
 #include "io/measurement.hpp"
+#include "io/sidecar.hpp"
 
 namespace uicfit::cli {
 
@@ -75,6 +76,38 @@ void add_inspect(CLI::App& app, Action& run) {
       }
       if (opt->json) std::cout << all.dump(2) << "\n";
       return rc;
+    };
+  });
+}
+
+void add_sidecar(CLI::App& app, Action& run) {
+  auto r = std::make_shared<io::SidecarRequest>();
+  auto csv = std::make_shared<std::string>();
+  auto tu = std::make_shared<std::string>(), du = std::make_shared<std::string>(), fu = std::make_shared<std::string>();
+  auto vl = std::make_shared<double>(0.0);
+  auto* sub = app.add_subcommand("sidecar", "Write a commented template sidecar NAME.toml for a recording NAME.csv that has none:\n"
+                                            "columns and delimiter from the CSV header, time unit guessed from the sampling step,\n"
+                                            "displacement unit from the values; never overwrites an existing sidecar. Check it, then\n"
+                                            "'uicfit inspect NAME.csv'.");
+  sub->add_option("csv", *csv, "the recording (CSV with a header row)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--kind", r->kind, "decay | forced")->required();
+  sub->add_option("--direction", r->direction, "lateral | longitudinal")->required();
+  sub->add_option("--mass", r->mass, "moving mass of the rig [kg]")->required();
+  sub->add_option("--vertical-load", *vl, "vertical load per axle box [N] (optional)");
+  sub->add_option("--time-unit", *tu, "s | ms (default: guessed from the step)");
+  sub->add_option("--displacement-unit", *du, "m | mm (default: guessed from the values)");
+  sub->add_option("--force-unit", *fu, "N | kN (forced tests; default kN)");
+  sub->callback([=, &run] {
+    run = [=] {
+      io::SidecarRequest q = *r;
+      if (!tu->empty()) q.time_unit = *tu;
+      if (!du->empty()) q.displacement_unit = *du;
+      if (!fu->empty()) q.force_unit = *fu;
+      if (*vl > 0) q.vertical_load = *vl;
+      const auto path = io::write_sidecar_template(*csv, q);
+      std::cout << path.string() << "\n";
+      std::cerr << "wrote " << path.string() << ": check the guessed units and channels, then 'uicfit inspect " << *csv << "'\n";
+      return kExitOk;
     };
   });
 }

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   app.option_defaults()->always_capture_default();  // every option's help shows its default
   Action run;
   add_inspect(app, run);
+  add_sidecar(app, run);
   add_rig(app, run);
   add_fit(app, run);
   add_report(app, run);

@@ -22,6 +22,9 @@ struct DecayResidual {
   const double* scale_phys;      // 4
   const double* scale_nuis;      // 4
   double uniform_step = 0;       // s, > 0 when t is a uniform grid (fast recurrence path)
+  // Per-sample factors on the residuals (empty: all 1): 0 leaves a sample out (sensor
+  // saturation), sqrt(w) carries the robust loss's IRLS weight w.
+  std::span<const double> weight = {};
 
   template <class T>
   bool operator()(const T* phys, const T* nuis, T* r) const {
@@ -36,7 +39,7 @@ struct DecayResidual {
       RigDecaySolution<T> sol(pulled_out_setup(T(mass), L, x0), std::max(t_end, 1e-9));
       if (uniform_step > 0) {
         sol.sample_uniform(T(t[0]) - t_rel, uniform_step, t.size(), [&](size_t i, const T& xm) {
-          r[i] = (offset + drift * (T(t[i]) - t_rel) + xm - T(x[i])) / sigma;
+          r[i] = (offset + drift * (T(t[i]) - t_rel) + xm - T(x[i])) * (weight.empty() ? 1.0 : weight[i]) / sigma;
         });
       } else {
         size_t hint = 0;
@@ -44,7 +47,7 @@ struct DecayResidual {
         for (size_t i = 0; i < t.size(); ++i) {
           const T tau = T(t[i]) - t_rel;
           sol.eval(tau, xm, v, f, &hint);
-          r[i] = (offset + drift * tau + xm - T(x[i])) / sigma;
+          r[i] = (offset + drift * tau + xm - T(x[i])) * (weight.empty() ? 1.0 : weight[i]) / sigma;
         }
       }
     } catch (const NumericalError&) {
@@ -62,6 +65,7 @@ struct ForcedResidual {
   double sigma;                      // N
   const double* scale_phys;
   const double* scale_nuis;
+  std::span<const double> weight = {};  // as DecayResidual's
 
   template <class T>
   bool operator()(const T* phys, const T* nuis, T* r) const {
@@ -71,7 +75,7 @@ struct ForcedResidual {
     const T F_off = nuis[0] * scale_nuis[0], phi = nuis[1] * scale_nuis[1];
     const UicLink<T> el{L};
     el.branch_forces(x, T(phi * L.T0), [&](size_t n, const T& f) {
-      r[n] = (el.force(T(x[n]), T(v[n]), f) + F_off - T(F[n])) / sigma;
+      r[n] = (el.force(T(x[n]), T(v[n]), f) + F_off - T(F[n])) * (weight.empty() ? 1.0 : weight[n]) / sigma;
     });
     return true;
   }

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "common/error.hpp"
@@ -59,6 +60,23 @@ Eigen::VectorXd linear_fit(std::span<const double> t, std::span<const double> x,
   return A.colPivHouseholderQr().solve(y);
 }
 
+// Residual sum of squares without outliers: residuals beyond 5 robust sigmas (MAD) are left
+// out of the sum and of the degrees of freedom (an outlier is not noise).
+void robust_rss(std::span<const double> t, std::span<const double> x, DampedHarmonic& h, size_t params) {
+  std::vector<double> r(t.size()), a(t.size());
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double tau = t[i] - h.t_start;
+    r[i] = x[i] - (h.centre + h.slope * tau + std::exp(-h.decay * tau) * (h.a * std::cos(h.omega * tau) + h.b * std::sin(h.omega * tau)));
+    a[i] = std::abs(r[i]);
+  }
+  const double lim = 5 * 1.4826 * median(a);
+  h.rss = 0;
+  size_t n = 0;
+  for (double v : r)
+    if (lim == 0 || std::abs(v) <= lim) h.rss += v * v, ++n;
+  h.dof = n > params ? n - params : 0;
+}
+
 }  // namespace
 
 DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const double> x, double omega0,
@@ -67,15 +85,29 @@ DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const do
   h.t_start = t.empty() ? 0.0 : t.front();
   h.n = t.size();
   if (t.size() < 8) throw Error("damped-harmonic fit: fewer than 8 samples");
-  const Eigen::VectorXd lin = linear_fit(t, x, h.t_start, omega0, decay0, true);
-  h.centre = lin(0), h.slope = lin(1), h.a = lin(2), h.b = lin(3), h.omega = omega0, h.decay = decay0;
+  // A frequency a few per cent off averages the oscillation out over a long tail: scan +-10 %
+  // in 0.5 % steps for the best linear fit before the nonlinear one.
+  double best_rss = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd lin;
+  for (int j = -20; j <= 20 && omega0 > 0; ++j) {
+    const double w = omega0 * (1 + 0.005 * j);
+    const Eigen::VectorXd l = linear_fit(t, x, h.t_start, w, decay0, true);
+    double rss = 0;
+    for (size_t i = 0; i < t.size(); ++i) {
+      const double tau = t[i] - h.t_start, E = std::exp(-decay0 * tau);
+      rss += std::pow(x[i] - l(0) - l(1) * tau - E * (l(2) * std::cos(w * tau) + l(3) * std::sin(w * tau)), 2);
+    }
+    if (rss < best_rss) best_rss = rss, lin = l, h.omega = w;
+  }
+  if (lin.size() == 0) lin = linear_fit(t, x, h.t_start, omega0, decay0, true), h.omega = omega0;
+  h.centre = lin(0), h.slope = lin(1), h.a = lin(2), h.b = lin(3), h.decay = decay0;
+  omega0 = h.omega;
   h.oscillates = omega0 > 0 && std::hypot(h.a, h.b) > visible && t.size() >= 12;
   if (!h.oscillates) {
     // Centre and slope: the stuck element at rest, or an oscillation drowned in the noise.
     const Eigen::VectorXd cl = linear_fit(t, x, h.t_start, 0, 0, false);
     h.centre = cl(0), h.slope = cl(1), h.a = h.b = 0;
-    for (size_t i = 0; i < t.size(); ++i) h.rss += std::pow(x[i] - cl(0) - cl(1) * (t[i] - h.t_start), 2);
-    h.dof = t.size() - 2;
+    robust_rss(t, x, h, 2);
     return h;
   }
   double lp[4] = {h.centre, h.slope, h.a, h.b}, np[2] = {h.omega, h.decay};
@@ -92,8 +124,7 @@ DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const do
   if (!s.IsSolutionUsable() || s.termination_type == ceres::NO_CONVERGENCE)
     throw Error("damped-harmonic fit of the final oscillation failed: " + s.BriefReport());
   h.centre = lp[0], h.slope = lp[1], h.a = lp[2], h.b = lp[3], h.omega = np[0], h.decay = np[1];
-  h.rss = 2 * s.final_cost;
-  h.dof = t.size() - 6;
+  robust_rss(t, x, h, 6);
   return h;
 }
 
@@ -139,7 +170,10 @@ void classify(DecayFeatures& f) {
 void final_start(const DecayFeatures& f, size_t from, double& w0, double& d0) {
   const size_t n = f.half.size() - from;
   if (n < 2) return;
-  w0 = std::numbers::pi * static_cast<double>(n) / (f.half.back().t1 - f.half[from].t0);
+  // The median half period: a missed or doubled turning point does not move it.
+  std::vector<double> d;
+  for (size_t i = from; i < f.half.size(); ++i) d.push_back(f.half[i].duration());
+  w0 = std::numbers::pi / median(d);
   double st = 0, sy = 0, stt = 0, sty = 0;
   for (size_t i = from; i < f.half.size(); ++i) {
     const double tm = 0.5 * (f.half[i].t0 + f.half[i].t1), y = std::log(std::max(f.half[i].amplitude(), 1e-12));
@@ -158,7 +192,7 @@ DecayFeatures decay_features(std::span<const double> t, std::span<const double> 
   if (t.size() < r0 + 30) return f;
   const std::span<const double> tr = t.subspan(r0), xr = x.subspan(r0);
   const double h = (tr.back() - tr.front()) / static_cast<double>(tr.size() - 1);
-  const auto xs = savitzky_golay(xr, 3, 2, 0, h);
+  const auto xs = smooth_for_turning_points(xr, h);
   const auto tp = turning_points(xs, std::max(10 * noise_sigma, 1e-9));
   // The release is the first turning point: the level of the held samples just before it.
   double x_rel = xr.front();

@@ -5,6 +5,8 @@
 #include <Eigen/Dense>
 #include <atomic>
 #include <chrono>
+#include <limits>
+#include <optional>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -82,12 +84,33 @@ void validate_loss(const std::string& loss) {
 
 namespace {
 
-ceres::LossFunction* make_loss(const std::string& loss) {
-  if (loss == "none") return nullptr;
-  const auto colon = loss.find(':');
-  const double d = std::stod(loss.substr(colon + 1));
-  if (loss.rfind("huber", 0) == 0) return new ceres::HuberLoss(d);
-  return new ceres::CauchyLoss(d);
+// The robust loss's psi(r) / r (the IRLS weight) and psi'(r), r in noise sigmas.
+struct RobustLoss {
+  enum Kind { none, huber, cauchy } kind = none;
+  double delta = 0;  // noise sigmas
+  double weight(double r) const {
+    const double a = std::abs(r);
+    if (kind == huber) return a <= delta ? 1.0 : delta / a;
+    if (kind == cauchy) return 1.0 / (1.0 + (r / delta) * (r / delta));
+    return 1.0;
+  }
+  double psi(double r) const { return weight(r) * r; }
+  double psi_prime(double r) const {
+    if (kind == huber) return std::abs(r) <= delta ? 1.0 : 0.0;
+    if (kind == cauchy) {
+      const double u = (r / delta) * (r / delta);
+      return (1 - u) / ((1 + u) * (1 + u));
+    }
+    return 1.0;
+  }
+};
+RobustLoss parse_loss(const std::string& loss) {
+  validate_loss(loss);
+  RobustLoss L;
+  if (loss == "none") return L;
+  L.kind = loss.rfind("huber", 0) == 0 ? RobustLoss::huber : RobustLoss::cauchy;
+  L.delta = std::stod(loss.substr(loss.find(':') + 1));
+  return L;
 }
 
 // One test's data, scaled and ready for a residual block.
@@ -108,6 +131,8 @@ struct Block {
   double amplitude = 0;
   double uniform_step = 0;  // s, when the decay's time axis is uniform to 1e-9 of the step
   NoiseEstimate noise;      // decay: how sigma was found
+  std::vector<double> w;    // residual factors (empty: 1): 0 for saturated samples, sqrt(IRLS weight)
+  double active_end = std::numeric_limits<double>::infinity();  // s, decay: end of the slipping part
   size_t n() const { return kind == TestKind::decay ? t.size() : F.size(); }
 };
 
@@ -169,6 +194,13 @@ void decimate(Block& b, const PreparedDecay& p) {
   }
   b.warnings.push_back("record of " + std::to_string(b.t.size()) + " samples fitted on block means of " + std::to_string(q) +
                        " samples (" + std::to_string(t.size()) + " points)");
+  if (!b.w.empty()) {
+    // A block with a saturated sample is left out as a whole.
+    std::vector<double> w;
+    for (size_t i = 0; i + q <= b.w.size(); i += q)
+      w.push_back(*std::min_element(b.w.begin() + static_cast<long>(i), b.w.begin() + static_cast<long>(i + q)));
+    b.w = std::move(w);
+  }
   b.t = std::move(t), b.x = std::move(x);
   const double s = noise_sigma_second_differences(b.x);
   b.sigma = s > 0 ? s : p.noise_sigma / std::sqrt(static_cast<double>(q));
@@ -185,6 +217,11 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     b.t = p.t, b.x = p.x;
     b.sigma = p.noise_sigma;
     b.noise = p.noise;
+    b.active_end = p.active_end;
+    if (p.clipped_samples > 0) {
+      b.w.resize(p.clipped.size());
+      for (size_t i = 0; i < b.w.size(); ++i) b.w[i] = p.clipped[i] ? 0.0 : 1.0;
+    }
     decimate(b, p);
     b.uniform_step = uniform_step(b.t);
     b.final_mean = p.final_mean;
@@ -200,7 +237,11 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     b.nuis_scale = {0.01, 0.01, 0.1, 1e-3};
     b.nuis_fixed = {false, opt.zero_shift != ZeroShift::fit, false, !opt.fit_drift};
     const double inf = std::numeric_limits<double>::infinity();
-    const double dt_rel = std::max(10 * dt, 0.05);  // s: the release estimate's uncertainty is time, not samples
+    // s: the release estimate's uncertainty is time, not samples; a saturated hold hides the
+    // release itself, up to a quarter of the first half cycle before the signal reappears.
+    double dt_rel = std::max(10 * dt, 0.05);
+    if (!p.clipped.empty() && p.clipped.front() && !p.features.half.empty())
+      dt_rel = std::max(dt_rel, 0.5 * p.features.half.front().duration());
     b.nuis_bounds = {{-inf, inf}, {-inf, inf}, {s.t_rel - dt_rel, s.t_rel + dt_rel}, {-inf, inf}};
     if (!p.released)
       throw Error(Location{m.csv_path.string()},
@@ -236,21 +277,23 @@ struct RunOutput {
   StartOutcome outcome;
 };
 
-void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vector<std::vector<double>>& nuis,
-                   const std::string& loss) {
+// One residual block per test, every sample a residual in noise sigmas (times its factor).
+// Robust losses are not Ceres loss functions here: those act on a block's whole squared norm,
+// which for a test-sized block only rescales the cost; they run as IRLS weights per sample.
+void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vector<std::vector<double>>& nuis) {
   for (size_t b = 0; b < P.blocks.size(); ++b) {
     const Block& B = P.blocks[b];
     ceres::CostFunction* cf;
     if (B.kind == TestKind::decay) {
       cf = new ceres::AutoDiffCostFunction<DecayResidual, ceres::DYNAMIC, kPhys, kDecayNuis>(
-          new DecayResidual{B.t, B.x, B.mass, B.sigma, P.scale.data(), B.nuis_scale.data(), B.uniform_step},
+          new DecayResidual{B.t, B.x, B.mass, B.sigma, P.scale.data(), B.nuis_scale.data(), B.uniform_step, B.w},
           static_cast<int>(B.n()));
     } else {
       cf = new ceres::AutoDiffCostFunction<ForcedResidual, ceres::DYNAMIC, kPhys, kForcedNuis>(
-          new ForcedResidual{B.x, B.v, B.F, B.sigma, P.scale.data(), B.nuis_scale.data()},
+          new ForcedResidual{B.x, B.v, B.F, B.sigma, P.scale.data(), B.nuis_scale.data(), B.w},
           static_cast<int>(B.n()));
     }
-    pb.AddResidualBlock(cf, make_loss(loss), theta, nuis[b].data());
+    pb.AddResidualBlock(cf, nullptr, theta, nuis[b].data());
   }
 }
 
@@ -259,7 +302,7 @@ void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vec
 RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt) {
   ceres::Problem::Options po;
   ceres::Problem pb(po);
-  add_residuals(pb, P, out.theta.data(), out.nuis, opt.loss);
+  add_residuals(pb, P, out.theta.data(), out.nuis);
   std::vector<int> const_phys;
   for (int i = 0; i < 4; ++i) {
     if (P.fixed[i]) const_phys.push_back(i);
@@ -396,6 +439,112 @@ std::vector<std::array<double, 4>> start_design(const std::array<double, 4>& s, 
   return out;
 }
 
+// Radical inverse of i in `base`: the Halton sequence, a deterministic space-filling design.
+double halton(int i, int base) {
+  double f = 1, r = 0;
+  for (; i > 0; i /= base) f /= base, r += f * (i % base);
+  return r;
+}
+
+// A coarse global design over the physical ranges, for when the physics start's basin is the
+// wrong one: with K = k + k1 from the start (the stick frequency, which the final oscillation
+// fixes well), k / K log-uniform in [0.03, 0.7], the breakout displacement T0 / k1 in
+// [0.1, 10] mm and the damping ratio c / (2 sqrt(K m)) in [0.003, 0.3], on Halton points.
+std::vector<std::array<double, 4>> global_design(const std::array<double, 4>& s, double mass, int n) {
+  const double K = s[0] + s[1], c_crit = 2 * std::sqrt(K * mass);
+  auto logu = [](double u, double lo, double hi) { return lo * std::pow(hi / lo, u); };
+  std::vector<std::array<double, 4>> out;
+  for (int i = 1; i <= n; ++i) {
+    const double k = K * logu(halton(i, 2), 0.03, 0.7), k1 = K - k;
+    out.push_back({k, k1, k1 * logu(halton(i, 3), 1e-4, 1e-2), c_crit * logu(halton(i, 5), 0.003, 0.3)});
+  }
+  return out;
+}
+
+// The residuals of a run in noise sigmas, all blocks in order.
+std::vector<double> residuals_at(const Problem& P, const RunOutput& run) {
+  std::array<double, 4> theta = run.theta;
+  std::vector<std::vector<double>> nuis = run.nuis;
+  ceres::Problem pb;
+  add_residuals(pb, P, theta.data(), nuis);
+  std::vector<double> res;
+  double cost = 0;
+  if (!pb.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &res, nullptr, nullptr))
+    throw NumericalError("fit: evaluating the residuals failed");
+  return res;
+}
+
+// Robust residual scale over the noise level (1.4826 MAD of the residuals in sigmas) where the
+// decay is (release to two stick periods after the last slip; saturated samples out): what
+// the bulk of the residuals does there, so that a few outliers do not make a good fit look far
+// off and a long still tail does not make a wrong basin look good.
+double robust_over_noise(const Problem& P, const RunOutput& run) {
+  const std::vector<double> r = residuals_at(P, run);
+  std::vector<double> a;
+  size_t k = 0;
+  for (const Block& B : P.blocks)
+    for (size_t i = 0; i < B.n(); ++i, ++k)
+      if ((B.kind != TestKind::decay || B.t[i] <= B.active_end) && (B.w.empty() || B.w[i] > 0)) a.push_back(std::abs(r[k]));
+  return 1.4826 * median(a);
+}
+
+// Samples whose residual exceeds 6 noise sigmas (p ~ 2e-9 each for Gaussian noise): isolated
+// outliers or bursts (flagged samples at most 2 apart), named with their times.
+std::optional<std::string> outlier_warning(const Block& B, const std::vector<double>& r, const std::string& loss) {
+  std::vector<std::pair<size_t, size_t>> bursts;  // first, last sample
+  for (size_t i = 0; i < r.size(); ++i) {
+    if (!(std::abs(r[i]) > 6 * B.sigma)) continue;
+    if (!bursts.empty() && i <= bursts.back().second + 2) bursts.back().second = i;
+    else bursts.push_back({i, i});
+  }
+  if (bursts.empty()) return std::nullopt;
+  size_t samples = 0;
+  std::string times;
+  for (size_t k = 0; k < bursts.size(); ++k) {
+    samples += bursts[k].second - bursts[k].first + 1;
+    if (k < 12) {
+      char b[48];
+      std::snprintf(b, sizeof b, "%s%.3f", k ? ", " : "", B.kind == TestKind::decay ? B.t[bursts[k].first] : static_cast<double>(bursts[k].first));
+      times += b;
+    }
+  }
+  if (bursts.size() > 12) times += ", ...";
+  std::string msg = std::to_string(bursts.size()) + " outlier burst(s) (" + std::to_string(samples) +
+                    " samples beyond 6 noise sigma) at " + (B.kind == TestKind::decay ? "t = " + times + " s" : "samples " + times);
+  msg += loss == "none" ? ": they pull the estimate and inflate the standard errors; refit with --loss huber:3"
+                        : ": down-weighted by the robust loss (" + loss + ")";
+  return msg;
+}
+
+// A robust loss by iteratively reweighted least squares: sample weights w = psi(r) / r from the
+// plain residuals (noise sigmas) at the current values, the fit re-solved from there, until no
+// weight moves by more than 1e-4 (at most 30 rounds); the result is the M-estimate.
+RunOutput robust_refit(const Problem& base, RunOutput run, const FitOptions& opt, const RobustLoss& L) {
+  Problem weighted = base;
+  for (int it = 0; it < 30; ++it) {
+    const std::vector<double> r = residuals_at(base, run);
+    double change = 0;
+    size_t k = 0;
+    for (size_t b = 0; b < weighted.blocks.size(); ++b) {
+      Block& B = weighted.blocks[b];
+      const std::vector<double>& f = base.blocks[b].w;
+      const std::vector<double> old = B.w;
+      B.w.assign(B.n(), 1.0);
+      for (size_t i = 0; i < B.n(); ++i, ++k) {
+        B.w[i] = (f.empty() ? 1.0 : f[i]) * std::sqrt(L.weight(r[k]));
+        change = std::max(change, std::abs(B.w[i] - (old.empty() ? 1.0 : old[i])));
+      }
+    }
+    if (change < 1e-4) break;
+    run = solve_from(weighted, run, opt);
+  }
+  return run;
+}
+
+// A residual this far above the noise is not a fit: the search widens, and if it stays, the
+// result is reported as not converged.
+constexpr double kFarAboveNoise = 2.0;
+
 struct Setup {
   Problem P;
   std::array<double, 4> start{};  // SI
@@ -453,8 +602,8 @@ Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt
 
 // Multi-start on all cores; each start is deterministic, so the result does not depend on
 // the thread count (ties go to the lower start index).
-std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>& start, const FitOptions& opt) {
-  auto design = start_design(start, std::max(opt.starts, 1));
+std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>& start, const FitOptions& opt,
+                                  std::vector<std::array<double, 4>> design) {
   for (auto& d : design)
     for (int i = 0; i < 4; ++i) {
       if (P.fixed[i]) d[i] = start[i];
@@ -523,7 +672,7 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
   std::array<double, 4> theta = B.theta;
   std::vector<std::vector<double>> nuis = B.nuis;
   ceres::Problem pb;
-  add_residuals(pb, P, theta.data(), nuis, opt.loss);
+  add_residuals(pb, P, theta.data(), nuis);
   std::vector<double*> blocks{theta.data()};
   for (auto& n : nuis) blocks.push_back(n.data());
   ceres::Problem::EvaluateOptions eo;
@@ -552,8 +701,14 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
   for (size_t b = 0; b < P.blocks.size(); ++b)
     for (size_t j = 0; j < nuis[b].size(); ++j) values.push_back(nuis[b][j] * P.blocks[b].nuis_scale[j]);
 
+  // With a robust loss the covariance is Huber's sandwich A^+ B A^+ (A = sum psi'(r) J^T J,
+  // B = sum psi(r)^2 J^T J, r in noise sigmas): the outliers' rows count with their weight.
+  std::vector<double> dpsi, psi2;
+  if (const RobustLoss L = parse_loss(opt.loss); L.kind != RobustLoss::none)
+    for (double r : res) dpsi.push_back(L.psi_prime(r)), psi2.push_back(L.psi(r) * L.psi(r));
   const Uncertainty U = analyse_uncertainty(J, Eigen::Map<const Eigen::VectorXd>(res.data(), static_cast<long>(res.size())),
-                                            scales, fixed, values);
+                                            scales, fixed, values, dpsi.empty() ? nullptr : &dpsi,
+                                            psi2.empty() ? nullptr : &psi2);
   R.gradient_norm = 0;
   for (size_t i = 0; i < grad.size(); ++i)
     if (!fixed[i]) R.gradient_norm = std::max(R.gradient_norm, std::abs(grad[i]));
@@ -621,9 +776,18 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
     std::vector<double> r(res.begin() + static_cast<long>(row), res.begin() + static_cast<long>(row + n));
     row += n;
     for (double& v : r) v *= Bk.sigma;  // back to the data unit
+    if (auto w = outlier_warning(Bk, r, opt.loss)) R.warnings.push_back(Bk.name + ": " + *w);
+    std::vector<double> t_used = Bk.kind == TestKind::decay ? Bk.t : std::vector<double>{};
+    if (!Bk.w.empty()) {
+      // Saturated samples are no residuals: out of the RMS, the counts and the tests.
+      std::vector<double> rk, tk;
+      for (size_t i = 0; i < r.size(); ++i)
+        if (Bk.w[i] > 0) rk.push_back(r[i]), tk.push_back(t_used.empty() ? 0.0 : t_used[i]);
+      r = std::move(rk);
+      if (!t_used.empty()) t_used = std::move(tk);
+    }
     const ActiveWindow aw = active_window(P, values, b);
-    TestDiagnostics d = residual_diagnostics(r, Bk.kind == TestKind::decay ? Bk.t : std::vector<double>{}, Bk.sigma,
-                                             aw.lo, aw.hi, aw.block);
+    TestDiagnostics d = residual_diagnostics(r, t_used, Bk.sigma, aw.lo, aw.hi, aw.block);
     d.test = Bk.name;
     if (Bk.kind == TestKind::decay) {
       d.noise_source = Bk.noise.source;
@@ -631,11 +795,11 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
       if (Bk.noise.hold) d.noise_hold = Bk.noise.hold->sigma;
       if (Bk.noise.final_oscillation) d.noise_final = Bk.noise.final_oscillation->sigma;
       if (Bk.noise.sigma == Bk.sigma)  // not re-estimated on block means
-        if (auto w = check_against_residual(Bk.noise, d.residual_rms, n)) R.warnings.push_back(Bk.name + ": " + *w);
+        if (auto w = check_against_residual(Bk.noise, d.residual_rms, r.size())) R.warnings.push_back(Bk.name + ": " + *w);
     }
     for (double v : r) ss += v * v;
-    ssn += Bk.sigma * Bk.sigma * static_cast<double>(n);
-    ntot += n;
+    ssn += Bk.sigma * Bk.sigma * static_cast<double>(r.size());
+    ntot += r.size();
     if (d.systematic_misfit)
       R.warnings.push_back(Bk.name + ": model mismatch: residuals are systematic (runs test z = " +
                            std::to_string(d.runs_z) + ", low-frequency excess z = " + std::to_string(d.lowfreq_z) +
@@ -753,9 +917,40 @@ void profile_intervals(const Problem& P, const RunOutput& best, const FitOptions
 FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt) {
   const auto t_begin = std::chrono::steady_clock::now();
   const Setup S = setup_problem(tests, opt);
-  const std::vector<RunOutput> runs = run_starts(S.P, S.start, opt);
-  const size_t best = best_run(runs);
+  std::vector<RunOutput> runs = run_starts(S.P, S.start, opt, start_design(S.start, std::max(opt.starts, 1)));
+  size_t best = best_run(runs);
+  const double first = robust_over_noise(S.P, runs[best]);
+  const bool decays = tests[0].kind == TestKind::decay;
+  std::string widened;
+  if (decays && first > kFarAboveNoise && !opt.fix.size()) {
+    auto more = run_starts(S.P, S.start, opt, global_design(S.start, tests[0].mass, 24));
+    for (auto& r : more) runs.push_back(std::move(r));
+    best = best_run(runs);
+    char b[200];
+    std::snprintf(b, sizeof b, "the physics start's best residual was %.3g x the noise: the search widened to a 24-point "
+                  "global design over the physical ranges; best now %.3g x the noise", first, robust_over_noise(S.P, runs[best]));
+    widened = b;
+  }
+  // The iteration limit is no verdict on a start that was still descending: one continuation.
+  if (!runs[best].outcome.converged && runs[best].outcome.termination.rfind("NO_CONVERGENCE", 0) == 0) {
+    RunOutput more = solve_from(S.P, runs[best], opt);
+    more.outcome.start = runs[best].outcome.start;
+    more.outcome.iterations += runs[best].outcome.iterations;
+    runs[best] = std::move(more);
+  }
+  if (const RobustLoss L = parse_loss(opt.loss); L.kind != RobustLoss::none) runs[best] = robust_refit(S.P, runs[best], opt, L);
   FitResult R = assemble(S.P, tests, runs, best, opt);
+  if (!widened.empty()) R.warnings.insert(R.warnings.begin(), widened);
+  if (const double q = robust_over_noise(S.P, runs[best]); decays && q > kFarAboveNoise && opt.fix.size() < 4) {
+    char b[300];
+    std::snprintf(b, sizeof b, "residuals %.3g x the noise level (robust scale, 1.4826 MAD): the optimiser did not reach the data (a start outside "
+                  "the basin, a record the model cannot describe, or a wrong noise level); no result is reported as fitted", q);
+    R.converged = false;
+    R.termination = b;
+    if (std::any_of(R.warnings.begin(), R.warnings.end(), [](const std::string& w) { return w.find("outlier burst") != std::string::npos; }))
+      R.termination += "; the record has outlier bursts (see the warnings): --loss huber:3 may reach it";
+    R.warnings.insert(R.warnings.begin(), std::string("not converged: ") + b);
+  }
   if (opt.profile) profile_intervals(S.P, runs[best], opt, R);
   R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return R;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "common/error.hpp"
 #include "fit/noise.hpp"
@@ -32,6 +33,22 @@ size_t first_index_before(const std::vector<double>& t, double when) {
 // for good (beyond 6 sigma and still moving away 5 samples later). Sub-sample accuracy comes
 // from the fit itself (release time is a nuisance parameter); here a parabola through the first
 // samples after departure, x = hold - a/2 (t - t_r)^2, gives the start value.
+std::vector<bool> saturated_samples(std::span<const double> x, double noise, double quantum) {
+  std::vector<bool> out(x.size(), false);
+  if (x.size() < 3 || !(noise > quantum)) return out;
+  const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
+  for (const double level : {*lo, *hi}) {
+    for (size_t i = 0; i < x.size();) {
+      size_t j = i;
+      while (j < x.size() && x[j] == level) ++j;
+      if (j - i >= 3)
+        for (size_t k = i; k < j; ++k) out[k] = true;
+      i = j > i ? j : i + 1;
+    }
+  }
+  return out;
+}
+
 PreparedDecay prepare_decay(const Measurement& m) {
   if (m.kind != TestKind::decay) throw Error(Location{m.csv_path.string()}, "not a decay test");
   PreparedDecay p;
@@ -39,6 +56,23 @@ PreparedDecay prepare_decay(const Measurement& m) {
   p.mass = m.mass;
   const size_t N = m.x.size();
   const double sigma_all = noise_sigma_second_differences(m.x);
+  const double quantum = detect_quantum(m.x);
+  // Saturation first: a clipped hold carries neither the hold level nor the noise.
+  std::vector<bool> clip = saturated_samples(m.x, std::max(sigma_all, sigma_second_differences(m.x).sigma), quantum);
+  for (bool c : clip) p.clipped_samples += c ? 1 : 0;
+  if (p.clipped_samples > 0) {
+    double first = -1, last = 0;
+    for (size_t i = 0; i < N; ++i)
+      if (clip[i]) last = m.t[i], first = first < 0 ? m.t[i] : first;
+    char b[300];
+    std::snprintf(b, sizeof b, "sensor saturation: %zu samples sit at the record's extreme value %.6g mm (between t = %.3f and %.3f s); "
+                  "they are left out of the residuals and of the hold", p.clipped_samples,
+                  m.x[static_cast<size_t>(std::find(clip.begin(), clip.end(), true) - clip.begin())] * 1e3, first, last);
+    p.warnings.push_back(b);
+    if (N - p.clipped_samples < N / 2)
+      throw Error(Location{m.csv_path.string()}, "sensor saturated on " + std::to_string(p.clipped_samples) + " of " +
+                                                     std::to_string(N) + " samples: too little of the decay is left to fit");
+  }
   // Hold level from the first samples, robustly.
   const size_t n0 = std::min<size_t>(N, 20);
   std::vector<double> head(m.x.begin(), m.x.begin() + n0);
@@ -59,7 +93,7 @@ PreparedDecay prepare_decay(const Measurement& m) {
     p.hold_level = level0;
     p.release_time = m.t.front();
     p.noise_sigma = sigma_all > 0 ? sigma_all : 1e-9;
-    p.t = m.t, p.x = m.x;
+    p.t = m.t, p.x = m.x, p.clipped = clip;
     p.warnings.push_back("no release found: the signal never leaves its initial level by more than 6 noise sigma");
     return p;
   }
@@ -71,8 +105,13 @@ PreparedDecay prepare_decay(const Measurement& m) {
   p.hold_level = mean(hold);
   // A first noise level from the hold (or the whole record) places the release; the final
   // estimate below adds the final oscillation once the release is known.
+  // Saturated samples are not noise: they leave the hold, and so does a hold they dominate.
+  std::vector<double> hold_free;
+  for (size_t i = 0; i < p.held_samples; ++i)
+    if (!clip[i]) hold_free.push_back(m.x[i]);
+  if (hold_free.size() < hold.size()) hold = hold_free;
   const SigmaEstimate s_hold = sigma_second_differences(hold);
-  p.noise_sigma = p.held_samples >= 20 && s_hold.sigma > 0 ? s_hold.sigma : sigma_all;
+  p.noise_sigma = hold.size() >= 20 && s_hold.sigma > 0 ? s_hold.sigma : sigma_all;
   if (p.held_samples < 20) p.warnings.push_back("held segment shorter than 20 samples: the hold gives no noise estimate");
   if (!(p.noise_sigma > 0)) p.noise_sigma = 1e-9;  // quantised noiseless data
   // Parabola x - hold = -a/2 (t - tr)^2 through the departure: sqrt|x - hold| is linear in t.
@@ -96,13 +135,16 @@ PreparedDecay prepare_decay(const Measurement& m) {
     }
   }
   p.release_time = tr;
-  DecayFeatures features;
+  DecayFeatures& features = p.features;
   try {
     features = decay_features(m.t, m.x, tr, p.noise_sigma);
   } catch (const Error& e) {
     p.warnings.push_back(std::string("final oscillation not used for the noise: ") + e.what());
   }
-  p.noise = estimate_noise(hold, features, detect_quantum(m.x));
+  p.active_end = features.stick_half_period > 0 ? std::max(features.last_slip_end(), tr) + 4 * features.stick_half_period
+                                                 : m.t.back();
+  // A clipped hold is no hold: the noise comes from the final oscillation alone.
+  p.noise = estimate_noise(hold, features, quantum);
   if (p.noise.sigma > 0) p.noise_sigma = std::max(p.noise.sigma, 1e-9);
   else p.noise.sigma = p.noise.white = p.noise_sigma, p.noise.source = "whole record (second differences)";
   for (const auto& w : p.noise.warnings) p.warnings.push_back(w);
@@ -110,6 +152,7 @@ PreparedDecay prepare_decay(const Measurement& m) {
   const size_t first = last_hold >= 10 ? last_hold - 10 : 0;
   p.t.assign(m.t.begin() + static_cast<long>(first), m.t.end());
   p.x.assign(m.x.begin() + static_cast<long>(first), m.x.end());
+  p.clipped.assign(clip.begin() + static_cast<long>(first), clip.end());
   return p;
 }
 

@@ -29,7 +29,18 @@ struct PreparedDecay {
   size_t held_samples = 0;    // samples before release in the recording
   bool released = true;       // false: no release found (flat or pure noise)
   std::vector<std::string> warnings;
+  // Sensor saturation: per sample of t/x, true where the sensor sat at the end of its range
+  // (left out of the residuals); the samples of the recording so flagged.
+  std::vector<bool> clipped;
+  size_t clipped_samples = 0;
+  DecayFeatures features;     // turning points, slipping half cycles, final oscillation
+  double active_end = 0;      // s: the last slip plus two stick periods (where the decay is)
 };
+
+// Runs of 3 or more equal samples at the record's maximum or minimum: a sensor at the end of its
+// range. Equal neighbours are improbable only where the noise dithers the recorder, so records
+// whose step is not below the noise are not tested (and nothing is flagged).
+std::vector<bool> saturated_samples(std::span<const double> x, double noise, double quantum);
 
 PreparedDecay prepare_decay(const Measurement& m);
 

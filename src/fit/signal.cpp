@@ -56,6 +56,22 @@ double mean(std::span<const double> y) {
   return y.empty() ? 0.0 : s / static_cast<double>(y.size());
 }
 
+std::vector<double> running_median(std::span<const double> y, int half) {
+  const long N = static_cast<long>(y.size());
+  std::vector<double> out(y.size()), w;
+  for (long i = 0; i < N; ++i) {
+    const long a = std::max(0L, i - half), b = std::min(N - 1, i + half);
+    w.assign(y.begin() + a, y.begin() + b + 1);
+    std::nth_element(w.begin(), w.begin() + static_cast<long>(w.size() / 2), w.end());
+    out[static_cast<size_t>(i)] = w[w.size() / 2];
+  }
+  return out;
+}
+
+std::vector<double> smooth_for_turning_points(std::span<const double> y, double h) {
+  return savitzky_golay(running_median(y, 3), 3, 2, 0, h);
+}
+
 double median(std::vector<double> y) {
   if (y.empty()) return 0.0;
   std::nth_element(y.begin(), y.begin() + y.size() / 2, y.end());

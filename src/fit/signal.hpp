@@ -18,6 +18,14 @@ double savitzky_golay_noise_gain(int half, int order, int deriv);
 // second differences (which remove offset and slope): sigma = 1.4826 MAD / sqrt(6).
 double noise_sigma_second_differences(std::span<const double> y);
 
+// Running median over 2*half+1 samples (shrinking at the ends): removes isolated outliers and
+// bursts of up to `half` samples while keeping turning points.
+std::vector<double> running_median(std::span<const double> y, int half);
+
+// Smoothed copy for turning-point search: running median (outliers out), then a quadratic
+// Savitzky-Golay over 7 samples (noise down).
+std::vector<double> smooth_for_turning_points(std::span<const double> y, double h);
+
 double mean(std::span<const double> y);
 double median(std::vector<double> y);
 

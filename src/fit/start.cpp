@@ -30,7 +30,7 @@ DecayStart decay_start(const PreparedDecay& p) {
     return s;
   }
   const double h = t.size() > 1 ? (t.back() - t.front()) / static_cast<double>(t.size() - 1) : 1.0;
-  const auto xs = savitzky_golay(x, 3, 2, 0, h);
+  const auto xs = smooth_for_turning_points(x, h);
   const auto tp = turning_points(xs, std::max(10 * p.noise_sigma, 1e-7));
   std::vector<double> T{0.0}, X{p.hold_level};
   for (size_t i : tp) T.push_back(t[i]), X.push_back(xs[i]);
@@ -53,19 +53,28 @@ DecayStart decay_start(const PreparedDecay& p) {
   std::vector<double> alphas;
   for (size_t j = n >= 6 ? n - 5 : 1; j + 1 < n; ++j)
     if (P[j] > 0 && P[j + 1] > 0 && P[j + 1] < P[j]) alphas.push_back(-std::log(P[j + 1] / P[j]) / half[j + 1]);
-  const double c_crit = 2 * std::sqrt(K_stick * m);
-  double c = alphas.empty() ? 0.01 * c_crit : 2 * m * median(alphas);
+  double K_stick_used = K_stick;
+  double c = alphas.empty() ? -1.0 : 2 * m * median(alphas);
+  // The final oscillation's damped-harmonic fit (preprocessing) knows the stick frequency and
+  // decay from all of the tail, not three half periods: (k + k1) / m = w^2 + d^2, c = 2 m d.
+  if (p.features.has_final && p.features.final.oscillates) {
+    const auto& F = p.features.final;
+    K_stick_used = m * (F.omega * F.omega + F.decay * F.decay);
+    c = 2 * m * F.decay;
+  }
+  const double c_crit = 2 * std::sqrt(K_stick_used * m);
+  if (c < 0) c = 0.01 * c_crit;
   s.c = std::clamp(c, 1e-3 * c_crit, 0.5 * c_crit);
-  s.slips = K_stick > 1.3 * K_first;
+  s.slips = K_stick_used > 1.3 * K_first;
   if (!s.slips) {
     // Stick only: k + k1 is all the record shows. Split it arbitrarily (it is not identifiable)
     // and put the slider limit well above the largest branch force.
-    s.k = 0.2 * K_stick, s.k1 = 0.8 * K_stick;
+    s.k = 0.2 * K_stick_used, s.k1 = 0.8 * K_stick_used;
     s.T0 = 2.0 * s.k1 * std::max(s.amplitude, 10 * p.noise_sigma);
     return s;
   }
   s.k = K_first;
-  s.k1 = std::max(K_stick - K_first, 0.5 * K_first);
+  s.k1 = std::max(K_stick_used - K_first, 0.5 * K_first);
   const double drop = n >= 2 ? std::max(P[0] - P[1], 0.0) : 0.0;
   // The drop also contains viscous losses; the slip limit carries the rest.
   s.T0 = std::max(0.25 * s.k * drop, 0.02 * s.k * s.amplitude);

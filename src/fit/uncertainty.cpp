@@ -7,7 +7,8 @@ namespace uicfit::fit {
 
 Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
                                 const std::vector<double>& scales, const std::vector<bool>& fixed,
-                                const std::vector<double>& values) {
+                                const std::vector<double>& values, const std::vector<double>* psi_prime,
+                                const std::vector<double>* psi_sq) {
   const long P = J.cols(), N = J.rows();
   std::vector<long> free;
   for (long j = 0; j < P; ++j)
@@ -28,7 +29,16 @@ Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd&
   U.rank = rank;
   const double dof = std::max<double>(1.0, static_cast<double>(N - rank));
   U.residual_variance = r.squaredNorm() / dof;
-  const Eigen::MatrixXd Cf = U.residual_variance * Vr * sinv2.asDiagonal() * Vr.transpose();
+  Eigen::MatrixXd Cf = U.residual_variance * Vr * sinv2.asDiagonal() * Vr.transpose();
+  if (psi_prime && psi_sq) {
+    // In the identifiable subspace: Cov = Vr A_r^-1 B_r A_r^-1 Vr^T.
+    const Eigen::MatrixXd JV = Jf * Vr;
+    const Eigen::Map<const Eigen::VectorXd> a(psi_prime->data(), N), b(psi_sq->data(), N);
+    const Eigen::MatrixXd A = JV.transpose() * a.asDiagonal() * JV;
+    const Eigen::MatrixXd B = JV.transpose() * b.asDiagonal() * JV * (static_cast<double>(N) / dof);
+    const Eigen::MatrixXd Ainv = A.completeOrthogonalDecomposition().pseudoInverse();
+    Cf = Vr * Ainv * B * Ainv * Vr.transpose();
+  }
   // Back to SI: Cov(p) = D Cov(theta) D.
   U.covariance = Eigen::MatrixXd::Zero(P, P);
   U.std_error.assign(P, std::numeric_limits<double>::quiet_NaN());

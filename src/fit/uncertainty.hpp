@@ -25,9 +25,12 @@ struct Uncertainty {
   std::vector<Combination> combinations;  // of the four link parameters
 };
 
+// psi_prime, psi_sq (per residual, both or neither): the sandwich A^+ B A^+ of an M-estimate
+// with A = J^T diag(psi') J and B = J^T diag(psi^2) J N / (N - rank), in place of s^2 (J^T J)^+.
 Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J_scaled, const Eigen::VectorXd& residuals,
                                 const std::vector<double>& scales, const std::vector<bool>& fixed,
-                                const std::vector<double>& values);
+                                const std::vector<double>& values, const std::vector<double>* psi_prime = nullptr,
+                                const std::vector<double>* psi_sq = nullptr);
 
 // Residual checks for systematic misfit.
 // - Over the whole record: Wald-Wolfowitz runs test on the signs (white: z ~ N(0,1), a missed

@@ -204,7 +204,9 @@ Measurement read_measurement(const fs::path& path) {
   if (path.extension() == ".toml") csv.replace_extension(".csv");
   else toml.replace_extension(".toml");
   if (!fs::exists(toml))
-    throw Error(Location{toml.string()}, "missing sidecar: every NAME.csv needs NAME.toml beside it");
+    throw Error(Location{toml.string()}, "missing sidecar: every NAME.csv needs NAME.toml beside it; write a template with "
+                                         "'uicfit sidecar " + csv.string() + " --kind decay|forced --direction lateral|longitudinal "
+                                         "--mass KG' and check it");
   if (!fs::exists(csv))
     throw Error(Location{csv.string()}, "missing data file: the sidecar's NAME.csv is not there");
   const Sidecar sc = read_sidecar(toml);

@@ -136,3 +136,40 @@ TEST(Cli, CompareJsonHasBandsAndVerdicts) {
 }
 }  // namespace
 }  // namespace uicfit
+
+namespace uicfit {
+namespace {
+// Every bundled CSV without its sidecar: the missing-sidecar error names the command; the
+// template it writes, with the kind, direction and mass of the bundled sidecar, reads back to
+// the same recording (samples, duration, ranges) as the bundled sidecar gives; a second call
+// does not overwrite it.
+TEST(Cli, SidecarTemplateRoundTripsTheBundledRecordings) {
+  const fs::path dir = test::scratch_dir("cli-sidecar");
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(kMeas)) {
+    if (e.path().extension() != ".csv") continue;
+    const fs::path csv = dir / e.path().filename();
+    fs::copy_file(e.path(), csv, fs::copy_options::overwrite_existing);
+    const auto miss = test::uicfit("inspect " + csv.string());
+    EXPECT_NE(miss.status, 0);
+    EXPECT_NE(miss.out.find("uicfit sidecar"), std::string::npos) << miss.out;
+    const auto ref = nlohmann::json::parse(test::uicfit("inspect --json " + e.path().string()).out)[0];
+    const auto w = test::uicfit("sidecar " + csv.string() + " --kind " + ref["kind"].get<std::string>() + " --direction " +
+                                ref["direction"].get<std::string>() + " --mass " + std::to_string(ref["mass_kg"].get<double>()));
+    ASSERT_EQ(w.status, 0) << w.out;
+    const auto got = nlohmann::json::parse(test::uicfit("inspect --json " + csv.string()).out)[0];
+    EXPECT_EQ(got["samples"], ref["samples"]) << csv;
+    EXPECT_NEAR(got["duration_s"].get<double>(), ref["duration_s"].get<double>(), 1e-9) << csv;
+    for (int k = 0; k < 2; ++k)
+      EXPECT_NEAR(got["displacement_mm"][k].get<double>(), ref["displacement_mm"][k].get<double>(), 1e-9) << csv;
+    if (ref.contains("force_kn"))
+      EXPECT_NEAR(got["force_kn"][1].get<double>(), ref["force_kn"][1].get<double>(), 1e-9) << csv;
+    const auto again = test::uicfit("sidecar " + csv.string() + " --kind decay --direction lateral --mass 1");
+    EXPECT_NE(again.status, 0);
+    EXPECT_NE(again.out.find("not overwritten"), std::string::npos) << again.out;
+    ++n;
+  }
+  EXPECT_EQ(n, 9);
+}
+}  // namespace
+}  // namespace uicfit
