@@ -92,7 +92,9 @@ void add_fit(CLI::App& app, Action& run) {
                   "oscillation) | none (data already in element coordinates)")
       ->check(CLI::IsMember({"fit", "final-mean", "none"}));
   sub->add_flag("--no-drift", c->no_drift, "do not fit a linear sensor drift [m/s]");
-  sub->add_option("--loss", c->loss, "robust loss: none | huber:DELTA | cauchy:DELTA (DELTA in noise sigmas)");
+  sub->add_option("--loss", c->loss,
+                  "robust loss: none | huber:DELTA | cauchy:DELTA (DELTA in noise sigmas; per sample by iteratively\n"
+                  "reweighted least squares, standard errors from Huber's sandwich; the reported RMS is the plain one)");
   sub->add_option("--fix", c->fix, "fix a parameter, NAME=VALUE in SI, e.g. c=0 (repeatable)");
   sub->add_option("--bound", c->bound, "bound a parameter, NAME=LO:HI in SI, e.g. T0=1000:5000 (repeatable)");
   sub->add_option("--start", c->start, "override a start value, NAME=VALUE in SI, e.g. k=2e5 (repeatable)");

@@ -562,6 +562,9 @@ Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt
                   to_string(tests[0].kind) + "): join tests of one kind");
   }
   validate_loss(opt.loss);
+  if (opt.profile && opt.loss != "none")
+    throw Error("--intervals profile is the plain least-squares likelihood's; with --loss " + opt.loss +
+                " use the Wald intervals (Huber's sandwich covariance)");
   Setup S;
   Problem& P = S.P;
   std::array<double, 4>& start = S.start;
