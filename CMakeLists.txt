@@ -48,7 +48,7 @@ endif()
 
 file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
      src/common/*.cpp src/friction/*.cpp src/solve/*.cpp src/io/*.cpp
-     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp)
+     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp src/study/*.cpp)
 add_library(uicfit_core STATIC ${UICFIT_LIB_SOURCES})
 add_library(uicfit::uicfit ALIAS uicfit_core)
 set_target_properties(uicfit_core PROPERTIES EXPORT_NAME uicfit OUTPUT_NAME uicfit)
@@ -68,6 +68,14 @@ set_target_properties(uicfit_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # li
 file(GLOB UICFIT_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(uicfit ${UICFIT_CLI_SOURCES})
 target_link_libraries(uicfit PRIVATE uicfit_core CLI11::CLI11 uicfit_warnings)
+# Studies beyond one machine: the same binary under mpirun spreads samples over ranks. MPI is
+# linked into the command only (the library and the Python module stay MPI-free).
+option(UICFIT_MPI "build the MPI engine of 'uicfit study' (Open MPI)" ON)
+if(UICFIT_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(uicfit PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(uicfit PRIVATE UICFIT_HAVE_MPI=1)
+endif()
 
 # The C++ package: cmake --install puts the library, the headers, the uicfit command and
 # uicfitConfig.cmake into the prefix; find_package(uicfit 0.1) then gives uicfit::uicfit.

@@ -11,8 +11,9 @@ struct Run {
   std::string out;  // stdout and stderr together
 };
 
-inline Run uicfit(const std::string& args) {
-  const std::string cmd = std::string(UICFIT_BINARY) + " " + args + " 2>&1";
+// Any command line (stdout and stderr together).
+inline Run uicfit_cmd(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   Run r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -22,5 +23,7 @@ inline Run uicfit(const std::string& args) {
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
+
+inline Run uicfit(const std::string& args) { return uicfit_cmd(std::string(UICFIT_BINARY) + " " + args); }
 
 }  // namespace uicfit::test

@@ -245,6 +245,12 @@ CriticalSpeedResult critical_speed(const FreightWagon& w, const RunSettings& bas
     if (R.ramp_hunting_at_start && last_hunting_V > 0 && died) R.ramp_critical_kmh = last_hunting_V;
     say("speed ramp done");
   }
+  if (!c.run_steps) {
+    R.verdict = R.ramp_critical_kmh ? "the ramp's hunting dies out at " + format_double(*R.ramp_critical_kmh) + " km/h"
+                                    : (R.ramp_hunting_at_start ? "hunting persists down to " + format_double(c.to_kmh) + " km/h on the ramp"
+                                                               : "no hunting at " + format_double(c.from_kmh) + " km/h on the ramp");
+    return R;
+  }
   // 2. Speed steps: the branch from above continues each step from the end of the one above;
   // the branch from a small disturbance starts afresh at every speed (independent: threaded).
   const auto speeds = speeds_between(c.from_kmh, c.to_kmh, c.step_kmh);

@@ -86,6 +86,7 @@ struct CriticalSpeedSettings {
   double threshold = 3e-4;                 // m, amplitude counted as hunting
   double rate = 100.0;                     // Hz, samples of each run
   int threads = 1;
+  bool run_steps = true;                   // false: the ramp only (studies that need one number fast)
 };
 
 struct BifurcationPoint {

@@ -1,0 +1,149 @@
+#include "report/study_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "common/param_spec.hpp"
+#include "io/text_file.hpp"
+#include "report/fit_report.hpp"
+#include "report/gnuplot.hpp"
+
+namespace uicfit::report {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string cell(double v) { return std::isfinite(v) ? format_double(v) : ""; }
+
+std::string results_csv(const study::Study& s, const std::vector<study::SampleResult>& rs) {
+  const auto in = s.input_names(), out = s.output_names();
+  std::string csv = "index";
+  for (const auto& n : in) csv += "," + n;
+  for (const auto& n : out) csv += "," + n;
+  csv += ",status,message\n";
+  for (const auto& r : rs) {
+    csv += std::to_string(r.index);
+    for (size_t k = 0; k < in.size(); ++k) csv += "," + (k < r.inputs.size() ? cell(r.inputs[k]) : std::string());
+    for (const auto& n : out) csv += "," + (r.outputs.count(n) ? cell(r.outputs.at(n)) : std::string());
+    std::string msg = r.message;
+    std::replace(msg.begin(), msg.end(), '"', '\'');
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    csv += std::string(",") + (r.ok ? "ok" : "failed") + ",\"" + msg + "\"\n";
+  }
+  return csv;
+}
+
+// Histogram (boxes, Freedman-Diaconis-like count of bins) and ECDF of one output.
+Figure output_figure(const std::string& name, const std::vector<double>& v, const std::string& label) {
+  Figure f{"study-" + name, label, {}, 960, 640};
+  std::vector<double> s = v;
+  std::sort(s.begin(), s.end());
+  const double lo = s.front(), hi = s.back();
+  const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(s.size()))), 4, 30);
+  const double w = hi > lo ? (hi - lo) / bins : 1.0;
+  Series h{"samples per bin", {}, {}, {}, "boxes fill solid 0.4", 0};
+  for (int b = 0; b < bins; ++b) {
+    const double a = lo + b * w;
+    h.x.push_back(a + 0.5 * w);
+    h.y.push_back(static_cast<double>(std::count_if(s.begin(), s.end(), [&](double x) {
+      return x >= a && (b == bins - 1 ? x <= a + w : x < a + w);
+    })));
+  }
+  Panel p{"histogram", label, "samples", "", {h}, false, 1.0};
+  Series e{"empirical CDF", {}, {}, {}, "steps lw 1.5", 1};
+  for (size_t i = 0; i < s.size(); ++i) e.x.push_back(s[i]), e.y.push_back(static_cast<double>(i + 1) / static_cast<double>(s.size()));
+  Panel q{"empirical distribution", label, "fraction of samples", "", {e}, false, 1.0};
+  q.yrange = std::pair{0.0, 1.0};
+  q.key = "bottom right box opaque";
+  f.panels = {p, q};
+  return f;
+}
+
+std::string fig_html(const FigureFiles& f, const std::string& caption) {
+  if (!f.ok) return "<p class=bad>Figure not made: " + html_escape(f.error) + "</p>\n";
+  return "<figure><img src=\"figures/" + f.svg.filename().string() + "\"><figcaption>" + html_escape(caption) +
+         " (<a href=\"figures/" + f.png.filename().string() + "\">PNG</a>)</figcaption></figure>\n";
+}
+
+}  // namespace
+
+StudyPage write_study_results(const study::Study& s, const fs::path& out) {
+  const auto rs = study::read_samples(s, out);
+  const auto summary = study::summarise(s, rs);
+  io::write_file_atomic(out / "results.csv", results_csv(s, rs));
+  const auto in = s.input_names(), outs = s.output_names();
+  std::ostringstream o;
+  o << "<p><a href=\"../index.html\">&larr; index</a></p><h1>Study: " << html_escape(s.name) << "</h1>\n<p>base set <code>"
+    << html_escape(s.base.string()) << "</code>, " << rs.size() << " of " << s.samples << " samples finished, "
+    << summary["failed"].get<int>() << " failed, seed " << s.seed << ". Data: <a href=\"results.csv\">results.csv</a>, "
+    << "<a href=\"summary.json\">summary.json</a>.</p>\n";
+  if (summary.contains("probability_hunting_below_service") && summary["probability_hunting_below_service"].is_number())
+    o << "<p><b>Probability of hunting below the service speed (" << format_double(s.service_kmh)
+      << " km/h): " << format_double(std::round(1000 * summary["probability_hunting_below_service"].get<double>()) / 1000)
+      << "</b> (fraction of the finished samples whose critical speed lies below it).</p>\n";
+  o << "<h2>Inputs</h2><ul>";
+  for (const auto& i : s.inputs) {
+    if (i.kind == study::Input::fit) {
+      o << "<li>from the fit <code>" << html_escape(i.source) << "</code>: ";
+      for (const auto& n : i.names) o << "<code>" << html_escape(n) << "</code> ";
+      o << "jointly normal with the fit's covariance, truncated to the declared bounds</li>";
+    } else {
+      const char* kinds[] = {"fit", "uniform", "normal", "grid"};
+      o << "<li><code>" << html_escape(i.parameter) << "</code>: " << kinds[i.kind] << "</li>";
+    }
+  }
+  o << "</ul>\n<h2>Outputs</h2>\n<table><tr><th class=l>output</th><th>n</th><th>mean</th><th>sd</th><th>5 %</th><th>50 %</th><th>95 %</th>"
+       "<th class=l>strongest rank correlation</th></tr>\n";
+  struct Pair {
+    double rho;
+    size_t in, out;
+  };
+  std::vector<Pair> pairs;
+  auto num = [](const nlohmann::json& v) { return v.is_number() ? format_double(std::round(v.get<double>() * 1e4) / 1e4) : std::string("&ndash;"); };
+  for (size_t k = 0; k < outs.size(); ++k) {
+    const auto& e = summary["outputs"][outs[k]];
+    double best = 0;
+    std::string best_in = "&ndash;";
+    for (size_t j = 0; j < in.size(); ++j) {
+      const auto& r = e["rank_correlation"][in[j]];
+      if (!r.is_number()) continue;
+      pairs.push_back({r.get<double>(), j, k});
+      if (std::abs(r.get<double>()) > std::abs(best)) best = r.get<double>(), best_in = html_escape(in[j]) + " (" + num(r) + ")";
+    }
+    o << "<tr><td class=l>" << html_escape(outs[k]) << "</td><td>" << e["n"].get<int>() << "</td><td>" << num(e["mean"]) << "</td><td>"
+      << num(e["sd"]) << "</td><td>" << num(e["q05"]) << "</td><td>" << num(e["q50"]) << "</td><td>" << num(e["q95"])
+      << "</td><td class=l>" << best_in << "</td></tr>\n";
+  }
+  o << "</table>\n";
+  if (summary["failed"].get<int>() > 0) {
+    o << "<h2>Failed samples</h2><ul>";
+    for (const auto& f : summary["failures"]) o << "<li>" << f["index"].get<int>() << ": " << html_escape(f["message"].get<std::string>()) << "</li>";
+    o << "</ul>\n";
+  }
+  const fs::path figs = out / "figures";
+  for (size_t k = 0; k < outs.size(); ++k) {
+    std::vector<double> v;
+    for (const auto& r : rs)
+      if (r.ok && r.outputs.count(outs[k])) v.push_back(r.outputs.at(outs[k]));
+    if (v.size() < 2 || outs[k] == "hunting_below_service") continue;
+    o << fig_html(render(output_figure(outs[k], v, outs[k]), figs), outs[k] + ": histogram and empirical distribution");
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return std::abs(a.rho) > std::abs(b.rho); });
+  for (size_t p = 0; p < std::min<size_t>(4, pairs.size()); ++p) {
+    const auto& P = pairs[p];
+    Series sc{"samples", {}, {}, {}, "points pt 7 ps 0.6", 0};
+    for (const auto& r : rs)
+      if (r.ok && r.outputs.count(outs[P.out])) sc.x.push_back(r.inputs[P.in]), sc.y.push_back(r.outputs.at(outs[P.out]));
+    Figure f{"study-scatter-" + std::to_string(p), outs[P.out] + " against " + in[P.in], {}, 900, 560};
+    f.panels = {Panel{"Spearman rank correlation " + format_double(std::round(P.rho * 1000) / 1000), in[P.in], outs[P.out], "", {sc}, false, 1.0}};
+    o << fig_html(render(f, figs), outs[P.out] + " against " + in[P.in] + " (one of the strongest input-output pairs)");
+  }
+  nlohmann::json js = summary;
+  js["page_title"] = "Study: " + s.name;
+  io::write_file_atomic(out / "summary.json", js.dump(2) + "\n");
+  io::write_file_atomic(out / "index.html", html_page("uicfit study: " + s.name, o.str()));
+  return {out / "index.html", summary};
+}
+
+}  // namespace uicfit::report

@@ -1,0 +1,116 @@
+#pragma once
+// Studies: many wagon runs of one base parameter set whose inputs vary, to carry a fit's
+// uncertainty (or a design sweep) to the critical speed and the running limits.
+//
+// A study file names the base set, the inputs and the outputs. Sample i's inputs come from
+// (seed, i) alone, so the results do not depend on how the samples are spread over threads or
+// MPI ranks; each finished sample is one JSON file written atomically, which is what makes a
+// killed study resumable. The engines (a thread pool here, MPI ranks in the CLI) only hand out
+// sample indices.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "io/param_file.hpp"
+
+namespace uicfit::study {
+
+// One varying input. From a fit: the identified link parameters drawn jointly from the fit's
+// covariance (a multivariate normal truncated to the parameters' declared bounds) into the
+// fit's slot (suspension.<direction>). Else one declared parameter, "section.key".
+struct Input {
+  enum Kind { fit, uniform, normal, grid } kind = uniform;
+  std::string parameter;                 // section.key (not for fit)
+  double a = 0, b = 0;                   // uniform: low, high; normal: mean, sd
+  std::vector<double> values;            // grid: sample i takes values[i % n]
+  // fit: names "section.key", estimates and the lower factor of the covariance.
+  std::vector<std::string> names;
+  std::vector<double> mean;
+  std::vector<std::vector<double>> factor;
+  std::vector<std::pair<double, double>> bounds;
+  std::string source;                    // the fit JSON
+};
+
+struct Outputs {
+  std::string critical_speed = "ramp";   // ramp | steps | both | none
+  double from_kmh = 140, to_kmh = 40, step_kmh = 20, decel_kmh_s = 2, settle_s = 5, step_duration_s = 8;
+  std::optional<double> nominal_kmh;     // the nominal-speed run (sum Y RMS against the limit, max Y/Q)
+  double nominal_duration_s = 20;
+  std::vector<double> limit_cycle_kmh;   // limit-cycle amplitude and frequency at these speeds
+  double limit_cycle_duration_s = 20;
+  double rate = 100;                     // Hz
+};
+
+struct Study {
+  std::string name;
+  std::filesystem::path file, base;
+  io::ParamFile base_file;
+  int samples = 0;
+  std::uint64_t seed = 1;
+  double service_kmh = 0;                // hunting below this counts (120 empty, 100 loaded, or given)
+  std::vector<Input> inputs;
+  Outputs outputs;
+  std::vector<std::string> input_names() const;   // columns, in order
+  std::vector<std::string> output_names() const;
+};
+
+// Reads and checks a study file; errors name the file, line and key, as for parameter files.
+Study read_study(const std::filesystem::path& path);
+
+// Sample i's input values (SI), in input_names() order: a function of (seed, i) only.
+std::vector<double> draw_inputs(const Study& s, int i);
+
+// Multivariate normal draw truncated to the bounds (redrawn until inside, at most 1000 tries).
+std::vector<double> draw_mvn(const std::vector<double>& mean, const std::vector<std::vector<double>>& factor,
+                             const std::vector<std::pair<double, double>>& bounds, std::mt19937_64& rng);
+
+struct SampleResult {
+  int index = 0;
+  std::vector<double> inputs;
+  std::map<std::string, double> outputs;  // missing: not computed (failed or not defined)
+  bool ok = true;
+  std::string message;
+  double seconds = 0;
+};
+
+// Runs sample i (never throws for a failing sample: it is recorded with its message).
+SampleResult run_sample(const Study& s, int i, const std::filesystem::path& cache);
+
+std::filesystem::path sample_path(const std::filesystem::path& out, int i);
+void write_sample(const std::filesystem::path& out, const SampleResult& r);  // atomic
+std::optional<SampleResult> read_sample(const std::filesystem::path& out, int i);
+
+// Builds the base set's contact table into the cache once, before workers start.
+void prepare_cache(const Study& s, const std::filesystem::path& cache);
+
+// The thread engine: samples not yet on disk (all of them without `resume`), `threads` at a
+// time, each written when done; progress(done, failed, total) after each. Returns how many
+// were computed (not skipped).
+int run_threads(const Study& s, const std::filesystem::path& out, int threads, bool resume,
+                const std::filesystem::path& cache, const std::function<void(int, int, int)>& progress);
+
+// The claim loop every engine shares: next() hands out indices (-1: none left); finished
+// samples on disk are skipped when resuming.
+int run_claimed(const Study& s, const std::filesystem::path& out, bool resume, const std::filesystem::path& cache,
+                const std::function<int()>& next, const std::function<void(const SampleResult&)>& done);
+
+// Statistics of the finished study: results.csv, summary.json, the report page and figures.
+struct OutputStats {
+  int n = 0;
+  double mean = 0, sd = 0, q05 = 0, q50 = 0, q95 = 0;
+};
+OutputStats output_stats(std::vector<double> v);
+// Spearman rank correlation (average ranks for ties); NaN with fewer than 3 pairs or no spread.
+double rank_correlation(const std::vector<double>& a, const std::vector<double>& b);
+
+nlohmann::json summarise(const Study& s, const std::vector<SampleResult>& rs);
+// The finished samples on disk, in index order (missing ones left out).
+std::vector<SampleResult> read_samples(const Study& s, const std::filesystem::path& out);
+
+}  // namespace uicfit::study

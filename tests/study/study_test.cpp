@@ -1,0 +1,196 @@
+// Studies: the sampler, the statistics, and the engines (threads, MPI ranks, kill and resume)
+// through the real command.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "cli_util.hpp"
+#include "study/study.hpp"
+#include "test_util.hpp"
+
+namespace uicfit {
+namespace {
+namespace fs = std::filesystem;
+
+// 2000 draws of a correlated 3-D normal far from its bounds: mean and covariance within their
+// sampling errors (mean: 4 standard errors; covariance entries: 4 standard errors of a sample
+// covariance, sqrt((S_aa S_bb + S_ab^2) / n)).
+TEST(Study, DrawsHaveTheFitsMeanAndCovariance) {
+  Eigen::Matrix3d C;
+  C << 4.0, 1.2, 0.2, 1.2, 1.0, 0.3, 0.2, 0.3, 0.25;  // correlations 0.6, 0.2, 0.6
+  Eigen::LLT<Eigen::Matrix3d> llt(C);
+  const Eigen::Matrix3d L = llt.matrixL();
+  std::vector<std::vector<double>> F(3, std::vector<double>(3));
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) F[a][b] = L(a, b);
+  const std::vector<double> mean{10, -2, 5};
+  const std::vector<std::pair<double, double>> bounds(3, {-1e9, 1e9});
+  std::mt19937_64 rng(42);
+  const int n = 2000;
+  Eigen::MatrixXd X(n, 3);
+  for (int i = 0; i < n; ++i) {
+    const auto v = study::draw_mvn(mean, F, bounds, rng);
+    for (int a = 0; a < 3; ++a) X(i, a) = v[a];
+  }
+  const Eigen::RowVector3d m = X.colwise().mean();
+  const Eigen::MatrixXd D = X.rowwise() - m;
+  const Eigen::Matrix3d S = D.transpose() * D / (n - 1);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(m(a), mean[a], 4 * std::sqrt(C(a, a) / n)) << a;
+    for (int b = 0; b < 3; ++b) EXPECT_NEAR(S(a, b), C(a, b), 4 * std::sqrt((C(a, a) * C(b, b) + C(a, b) * C(a, b)) / n)) << a << b;
+  }
+  // Truncation: every draw inside the bounds.
+  const std::vector<std::pair<double, double>> tight{{9, 11}, {-3, -1}, {4.8, 5.2}};
+  for (int i = 0; i < 200; ++i) {
+    const auto v = study::draw_mvn(mean, F, tight, rng);
+    for (int a = 0; a < 3; ++a) EXPECT_TRUE(v[a] >= tight[a].first && v[a] <= tight[a].second);
+  }
+}
+
+// Quantiles (type 7: linear between order statistics) and Spearman correlation with ties,
+// against a direct computation here.
+TEST(Study, QuantilesAndRankCorrelationsMatchADirectComputation) {
+  const std::vector<double> v{7, 1, 3, 9, 5, 2, 8, 6, 4, 10};  // 1..10
+  const auto S = study::output_stats(v);
+  EXPECT_DOUBLE_EQ(S.mean, 5.5);
+  EXPECT_NEAR(S.sd, std::sqrt(82.5 / 9), 1e-12);
+  EXPECT_NEAR(S.q05, 1 + 0.05 * 9, 1e-12);  // position 0.45 between 1 and 2
+  EXPECT_NEAR(S.q50, 5.5, 1e-12);
+  EXPECT_NEAR(S.q95, 9 + 0.55, 1e-12);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> z;
+  std::vector<double> a, b;
+  for (int i = 0; i < 60; ++i) {
+    const double x = std::round(3 * z(rng));  // ties
+    a.push_back(x), b.push_back(x + std::round(2 * z(rng)));
+  }
+  // Direct: average ranks by counting, then Pearson.
+  auto rank = [](const std::vector<double>& x) {
+    std::vector<double> r(x.size());
+    for (size_t i = 0; i < x.size(); ++i) {
+      double less = 0, equal = 0;
+      for (double y : x) less += y < x[i], equal += y == x[i];
+      r[i] = less + (equal + 1) / 2;
+    }
+    return r;
+  };
+  const auto ra = rank(a), rb = rank(b);
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < ra.size(); ++i) ma += ra[i] / ra.size(), mb += rb[i] / rb.size();
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < ra.size(); ++i) sab += (ra[i] - ma) * (rb[i] - mb), saa += (ra[i] - ma) * (ra[i] - ma), sbb += (rb[i] - mb) * (rb[i] - mb);
+  EXPECT_NEAR(study::rank_correlation(a, b), sab / std::sqrt(saa * sbb), 1e-12);
+  EXPECT_NEAR(study::rank_correlation(a, a), 1.0, 1e-12);
+}
+
+// A study of 8 short samples: the fit's covariance into the lateral slot and a grid over the
+// wheel-rail friction coefficient with one value outside its declared range (that sample fails,
+// is recorded with its message, and the study goes on).
+fs::path write_study(const fs::path& dir, int samples = 8) {
+  const std::string src = test::source_dir().string();
+  const std::string text = "[study]\nname = \"t\"\nbase = \"" + src + "/params/hbbills311-empty.toml\"\nsamples = " +
+                           std::to_string(samples) + "\nseed = 5\n\n[[input]]\nfit = \"" + src +
+                           "/fits/lat-empty-decay-joint.json\"\n\n[[input]]\nparameter = \"contact.mu\"\ndistribution = \"grid\"\n"
+                           "values = [0.3, 0.25, 1.7, 0.35]\n\n[outputs]\ncritical_speed = \"ramp\"\nfrom = 120\nto = 60\n"
+                           "decel = 5\nsettle = 2\nnominal_speed = 100\nnominal_duration = 4\n";
+  test::write(dir / "study.toml", text);
+  return dir / "study.toml";
+}
+
+std::string cache_arg() { return " --cache " + std::string(UICFIT_BUILD_DIR) + "/cache"; }
+
+TEST(Study, ThreadsAndRanksGiveIdenticalResults) {
+  const fs::path dir = test::scratch_dir("study-engines");
+  const fs::path st = write_study(dir);
+  const auto one = test::uicfit("study " + st.string() + " --threads 1 --out " + (dir / "one").string() + cache_arg());
+  ASSERT_EQ(one.status, 0) << one.out;
+  const auto two = test::uicfit("study " + st.string() + " --threads 2 --out " + (dir / "two").string() + cache_arg());
+  ASSERT_EQ(two.status, 0) << two.out;
+  const auto mpi = test::uicfit_cmd("mpirun --allow-run-as-root --oversubscribe -np 2 " + std::string(UICFIT_BINARY) + " study " +
+                                    st.string() + " --out " + (dir / "mpi").string() + cache_arg());
+  ASSERT_EQ(mpi.status, 0) << mpi.out;
+  const std::string a = test::slurp(dir / "one" / "results.csv");
+  EXPECT_EQ(a, test::slurp(dir / "two" / "results.csv"));
+  EXPECT_EQ(a, test::slurp(dir / "mpi" / "results.csv"));
+  // The failing sample is recorded, the others finished.
+  const auto j = nlohmann::json::parse(test::slurp(dir / "one" / "summary.json"));
+  EXPECT_EQ(j["failed"], 2);  // samples 2 and 6 draw mu = 1.7
+  EXPECT_EQ(j["finished"], 8);
+  EXPECT_NE(a.find("failed,\""), std::string::npos);
+  EXPECT_NE(a.find("contact.mu"), std::string::npos);
+  EXPECT_NE(j["failures"][0]["message"].get<std::string>().find("contact.mu"), std::string::npos) << j["failures"];
+  EXPECT_TRUE(j["outputs"]["ramp_critical_kmh"]["q50"].is_number());
+}
+
+size_t count_samples(const fs::path& out) {
+  size_t n = 0;
+  if (fs::exists(out / "samples"))
+    for (const auto& e : fs::directory_iterator(out / "samples")) n += e.path().extension() == ".json";
+  return n;
+}
+
+// Killed (SIGKILL) half way and resumed: the same results as an uninterrupted run, and no
+// finished sample computed again (their files untouched).
+TEST(Study, KilledAndResumedEqualsUninterrupted) {
+  const fs::path dir = test::scratch_dir("study-resume");
+  const fs::path st = write_study(dir, 10);
+  const auto full = test::uicfit("study " + st.string() + " --threads 1 --out " + (dir / "full").string() + cache_arg());
+  ASSERT_EQ(full.status, 0) << full.out;
+  const fs::path out = dir / "killed";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string bin = UICFIT_BINARY, cache = std::string(UICFIT_BUILD_DIR) + "/cache";
+    const std::string s = st.string(), o = out.string();
+    std::vector<const char*> argv{bin.c_str(), "study", s.c_str(), "--threads", "1", "--out", o.c_str(), "--cache", cache.c_str(), nullptr};
+    execv(bin.c_str(), const_cast<char* const*>(argv.data()));
+    _exit(127);
+  }
+  bool exited = false;
+  for (int polls = 0; polls < 200000 && count_samples(out) < 4; ++polls) {
+    int stt;
+    if (waitpid(pid, &stt, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    usleep(200);
+  }
+  ASSERT_FALSE(exited) << "the study ended before its 4th sample";
+  kill(pid, SIGKILL);
+  int stt;
+  waitpid(pid, &stt, 0);
+  ASSERT_TRUE(WIFSIGNALED(stt));
+  const size_t before = count_samples(out);
+  ASSERT_LT(before, 10u);
+  std::map<std::string, fs::file_time_type> stamps;
+  for (const auto& e : fs::directory_iterator(out / "samples"))
+    if (e.path().extension() == ".json") stamps[e.path().filename().string()] = fs::last_write_time(e.path());
+  const auto res = test::uicfit("study " + st.string() + " --threads 2 --resume --out " + out.string() + cache_arg());
+  ASSERT_EQ(res.status, 0) << res.out;
+  EXPECT_NE(res.out.find("(" + std::to_string(10 - before) + " computed now)"), std::string::npos) << res.out;
+  for (const auto& [name, t] : stamps) EXPECT_EQ(fs::last_write_time(out / "samples" / name), t) << name;
+  EXPECT_EQ(test::slurp(out / "results.csv"), test::slurp(dir / "full" / "results.csv"));
+}
+
+TEST(Study, BadStudyFilesNameTheLine) {
+  const fs::path dir = test::scratch_dir("study-bad");
+  test::write(dir / "a.toml", "[study]\nname = \"x\"\nbase = \"nowhere.toml\"\nsamples = 2\n[[input]]\nparameter = \"contact.mu\"\n"
+                              "distribution = \"uniform\"\nlow = 0.2\nhigh = 0.3\n");
+  const auto a = test::uicfit("study " + (dir / "a.toml").string());
+  EXPECT_NE(a.status, 0);
+  EXPECT_NE(a.out.find("nowhere.toml"), std::string::npos) << a.out;
+  test::write(dir / "b.toml", "[study]\nbase = \"" + test::source_dir().string() + "/params/hbbills311-empty.toml\"\nsamples = 2\n"
+                              "[[input]]\nparameter = \"contact.nonsense\"\ndistribution = \"uniform\"\nlow = 0.2\nhigh = 0.3\n");
+  const auto b = test::uicfit("study " + (dir / "b.toml").string());
+  EXPECT_NE(b.status, 0);
+  EXPECT_NE(b.out.find("b.toml:5"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("not a declared parameter"), std::string::npos) << b.out;
+}
+
+}  // namespace
+}  // namespace uicfit
