@@ -2,6 +2,7 @@
 // table with targets and ratios.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -116,6 +117,23 @@ void BM_Compare200(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(report::compare_test(fit::evaluate_fit(r, 0, m)));
 }
 BENCHMARK(BM_Compare200)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A study of 16 short samples (empty set, the joint fit's covariance, a 120 -> 60 km/h ramp)
+// through 'mpirun -np N uicfit study': wall time of the whole command, so MPI start-up counts.
+void BM_StudyRanks(benchmark::State& st) {
+  const auto dir = std::filesystem::temp_directory_path() / "uicfit-bench-study";
+  std::filesystem::create_directories(dir);
+  const std::string src = UICFIT_SOURCE_DIR;
+  std::ofstream(dir / "study.toml") << "[study]\nname = \"bench\"\nbase = \"" << src << "/params/hbbills311-empty.toml\"\n"
+                                    << "samples = 16\nseed = 2\n[[input]]\nfit = \"" << src << "/fits/lat-empty-decay-joint.json\"\n"
+                                    << "[outputs]\ncritical_speed = \"ramp\"\nfrom = 120\nto = 60\ndecel = 2\nsettle = 2\n";
+  const std::string cmd = "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(st.range(0)) + " " + UICFIT_BINARY +
+                          " study " + (dir / "study.toml").string() + " --out " + (dir / "out").string() + " --cache " +
+                          UICFIT_BUILD_DIR + "/cache >/dev/null 2>&1";
+  for (auto _ : st)
+    if (std::system(cmd.c_str()) != 0) st.SkipWithError("mpirun uicfit study failed");
+}
+BENCHMARK(BM_StudyRanks)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_WagonRigStandstill10s(benchmark::State& st) {
   const auto P = wagon::Parameters::read(std::filesystem::path(UICFIT_SOURCE_DIR) / "params/hbbills311-empty.toml");

@@ -14,6 +14,8 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_Compare200/0": (1000.0, "#15: compare with 200 noise realisations, lat-empty-decay-01 (1800 samples) <= 1 s"),
     "BM_Compare200/1": (1000.0, "#15: the same, lat-empty-decay-03 (5000 samples) <= 1 s"),
     "BM_Compare200/2": (1000.0, "#15: the same, lat-empty-forced-01 <= 1 s"),
+    "BM_StudyRanks/1": (None, "#16: a 16-sample study through mpirun -np 1 (wall time)"),
+    "BM_StudyRanks/2": (None, "#16: the same study through mpirun -np 2"),
     "BM_WagonRigStandstill10s": (50.0, "#6: 10 s standstill rig run on the whole wagon <= 50 ms"),
     "BM_ContactTableBuild/1/0": (None, "#9: contact table S1002/UIC60, +/-14 mm at 0.1 mm, rigid, 1 thread"),
     "BM_ContactTableBuild/2/0": (None, "#9: contact table, rigid, 2 threads"),
@@ -46,6 +48,7 @@ def ratio(a, b, label):
         print(f"ratio {label}: {med[a] / med[b]:.3f}")
 ratio("BM_RigExact2000", "BM_RigCvode2000", "exact / CVODE")
 ratio("BM_FitBatchBundled/1", "BM_FitBatchBundled/2", "1 thread / 2 threads")
+ratio("BM_StudyRanks/1", "BM_StudyRanks/2", "study 1 rank / 2 ranks (target >= 1.8, #16)")
 ratio("BM_ContactTableBuild/1/0", "BM_ContactTableBuild/2/0", "contact table 1 thread / 2 threads")
 ratio("BM_ContactTableBuild/2/1", "BM_ContactTableBuild/2/0", "contact table elastic / rigid (after / before #13)")
 ratio("BM_WagonRun60s/0/1", "BM_WagonRun60s/0/0", "60 s run elastic / rigid (after / before #13)")

@@ -37,12 +37,14 @@ std::string results_csv(const study::Study& s, const std::vector<study::SampleRe
 // Histogram (boxes, Freedman-Diaconis-like count of bins) and ECDF of one output.
 Figure output_figure(const std::string& name, const std::vector<double>& v, const std::string& label) {
   Figure f{"study-" + name, label, {}, 960, 640};
+  // Column names carry underscores, which gnuplot's enhanced text would take for subscripts.
   std::vector<double> s = v;
   std::sort(s.begin(), s.end());
   const double lo = s.front(), hi = s.back();
   const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(s.size()))), 4, 30);
   const double w = hi > lo ? (hi - lo) / bins : 1.0;
   Series h{"samples per bin", {}, {}, {}, "boxes fill solid 0.4", 0};
+  // Boxes one bin wide (gnuplot would otherwise stretch them to their neighbours).
   for (int b = 0; b < bins; ++b) {
     const double a = lo + b * w;
     h.x.push_back(a + 0.5 * w);
@@ -51,6 +53,10 @@ Figure output_figure(const std::string& name, const std::vector<double>& v, cons
     })));
   }
   Panel p{"histogram", label, "samples", "", {h}, false, 1.0};
+  double top = 0;
+  for (double c : h.y) top = std::max(top, c);
+  p.yrange = std::pair{0.0, 1.15 * top};
+  p.xrange = std::pair{lo - w, hi + w};
   Series e{"empirical CDF", {}, {}, {}, "steps lw 1.5", 1};
   for (size_t i = 0; i < s.size(); ++i) e.x.push_back(s[i]), e.y.push_back(static_cast<double>(i + 1) / static_cast<double>(s.size()));
   Panel q{"empirical distribution", label, "fraction of samples", "", {e}, false, 1.0};
@@ -111,7 +117,7 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
       pairs.push_back({r.get<double>(), j, k});
       if (std::abs(r.get<double>()) > std::abs(best)) best = r.get<double>(), best_in = html_escape(in[j]) + " (" + num(r) + ")";
     }
-    o << "<tr><td class=l>" << html_escape(outs[k]) << "</td><td>" << e["n"].get<int>() << "</td><td>" << num(e["mean"]) << "</td><td>"
+    o << "<tr><td class=l>" << html_escape(study::column_label(outs[k])) << "</td><td>" << e["n"].get<int>() << "</td><td>" << num(e["mean"]) << "</td><td>"
       << num(e["sd"]) << "</td><td>" << num(e["q05"]) << "</td><td>" << num(e["q50"]) << "</td><td>" << num(e["q95"])
       << "</td><td class=l>" << best_in << "</td></tr>\n";
   }
@@ -126,8 +132,10 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
     std::vector<double> v;
     for (const auto& r : rs)
       if (r.ok && r.outputs.count(outs[k])) v.push_back(r.outputs.at(outs[k]));
-    if (v.size() < 2 || outs[k] == "hunting_below_service") continue;
-    o << fig_html(render(output_figure(outs[k], v, outs[k]), figs), outs[k] + ": histogram and empirical distribution");
+    const auto S = study::output_stats(v);
+    if (v.size() < 2 || outs[k] == "hunting_below_service" || !(S.sd > 1e-9 * std::max(std::abs(S.mean), 1e-300))) continue;
+    o << fig_html(render(output_figure(outs[k], v, study::column_label(outs[k])), figs),
+                  study::column_label(outs[k]) + ": histogram and empirical distribution");
   }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return std::abs(a.rho) > std::abs(b.rho); });
   for (size_t p = 0; p < std::min<size_t>(4, pairs.size()); ++p) {
@@ -135,9 +143,10 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
     Series sc{"samples", {}, {}, {}, "points pt 7 ps 0.6", 0};
     for (const auto& r : rs)
       if (r.ok && r.outputs.count(outs[P.out])) sc.x.push_back(r.inputs[P.in]), sc.y.push_back(r.outputs.at(outs[P.out]));
-    Figure f{"study-scatter-" + std::to_string(p), outs[P.out] + " against " + in[P.in], {}, 900, 560};
-    f.panels = {Panel{"Spearman rank correlation " + format_double(std::round(P.rho * 1000) / 1000), in[P.in], outs[P.out], "", {sc}, false, 1.0}};
-    o << fig_html(render(f, figs), outs[P.out] + " against " + in[P.in] + " (one of the strongest input-output pairs)");
+    const std::string yl = study::column_label(outs[P.out]), xl = study::column_label(in[P.in]);
+    Figure f{"study-scatter-" + std::to_string(p), yl + " against " + xl, {}, 900, 560};
+    f.panels = {Panel{"Spearman rank correlation " + format_double(std::round(P.rho * 1000) / 1000), xl, yl, "", {sc}, false, 1.0}};
+    o << fig_html(render(f, figs), yl + " against " + xl + " (one of the strongest input-output pairs)");
   }
   nlohmann::json js = summary;
   js["page_title"] = "Study: " + s.name;

@@ -48,7 +48,7 @@ Input fit_input(const io::TomlDoc& doc, const toml::table& t, const std::string&
   Input in;
   in.kind = Input::fit;
   fs::path p = doc.string(t, where, "fit");
-  if (p.is_relative()) p = dir / p;
+  if (p.is_relative()) p = (dir / p).lexically_normal();
   in.source = p.string();
   const fit::FitResult r = fit::read_fit(p);
   const std::string slot = "suspension." + doc.string_opt(t, where, "slot").value_or(r.direction);
@@ -129,6 +129,26 @@ std::string speed_tag(double v) { return format_double(v); }
 
 }  // namespace
 
+std::string column_label(const std::string& n) {
+  if (n == "ramp_critical_kmh") return "critical speed, speed ramp [km/h]";
+  if (n == "steps_lower_kmh") return "critical speed, speed steps, lower bracket [km/h]";
+  if (n == "steps_upper_kmh") return "critical speed, speed steps, upper bracket [km/h]";
+  if (n == "hunting_below_service") return "hunting below the service speed [0/1]";
+  if (n == "nominal_sumY_rms_kN") return "nominal run: sum Y, max 100 m sliding RMS [kN]";
+  if (n == "nominal_sumY_limit_kN") return "nominal run: EN 14363 sum Y RMS limit [kN]";
+  if (n == "nominal_YQ_max") return "nominal run: max Y/Q [-]";
+  if (n.rfind("lc_", 0) == 0) {
+    const auto end = n.find('_', 3);
+    const std::string v = n.substr(3, end - 3);
+    return n.find("amplitude") != std::string::npos ? "limit cycle at " + v + " km/h: amplitude [mm]"
+                                                   : "limit cycle at " + v + " km/h: frequency [Hz]";
+  }
+  // An input "section.key": its declared unit.
+  std::string sec, key;
+  if (const ParamSpec* p = declared(wagon::wagon_schema(), n, sec, key)) return n + " [" + std::string(p->unit) + "]";
+  return n;
+}
+
 std::vector<std::string> Study::input_names() const {
   std::vector<std::string> n;
   for (const auto& in : inputs) {
@@ -161,7 +181,7 @@ Study read_study(const fs::path& path) {
   doc.only_keys(st, "study", {"name", "base", "samples", "seed", "service_speed"});
   s.name = doc.string_opt(st, "study", "name").value_or(path.stem().string());
   s.base = doc.string(st, "study", "base");
-  if (s.base.is_relative()) s.base = path.parent_path() / s.base;
+  if (s.base.is_relative()) s.base = (path.parent_path() / s.base).lexically_normal();
   const io::ParamSchema schema = wagon::wagon_schema();
   s.base_file = io::read_param_file(s.base, schema);
   const double n = doc.number(st, "study", "samples");

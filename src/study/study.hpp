@@ -60,6 +60,9 @@ struct Study {
   std::vector<std::string> output_names() const;
 };
 
+// What an output or input column means, with its unit, for tables and axes.
+std::string column_label(const std::string& name);
+
 // Reads and checks a study file; errors name the file, line and key, as for parameter files.
 Study read_study(const std::filesystem::path& path);
 
