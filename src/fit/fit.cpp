@@ -849,7 +849,20 @@ void profile_intervals(const Problem& P, const RunOutput& best, const FitOptions
     auto solve_at = [&](const RunOutput& from, double v) {
       RunOutput init = from;
       init.theta[i] = v;
-      RunOutput r = solve_from(Q, std::move(init), opt);
+      RunOutput r = solve_from(Q, init, opt);
+      // T0 moves along the ridge of a record that never slipped (T0 / k1 and k + k1 fixed): the
+      // slip onset is a kink in the cost, where a plain warm start stalls. Both starts are
+      // tried; the lower optimum is the profile's.
+      if (i == 2 && !Q.fixed[0] && !Q.fixed[1] && from.theta[2] > 0) {
+        RunOutput ridge = init;
+        const double k1 = from.theta[1] * P.scale[1], k = from.theta[0] * P.scale[0];
+        const double k1n = k1 * v / from.theta[2], kn = k + k1 - k1n;
+        if (kn > 0 && k1n > 0) {
+          ridge.theta[1] = k1n / P.scale[1], ridge.theta[0] = kn / P.scale[0];
+          RunOutput r2 = solve_from(Q, std::move(ridge), opt);
+          if (r2.outcome.cost < r.outcome.cost) r = std::move(r2);
+        }
+      }
       if (std::isfinite(r.outcome.cost)) {
         lowest[static_cast<size_t>(i)] = std::min(lowest[static_cast<size_t>(i)], r.outcome.cost);
         pts.push_back({v * P.scale[i], std::max(0.0, lr(r.outcome.cost))});
