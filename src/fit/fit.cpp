@@ -651,7 +651,9 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
   for (const auto& t : tests) {
     R.tests.push_back(t.name);
     R.masses.push_back(t.mass);
-    Source src{t.csv_path.string(), t.toml_path.string(), io::sha256_file(t.csv_path), io::sha256_file(t.toml_path)};
+    // A record given as arrays (the library, the Python module) has no file behind it.
+    Source src{t.csv_path.string(), t.toml_path.string(), t.csv_path.empty() ? "" : io::sha256_file(t.csv_path),
+               t.toml_path.empty() ? "" : io::sha256_file(t.toml_path)};
     R.sources.push_back(src);
     for (const auto& w : t.warnings) R.warnings.push_back(w);
   }

@@ -5,6 +5,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include <string>
 #include <vector>
 
@@ -21,17 +23,32 @@ using namespace uicfit;
 
 namespace {
 
-py::array_t<double> array(const std::vector<double>& v) { return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data()); }
+// A numpy array over a vector's own storage: the vector moves into a capsule that the array
+// keeps alive, so the samples are not copied on the way out.
+py::array_t<double> array(std::vector<double>&& v) {
+  auto* owner = new std::vector<double>(std::move(v));
+  py::capsule free_when_done(owner, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  return py::array_t<double>({static_cast<py::ssize_t>(owner->size())}, {static_cast<py::ssize_t>(sizeof(double))}, owner->data(),
+                             free_when_done);
+}
+
+// Input arrays: a view when the array is already contiguous float64 (forcecast copies only when
+// it is not).
+using InArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+std::vector<double> to_vector(const InArray& a) {
+  if (a.ndim() != 1) throw Error("expected a 1-D array");
+  return std::vector<double>(a.data(), a.data() + a.size());
+}
 
 // A JSON value as Python objects, through Python's own json module: the same fields and the same
 // numbers (shortest round-trip decimals) as the CLI's files.
 py::object to_python(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
-py::dict measurement_dict(const Measurement& m) {
+py::dict measurement_dict(Measurement m) {
   py::dict d;
   d["name"] = m.name, d["kind"] = to_string(m.kind), d["direction"] = to_string(m.direction), d["mass"] = m.mass;
   d["vertical_load"] = m.vertical_load ? py::cast(*m.vertical_load) : py::none();
-  d["t"] = array(m.t), d["x"] = array(m.x), d["force"] = array(m.force), d["sample_rate"] = m.sample_rate;
+  d["t"] = array(std::move(m.t)), d["x"] = array(std::move(m.x)), d["force"] = array(std::move(m.force)), d["sample_rate"] = m.sample_rate;
   d["warnings"] = m.warnings;
   return d;
 }
@@ -53,11 +70,12 @@ fit::FitOptions fit_options(const std::string& zero_shift, bool drift, const std
   return o;
 }
 
-py::dict trace_dict(const RigTrace& tr) {
+py::dict trace_dict(RigTrace tr) {
   std::vector<double> phase;
   for (Phase p : tr.phase) phase.push_back(p == Phase::stick ? 0.0 : (p == Phase::slip_pos ? 1.0 : -1.0));
   py::dict d;
-  d["t"] = array(tr.t), d["x"] = array(tr.x), d["v"] = array(tr.v), d["F"] = array(tr.F), d["f"] = array(tr.f), d["phase"] = array(phase);
+  d["t"] = array(std::move(tr.t)), d["x"] = array(std::move(tr.x)), d["v"] = array(std::move(tr.v)), d["F"] = array(std::move(tr.F));
+  d["f"] = array(std::move(tr.f)), d["phase"] = array(std::move(phase));
   return d;
 }
 
@@ -65,12 +83,34 @@ py::dict trace_dict(const RigTrace& tr) {
 
 PYBIND11_MODULE(_uicfit, m) {
   m.doc() = "uicfit: UIC double-link suspension identification and the Hbbills 311 wagon simulator (SI units)";
+  // uicfit.Error (a RuntimeError) is the base of every uicfit failure; uicfit.InputError (also a
+  // ValueError) is bad input with its place as attributes file, line, column (None where
+  // unknown); uicfit.NumericalError a solver or optimiser failure.
   static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+  static py::object input_error = [&] {
+    py::object t = py::module_::import("builtins").attr("type")(
+        "InputError", py::make_tuple(error, py::module_::import("builtins").attr("ValueError")), py::dict());
+    t.attr("__module__") = "uicfit";
+    m.attr("InputError") = t;
+    return t;
+  }();
+  static py::exception<NumericalError> numerical_error(m, "NumericalError", error.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
+    } catch (const NumericalError& e) {
+      numerical_error(e.what());
     } catch (const Error& e) {
-      error(e.what());
+      if (!e.where()) {
+        error(e.what());
+        return;
+      }
+      const Location& w = *e.where();
+      py::object inst = input_error(e.what());
+      inst.attr("file") = w.file;
+      inst.attr("line") = w.line ? py::cast(*w.line) : py::none();
+      inst.attr("column") = w.column ? py::cast(*w.column) : py::none();
+      PyErr_SetObject(input_error.ptr(), inst.ptr());
     }
   });
 
@@ -109,6 +149,46 @@ PYBIND11_MODULE(_uicfit, m) {
       "JSON's fields, one per recording, or one result with joint=True.");
 
   m.def(
+      "fit_arrays",
+      [](const InArray& t, const InArray& x, double mass, const std::string& kind, const std::string& direction,
+         const std::string& name, std::optional<InArray> force, const std::string& zero_shift, bool drift, const std::string& loss,
+         const std::vector<std::string>& fix, int threads, int starts, const std::string& intervals) {
+        Measurement me;
+        me.name = name, me.mass = mass;
+        if (kind != "decay" && kind != "forced") throw Error("kind: expected decay or forced, got '" + kind + "'");
+        if (direction != "lateral" && direction != "longitudinal")
+          throw Error("direction: expected lateral or longitudinal, got '" + direction + "'");
+        me.kind = kind == "decay" ? TestKind::decay : TestKind::forced;
+        me.direction = direction == "lateral" ? Direction::lateral : Direction::longitudinal;
+        me.t = to_vector(t), me.x = to_vector(x);
+        if (force) me.force = to_vector(*force);
+        if (me.t.size() != me.x.size() || (me.kind == TestKind::forced && me.force.size() != me.t.size()))
+          throw Error("t, x (and force) must have the same length");
+        if (me.t.size() < kMinSamples) throw Error("expected at least " + std::to_string(kMinSamples) + " samples");
+        if (!(mass > 0)) throw Error("mass must be > 0 kg");
+        std::vector<double> dt;
+        for (size_t i = 1; i < me.t.size(); ++i) {
+          if (!(me.t[i] > me.t[i - 1])) throw Error("t must increase (sample " + std::to_string(i) + ")");
+          dt.push_back(me.t[i] - me.t[i - 1]);
+        }
+        std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+        me.sample_rate = 1.0 / dt[dt.size() / 2];
+        const auto o = fit_options(zero_shift, drift, loss, fix, {}, {}, threads, starts, 200, intervals);
+        nlohmann::json out;
+        {
+          py::gil_scoped_release nogil;
+          out = fit::to_json(fit::fit_tests({me}, o));
+        }
+        return to_python(out);
+      },
+      py::arg("t"), py::arg("x"), py::arg("mass"), py::arg("kind") = "decay", py::arg("direction") = "lateral",
+      py::arg("name") = "arrays", py::arg("force") = py::none(), py::arg("zero_shift") = "fit", py::arg("drift") = true,
+      py::arg("loss") = "none", py::arg("fix") = std::vector<std::string>{}, py::arg("threads") = 0, py::arg("starts") = 8,
+      py::arg("intervals") = "wald",
+      "Fit a record given as arrays (t [s], x [m], force [N] for forced tests, mass [kg]) with the CLI's options: one "
+      "result with the fit JSON's fields (sources empty: there is no file).");
+
+  m.def(
       "simulate_rig",
       [](double mass, double k, double k1, double T0, double c, double x0, double duration, double rate, const std::string& solver) {
         if (solver != "exact" && solver != "cvode") throw Error("solver: expected exact or cvode, got '" + solver + "'");
@@ -125,7 +205,7 @@ PYBIND11_MODULE(_uicfit, m) {
             tr = simulate_decay_cvode(su, times, co);
           }
         }
-        return trace_dict(tr);
+        return trace_dict(std::move(tr));
       },
       py::arg("mass"), py::arg("k"), py::arg("k1"), py::arg("T0"), py::arg("c"), py::arg("x0"), py::arg("duration"),
       py::arg("rate"), py::arg("solver") = "exact",
@@ -146,7 +226,7 @@ PYBIND11_MODULE(_uicfit, m) {
           tr = w.run(rs);
         }
         py::dict d;
-        for (const auto& c : tr.columns) d[py::str(c)] = array(tr.series(c));
+        for (const auto& c : tr.columns) d[py::str(c)] = array(tr.series(c));  // series() builds a new vector: moved out
         return d;
       },
       py::arg("params"), py::arg("speed_kmh"), py::arg("duration") = 30.0, py::arg("y0_mm") = 0.0,
@@ -171,7 +251,7 @@ PYBIND11_MODULE(_uicfit, m) {
         std::vector<double> t, v, a;
         for (const auto& q : R.ramp) t.push_back(q.t), v.push_back(q.speed_kmh), a.push_back(q.amplitude_mm);
         py::dict ramp;
-        ramp["t_s"] = array(t), ramp["speed_kmh"] = array(v), ramp["amplitude_mm"] = array(a);
+        ramp["t_s"] = array(std::move(t)), ramp["speed_kmh"] = array(std::move(v)), ramp["amplitude_mm"] = array(std::move(a));
         py::dict d = to_python(report::critical_speed_json(R));
         d["ramp"] = ramp;
         return d;
@@ -195,12 +275,12 @@ PYBIND11_MODULE(_uicfit, m) {
         auto col = [&](size_t c) {
           std::vector<double> v(n);
           for (size_t i = 0; i < n; ++i) v[i] = T->rows()[i][c];
-          return array(v);
+          return array(std::move(v));
         };
         std::vector<double> y(n);
         for (size_t i = 0; i < n; ++i) y[i] = -T->y_max() + T->step() * static_cast<double>(i);
         py::dict d;
-        d["y"] = array(y), d["roll"] = col(0), d["z"] = col(1);
+        d["y"] = array(std::move(y)), d["roll"] = col(0), d["z"] = col(1);
         static const char* fields[] = {"yc", "r", "delta", "a1", "b1", "C11", "C22", "C23", "C33", "share"};
         size_t c = 2;
         for (const char* wheel : {"right", "left"})

@@ -102,3 +102,37 @@ def test_contact_table_is_mirror_symmetric_and_shares_sum_to_one():
     for w in ("right", "left"):
         assert np.allclose(t[w + "_p1_share"] + t[w + "_p2_share"], 1.0, atol=1e-12)
     assert n == 281 and t["y"][0] == -0.014
+
+
+def test_arrays_come_out_without_copies():
+    m = uicfit.read_measurement(str(SRC / "measurements" / "lat-empty-decay-01.csv"))
+    tr = uicfit.simulate_rig(3391, 2e5, 1.5e6, 2000, 800, 0.05, 2.0, 200.0)
+    for a in (m["t"], m["x"], tr["x"], tr["F"]):
+        # A view of the C++ result's own storage, kept alive by the capsule it points to.
+        assert not a.flags.owndata
+        assert a.base is not None and type(a.base).__name__ == "PyCapsule"
+        assert a.dtype == np.float64 and a.flags.c_contiguous
+
+
+def test_exception_types_carry_the_place():
+    with pytest.raises(uicfit.InputError) as e:
+        uicfit.read_measurement(str(SRC / "measurements" / "nowhere.csv"))
+    assert isinstance(e.value, uicfit.Error) and isinstance(e.value, ValueError) and isinstance(e.value, RuntimeError)
+    assert e.value.file.endswith("nowhere.toml") or e.value.file.endswith("nowhere.csv"), e.value.file
+    assert e.value.line is None
+    with pytest.raises(uicfit.Error) as e:
+        uicfit.fit([str(SRC / "measurements" / "lat-empty-decay-01.csv")], fix=["q=1"])
+    assert not isinstance(e.value, uicfit.InputError)  # a bad option has no file
+    assert issubclass(uicfit.NumericalError, uicfit.Error)
+
+
+def test_fit_from_arrays_equals_the_fit_of_the_file():
+    p = SRC / "measurements" / "lat-empty-decay-02.csv"
+    m = uicfit.read_measurement(str(p))
+    a = uicfit.fit_arrays(m["t"], m["x"], m["mass"], name=m["name"])
+    f = uicfit.fit([str(p)])[0]
+    for k in ("k", "k1", "T0", "c"):
+        assert a["parameters"][k] == f["parameters"][k], k  # to the bit
+    assert a["sources"][0]["csv"] == ""
+    with pytest.raises(uicfit.Error):
+        uicfit.fit_arrays(m["t"][:10], m["x"][:10], 3391.0)
