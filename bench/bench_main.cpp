@@ -179,7 +179,16 @@ void BM_WagonRun60s(benchmark::State& st) {
     rs.track.irregularity.amplitude = 0.0015;
     rs.track.irregularity.prepare(1800);
   }
-  for (auto _ : st) benchmark::DoNotOptimize(w.run(rs));
+  wagon::WagonTrace tr;
+  for (auto _ : st) benchmark::DoNotOptimize(tr = w.run(rs));
+  // What the run costs and why (issue 17): the integrator's counters of one run.
+  st.counters["steps"] = static_cast<double>(tr.cvode.steps);
+  st.counters["rhs"] = static_cast<double>(tr.cvode.rhs_evals + tr.cvode.jac_rhs_evals);
+  st.counters["jacobians"] = static_cast<double>(tr.cvode.jac_evals);
+  st.counters["lu_setups"] = static_cast<double>(tr.cvode.lin_setups);
+  st.counters["restarts"] = static_cast<double>(tr.cvode.restarts);
+  st.counters["stick_slip"] = static_cast<double>(tr.stick_slip_events);
+  st.counters["stops"] = static_cast<double>(tr.stop_events);
 }
 BENCHMARK(BM_WagonRun60s)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 

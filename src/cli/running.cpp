@@ -98,7 +98,12 @@ nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, con
           {"hunting_threshold_mm", o.threshold_mm},
           {"verdict", S.verdict},
           {"solver_steps", S.steps},
-          {"link_events", S.events}};
+          {"link_events", S.events},
+          {"integrator", {{"steps", S.cvode.steps}, {"rhs_evals", S.cvode.rhs_evals}, {"jacobian_evals", S.cvode.jac_evals},
+                          {"jacobian_rhs_evals", S.cvode.jac_rhs_evals}, {"linear_solver_setups", S.cvode.lin_setups},
+                          {"newton_iterations", S.cvode.nonlin_iters}, {"error_test_failures", S.cvode.error_test_fails},
+                          {"root_evals", S.cvode.root_evals}, {"restarts", S.cvode.restarts},
+                          {"root_events", S.events}, {"stick_slip_events", S.stick_slip_events}, {"stop_events", S.stop_events}}}};
 }
 
 std::filesystem::path beside(const std::string& out, const std::string& ext) {
@@ -153,6 +158,10 @@ int run_run(const RunOptions& o) {
               S.sumY_rms_limit_kN);
   std::printf("  dominant frequency [Hz]            %8.3f\n", S.frequency_hz);
   std::printf("  %s\n", S.verdict.c_str());
+  std::printf("  integrator: %ld steps, %ld right-hand sides (+%ld for %ld Jacobians), %ld LU setups, %ld restarts at\n"
+              "  %ld roots (%ld stick/slip switches, %ld stop contacts)\n",
+              S.cvode.steps, S.cvode.rhs_evals, S.cvode.jac_rhs_evals, S.cvode.jac_evals, S.cvode.lin_setups, S.cvode.restarts,
+              S.events, S.stick_slip_events, S.stop_events);
   run_figure(tr, o.out);
   std::cerr << "wrote " << o.out << " (" << tr.rows.size() << " samples), " << js.string() << " and the figure "
             << beside(o.out, ".svg").string() << "\n";

@@ -109,8 +109,40 @@ Cvode::Cvode(size_t n, Rhs rhs, size_t nroots, Roots roots, const CvodeOptions& 
 
 Cvode::~Cvode() = default;
 
+CvodeStats& CvodeStats::operator+=(const CvodeStats& o) {
+  steps += o.steps, rhs_evals += o.rhs_evals, jac_evals += o.jac_evals, jac_rhs_evals += o.jac_rhs_evals;
+  lin_setups += o.lin_setups, nonlin_iters += o.nonlin_iters, error_test_fails += o.error_test_fails;
+  root_evals += o.root_evals, restarts += o.restarts;
+  return *this;
+}
+
+CvodeStats Cvode::current() const {
+  CvodeStats c;
+  if (!impl_->initialised) return c;
+  void* m = impl_->mem.get();
+  check(CVodeGetNumSteps(m, &c.steps), "CVodeGetNumSteps");
+  check(CVodeGetNumRhsEvals(m, &c.rhs_evals), "CVodeGetNumRhsEvals");
+  check(CVodeGetNumJacEvals(m, &c.jac_evals), "CVodeGetNumJacEvals");
+  check(CVodeGetNumLinRhsEvals(m, &c.jac_rhs_evals), "CVodeGetNumLinRhsEvals");
+  check(CVodeGetNumLinSolvSetups(m, &c.lin_setups), "CVodeGetNumLinSolvSetups");
+  check(CVodeGetNumNonlinSolvIters(m, &c.nonlin_iters), "CVodeGetNumNonlinSolvIters");
+  check(CVodeGetNumErrTestFails(m, &c.error_test_fails), "CVodeGetNumErrTestFails");
+  if (impl_->nroots > 0) check(CVodeGetNumGEvals(m, &c.root_evals), "CVodeGetNumGEvals");
+  return c;
+}
+
+CvodeStats Cvode::stats() const {
+  CvodeStats s = done_;
+  s += current();
+  return s;
+}
+
 void Cvode::restart(double t0, std::span<const double> y0) {
   if (y0.size() != impl_->n) throw Error("Cvode::restart: state size mismatch");
+  if (impl_->initialised) {
+    done_ += current();
+    ++done_.restarts;
+  }
   std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(impl_->y.get()));
   t_ = t0;
   check(CVodeReInit(impl_->mem.get(), t0, impl_->y.get()), "CVodeReInit");

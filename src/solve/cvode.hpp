@@ -22,6 +22,20 @@ struct CvodeOptions {
   double max_step = 0.0;     // s, 0: no limit
 };
 
+// What an integration cost, summed over every restart (CVodeReInit zeroes CVODE's counters).
+struct CvodeStats {
+  long steps = 0;
+  long rhs_evals = 0;         // right-hand sides for the steps
+  long jac_evals = 0;         // Jacobians (difference quotients of the right-hand side)
+  long jac_rhs_evals = 0;     // right-hand sides spent on those difference quotients
+  long lin_setups = 0;        // LU factorisations
+  long nonlin_iters = 0;      // Newton iterations
+  long error_test_fails = 0;
+  long root_evals = 0;        // root-function evaluations
+  long restarts = 0;          // CVodeReInit after a root (a mode switch)
+  CvodeStats& operator+=(const CvodeStats& o);
+};
+
 class Cvode {
  public:
   // ydot = rhs(t, y); g = roots(t, y) (nroots components).
@@ -52,6 +66,7 @@ class Cvode {
   std::span<const double> state() const;
   double time() const { return t_; }
   long steps() const;
+  CvodeStats stats() const;  // accumulated over all restarts
 
  private:
   struct Impl;
@@ -59,6 +74,8 @@ class Cvode {
   double t_ = 0;
   Describe describe_;
   void check(int flag, const char* call) const;
+  CvodeStats current() const;  // since the last (re)start
+  CvodeStats done_;            // of the segments before it
 };
 
 }  // namespace uicfit::solve

@@ -294,6 +294,13 @@ void FreightWagon::integrate(Suspension& s, const Running* run, std::vector<doub
       const auto r = cv.advance(t);
       if (!r.root) break;
       ++tr.events;
+      // Root layout: two per link branch, then 16 stop roots, then the table edges (running).
+      const size_t stop0 = nr - 16 - (run ? 4 : 0);
+      for (size_t k = 0; k < r.root_info.size(); ++k) {
+        if (r.root_info[k] == 0) continue;
+        if (k < stop0) ++tr.stick_slip_events;
+        else if (k < stop0 + 16) ++tr.stop_events;
+      }
       std::vector<double> y(cv.state().begin(), cv.state().end());
       if (const int w = apply_roots(r.root_info, r.t, y.data(), s, run); w >= 0)
         throw NumericalError("wheelset " + std::to_string(w + 1) + " reached the edge of the contact table (|u| = " +
@@ -308,7 +315,8 @@ void FreightWagon::integrate(Suspension& s, const Running* run, std::vector<doub
       next_progress = std::floor(t) + 1.0;
     }
   }
-  tr.steps = cv.steps();
+  tr.cvode = cv.stats();
+  tr.steps = tr.cvode.steps;  // over every restart (CVODE's own counter restarts with each)
   tr.y_end.assign(cv.state().begin(), cv.state().end());
   tr.suspension_end = s;
 }

@@ -42,6 +42,9 @@ struct WagonTrace {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;  // phases as 0 stick, +1 slip+, -1 slip-
   long steps = 0, events = 0;
+  solve::CvodeStats cvode;              // the integrator's work over the whole run
+  long stick_slip_events = 0;           // roots that switched a link branch
+  long stop_events = 0;                 // roots at an axle-guard stop (contact made or lost)
   // Where the run ended (state and link sliders), to continue from it.
   std::vector<double> y_end;
   Suspension suspension_end;

@@ -185,6 +185,7 @@ RunSummary summarise(const WagonTrace& tr, double axle_load, double threshold) {
     S.verdict = "no hunting: the lateral motion decays (last quarter " + format_double(std::round(A4 * 100) / 100) +
                 " mm against " + format_double(std::round(A3 * 100) / 100) + " mm before)";
   S.steps = tr.steps, S.events = tr.events;
+  S.cvode = tr.cvode, S.stick_slip_events = tr.stick_slip_events, S.stop_events = tr.stop_events;
   return S;
 }
 

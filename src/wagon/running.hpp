@@ -65,6 +65,8 @@ struct RunSummary {
   bool hunting = false;
   std::string verdict;                     // why hunting or not, in words
   long steps = 0, events = 0;
+  solve::CvodeStats cvode;                 // the integrator's work (see WagonTrace)
+  long stick_slip_events = 0, stop_events = 0;
 };
 
 // static_axle_load: N, for the Prud'homme limit; threshold: m, the hunting amplitude.
