@@ -21,6 +21,19 @@ inline void write(const std::filesystem::path& p, const std::string& s) {
   o << s;
 }
 
+// DIR/NAME.csv (the given text, header "t,x", seconds and millimetres) and its sidecar for a
+// lateral decay test of the given moving mass; returns the CSV's path.
+inline std::filesystem::path write_decay_recording(const std::filesystem::path& dir, const std::string& name, double mass,
+                                                   const std::string& csv) {
+  const auto stem = dir / name;
+  write(stem.string() + ".csv", csv);
+  write(stem.string() + ".toml", "[test]\nname = \"" + name + "\"\nkind = \"decay\"\ndirection = \"lateral\"\n\n[rig]\nmass = " +
+                                     std::to_string(mass) +
+                                     "\n\n[channels]\ntime = \"t\"\ndisplacement = \"x\"\n\n[units]\ntime = \"s\"\n"
+                                     "displacement = \"mm\"\n");
+  return stem.string() + ".csv";
+}
+
 inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream i(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(i), {}};

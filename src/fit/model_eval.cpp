@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include "common/error.hpp"
+#include "common/mvn.hpp"
 #include "fit/forced_input.hpp"
 #include "fit/signal.hpp"
 #include "friction/rig_exact.hpp"
@@ -52,26 +53,19 @@ ParameterDraws::ParameterDraws(const FitResult& fit) {
         rho = fit.correlation[i][j];
       C(a, b) = rho * *fit.params[i].std_error * *fit.params[j].std_error;
     }
-  // Symmetric square root through the eigen decomposition: a correlation of +-1 to rounding
-  // still gives a factor.
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
-  const Eigen::MatrixXd F = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  chol_.assign(free_.size(), std::vector<double>(free_.size()));
-  for (Eigen::Index a = 0; a < n; ++a)
-    for (Eigen::Index b = 0; b < n; ++b) chol_[a][b] = F(a, b);
+  chol_ = covariance_factor(C);
 }
 
 LinkParams<double> ParameterDraws::operator()(std::mt19937_64& rng) const {
-  std::normal_distribution<double> z(0.0, 1.0);
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    std::array<double, 4> v = value_;
-    std::vector<double> zs(free_.size());
-    for (double& q : zs) q = z(rng);
-    for (size_t a = 0; a < free_.size(); ++a)
-      for (size_t b = 0; b < free_.size(); ++b) v[free_[a]] += chol_[a][b] * zs[b];
-    if (v[0] > 0 && v[1] > 0 && v[2] > 0 && v[3] >= 0) return {v[0], v[1], v[2], v[3]};
-  }
-  return {value_[0], value_[1], value_[2], value_[3]};
+  std::vector<double> mean;
+  for (int j : free_) mean.push_back(value_[j]);
+  // k, k1, T0 > 0 and c >= 0, as the fit's bounds.
+  std::vector<std::pair<double, double>> bounds;
+  for (int j : free_) bounds.push_back({j == 3 ? 0.0 : std::numeric_limits<double>::min(), std::numeric_limits<double>::infinity()});
+  const std::vector<double> d = draw_mvn(mean, chol_, bounds, rng);
+  std::array<double, 4> v = value_;
+  for (size_t a = 0; a < free_.size(); ++a) v[free_[a]] = d[a];
+  return {v[0], v[1], v[2], v[3]};
 }
 
 FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {

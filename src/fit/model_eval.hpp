@@ -49,7 +49,7 @@ std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkP
 
 // Link parameters drawn from N(estimate, covariance), the covariance from the standard errors
 // and correlations of the identifiable free parameters (the others held at their values);
-// a draw outside the positive range is drawn again.
+// a draw outside the positive range is drawn again (common/mvn.hpp).
 class ParameterDraws {
  public:
   explicit ParameterDraws(const FitResult& fit);
@@ -59,7 +59,7 @@ class ParameterDraws {
  private:
   std::array<double, 4> value_{};
   std::vector<int> free_;
-  std::vector<std::vector<double>> chol_;  // lower factor of the free parameters' covariance
+  std::vector<std::vector<double>> chol_;  // factor F F^T of the free parameters' covariance
 };
 
 // Mass, nuisance values and sources come from the fit; the measurement is re-read by the caller.

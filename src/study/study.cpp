@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "common/error.hpp"
+#include "common/mvn.hpp"
 #include "common/param_spec.hpp"
 #include "contact/table.hpp"
 #include "fit/result_read.hpp"
@@ -32,16 +33,6 @@ const ParamSpec* declared(const io::ParamSchema& schema, const std::string& dott
   section = dotted.substr(0, dot), key = dotted.substr(dot + 1);
   const io::SectionSpec* sec = schema.section(section);
   return sec ? find_spec(sec->params, key) : nullptr;
-}
-
-std::vector<std::vector<double>> sqrt_factor(const Eigen::MatrixXd& C) {
-  // Symmetric square root (eigen decomposition): a correlation of +-1 to rounding still factors.
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
-  const Eigen::MatrixXd F = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  std::vector<std::vector<double>> out(static_cast<size_t>(C.rows()), std::vector<double>(static_cast<size_t>(C.rows())));
-  for (Eigen::Index a = 0; a < C.rows(); ++a)
-    for (Eigen::Index b = 0; b < C.rows(); ++b) out[static_cast<size_t>(a)][static_cast<size_t>(b)] = F(a, b);
-  return out;
 }
 
 Input fit_input(const io::TomlDoc& doc, const toml::table& t, const std::string& where, const fs::path& dir) {
@@ -71,7 +62,7 @@ Input fit_input(const io::TomlDoc& doc, const toml::table& t, const std::string&
     const ParamSpec& sp = kLinkSpecs[j];
     in.bounds.push_back({sp.min_exclusive ? std::nextafter(sp.min, sp.max) : sp.min, sp.max});
   }
-  in.factor = sqrt_factor(C);
+  in.factor = covariance_factor(C);
   return in;
 }
 
@@ -211,24 +202,6 @@ Study read_study(const fs::path& path) {
   if (const auto* o = doc.table_opt("outputs")) read_outputs(doc, *o, s.outputs);
   if (s.output_names().empty()) throw Error(Location{path.string(), std::nullopt, "outputs"}, "the study computes no output");
   return s;
-}
-
-std::vector<double> draw_mvn(const std::vector<double>& mean, const std::vector<std::vector<double>>& F,
-                             const std::vector<std::pair<double, double>>& bounds, std::mt19937_64& rng) {
-  std::normal_distribution<double> z(0.0, 1.0);
-  const size_t n = mean.size();
-  std::vector<double> v(n), e(n);
-  for (int attempt = 0; attempt < 1000; ++attempt) {
-    for (double& q : e) q = z(rng);
-    bool inside = true;
-    for (size_t a = 0; a < n; ++a) {
-      v[a] = mean[a];
-      for (size_t b = 0; b < n; ++b) v[a] += F[a][b] * e[b];
-      inside = inside && v[a] >= bounds[a].first && v[a] <= bounds[a].second;
-    }
-    if (inside) return v;
-  }
-  throw Error("study: no draw inside the parameter bounds in 1000 tries (the fit's uncertainty reaches far outside them)");
 }
 
 std::vector<double> draw_inputs(const Study& s, int i) {

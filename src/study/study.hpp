@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "common/mvn.hpp"
 #include "io/param_file.hpp"
 
 namespace uicfit::study {
@@ -68,10 +69,6 @@ Study read_study(const std::filesystem::path& path);
 
 // Sample i's input values (SI), in input_names() order: a function of (seed, i) only.
 std::vector<double> draw_inputs(const Study& s, int i);
-
-// Multivariate normal draw truncated to the bounds (redrawn until inside, at most 1000 tries).
-std::vector<double> draw_mvn(const std::vector<double>& mean, const std::vector<std::vector<double>>& factor,
-                             const std::vector<std::pair<double, double>>& bounds, std::mt19937_64& rng);
 
 struct SampleResult {
   int index = 0;

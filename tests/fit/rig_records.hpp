@@ -51,7 +51,7 @@ inline std::filesystem::path write_rig_record(const std::filesystem::path& dir, 
     for (int j = 0; j < c.burst; ++j) x[at + j] += sign * c.outlier_size;
     if (outlier_times) outlier_times->push_back(times[at]);
   }
-  std::string csv = "time,disp\n";
+  std::string csv = "t,x\n";
   char buf[96];
   for (size_t i = 0; i < x.size(); ++i) {
     if (c.missing > 0 && i > 0 && u(rng) < c.missing) continue;
@@ -61,13 +61,7 @@ inline std::filesystem::path write_rig_record(const std::filesystem::path& dir, 
     std::snprintf(buf, sizeof buf, "%.6f,%.6f\n", times[i], v * 1e3);  // s, mm
     csv += buf;
   }
-  const auto stem = dir / c.name;
-  write(stem.string() + ".csv", csv);
-  write(stem.string() + ".toml", "[test]\nname = \"" + c.name + "\"\nkind = \"decay\"\ndirection = \"lateral\"\n\n[rig]\nmass = " +
-                                     std::to_string(c.m) +
-                                     "\n\n[channels]\ntime = \"time\"\ndisplacement = \"disp\"\n\n[units]\ntime = \"s\"\n"
-                                     "displacement = \"mm\"\n");
-  return stem.string() + ".csv";
+  return write_decay_recording(dir, c.name, c.m, csv);
 }
 
 }  // namespace uicfit::test

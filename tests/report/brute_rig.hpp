@@ -92,13 +92,7 @@ inline std::filesystem::path write_brute_decay(const std::filesystem::path& dir,
     std::snprintf(buf, sizeof buf, "%.6f,%.5f\n", t, (rig.x() + d.offset + n(rng)) * 1e3);
     csv += buf;
   }
-  const auto stem = dir / d.name;
-  write(stem.string() + ".csv", csv);
-  write(stem.string() + ".toml", "[test]\nname = \"" + d.name + "\"\nkind = \"decay\"\ndirection = \"lateral\"\n\n[rig]\nmass = " +
-                                     std::to_string(d.m) +
-                                     "\n\n[channels]\ntime = \"t\"\ndisplacement = \"x\"\n\n[units]\ntime = \"s\"\n"
-                                     "displacement = \"mm\"\n");
-  return stem.string() + ".csv";
+  return write_decay_recording(dir, d.name, d.m, csv);
 }
 
 }  // namespace uicfit::test

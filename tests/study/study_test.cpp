@@ -35,7 +35,7 @@ TEST(Study, DrawsHaveTheFitsMeanAndCovariance) {
   const int n = 2000;
   Eigen::MatrixXd X(n, 3);
   for (int i = 0; i < n; ++i) {
-    const auto v = study::draw_mvn(mean, F, bounds, rng);
+    const auto v = draw_mvn(mean, F, bounds, rng);
     for (int a = 0; a < 3; ++a) X(i, a) = v[a];
   }
   const Eigen::RowVector3d m = X.colwise().mean();
@@ -48,7 +48,7 @@ TEST(Study, DrawsHaveTheFitsMeanAndCovariance) {
   // Truncation: every draw inside the bounds.
   const std::vector<std::pair<double, double>> tight{{9, 11}, {-3, -1}, {4.8, 5.2}};
   for (int i = 0; i < 200; ++i) {
-    const auto v = study::draw_mvn(mean, F, tight, rng);
+    const auto v = draw_mvn(mean, F, tight, rng);
     for (int a = 0; a < 3; ++a) EXPECT_TRUE(v[a] >= tight[a].first && v[a] <= tight[a].second);
   }
 }
