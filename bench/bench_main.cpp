@@ -9,6 +9,7 @@
 
 #include "fit/fit.hpp"
 #include "fit/model_eval.hpp"
+#include "fit/result_json.hpp"
 #include "report/compare.hpp"
 #include "friction/rig.hpp"
 #include "io/measurement.hpp"
@@ -124,8 +125,17 @@ void BM_StudyRanks(benchmark::State& st) {
   const auto dir = std::filesystem::temp_directory_path() / "uicfit-bench-study";
   std::filesystem::create_directories(dir);
   const std::string src = UICFIT_SOURCE_DIR;
+  {
+    // The joint fit of the three empty lateral decays (fits/ is the main job's output, maybe absent).
+    std::vector<Measurement> ms;
+    for (const char* n : {"lat-empty-decay-01", "lat-empty-decay-02", "lat-empty-decay-03"})
+      ms.push_back(read_measurement(kData / (std::string(n) + ".csv")));
+    fit::FitOptions o;
+    o.name = "lat-empty-decay-joint";
+    std::ofstream(dir / "joint.json") << fit::to_json(fit::fit_tests(ms, o)).dump(2) << "\n";
+  }
   std::ofstream(dir / "study.toml") << "[study]\nname = \"bench\"\nbase = \"" << src << "/params/hbbills311-empty.toml\"\n"
-                                    << "samples = 16\nseed = 2\n[[input]]\nfit = \"" << src << "/fits/lat-empty-decay-joint.json\"\n"
+                                    << "samples = 16\nseed = 2\n[[input]]\nfit = \"" << (dir / "joint.json").string() << "\"\n"
                                     << "[outputs]\ncritical_speed = \"ramp\"\nfrom = 120\nto = 60\ndecel = 2\nsettle = 2\n";
   const std::string cmd = "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(st.range(0)) + " " + UICFIT_BINARY +
                           " study " + (dir / "study.toml").string() + " --out " + (dir / "out").string() + " --cache " +

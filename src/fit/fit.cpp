@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "common/error.hpp"
+#include "common/param_spec.hpp"
 #include "fit/costs.hpp"
 #include "fit/forced_input.hpp"
 #include "fit/signal.hpp"
@@ -490,7 +491,7 @@ double robust_over_noise(const Problem& P, const RunOutput& run) {
 
 // Samples whose residual exceeds 6 noise sigmas (p ~ 2e-9 each for Gaussian noise): isolated
 // outliers or bursts (flagged samples at most 2 apart), named with their times.
-std::optional<std::string> outlier_warning(const Block& B, const std::vector<double>& r, const std::string& loss) {
+std::optional<std::string> outlier_warning(const Block& B, const std::vector<double>& r, const std::string& loss, size_t& count) {
   std::vector<std::pair<size_t, size_t>> bursts;  // first, last sample
   for (size_t i = 0; i < r.size(); ++i) {
     if (!(std::abs(r[i]) > 6 * B.sigma)) continue;
@@ -498,6 +499,7 @@ std::optional<std::string> outlier_warning(const Block& B, const std::vector<dou
     else bursts.push_back({i, i});
   }
   if (bursts.empty()) return std::nullopt;
+  count += bursts.size();
   size_t samples = 0;
   std::string times;
   for (size_t k = 0; k < bursts.size(); ++k) {
@@ -781,7 +783,7 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
     std::vector<double> r(res.begin() + static_cast<long>(row), res.begin() + static_cast<long>(row + n));
     row += n;
     for (double& v : r) v *= Bk.sigma;  // back to the data unit
-    if (auto w = outlier_warning(Bk, r, opt.loss)) R.warnings.push_back(Bk.name + ": " + *w);
+    if (auto w = outlier_warning(Bk, r, opt.loss, R.outlier_bursts)) R.warnings.push_back(Bk.name + ": " + *w);
     std::vector<double> t_used = Bk.kind == TestKind::decay ? Bk.t : std::vector<double>{};
     if (!Bk.w.empty()) {
       // Saturated samples are no residuals: out of the RMS, the counts and the tests.
@@ -958,6 +960,23 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
   }
   if (const RobustLoss L = parse_loss(opt.loss); L.kind != RobustLoss::none) runs[best] = robust_refit(S.P, runs[best], opt, L);
   FitResult R = assemble(S.P, tests, runs, best, opt);
+  // Outliers in a plain fit: the Huber estimate (D = 3) of the same data shows whether they
+  // moved the result; beyond 2 standard errors the plain estimate is not reported as fitted.
+  if (R.outlier_bursts > 0 && opt.loss == "none" && R.converged) {
+    const RunOutput rob = robust_refit(S.P, runs[best], opt, parse_loss("huber:3"));
+    std::string moved;
+    for (int i = 0; i < 4; ++i)
+      if (R.params[i].std_error && *R.params[i].std_error > 0) {
+        const double d = (rob.theta[i] - runs[best].theta[i]) * S.P.scale[i] / *R.params[i].std_error;
+        if (std::abs(d) > 2) moved += (moved.empty() ? "" : ", ") + R.params[i].name + " by " + format_double(std::round(d * 10) / 10) + " SE";
+      }
+    if (!moved.empty()) {
+      R.converged = false;
+      R.termination = "the outlier bursts move the estimate (a robust refit moves " + moved +
+                      "): refit with --loss huber:3; the plain least-squares result is not reported as fitted";
+      R.warnings.insert(R.warnings.begin(), "not converged: " + R.termination);
+    }
+  }
   if (!widened.empty()) R.warnings.insert(R.warnings.begin(), widened);
   if (const double q = robust_over_noise(S.P, runs[best]); decays && q > kFarAboveNoise && opt.fix.size() < 4) {
     char b[300];

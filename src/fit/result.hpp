@@ -100,6 +100,7 @@ struct FitResult {
   std::string zero_shift, loss;
   std::vector<double> masses;  // kg, per test
   bool model_mismatch = false;
+  size_t outlier_bursts = 0;  // residual bursts beyond 6 noise sigma (all tests)
 };
 
 }  // namespace uicfit::fit

@@ -148,6 +148,10 @@ TEST(Records, RobustLossRecoversTheCleanFit) {
     EXPECT_NE(w.find("huber"), std::string::npos) << w;
   }
   EXPECT_TRUE(named);
+  // The spikes move the plain estimate (T0 by about 10 standard errors): not reported as fitted.
+  EXPECT_FALSE(plain.converged);
+  EXPECT_NE(plain.termination.find("--loss huber:3"), std::string::npos) << plain.termination;
+  EXPECT_TRUE(rob.converged) << rob.termination;
   for (int i = 0; i < 4; ++i) {
     const auto& R = ref.params[i];
     ASSERT_TRUE(R.std_error && rob.params[i].std_error) << R.name;

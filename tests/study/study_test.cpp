@@ -94,9 +94,14 @@ TEST(Study, QuantilesAndRankCorrelationsMatchADirectComputation) {
 // is recorded with its message, and the study goes on).
 fs::path write_study(const fs::path& dir, int samples = 8) {
   const std::string src = test::source_dir().string();
+  // The joint fit of the three empty lateral decays, made here (fits/ is the main job's output).
+  const std::string m = src + "/measurements/lat-empty-decay-0";
+  const auto f = test::uicfit("fit --quiet --joint --name lat-empty-decay-joint --out " + (dir / "fits").string() + " " + m + "1.csv " +
+                              m + "2.csv " + m + "3.csv");
+  if (f.status != 0) throw std::runtime_error("joint fit failed: " + f.out);
   const std::string text = "[study]\nname = \"t\"\nbase = \"" + src + "/params/hbbills311-empty.toml\"\nsamples = " +
-                           std::to_string(samples) + "\nseed = 5\n\n[[input]]\nfit = \"" + src +
-                           "/fits/lat-empty-decay-joint.json\"\n\n[[input]]\nparameter = \"contact.mu\"\ndistribution = \"grid\"\n"
+                           std::to_string(samples) + "\nseed = 5\n\n[[input]]\nfit = \"" + (dir / "fits").string() +
+                           "/lat-empty-decay-joint.json\"\n\n[[input]]\nparameter = \"contact.mu\"\ndistribution = \"grid\"\n"
                            "values = [0.3, 0.25, 1.7, 0.35]\n\n[outputs]\ncritical_speed = \"ramp\"\nfrom = 120\nto = 60\n"
                            "decel = 5\nsettle = 2\nnominal_speed = 100\nnominal_duration = 4\n";
   test::write(dir / "study.toml", text);
