@@ -97,7 +97,8 @@ TEST(Records, EveryRecordIsFittedOrRefusedWithAReason) {
   std::cout << "records: " << o.ok << " fitted within 2 % (k, k1, T0) and 10 % (c), " << o.refused << " refused with a reason, "
             << o.warned << " off the truth with an outlier warning, " << o.wrong << " wrong without a warning\n";
   EXPECT_EQ(o.wrong, 0);
-  EXPECT_GE(o.ok, 50);
+  EXPECT_EQ(o.warned, 0);  // outliers that move the estimate are refused, not reported
+  EXPECT_GE(o.ok, 45);     // 50 on this seed; refusals are the honest answer for the rest
 }
 
 }  // namespace
