@@ -119,7 +119,7 @@ void BM_Compare200(benchmark::State& st) {
 }
 BENCHMARK(BM_Compare200)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// A study of 16 short samples (empty set, the joint fit's covariance, a 120 -> 60 km/h ramp)
+// A study of 64 short samples (enough that the MPI start-up, about 0.5 s, does not dominate) (empty set, the joint fit's covariance, a 120 -> 60 km/h ramp)
 // through 'mpirun -np N uicfit study': wall time of the whole command, so MPI start-up counts.
 void BM_StudyRanks(benchmark::State& st) {
   const auto dir = std::filesystem::temp_directory_path() / "uicfit-bench-study";
@@ -135,7 +135,7 @@ void BM_StudyRanks(benchmark::State& st) {
     std::ofstream(dir / "joint.json") << fit::to_json(fit::fit_tests(ms, o)).dump(2) << "\n";
   }
   std::ofstream(dir / "study.toml") << "[study]\nname = \"bench\"\nbase = \"" << src << "/params/hbbills311-empty.toml\"\n"
-                                    << "samples = 16\nseed = 2\n[[input]]\nfit = \"" << (dir / "joint.json").string() << "\"\n"
+                                    << "samples = 64\nseed = 2\n[[input]]\nfit = \"" << (dir / "joint.json").string() << "\"\n"
                                     << "[outputs]\ncritical_speed = \"ramp\"\nfrom = 120\nto = 60\ndecel = 2\nsettle = 2\n";
   const std::string cmd = "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(st.range(0)) + " " + UICFIT_BINARY +
                           " study " + (dir / "study.toml").string() + " --out " + (dir / "out").string() + " --cache " +

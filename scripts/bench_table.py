@@ -14,7 +14,7 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_Compare200/0": (1000.0, "#15: compare with 200 noise realisations, lat-empty-decay-01 (1800 samples) <= 1 s"),
     "BM_Compare200/1": (1000.0, "#15: the same, lat-empty-decay-03 (5000 samples) <= 1 s"),
     "BM_Compare200/2": (1000.0, "#15: the same, lat-empty-forced-01 <= 1 s"),
-    "BM_StudyRanks/1": (None, "#16: a 16-sample study through mpirun -np 1 (wall time)"),
+    "BM_StudyRanks/1": (None, "#16: a 64-sample study through mpirun -np 1 (wall time)"),
     "BM_StudyRanks/2": (None, "#16: the same study through mpirun -np 2"),
     "BM_WagonRigStandstill10s": (50.0, "#6: 10 s standstill rig run on the whole wagon <= 50 ms"),
     "BM_ContactTableBuild/1/0": (None, "#9: contact table S1002/UIC60, +/-14 mm at 0.1 mm, rigid, 1 thread"),

@@ -80,7 +80,7 @@ void robust_rss(std::span<const double> t, std::span<const double> x, DampedHarm
 }  // namespace
 
 DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const double> x, double omega0,
-                                   double decay0, double visible) {
+                                   double decay0, double visible, bool scan) {
   DampedHarmonic h;
   h.t_start = t.empty() ? 0.0 : t.front();
   h.n = t.size();
@@ -89,7 +89,7 @@ DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const do
   // in 0.5 % steps for the best linear fit before the nonlinear one.
   double best_rss = std::numeric_limits<double>::infinity();
   Eigen::VectorXd lin;
-  for (int j = -20; j <= 20 && omega0 > 0; ++j) {
+  for (int j = scan ? -20 : 0; j <= (scan ? 20 : 0) && omega0 > 0; ++j) {
     const double w = omega0 * (1 + 0.005 * j);
     const Eigen::VectorXd l = linear_fit(t, x, h.t_start, w, decay0, true);
     double rss = 0;
@@ -224,7 +224,8 @@ DecayFeatures decay_features(std::span<const double> t, std::span<const double> 
     double w0 = std::numbers::pi / f.stick_half_period, d0 = 0;
     if (guess && guess->has_final && guess->final.oscillates) w0 = guess->final.omega, d0 = guess->final.decay;
     else final_start(f, f.slipping + skip, w0, d0);
-    f.final = fit_damped_harmonic(t.subspan(from), x.subspan(from), w0, d0, 3 * noise_sigma);
+    const bool guessed = guess && guess->has_final && guess->final.oscillates;
+    f.final = fit_damped_harmonic(t.subspan(from), x.subspan(from), w0, d0, 3 * noise_sigma, !guessed);
     f.has_final = true;
     if (!f.final.oscillates) break;
     const size_t before = f.slipping;

@@ -29,8 +29,11 @@ struct DampedHarmonic {
 // Least squares (Ceres) from omega0, decay0. Where the oscillation is below `visible` (m,
 // e.g. 3 noise sigma) the frequency cannot be determined: centre and slope only. Throws Error
 // when Ceres fails.
+// scan: first search +-10 % around omega0 for the best linear fit (a start from half periods
+// may be a few per cent off, which averages a long tail out); off when omega0 is already a
+// fitted frequency of a similar record.
 DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const double> x, double omega0,
-                                   double decay0, double visible);
+                                   double decay0, double visible, bool scan = true);
 
 struct HalfCycleSpan {
   double t0 = 0, t1 = 0;  // s, turning-point times
