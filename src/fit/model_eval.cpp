@@ -35,25 +35,29 @@ std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkP
   return x;
 }
 
-ParameterDraws::ParameterDraws(const FitResult& fit) {
-  for (int j = 0; j < 4; ++j) {
-    value_[j] = fit.params[j].value;
+Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& which) {
+  which.clear();
+  for (int j = 0; j < 4 && j < static_cast<int>(fit.params.size()); ++j)
     if (fit.params[j].std_error && fit.params[j].identifiable && !fit.params[j].fixed && *fit.params[j].std_error > 0)
-      free_.push_back(j);
-  }
-  if (free_.empty()) return;
-  const auto n = static_cast<Eigen::Index>(free_.size());
+      which.push_back(j);
+  const auto n = static_cast<Eigen::Index>(which.size());
   Eigen::MatrixXd C(n, n);
   for (Eigen::Index a = 0; a < n; ++a)
     for (Eigen::Index b = 0; b < n; ++b) {
-      const int i = free_[a], j = free_[b];
+      const int i = which[static_cast<size_t>(a)], j = which[static_cast<size_t>(b)];
       double rho = a == b ? 1.0 : 0.0;
       if (a != b && i < static_cast<int>(fit.correlation.size()) && j < static_cast<int>(fit.correlation[i].size()) &&
           std::isfinite(fit.correlation[i][j]))
         rho = fit.correlation[i][j];
       C(a, b) = rho * *fit.params[i].std_error * *fit.params[j].std_error;
     }
-  chol_ = covariance_factor(C);
+  return C;
+}
+
+ParameterDraws::ParameterDraws(const FitResult& fit) {
+  for (int j = 0; j < 4; ++j) value_[j] = fit.params[j].value;
+  const Eigen::MatrixXd C = identified_covariance(fit, free_);
+  if (!free_.empty()) chol_ = covariance_factor(C);
 }
 
 LinkParams<double> ParameterDraws::operator()(std::mt19937_64& rng) const {

@@ -1,5 +1,6 @@
 #pragma once
 // The fitted model along a measured test, for loops, figures and verification.
+#include <Eigen/Dense>
 #include <functional>
 #include <random>
 #include <string>
@@ -46,6 +47,11 @@ struct FitSeries {
 // out to x0 and released at t_rel (nuisances of test i of the fit).
 std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkParams<double>& L, double mass,
                                      const std::vector<double>& t);
+
+// The covariance (SI) of the identifiable free link parameters with a standard error, from
+// their standard errors and correlations (an undefined correlation counts as 0); `which`
+// receives their indices (0 k, 1 k1, 2 T0, 3 c), in order.
+Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& which);
 
 // Link parameters drawn from N(estimate, covariance), the covariance from the standard errors
 // and correlations of the identifiable free parameters (the others held at their values);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -72,11 +73,27 @@ struct DecayPipeline {
     return d;
   }
 
-  Values run(std::span<const double> x, const fit::DecayFeatures* guess, fit::DecayFeatures* f_out,
-             std::vector<double>* F_out, LoopMetrics* L_out) const {
+  // Sensor to element coordinates: the fitted offset and drift removed.
+  std::vector<double> element(std::span<const double> x) const {
+    std::vector<double> xe(x.size());
+    for (size_t i = 0; i < x.size(); ++i) xe[i] = x[i] - s.offset - s.drift * (s.t[i] - s.release_time);
+    return xe;
+  }
+
+  // Displacement features of a record in element coordinates; none when the final
+  // oscillation's fit fails.
+  std::optional<fit::DecayFeatures> features(std::span<const double> xe, const fit::DecayFeatures* guess) const {
+    try {
+      return fit::decay_features(s.t, xe, s.release_time, s.noise_sigma, guess);
+    } catch (const Error&) {
+      return std::nullopt;
+    }
+  }
+
+  Values run(std::span<const double> x, const fit::DecayFeatures* guess, std::vector<double>* F_out, LoopMetrics* L_out) const {
     const size_t N = x.size();
-    std::vector<double> xe(N), F(N);
-    for (size_t i = 0; i < N; ++i) xe[i] = x[i] - s.offset - s.drift * (s.t[i] - s.release_time);
+    const std::vector<double> xe = element(x);
+    std::vector<double> F(N);
     const auto a = fit::savitzky_golay(x, s.sg_half, s.sg_order, 2, s.step);
     for (size_t i = 0; i < N; ++i) F[i] = -s.mass * a[i];
     const std::span<const double> t(s.t);
@@ -84,30 +101,25 @@ struct DecayPipeline {
                                        std::span<const double>(F).subspan(first), hyst);
     Values v;
     append_loop(L, v);
-    fit::DecayFeatures f;
-    bool ok = true;
-    try {
-      f = fit::decay_features(s.t, xe, s.release_time, s.noise_sigma, guess);
-    } catch (const Error&) {
-      ok = false;  // the final oscillation could not be fitted: its metrics are missing
-    }
-    for (size_t i = 0; i < n_amp; ++i) v.push_back(opt_if(ok && i < f.half.size(), ok && i < f.half.size() ? f.half[i].amplitude() : 0));
-    const size_t ns = ok ? f.slipping : 0;
+    // The final oscillation may fail to fit: its metrics are then missing.
+    const fit::DecayFeatures f = features(xe, guess).value_or(fit::DecayFeatures{});
+    auto when = [](bool defined, auto value) { return defined ? std::optional<double>(value()) : std::nullopt; };
+    for (size_t i = 0; i < n_amp; ++i) v.push_back(when(i < f.half.size(), [&] { return f.half[i].amplitude(); }));
+    const size_t ns = f.slipping;
     double slip_time = 0;
     for (size_t i = 0; i < ns; ++i) slip_time += f.half[i].duration();
     // The Coulomb drop between the first two half cycles: defined whatever the count of
     // slipping half cycles, which noise can move by one at the end of slipping.
-    v.push_back(opt_if(ns >= 2, ns >= 2 ? f.half[0].amplitude() - f.half[1].amplitude() : 0));
-    v.push_back(opt_if(ns >= 1, ns >= 1 ? static_cast<double>(ns) / (2 * slip_time) : 0));
-    v.push_back(opt_if(ok && f.has_final && f.final.oscillates, f.final.omega / (2 * std::numbers::pi)));
-    v.push_back(opt_if(ns >= 1, ns >= 1 ? f.half[ns - 1].t1 - s.release_time : 0));
-    v.push_back(opt_if(ns >= 1, ns >= 1 ? f.half[ns - 1].amplitude() : 0));
+    v.push_back(when(ns >= 2, [&] { return f.half[0].amplitude() - f.half[1].amplitude(); }));
+    v.push_back(when(ns >= 1, [&] { return static_cast<double>(ns) / (2 * slip_time); }));
+    v.push_back(when(f.has_final && f.final.oscillates, [&] { return f.final.omega / (2 * std::numbers::pi); }));
+    v.push_back(when(ns >= 1, [&] { return f.half[ns - 1].t1 - s.release_time; }));
+    v.push_back(when(ns >= 1, [&] { return f.half[ns - 1].amplitude(); }));
     // Centre and amplitude at one time for all records (where the fitted trajectory's final
     // oscillation starts), not where each record's own fit starts.
-    const double dt = ok && f.has_final ? t_ref - f.final.t_start : 0.0;
-    v.push_back(opt_if(ok && f.has_final, f.final.centre + f.final.slope * dt));
-    v.push_back(opt_if(ok && f.has_final && f.final.oscillates, f.final.amplitude() * std::exp(-f.final.decay * dt)));
-    if (f_out) *f_out = f;
+    const double dt = f.has_final ? t_ref - f.final.t_start : 0.0;
+    v.push_back(when(f.has_final, [&] { return f.final.centre + f.final.slope * dt; }));
+    v.push_back(when(f.has_final && f.final.oscillates, [&] { return f.final.amplitude() * std::exp(-f.final.decay * dt); }));
     if (F_out) *F_out = std::move(F);
     if (L_out) *L_out = L;
     return v;
@@ -218,20 +230,19 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
     while (P.first < s.t.size() && s.v_fit[P.first] == 0 && P.first + 1 < s.t.size()) ++P.first;
     P.first = P.first > 0 ? P.first - 1 : 0;
     P.hyst = std::max(10 * s.noise_sigma, 1e-6);  // well above the noise, well below the motion
-    fit::DecayFeatures ff;
-    P.n_amp = 0;
-    fitted = P.run(s.x_fit, nullptr, &ff, nullptr, &c.fitted);
+    // The fitted trajectory's features fix what is judged (how many half-cycle amplitudes) and
+    // where the final oscillation is read; they also start every other record's search.
+    const fit::DecayFeatures ff = P.features(P.element(s.x_fit), nullptr).value_or(fit::DecayFeatures{});
     P.t_ref = ff.has_final ? ff.final.t_start : s.release_time;
     while (P.n_amp < std::min<size_t>(ff.half.size(), 8) && ff.half[P.n_amp].amplitude() >= 20 * s.noise_sigma) ++P.n_amp;
-    fitted = P.run(s.x_fit, nullptr, &ff, nullptr, &c.fitted);
-    measured = P.run(s.x_meas, &ff, nullptr, nullptr, &c.measured);
+    fitted = P.run(s.x_fit, nullptr, nullptr, &c.fitted);
+    measured = P.run(s.x_meas, &ff, nullptr, &c.measured);
     defs = P.defs();
     for (int r = 0; r < opt.realisations; ++r) {
       std::vector<double> F;
       auto rng = realisation_rng(opt.seed, r);
       const std::vector<double> clean = s.draw_trajectory ? s.draw_trajectory(rng) : s.x_fit;
-      real.push_back(P.run(noisy(clean, s.noise_white, s.quantum, s.x_meas.front(), rng), &ff, nullptr,
-                           r < keep_F ? &F : nullptr, nullptr));
+      real.push_back(P.run(noisy(clean, s.noise_white, s.quantum, s.x_meas.front(), rng), &ff, r < keep_F ? &F : nullptr, nullptr));
       if (r < keep_F) Fr.push_back(std::move(F));
     }
     c.rows.resize(defs.size());

@@ -14,6 +14,7 @@
 #include "common/mvn.hpp"
 #include "common/param_spec.hpp"
 #include "contact/table.hpp"
+#include "fit/model_eval.hpp"
 #include "fit/result_read.hpp"
 #include "io/text_file.hpp"
 #include "io/toml_util.hpp"
@@ -44,18 +45,9 @@ Input fit_input(const io::TomlDoc& doc, const toml::table& t, const std::string&
   const fit::FitResult r = fit::read_fit(p);
   const std::string slot = "suspension." + doc.string_opt(t, where, "slot").value_or(r.direction);
   std::vector<int> idx;
-  for (int j = 0; j < 4 && j < static_cast<int>(r.params.size()); ++j)
-    if (r.params[j].identifiable && !r.params[j].fixed && r.params[j].std_error && *r.params[j].std_error > 0) idx.push_back(j);
+  const Eigen::MatrixXd C = fit::identified_covariance(r, idx);
   if (idx.empty())
     throw Error(doc.where(t.get("fit"), where + ".fit"), "the fit " + p.string() + " has no identified parameter with a standard error");
-  const auto n = static_cast<Eigen::Index>(idx.size());
-  Eigen::MatrixXd C(n, n);
-  for (Eigen::Index a = 0; a < n; ++a)
-    for (Eigen::Index b = 0; b < n; ++b) {
-      const int i = idx[static_cast<size_t>(a)], j = idx[static_cast<size_t>(b)];
-      const double rho = a == b ? 1.0 : (std::isfinite(r.correlation.at(i).at(j)) ? r.correlation[i][j] : 0.0);
-      C(a, b) = rho * *r.params[i].std_error * *r.params[j].std_error;
-    }
   for (int j : idx) {
     in.names.push_back(slot + "." + r.params[j].name);
     in.mean.push_back(r.params[j].value);
@@ -224,14 +216,6 @@ std::vector<double> draw_inputs(const Study& s, int i) {
 
 namespace {
 
-wagon::RunSettings at_speed(const wagon::RunSettings& base, double kmh, double duration, double y0, double rate) {
-  wagon::RunSettings r = base;
-  r.speed = wagon::SpeedProfile::constant(kmh / 3.6);
-  r.duration = duration, r.rate = rate;
-  r.y0 = {y0, 0.0};
-  return r;
-}
-
 void compute(const Study& s, const std::vector<double>& x, const fs::path& cache, SampleResult& R) {
   io::ParamFile file = s.base_file;
   const io::ParamSchema schema = wagon::wagon_schema();
@@ -270,12 +254,12 @@ void compute(const Study& s, const std::vector<double>& x, const fs::path& cache
   }
   const double axle = wagon::static_axle_load(w);
   if (o.nominal_kmh) {
-    const auto S = wagon::summarise(w.run(at_speed(base, *o.nominal_kmh, o.nominal_duration_s, 0.006, o.rate)), axle, 3e-4);
+    const auto S = wagon::summarise(w.run(wagon::at_speed(base, *o.nominal_kmh, o.nominal_duration_s, 0.006, o.rate)), axle, 3e-4);
     R.outputs["nominal_sumY_rms_kN"] = S.sumY_rms_max_kN, R.outputs["nominal_sumY_limit_kN"] = S.sumY_rms_limit_kN;
     R.outputs["nominal_YQ_max"] = S.YQ_max;
   }
   for (double v : o.limit_cycle_kmh) {
-    const auto S = wagon::summarise(w.run(at_speed(base, v, o.limit_cycle_duration_s, 0.006, o.rate)), axle, 3e-4);
+    const auto S = wagon::summarise(w.run(wagon::at_speed(base, v, o.limit_cycle_duration_s, 0.006, o.rate)), axle, 3e-4);
     R.outputs["lc_" + speed_tag(v) + "_amplitude_mm"] = std::max(S.amplitude_mm[0], S.amplitude_mm[1]);
     R.outputs["lc_" + speed_tag(v) + "_frequency_hz"] = S.frequency_hz;
   }

@@ -191,6 +191,7 @@ RunSummary summarise(const WagonTrace& tr, double axle_load, double threshold) {
 
 namespace {
 double kmh(double v) { return v / 3.6; }
+}  // namespace
 
 RunSettings at_speed(const RunSettings& base, double V_kmh, double duration, double y0, double rate) {
   RunSettings r = base;
@@ -202,6 +203,8 @@ RunSettings at_speed(const RunSettings& base, double V_kmh, double duration, dou
   r.continue_from = nullptr;
   return r;
 }
+
+namespace {
 
 // Amplitude of the leading wheelset over the last third of a step.
 double step_amplitude(const WagonTrace& tr) {

@@ -77,6 +77,10 @@ double amplitude(const std::vector<double>& x, size_t i0, size_t i1);
 // Dominant frequency (Hz) of x sampled at `rate` between f_lo and f_hi (Hann window, FFT).
 double dominant_frequency(const std::vector<double>& x, double rate, double f_lo, double f_hi);
 
+// base at constant speed V (km/h) for `duration` s, sampled at `rate` Hz, from the static
+// equilibrium with the leading wheelset displaced laterally by y0 (m); no progress callback.
+RunSettings at_speed(const RunSettings& base, double V_kmh, double duration, double y0, double rate);
+
 struct CriticalSpeedSettings {
   double from_kmh = 160.0, to_kmh = 20.0;  // km/h, ramp and steps go from `from` down to `to`
   double step_kmh = 10.0;                  // km/h, speed step of the bifurcation diagram
