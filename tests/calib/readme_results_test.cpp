@@ -1,7 +1,9 @@
 // The README's result tables recomputed: the bundled fits, the rigid geometry's equivalent
 // conicity and the linear critical speeds of the four sets, each compared within the rounding it
 // is printed with (half a unit of its last non-zero digit), so that the README cannot drift from
-// the code. The critical-speed brackets and verify ratios are the main job's (too slow here).
+// the code; the critical-speed table of the four base sets with the default settings, and the
+// main job's chain (bundled fits -> regenerated sets -> verify on the wagon, at rest and at speed)
+// with the verify ratios and track shift forces the README quotes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "calib/regen.hpp"
+#include "calib/verify.hpp"
+#include "calib/verify_running.hpp"
 #include "contact/geometry.hpp"
+#include "fit/result_json.hpp"
+#include "io/param_file.hpp"
 #include "fit/fit.hpp"
 #include "test_util.hpp"
 #include "wagon/eigen.hpp"
@@ -36,8 +43,8 @@ std::vector<std::string> cells(const std::string& row) {
   return c;
 }
 
-// Half a unit of the last non-zero digit of a printed number ("2.08e5" -> 500, "2050" -> 5,
-// "0.303" -> 0.0005, "98.1" -> 0.05).
+// Half a unit of the last printed digit, trailing zeros of a whole number not counted ("2.08e5"
+// -> 500, "2050" -> 5, "0.303" -> 0.0005, "98.1" -> 0.05, "8.0" -> 0.05).
 double rounding(const std::string& printed) {
   std::string mant = printed;
   int exp10 = 0;
@@ -46,11 +53,10 @@ double rounding(const std::string& printed) {
     exp10 = std::stoi(printed.substr(e + 1));
   }
   const auto dot = mant.find('.');
-  const std::string digits = dot == std::string::npos ? mant : mant.substr(0, dot) + mant.substr(dot + 1);
-  const int int_digits = static_cast<int>(dot == std::string::npos ? mant.size() : dot);
-  const auto last = digits.find_last_not_of('0');
-  const int pos = int_digits - 1 - static_cast<int>(last);  // power of ten of the last non-zero digit
-  return 0.5 * std::pow(10.0, pos + exp10);
+  if (dot != std::string::npos) return 0.5 * std::pow(10.0, exp10 - static_cast<int>(mant.size() - dot - 1));
+  const auto last = mant.find_last_not_of('0');
+  const int zeros = last == std::string::npos ? 0 : static_cast<int>(mant.size() - 1 - last);
+  return 0.5 * std::pow(10.0, zeros + exp10);
 }
 
 void expect_printed(const std::string& printed, double value, const std::string& what) {
@@ -67,6 +73,27 @@ TEST(ReadmeResults, RoundingOfAPrintedNumber) {
   EXPECT_DOUBLE_EQ(rounding("1934"), 0.5);
   EXPECT_DOUBLE_EQ(rounding("0.303"), 0.0005);
   EXPECT_NEAR(rounding("98.1"), 0.05, 1e-15);
+  EXPECT_NEAR(rounding("0.0"), 0.05, 1e-15);
+  EXPECT_NEAR(rounding("8.0"), 0.05, 1e-15);
+}
+
+std::string readme_text() {
+  std::string text;
+  for (const auto& l : readme_lines()) text += l + " ";
+  return text;
+}
+
+// The numbers a pattern captures in the README (one match required).
+std::vector<std::string> captured(const std::string& pattern) {
+  std::smatch m;
+  const std::string text = readme_text();
+  if (!std::regex_search(text, m, std::regex(pattern))) {
+    ADD_FAILURE() << "the README no longer says: " << pattern;
+    return {};
+  }
+  std::vector<std::string> out;
+  for (size_t i = 1; i < m.size(); ++i) out.push_back(m[i].str());
+  return out;
 }
 
 // "| test | k | k1 | T0 | c | note |": every row's tests (names joined by "/"), every value.
@@ -149,6 +176,172 @@ TEST(ReadmeResults, LinearCriticalSpeeds) {
     expect_printed(c[1].substr(0, c[1].find(' ')), *R.critical_kmh, set);
   }
   EXPECT_EQ(rows, 4);
+}
+
+// A table cell without its "(was ...)" history.
+std::string current(std::string cell) {
+  for (auto a = cell.find(" (was"); a != std::string::npos; a = cell.find(" (was")) cell.erase(a, cell.find(')', a) - a + 1);
+  return cell;
+}
+
+const wagon::BifurcationPoint& step_at(const wagon::CriticalSpeedResult& R, double kmh) {
+  for (const auto& b : R.steps)
+    if (std::abs(b.speed_kmh - kmh) < 1e-6) return b;
+  throw std::runtime_error("no speed step at " + std::to_string(kmh) + " km/h");
+}
+
+// "0.89 mm, 1.9 Hz" or "none, 0.0 mm": the branch from above at that speed.
+void expect_cycle(const std::string& cell, const wagon::BifurcationPoint& b, const std::string& what) {
+  std::smatch m;
+  if (std::regex_search(cell, m, std::regex(R"(^\s*none, ([0-9.]+) mm)"))) {
+    EXPECT_FALSE(b.hunting_from_above) << what;
+    expect_printed(m[1], b.amplitude_from_above_mm, what + " amplitude");
+  } else {
+    ASSERT_TRUE(std::regex_search(cell, m, std::regex(R"(^\s*([0-9.]+) mm, ([0-9.]+) Hz)"))) << what << ": " << cell;
+    EXPECT_TRUE(b.hunting_from_above) << what;
+    expect_printed(m[1], b.amplitude_from_above_mm, what + " amplitude");
+    expect_printed(m[2], b.frequency_hz, what + " frequency");
+  }
+}
+
+// "| set | hunting branch ends (steps) | speed ramp | limit cycle at 80 km/h (from above) | centre,
+// 0.5 mm disturbance |": `wagon critical-speed` with its defaults on each base set.
+TEST(ReadmeResults, CriticalSpeedTable) {
+  const auto lines = readme_lines();
+  size_t i = 0;
+  while (i < lines.size() && lines[i].rfind("| set | hunting branch ends (steps)", 0) != 0) ++i;
+  ASSERT_LT(i, lines.size()) << "the critical-speed table is missing from the README";
+  int rows = 0;
+  for (i += 2; i < lines.size() && lines[i].rfind("|", 0) == 0; ++i, ++rows) {
+    const auto c = cells(lines[i]);
+    ASSERT_EQ(c.size(), 5u) << lines[i];
+    std::string set = c[0].substr(0, c[0].find(' '));
+    for (auto& ch : set) ch = static_cast<char>(std::tolower(ch));
+    const auto P = wagon::Parameters::read(test::source_dir() / "params" / ("hbbills311-" + set + ".toml"));
+    const wagon::FreightWagon w(P);
+    const auto rs = wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, contact::contact_cache_dir(), 2));
+    wagon::CriticalSpeedSettings cs;
+    cs.threads = 2;
+    const auto R = wagon::critical_speed(w, rs, cs);
+    std::smatch m;
+    const std::string bracket = current(c[1]), ramp = current(c[2]), cycle = current(c[3]), centre = current(c[4]);
+    ASSERT_TRUE(std::regex_search(bracket, m, std::regex(R"(^([0-9]+)-([0-9]+) km/h)"))) << bracket;
+    ASSERT_TRUE(R.bracket_kmh.has_value()) << set;
+    EXPECT_EQ((*R.bracket_kmh)[0], std::stod(m[1])) << set << " bracket";
+    EXPECT_EQ((*R.bracket_kmh)[1], std::stod(m[2])) << set << " bracket";
+    ASSERT_TRUE(R.ramp_critical_kmh.has_value()) << set;
+    expect_printed(ramp.substr(0, ramp.find(' ')), *R.ramp_critical_kmh, set + " ramp");
+    // "0.89 mm, 1.9 Hz" at 80 km/h, then optionally "; 1.14 mm, 2.6 Hz at 100 km/h".
+    const auto semi = cycle.find(';');
+    expect_cycle(cycle.substr(0, semi), step_at(R, 80), set + " at 80 km/h");
+    if (semi != std::string::npos) {
+      const std::string more = cycle.substr(semi + 1);
+      ASSERT_TRUE(std::regex_search(more, m, std::regex(R"(at ([0-9]+) km/h)"))) << more;
+      expect_cycle(more, step_at(R, std::stod(m[1])), set + " at " + m[1].str() + " km/h");
+    }
+    // "hunts from 100 km/h": the lowest step of the unbroken run of hunting steps from the top.
+    ASSERT_TRUE(std::regex_search(centre, m, std::regex(R"(hunts from ([0-9]+) km/h)"))) << centre;
+    std::optional<double> lowest;
+    for (const auto& b : R.steps) {  // from the top speed down
+      if (!b.hunting_from_small) break;
+      lowest = b.speed_kmh;
+    }
+    ASSERT_TRUE(lowest.has_value()) << set;
+    EXPECT_EQ(*lowest, std::stod(m[1])) << set << " centre";
+  }
+  EXPECT_EQ(rows, 4);
+}
+
+namespace fs = std::filesystem;
+
+// The main job's chain: the joint fit of the three empty lateral decays and the longitudinal
+// decay into the empty set, the loaded decay into the H2O set; returns the two sets' paths.
+std::array<fs::path, 2> main_job_sets(const fs::path& dir) {
+  const auto meas = [](const std::string& n) { return read_measurement(test::source_dir() / "measurements" / (n + ".csv")); };
+  fit::FitOptions joint;
+  joint.name = "lat-empty-decay-joint";
+  fit::write_fit(fit::fit_tests({meas("lat-empty-decay-01"), meas("lat-empty-decay-02"), meas("lat-empty-decay-03")}, joint), dir);
+  fit::write_fit(fit::fit_tests({meas("long-empty-decay-01")}, {}), dir);
+  fit::write_fit(fit::fit_tests({meas("lat-loaded-decay-01")}, {}), dir);
+  const fs::path params = test::source_dir() / "params";
+  const auto empty = calib::regenerate(params / "hbbills311-empty.toml",
+                                       {{dir / "lat-empty-decay-joint.json", std::nullopt}, {dir / "long-empty-decay-01.json", std::nullopt}}, false);
+  io::write_param_file(dir / "hbbills311-empty-fitted.toml", empty.file, wagon::wagon_schema());
+  const auto h2o = calib::regenerate(params / "hbbills311-h2o.toml", {{dir / "lat-loaded-decay-01.json", std::nullopt}}, false);
+  io::write_param_file(dir / "hbbills311-h2o-fitted.toml", h2o.file, wagon::wagon_schema());
+  return {dir / "hbbills311-empty-fitted.toml", dir / "hbbills311-h2o-fitted.toml"};
+}
+
+// "reproduce every lateral and longitudinal decay and both forced tests at the noise level (0.99
+// to 1.1 x; ...) only the worn link's decay is not reproduced (8.0 x ...: the set carries the
+// joint fit's T0 = 2050 N": verify on the wagon as the main job runs it.
+TEST(ReadmeResults, VerifyRatiosOfTheMainJob) {
+  const auto dir = test::scratch_dir("readme-verify");
+  const auto sets = main_job_sets(dir);
+  const auto ratio = [](const calib::VerifyResult& v) { return v.residual_rms / v.noise_sigma; };
+  double lo = 1e9, hi = 0;
+  const std::vector<std::pair<int, std::string>> good = {
+      {0, "lat-empty-decay-01"}, {0, "lat-empty-decay-02"}, {0, "lat-empty-decay-03"}, {0, "long-empty-decay-01"},
+      {0, "lat-empty-forced-01"}, {1, "lat-loaded-decay-01"}, {1, "lat-loaded-forced-01"}};
+  for (const auto& [set, name] : good) {
+    const auto v = calib::verify_rig(sets[static_cast<size_t>(set)], test::source_dir() / "measurements" / (name + ".csv"));
+    EXPECT_TRUE(v.consistent) << v.verdict;
+    lo = std::min(lo, ratio(v)), hi = std::max(hi, ratio(v));
+  }
+  const auto r = captured(R"(at the noise level \(([0-9.]+) to ([0-9.]+) x;)");
+  if (r.size() == 2) expect_printed(r[0], lo, "smallest verify ratio"), expect_printed(r[1], hi, "largest verify ratio");
+  const auto worn = calib::verify_rig(sets[0], test::source_dir() / "measurements/lat-empty-decay-worn.csv");
+  EXPECT_FALSE(worn.consistent) << worn.verdict;
+  const auto w = captured(R"(only the worn link's decay is not reproduced \(([0-9.]+) x(?:, was [0-9.]+ x)?: the set carries the joint fit's T0 = ([0-9]+) N)");
+  if (w.size() == 2) {
+    expect_printed(w[0], ratio(worn), "worn link's verify ratio");
+    expect_printed(w[1], wagon::Parameters::read(sets[0]).values().lateral.main.T0, "empty fitted set's lateral T0");
+  }
+  fs::remove_all(dir);
+}
+
+// "both fitted sets pass (4.0 kN against 15.6 kN empty at 120 km/h, 9.2 against 29.5 kN loaded",
+// the base sets' "3.9 kN against 15.6 kN empty at 120 km/h, 8.5 against 29.5 kN loaded", and the
+// brackets of the fitted sets beside their base sets: `verify --running` as the main job runs it.
+TEST(ReadmeResults, VerifyAtSpeedOfTheMainJob) {
+  const auto dir = test::scratch_dir("readme-running");
+  const auto sets = main_job_sets(dir);
+  calib::RunningVerifyOptions o;
+  o.cache_dir = contact::contact_cache_dir();
+  o.critical.threads = 2;
+  calib::RunningVerifyResult R[2];
+  for (size_t s = 0; s < 2; ++s) {
+    R[s] = calib::verify_running(sets[s], o);
+    EXPECT_TRUE(R[s].passed) << R[s].verdict;
+    ASSERT_TRUE(R[s].base.has_value());
+  }
+  const auto kN = [](const calib::RunningCheck& c) { return std::array<double, 2>{c.nominal.sumY_rms_max_kN, c.nominal.sumY_rms_limit_kN}; };
+  const auto check = [&](const std::vector<std::string>& v, bool base, const std::string& what) {
+    if (v.size() != 4) return;
+    for (size_t s = 0; s < 2; ++s) {
+      const auto got = kN(base ? *R[s].base : R[s].fitted);
+      expect_printed(v[2 * s], got[0], what + (s ? " loaded" : " empty") + " sum Y RMS");
+      expect_printed(v[2 * s + 1], got[1], what + (s ? " loaded" : " empty") + " EN 14363 limit");
+    }
+  };
+  check(captured(R"(both fitted sets pass \(([0-9.]+) kN against ([0-9.]+) kN empty at 120 km/h, ([0-9.]+) against ([0-9.]+) kN loaded)"), false, "fitted");
+  check(captured(R"(well below the EN 14363 limit \(([0-9.]+) kN against ([0-9.]+) kN empty at 120 km/h, ([0-9.]+) against ([0-9.]+) kN loaded)"), true, "base");
+  const auto b = captured(R"(The empty fitted set's hunting branch ends where the base set's does \(([0-9]+)-([0-9]+) km/h)");
+  const auto l = captured(R"(the loaded fitted set's ends at ([0-9]+)-([0-9]+) km/h against the base set's ([0-9]+)-([0-9]+) km/h)");
+  ASSERT_TRUE(R[0].fitted.critical.bracket_kmh && R[0].base->critical.bracket_kmh && R[1].fitted.critical.bracket_kmh &&
+              R[1].base->critical.bracket_kmh);
+  if (b.size() == 2) {
+    EXPECT_EQ(*R[0].fitted.critical.bracket_kmh, *R[0].base->critical.bracket_kmh);
+    EXPECT_EQ((*R[0].fitted.critical.bracket_kmh)[0], std::stod(b[0]));
+    EXPECT_EQ((*R[0].fitted.critical.bracket_kmh)[1], std::stod(b[1]));
+  }
+  if (l.size() == 4) {
+    EXPECT_EQ((*R[1].fitted.critical.bracket_kmh)[0], std::stod(l[0]));
+    EXPECT_EQ((*R[1].fitted.critical.bracket_kmh)[1], std::stod(l[1]));
+    EXPECT_EQ((*R[1].base->critical.bracket_kmh)[0], std::stod(l[2]));
+    EXPECT_EQ((*R[1].base->critical.bracket_kmh)[1], std::stod(l[3]));
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -27,18 +27,105 @@ const std::shared_ptr<const contact::ContactTable>& s1002() {
 
 constexpr double kWeight = 1400 * 9.81, kP = 35e3;  // N
 
+// A rail head that is one circle of radius Rr (mm) about its crown, depth below the top
+// Rr - sqrt(Rr^2 - u^2): with conical wheels the rigid contact has a closed form.
+struct CircleRail : contact::Profile {
+  double Rr;
+  explicit CircleRail(double r) : Rr(r) {}
+  double z(double u) const override { return Rr - std::sqrt(Rr * Rr - u * u); }
+  double y_min() const override { return -0.6 * Rr; }
+  double y_max() const override { return 0.6 * Rr; }
+  std::string name() const override { return "circle " + std::to_string(Rr); }
+};
+
+// Cone (slope gamma) on circle rails without cant, as a second method beside the sampled
+// minimum-gap search of ContactGeometry: in the track cross-section each wheel's profile is a
+// straight line, Y = y + Yw cos phi + R sin phi, Z = z + r0 + Yw sin phi - R cos phi with
+// Yw = +/-(taping + S) and R = r0 - gamma S; it touches its rail circle (centre (+/-Yc, -Rr)) when
+// the centre's distance to the line is Rr. The right wheel's condition gives the drop z, the
+// left wheel's the roll phi (bisection). The contact is the circle's point nearest the line.
+struct ConeOnCircles {
+  double gamma, Rr, r0 = 460.0, taping = 750.0, Yc;  // mm
+  ConeOnCircles(double g, double rr, double gauge_mm) : gamma(g), Rr(rr) {
+    // The gauge point, 14 mm below the top on the gauge side, at gauge / 2.
+    Yc = 0.5 * gauge_mm + std::sqrt(Rr * Rr - (Rr - 14.0) * (Rr - 14.0));
+  }
+  struct Wheel {
+    double Y, r;  // mm: lateral contact position, rolling radius
+  };
+  struct Solution {
+    double phi;  // rad
+    Wheel right, left;
+  };
+  // Signed distance of the circle centre (side sign sg = +1 right, -1 left) below the wheel line,
+  // and the line's S at the foot of the perpendicular.
+  std::pair<double, double> distance(double y, double z, double phi, double sg) const {
+    const double c = std::cos(phi), sn = std::sin(phi);
+    const double P0[2] = {y + sg * taping * c + r0 * sn, z + r0 + sg * taping * sn - r0 * c};
+    double d[2] = {sg * c - gamma * sn, sg * sn + gamma * c};
+    const double len = std::hypot(d[0], d[1]);
+    d[0] /= len, d[1] /= len;
+    double n[2] = {-d[1], d[0]};
+    if (n[1] < 0) n[0] = -n[0], n[1] = -n[1];
+    const double C[2] = {sg * Yc, -Rr};
+    const double D = n[0] * (P0[0] - C[0]) + n[1] * (P0[1] - C[1]);
+    const double t = -(d[0] * (P0[0] - C[0]) + d[1] * (P0[1] - C[1]));  // along the line, in mm of S times len
+    return {D, t / len};
+  }
+  Solution solve(double y) const {
+    const auto drop = [&](double phi) {  // z at which the right wheel touches
+      const auto [D, S] = distance(y, 0.0, phi, 1.0);
+      (void)S;
+      const double c = std::cos(phi), sn = std::sin(phi);
+      double d[2] = {c - gamma * sn, sn + gamma * c};
+      return (Rr - D) / (d[0] / std::hypot(d[0], d[1]));  // n_Z = d_Y / |d| for the right wheel
+    };
+    const auto f = [&](double phi) { return distance(y, drop(phi), phi, -1.0).first - Rr; };
+    double lo = -0.03, hi = 0.03;
+    const bool rising = f(hi) > f(lo);
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      ((f(mid) > 0) == rising ? hi : lo) = mid;
+    }
+    const double phi = 0.5 * (lo + hi), z = drop(phi);
+    Solution out{phi, {}, {}};
+    for (double sg : {1.0, -1.0}) {
+      const double S = distance(y, z, phi, sg).second;
+      const double R = r0 - gamma * S, Yw = sg * (taping + S);
+      (sg > 0 ? out.right : out.left) = {y + Yw * std::cos(phi) + R * std::sin(phi), R};
+    }
+    return out;
+  }
+};
+
 // Klingel through the whole contact chain (table, creepages, Hertz, Kalker, linear law): a free
-// wheelset on cones at 2 m/s oscillates with 2 pi sqrt(e0 r0 / gamma_e), with e0 the contact
-// half distance and gamma_e the table's rolling-radius difference over 2 y at the amplitude.
+// wheelset on cones at 2 m/s oscillates with 2 pi sqrt(e0 r0 (1 + r0 phi') / gamma_e). The
+// reference e0, r0, gamma_e (over 2 y at the amplitude) and the roll slope phi' come from the
+// closed form of cones on circle rails, not from the table under test; the table is also held to
+// that closed form.
 TEST(WheelRailContact, FreeWheelsetOnConesHasKlingelsWavelength) {
+  constexpr double kRr = 100.0;  // mm, rail head radius
   for (double gamma : {0.05, 0.1}) {
-    const auto T = table(std::make_shared<Cone>(gamma), 0.004, 1e-4);
+    contact::TrackSettings ts;
+    ts.cant = 0;
+    const contact::ContactGeometry g(std::make_shared<Cone>(gamma), std::make_shared<CircleRail>(kRr), ts);
+    const auto T = std::make_shared<const contact::ContactTable>(contact::ContactTable::build(g, contact::Material{}, 0.004, 1e-4, 2));
+    const ConeOnCircles ref(gamma, kRr, ts.gauge * 1e3);
     ContactSettings cs;
     cs.law = CreepLaw::linear;
     const WheelRailContact c(kWeight, 1.0, T, cs);
-    const double r0 = c.reference_radius();
     const double V = 2.0, m = 1400, I = 750, A = 1e-3;
-    const double e0 = T->at(0).right.p[0].yc, gamma_e = (T->at(A).right.p[0].r - T->at(A).left.p[0].r) / (2 * A);
+    const auto centred = ref.solve(0), off = ref.solve(A * 1e3);
+    const double e0 = centred.right.Y * 1e-3, r0 = centred.right.r * 1e-3;
+    const double gamma_e = (off.right.r - off.left.r) * 1e-3 / (2 * A);
+    const double h = 1e-4;  // mm
+    const double roll_slope = (ref.solve(0.5 * A * 1e3 + h).phi - ref.solve(0.5 * A * 1e3 - h).phi) / (2 * h * 1e-3);  // rad/m
+    // The table against the closed form: its contact is the nearest of wheel samples 0.05 mm
+    // apart, so a radius is within gamma 0.025 mm and gamma_e within gamma 0.05 mm / 2 A.
+    EXPECT_NEAR(T->at(0).right.p[0].yc, e0, 5e-5) << gamma;
+    EXPECT_NEAR(c.reference_radius(), r0, gamma * 0.025e-3) << gamma;
+    EXPECT_NEAR((T->at(A).right.p[0].r - T->at(A).left.p[0].r) / (2 * A), gamma_e, gamma * 0.05e-3 / (2 * A)) << gamma;
+    EXPECT_NEAR(T->slope(A / 2).roll, roll_slope, 0.02 * std::abs(roll_slope)) << gamma;
     solve::CvodeOptions o;
     o.rtol = 1e-10, o.atol = 1e-14, o.stiff = true;
     solve::Cvode cv(
@@ -50,10 +137,9 @@ TEST(WheelRailContact, FreeWheelsetOnConesHasKlingelsWavelength) {
         1, [](double, std::span<const double> y, std::span<double> g) { g[0] = y[0]; }, o);
     const double y0[4] = {A, 0, 0, 0};
     cv.restart(0.0, y0);
-    // Klingel, with the roll term of the contact point's lateral velocity (u + r0 phi): on rounded
-    // rails the wheelset rolls by phi' u, which lengthens the wave by sqrt(1 + r0 phi').
-    const double roll = r0 * T->slope(A / 2).roll;
-    const double klingel = 2 * std::numbers::pi * std::sqrt(e0 * r0 * (1 + roll) / gamma_e);
+    // The roll term of the contact point's lateral velocity (u + r0 phi): on rounded rails the
+    // wheelset rolls by phi' u, which lengthens the wave by sqrt(1 + r0 phi').
+    const double klingel = 2 * std::numbers::pi * std::sqrt(e0 * r0 * (1 + r0 * roll_slope) / gamma_e);
     std::vector<double> zeros;
     while (zeros.size() < 5 && cv.time() < 20 * klingel / V) {
       const auto r = cv.advance(20 * klingel / V);
@@ -61,6 +147,8 @@ TEST(WheelRailContact, FreeWheelsetOnConesHasKlingelsWavelength) {
     }
     ASSERT_GE(zeros.size(), 5u);
     const double wavelength = V * (zeros[4] - zeros[2]);
+    std::printf("gamma %.2f: e0 %.5f m, r0 %.6f m, gamma_e %.5f, r0 phi' %.4f; wavelength %.4f m, Klingel %.4f m\n", gamma, e0,
+                r0, gamma_e, r0 * roll_slope, wavelength, klingel);
     EXPECT_NEAR(wavelength / klingel, 1.0, 0.01) << gamma << ": " << wavelength << " m against " << klingel << " m";
   }
 }
