@@ -9,7 +9,6 @@ function(uicfit_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     UICFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    UICFIT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     UICFIT_BINARY="$<TARGET_FILE:uicfit>"
     UICFIT_BUILD_DIR="${CMAKE_BINARY_DIR}"
     UICFIT_CMAKE="${CMAKE_COMMAND}")

@@ -40,6 +40,5 @@ inline std::string slurp(const std::filesystem::path& p) {
 }
 
 inline std::filesystem::path source_dir() { return UICFIT_SOURCE_DIR; }
-inline std::filesystem::path shared_dir() { return UICFIT_SHARED_DIR; }
 
 }  // namespace uicfit::test

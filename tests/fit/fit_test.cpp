@@ -261,6 +261,42 @@ TEST(Uncertainty, RankDeficiencyNamesTheIdentifiableCombination) {
   EXPECT_EQ(U.combinations[0].name, "k + k1");
 }
 
+// Residuals that depend on k, c and T0 / k1 only (or T0 / k only): that ratio is named, the
+// others not, and its standard error equals the one of the regression written directly in
+// (k, T0 / k1, c), s^2 ((J'^T J')^-1) with J' the Jacobian in those three.
+TEST(Uncertainty, RankDeficiencyNamesTheRatioTheDataDetermine) {
+  const std::vector<double> v = {2e5, 2e6, 2000, 900};  // k, k1, T0, c (SI); also the scales
+  for (const int partner : {1, 0}) {                     // T0 / k1, then T0 / k
+    Eigen::MatrixXd J(60, 4), Jr(60, 3);
+    Eigen::VectorXd r(60);
+    std::mt19937 rng(5 + partner);
+    std::normal_distribution<double> n(0, 1);
+    const int other = 1 - partner;
+    const double q = v[2] / v[partner];
+    for (int i = 0; i < 60; ++i) {
+      const double a = n(rng), b = n(rng), c = n(rng);  // d r / d(other), d r / dq, d r / dc (SI)
+      Eigen::RowVector4d row;
+      row[other] = a, row[partner] = -b * q / v[partner], row[2] = b / v[partner], row[3] = c;
+      for (int j = 0; j < 4; ++j) J(i, j) = row[j] * v[j];  // theta = p / scale
+      Jr.row(i) << a, b, c;
+      r[i] = n(rng);
+    }
+    const auto U = fit::analyse_uncertainty(J, r, v, {false, false, false, false}, v);
+    EXPECT_EQ(U.rank, 3);
+    EXPECT_FALSE(U.identifiable[static_cast<size_t>(partner)]);
+    EXPECT_FALSE(U.identifiable[2]);
+    EXPECT_TRUE(U.identifiable[static_cast<size_t>(other)]);
+    EXPECT_TRUE(U.identifiable[3]);
+    const std::string want = partner == 1 ? "T0 / k1" : "T0 / k";
+    ASSERT_EQ(U.combinations.size(), 1u) << want;
+    EXPECT_EQ(U.combinations[0].name, want);
+    EXPECT_DOUBLE_EQ(U.combinations[0].value, q);
+    const double s2 = r.squaredNorm() / (60 - 3);
+    const Eigen::Matrix3d C = s2 * (Jr.transpose() * Jr).inverse();
+    EXPECT_NEAR(U.combinations[0].std_error, std::sqrt(C(1, 1)), 1e-8 * std::sqrt(C(1, 1))) << want;
+  }
+}
+
 TEST(Diagnostics, WhiteResidualsPassAndASlowWaveIsFlagged) {
   std::mt19937 rng(9);
   std::normal_distribution<double> n(0, 1);
