@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "fit/batch.hpp"
 #include "fit/fit.hpp"
 #include "fit/model_eval.hpp"
 #include "fit/result_json.hpp"
@@ -103,8 +104,8 @@ void BM_FitBatchBundled(benchmark::State& st) {
     if (e.path().extension() == ".csv") ms.push_back(read_measurement(e.path()));
   fit::FitOptions o;
   o.threads = static_cast<int>(st.range(0));
-  for (auto _ : st)
-    for (const auto& m : ms) benchmark::DoNotOptimize(fit::fit_tests({m}, o));
+  // As `uicfit fit measurements/*.csv` runs them: one fit per thread.
+  for (auto _ : st) fit::fit_batch(ms, o, [](const fit::BatchItem& b) { benchmark::DoNotOptimize(b.result); });
 }
 BENCHMARK(BM_FitBatchBundled)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -4,6 +4,7 @@
 #include "cli/common.hpp"
 #include "common/param_spec.hpp"
 #include "common/error.hpp"
+#include "fit/batch.hpp"
 #include "fit/fit.hpp"
 #include "fit/result_json.hpp"
 
@@ -62,15 +63,22 @@ int run_fit(const FitCli& c) {
     report(fit::fit_tests(ms, o));
     return rc;
   }
-  for (size_t i = 0; i < ms.size(); ++i) {
-    if (ms.size() > 1) std::cerr << "[" << i + 1 << "/" << ms.size() << "] " << ms[i].name << "\n";
+  if (ms.size() == 1) {
     try {
-      report(fit::fit_tests({ms[i]}, o));
+      report(fit::fit_tests(ms, o));
     } catch (const Error& e) {
-      std::cerr << "uicfit: error: " << ms[i].name << ": " << e.what() << "\n";
+      std::cerr << "uicfit: error: " << ms[0].name << ": " << e.what() << "\n";
       rc = kExitFailed;
     }
+    return rc;
   }
+  // Several records: one fit per core, reported and written in input order as they finish.
+  fit::fit_batch(ms, o, [&](const fit::BatchItem& b) {
+    std::cerr << "[" << b.index + 1 << "/" << ms.size() << "] " << ms[b.index].name << "\n";
+    if (b.result) return report(*b.result);
+    std::cerr << "uicfit: error: " << ms[b.index].name << ": " << b.error << "\n";
+    rc = kExitFailed;
+  });
   return rc;
 }
 }  // namespace
@@ -98,7 +106,8 @@ void add_fit(CLI::App& app, Action& run) {
   sub->add_option("--fix", c->fix, "fix a parameter, NAME=VALUE in SI, e.g. c=0 (repeatable)");
   sub->add_option("--bound", c->bound, "bound a parameter, NAME=LO:HI in SI, e.g. T0=1000:5000 (repeatable)");
   sub->add_option("--start", c->start, "override a start value, NAME=VALUE in SI, e.g. k=2e5 (repeatable)");
-  sub->add_option("--threads", c->threads, "threads for the multi-start [default: all cores]");
+  sub->add_option("--threads", c->threads,
+                  "threads: for the multi-start of one record, or one fit per thread for several [default: all cores]");
   sub->add_option("--starts", c->starts, "number of starts [default: 8, at most 12]");
   sub->add_option("--max-iterations", c->max_iterations, "iteration limit per start; a fit stopped there is not converged");
   sub->add_flag("--quiet", c->quiet, "do not print warnings under the summary lines");

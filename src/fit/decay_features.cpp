@@ -18,6 +18,45 @@ double DampedHarmonic::sigma() const { return dof > 0 ? std::sqrt(rss / static_c
 
 namespace {
 
+// The damped phasors e^{-d tau_i} (cos w tau_i, sin w tau_i), tau_i = t_i - t0. On a uniform grid
+// (every t_i within 1e-9 h of t_0 + i h) by the recurrence z_{i+1} = z_i e^{(-d + i w) h},
+// re-seeded from the direct value every 64 samples so that the round-off stays at 1e-14; the
+// scan of the final oscillation and its Ceres fit otherwise spend their time in exp and sincos.
+struct Phasors {
+  std::vector<double> c, s;  // e^{-d tau} cos(w tau), e^{-d tau} sin(w tau)
+};
+
+bool uniform_grid(std::span<const double> t, double& h) {
+  if (t.size() < 2) return false;
+  h = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  if (!(h > 0)) return false;
+  for (size_t i = 0; i < t.size(); ++i)
+    if (std::abs(t[i] - (t.front() + static_cast<double>(i) * h)) > 1e-9 * h) return false;
+  return true;
+}
+
+void damped_phasors(std::span<const double> t, double t0, double w, double d, bool uniform, double h, Phasors& P) {
+  const size_t n = t.size();
+  P.c.resize(n), P.s.resize(n);
+  const auto direct = [&](size_t i) {
+    const double tau = t[i] - t0, E = std::exp(-d * tau);
+    P.c[i] = E * std::cos(w * tau), P.s[i] = E * std::sin(w * tau);
+  };
+  if (!uniform) {
+    for (size_t i = 0; i < n; ++i) direct(i);
+    return;
+  }
+  const double q = std::exp(-d * h), rc = q * std::cos(w * h), rs = q * std::sin(w * h);
+  for (size_t i = 0; i < n; ++i) {
+    if (i % 64 == 0) {
+      direct(i);
+      continue;
+    }
+    P.c[i] = P.c[i - 1] * rc - P.s[i - 1] * rs;
+    P.s[i] = P.c[i - 1] * rs + P.s[i - 1] * rc;
+  }
+}
+
 // r_i = x_i - [c + s tau + e^{-d tau}(a cos w tau + b sin w tau)] over all samples; blocks (c, s, a, b)
 // and (w, d), so that the frequency can be held when the oscillation is not visible.
 class HarmonicResidual final : public ceres::CostFunction {
@@ -26,38 +65,56 @@ class HarmonicResidual final : public ceres::CostFunction {
     set_num_residuals(static_cast<int>(t.size()));
     mutable_parameter_block_sizes()->push_back(4);
     mutable_parameter_block_sizes()->push_back(2);
+    uniform_ = uniform_grid(t, h_);
   }
   bool Evaluate(double const* const* p, double* r, double** J) const override {
     const double c = p[0][0], sl = p[0][1], a = p[0][2], b = p[0][3], w = p[1][0], d = p[1][1];
+    Phasors P;
+    damped_phasors(t_, t0_, w, d, uniform_, h_, P);
     for (size_t i = 0; i < t_.size(); ++i) {
-      const double tau = t_[i] - t0_, E = std::exp(-d * tau), cs = std::cos(w * tau), sn = std::sin(w * tau);
-      r[i] = x_[i] - (c + sl * tau + E * (a * cs + b * sn));
-      if (J && J[0]) J[0][4 * i] = -1, J[0][4 * i + 1] = -tau, J[0][4 * i + 2] = -E * cs, J[0][4 * i + 3] = -E * sn;
-      if (J && J[1]) J[1][2 * i] = -E * tau * (b * cs - a * sn), J[1][2 * i + 1] = tau * E * (a * cs + b * sn);
+      const double tau = t_[i] - t0_, ec = P.c[i], es = P.s[i];
+      r[i] = x_[i] - (c + sl * tau + a * ec + b * es);
+      if (J && J[0]) J[0][4 * i] = -1, J[0][4 * i + 1] = -tau, J[0][4 * i + 2] = -ec, J[0][4 * i + 3] = -es;
+      if (J && J[1]) J[1][2 * i] = -tau * (b * ec - a * es), J[1][2 * i + 1] = tau * (a * ec + b * es);
     }
     return true;
   }
 
  private:
   std::span<const double> t_, x_;
-  double t0_;
+  double t0_, h_ = 0;
+  bool uniform_ = false;
 };
 
 // Linear least squares of x on the columns (1, tau, e^{-d tau} cos, e^{-d tau} sin), or on
-// (1, tau) only.
+// (1, tau) only, through the normal equations (4 x 4, LDLT; the columns are of order one on the
+// records' time scale); *rss (if given) the residual sum of squares of that fit, summed directly.
 Eigen::VectorXd linear_fit(std::span<const double> t, std::span<const double> x, double t0, double w, double d,
-                           bool oscillating) {
+                           bool oscillating, double* rss = nullptr) {
   const int cols = oscillating ? 4 : 2;
-  Eigen::MatrixXd A(static_cast<Eigen::Index>(t.size()), cols);
-  Eigen::VectorXd y(static_cast<Eigen::Index>(t.size()));
-  for (size_t i = 0; i < t.size(); ++i) {
-    const double tau = t[i] - t0, E = std::exp(-d * tau);
-    const auto r = static_cast<Eigen::Index>(i);
-    A(r, 0) = 1, A(r, 1) = tau;
-    if (oscillating) A(r, 2) = E * std::cos(w * tau), A(r, 3) = E * std::sin(w * tau);
-    y(r) = x[i];
+  Phasors P;
+  if (oscillating) {
+    double h = 0;
+    const bool uniform = uniform_grid(t, h);
+    damped_phasors(t, t0, w, d, uniform, h, P);
   }
-  return A.colPivHouseholderQr().solve(y);
+  Eigen::Matrix4d G = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d g = Eigen::Vector4d::Zero();
+  for (size_t i = 0; i < t.size(); ++i) {
+    const Eigen::Vector4d a(1.0, t[i] - t0, oscillating ? P.c[i] : 0.0, oscillating ? P.s[i] : 0.0);
+    G.noalias() += a * a.transpose();
+    g += a * x[i];
+  }
+  const Eigen::VectorXd l = G.topLeftCorner(cols, cols).ldlt().solve(g.head(cols));
+  if (rss) {
+    *rss = 0;
+    for (size_t i = 0; i < t.size(); ++i) {
+      double f = l(0) + l(1) * (t[i] - t0);
+      if (oscillating) f += l(2) * P.c[i] + l(3) * P.s[i];
+      *rss += (x[i] - f) * (x[i] - f);
+    }
+  }
+  return l;
 }
 
 // Residual sum of squares without outliers: residuals beyond 5 robust sigmas (MAD) are left
@@ -91,12 +148,8 @@ DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const do
   Eigen::VectorXd lin;
   for (int j = scan ? -20 : 0; j <= (scan ? 20 : 0) && omega0 > 0; ++j) {
     const double w = omega0 * (1 + 0.005 * j);
-    const Eigen::VectorXd l = linear_fit(t, x, h.t_start, w, decay0, true);
     double rss = 0;
-    for (size_t i = 0; i < t.size(); ++i) {
-      const double tau = t[i] - h.t_start, E = std::exp(-decay0 * tau);
-      rss += std::pow(x[i] - l(0) - l(1) * tau - E * (l(2) * std::cos(w * tau) + l(3) * std::sin(w * tau)), 2);
-    }
+    const Eigen::VectorXd l = linear_fit(t, x, h.t_start, w, decay0, true, &rss);
     if (rss < best_rss) best_rss = rss, lin = l, h.omega = w;
   }
   if (lin.size() == 0) lin = linear_fit(t, x, h.t_start, omega0, decay0, true), h.omega = omega0;

@@ -298,9 +298,27 @@ void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vec
   }
 }
 
+// A start of the multi-start is abandoned once it is clearly dominated: after kDominatedAfter
+// iterations its cost is still above kDominatedFactor times the physics start's optimum (an RMS
+// residual above 3.2 times that optimum's). On the bundled records such starts crawl along a valley
+// at 10 to 100 times the optimum for 20 to 40 iterations and then reach the same optimum; a start
+// that heads for a lower optimum falls below the bar within those iterations.
+constexpr int kDominatedAfter = 5;
+constexpr double kDominatedFactor = 10.0;
+
+struct AbandonDominated final : ceres::IterationCallback {
+  double limit;  // cost
+  explicit AbandonDominated(double l) : limit(l) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    return s.iteration >= kDominatedAfter && s.cost > limit ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+};
+
 // Levenberg-Marquardt from `out`'s scaled values (the physics start, or the neighbouring point of
-// a profile), with P's fixed parameters held.
-RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt) {
+// a profile), with P's fixed parameters held; abandoned (not converged) when dominated by
+// `reference_cost` (infinite: never).
+RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt,
+                     double reference_cost = std::numeric_limits<double>::infinity()) {
   ceres::Problem::Options po;
   ceres::Problem pb(po);
   add_residuals(pb, P, out.theta.data(), out.nuis);
@@ -332,24 +350,33 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt) {
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::DENSE_QR;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = opt.max_iterations;
   so.function_tolerance = 1e-12;
   so.gradient_tolerance = 1e-12;
   so.parameter_tolerance = 1e-12;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
+  AbandonDominated dominated(kDominatedFactor * reference_cost);
+  if (std::isfinite(reference_cost)) so.callbacks.push_back(&dominated);
   ceres::Solver::Summary sum;
   ceres::Solve(so, &pb, &sum);
   out.outcome.cost = sum.final_cost;
   out.outcome.iterations = static_cast<int>(sum.iterations.size()) - 1;
   out.outcome.converged = sum.termination_type == ceres::CONVERGENCE && sum.IsSolutionUsable();
   out.outcome.termination = std::string(ceres::TerminationTypeToString(sum.termination_type)) + ": " + sum.message;
+  if (sum.termination_type == ceres::USER_SUCCESS) {
+    char b[200];
+    std::snprintf(b, sizeof b, "ABANDONED: dominated, cost %.6g after %d iterations above %g x the physics start's optimum %.6g",
+                  sum.final_cost, out.outcome.iterations, kDominatedFactor, reference_cost);
+    out.outcome.termination = b;
+  }
   if (!sum.IsSolutionUsable()) out.outcome.cost = std::numeric_limits<double>::infinity();
   return out;
 }
 
-RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, const FitOptions& opt) {
+RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, const FitOptions& opt,
+                    double reference_cost = std::numeric_limits<double>::infinity()) {
   RunOutput init;
   init.outcome.start = start_si;
   for (int i = 0; i < 4; ++i) init.theta[i] = start_si[i] / P.scale[i];
@@ -358,7 +385,7 @@ RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, con
     for (size_t j = 0; j < n.size(); ++j) n[j] = B.nuis_start[j] / B.nuis_scale[j];
     init.nuis.push_back(n);
   }
-  return solve_from(P, std::move(init), opt);
+  return solve_from(P, std::move(init), opt, reference_cost);
 }
 
 // Values layout: 4 physical, then each block's nuisance parameters (x0 first for decays).
@@ -606,9 +633,12 @@ Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt
 }
 
 // Multi-start on all cores; each start is deterministic, so the result does not depend on
-// the thread count (ties go to the lower start index).
+// the thread count (ties go to the lower start index). With `physics_first`, design[0] (the
+// physics start) runs alone first and its converged cost is the reference that abandons the
+// dominated others (otherwise `reference_cost`, when finite).
 std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>& start, const FitOptions& opt,
-                                  std::vector<std::array<double, 4>> design) {
+                                  std::vector<std::array<double, 4>> design, bool physics_first,
+                                  double reference_cost = std::numeric_limits<double>::infinity()) {
   for (auto& d : design)
     for (int i = 0; i < 4; ++i) {
       if (P.fixed[i]) d[i] = start[i];
@@ -616,13 +646,19 @@ std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>&
       if (std::isfinite(P.bounds[i].second)) d[i] = std::min(d[i], P.bounds[i].second);
     }
   std::vector<RunOutput> runs(design.size());
+  size_t first = 0;
+  if (physics_first && design.size() > 1) {
+    runs[0] = run_start(P, design[0], opt);
+    if (runs[0].outcome.converged) reference_cost = runs[0].outcome.cost;
+    first = 1;
+  }
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int nthreads = std::min<int>(opt.threads > 0 ? opt.threads : hw, static_cast<int>(design.size()));
-  std::atomic<size_t> next{0};
+  const int nthreads = std::max(1, std::min<int>(opt.threads > 0 ? opt.threads : hw, static_cast<int>(design.size() - first)));
+  std::atomic<size_t> next{first};
   std::vector<std::string> thread_errors(static_cast<size_t>(nthreads));
   auto worker = [&](int w) {
     try {
-      for (size_t i; (i = next.fetch_add(1)) < design.size();) runs[i] = run_start(P, design[i], opt);
+      for (size_t i; (i = next.fetch_add(1)) < design.size();) runs[i] = run_start(P, design[i], opt, reference_cost);
     } catch (const std::exception& e) {
       thread_errors[static_cast<size_t>(w)] = e.what();
     }
@@ -937,13 +973,13 @@ void profile_intervals(const Problem& P, const RunOutput& best, const FitOptions
 FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt) {
   const auto t_begin = std::chrono::steady_clock::now();
   const Setup S = setup_problem(tests, opt);
-  std::vector<RunOutput> runs = run_starts(S.P, S.start, opt, start_design(S.start, std::max(opt.starts, 1)));
+  std::vector<RunOutput> runs = run_starts(S.P, S.start, opt, start_design(S.start, std::max(opt.starts, 1)), true);
   size_t best = best_run(runs);
   const double first = robust_over_noise(S.P, runs[best]);
   const bool decays = tests[0].kind == TestKind::decay;
   std::string widened;
   if (decays && first > kFarAboveNoise && !opt.fix.size()) {
-    auto more = run_starts(S.P, S.start, opt, global_design(S.start, tests[0].mass, 24));
+    auto more = run_starts(S.P, S.start, opt, global_design(S.start, tests[0].mass, 24), false);
     for (auto& r : more) runs.push_back(std::move(r));
     best = best_run(runs);
     char b[200];

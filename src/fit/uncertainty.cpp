@@ -15,7 +15,16 @@ Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd&
     if (!fixed[j]) free.push_back(j);
   Eigen::MatrixXd Jf(N, static_cast<long>(free.size()));
   for (size_t j = 0; j < free.size(); ++j) Jf.col(static_cast<long>(j)) = J.col(free[j]);
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jf, Eigen::ComputeThinV);
+  // J = Q R and R = U S V^T give J's singular values and right vectors from the small R (a
+  // Householder QR of the tall Jacobian, then Jacobi on F x F).
+  Eigen::MatrixXd Rf = Eigen::MatrixXd::Zero(Jf.cols(), Jf.cols());
+  if (Jf.rows() >= Jf.cols()) {
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Jf);
+    Rf = qr.matrixQR().topRows(Jf.cols()).triangularView<Eigen::Upper>();
+  } else {
+    Rf = Jf;
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Rf, Eigen::ComputeFullV);
   const Eigen::VectorXd& s = svd.singularValues();
   const double tol = s.size() ? s[0] * 1e-9 : 0;
   int rank = 0;
