@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "common/allocator.hpp"
 #include "fit/batch.hpp"
 #include "fit/fit.hpp"
 #include "fit/model_eval.hpp"
@@ -205,4 +206,12 @@ BENCHMARK(BM_WagonRun60s)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1}
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// As the command-line tool runs (src/cli/main.cpp): the allocator keeps freed working memory.
+int main(int argc, char** argv) {
+  uicfit::tune_allocator();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

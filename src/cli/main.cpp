@@ -3,11 +3,13 @@
 #include <iostream>
 
 #include "cli/common.hpp"
+#include "common/allocator.hpp"
 #include "common/error.hpp"
 #include "uicfit/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace uicfit::cli;
+  uicfit::tune_allocator();
   CLI::App app{
       "uicfit: fit UIC double-link suspension parameters (k, k1, T0, c) to rig tests of the\n"
       "Hbbills 311 two-axle freight wagon, regenerate the wagon simulator's parameter sets from\n"

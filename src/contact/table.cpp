@@ -121,10 +121,15 @@ void ContactTable::eval(double y, Row& val, Row* der) const {
   const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
   const double g00 = (6 * t2 - 6 * t) / h_, g10 = 3 * t2 - 4 * t + 1, g01 = (-6 * t2 + 6 * t) / h_, g11 = 3 * t2 - 2 * t;
   const Row &a = v_[i], &b = v_[i + 1], &da = d_[i], &db = d_[i + 1];
-  for (size_t c = 0; c < kCols; ++c) {
-    val[c] = h00 * a[c] + h10 * h_ * da[c] + h01 * b[c] + h11 * h_ * db[c];
-    if (der) (*der)[c] = outside ? 0.0 : g00 * a[c] + g10 * da[c] + g01 * b[c] + g11 * db[c];
+  // Branch-free loops over the 42 columns (the running model evaluates both at every step).
+  const double k10 = h10 * h_, k11 = h11 * h_;
+  for (size_t c = 0; c < kCols; ++c) val[c] = h00 * a[c] + k10 * da[c] + h01 * b[c] + k11 * db[c];
+  if (!der) return;
+  if (outside) {
+    der->fill(0.0);
+    return;
   }
+  for (size_t c = 0; c < kCols; ++c) (*der)[c] = g00 * a[c] + g10 * da[c] + g01 * b[c] + g11 * db[c];
 }
 
 WheelsetContact ContactTable::unpack(const Row& r) {

@@ -87,8 +87,10 @@ class HarmonicResidual final : public ceres::CostFunction {
 };
 
 // Linear least squares of x on the columns (1, tau, e^{-d tau} cos, e^{-d tau} sin), or on
-// (1, tau) only, through the normal equations (4 x 4, LDLT; the columns are of order one on the
-// records' time scale); *rss (if given) the residual sum of squares of that fit, summed directly.
+// (1, tau) only, through the normal equations G l = g (4 x 4, LDLT; the columns are of order one
+// on the records' time scale), accumulated in one pass; *rss (if given) the residual sum of
+// squares sum x^2 - l^T g (the scan compares rss between frequencies that differ far more than
+// the round-off of that difference).
 Eigen::VectorXd linear_fit(std::span<const double> t, std::span<const double> x, double t0, double w, double d,
                            bool oscillating, double* rss = nullptr) {
   const int cols = oscillating ? 4 : 2;
@@ -100,20 +102,15 @@ Eigen::VectorXd linear_fit(std::span<const double> t, std::span<const double> x,
   }
   Eigen::Matrix4d G = Eigen::Matrix4d::Zero();
   Eigen::Vector4d g = Eigen::Vector4d::Zero();
+  double xx = 0;
   for (size_t i = 0; i < t.size(); ++i) {
     const Eigen::Vector4d a(1.0, t[i] - t0, oscillating ? P.c[i] : 0.0, oscillating ? P.s[i] : 0.0);
     G.noalias() += a * a.transpose();
     g += a * x[i];
+    xx += x[i] * x[i];
   }
   const Eigen::VectorXd l = G.topLeftCorner(cols, cols).ldlt().solve(g.head(cols));
-  if (rss) {
-    *rss = 0;
-    for (size_t i = 0; i < t.size(); ++i) {
-      double f = l(0) + l(1) * (t[i] - t0);
-      if (oscillating) f += l(2) * P.c[i] + l(3) * P.s[i];
-      *rss += (x[i] - f) * (x[i] - f);
-    }
-  }
+  if (rss) *rss = xx - l.dot(g.head(cols));
   return l;
 }
 

@@ -665,7 +665,8 @@ std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>&
   };
   {
     std::vector<std::jthread> pool;
-    for (int w = 0; w < nthreads; ++w) pool.emplace_back(worker, w);
+    for (int w = 1; w < nthreads; ++w) pool.emplace_back(worker, w);
+    worker(0);  // the calling thread is a worker too
   }
   for (const auto& e : thread_errors)
     if (!e.empty()) throw NumericalError("fit failed: " + e);
