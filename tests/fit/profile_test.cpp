@@ -19,18 +19,19 @@ bool covers(const std::optional<double>& lo, const std::optional<double>& hi, do
   return (!lo || *lo <= truth) && (!hi || truth <= *hi);
 }
 
-// 100 realisations each of a decay and of a forced test: the profile intervals of k, k1 and T0
-// cover the truth; the Wald intervals' coverage is printed beside them. The bound is 90 of 100:
-// an exact 95 % interval falls below it with probability 0.01 (binomial), so the test fails for
-// an interval that is really too narrow and not for sampling luck. (These seeds give 92 to 97;
-// profile and Wald coincide here, the profiles being quadratic at the scale of the intervals.)
+// 1000 realisations each of a decay and of a forced test: the profile intervals of k, k1 and T0
+// cover the truth in 93 % to 97 % of them (the Wald intervals' coverage is printed beside). For
+// an exact 95 % interval the count is binomial, 950 +- 6.9: each bound is 2.9 standard
+// deviations away, so the test fails for an interval too narrow or too wide by 2 points and not
+// for sampling luck (with 100 realisations an exact interval falls below 93 one time in eight;
+// these seeds gave 92 for k1 at 100 and 94.6 to 95.9 % at 1000).
 void coverage(bool forced) {
   const auto dir = test::scratch_dir(forced ? "profile-forced" : "profile-decay");
   const SynthCase c = forced ? SynthCase{"pf", 3391, {2.0e5, 1.5e6, 2000, 500}, 0.0, 30.0, 0, 0, 0, 100, 12.0}
                              : SynthCase{"pd", 3391, {2.0e5, 1.5e6, 2000, 800}, 0.05, 50e-6, 2e-3, 0.0, 0.5, 200, 6.0};
   const double truth[3] = {c.link.k, c.link.k1, c.link.T0};
   int prof[3] = {0, 0, 0}, wald[3] = {0, 0, 0};
-  const int runs = 100;
+  const int runs = 1000;
   fit::FitOptions o;
   o.starts = 2;
   o.profile = true;
@@ -46,7 +47,10 @@ void coverage(bool forced) {
   }
   std::printf("%s, 95 %% intervals covering the truth in %d realisations: profile k %d, k1 %d, T0 %d; Wald k %d, k1 %d, T0 %d\n",
               forced ? "forced" : "decay", runs, prof[0], prof[1], prof[2], wald[0], wald[1], wald[2]);
-  for (int j = 0; j < 3; ++j) EXPECT_GE(prof[j], 90) << "parameter " << j;
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_GE(prof[j], 930) << "parameter " << j << ": intervals too narrow";
+    EXPECT_LE(prof[j], 970) << "parameter " << j << ": intervals too wide";
+  }
   fs::remove_all(dir);
 }
 
