@@ -52,6 +52,10 @@ int run_fit(const FitCli& c) {
           std::cout << "    profile 95 % " << p.name << ": [" << side(p.profile_lo) << ", " << side(p.profile_hi) << "] " << p.unit
                     << (p.ci95 ? "  (Wald [" + format_double((*p.ci95)[0]) + ", " + format_double((*p.ci95)[1]) + "])" : "") << "\n";
         }
+    for (const auto& pc : r.profiled_combinations) {
+      auto side = [](const std::optional<double>& v) { return v ? format_double(*v * 1e3) : std::string("unbounded"); };
+      std::cout << "    profile 95 % " << pc.name << ": [" << side(pc.lo) << ", " << side(pc.hi) << "] mm\n";
+    }
     if (!c.quiet)
       for (const auto& w : r.warnings) std::cout << "    warning: " << w << "\n";
     if (!r.converged) rc = kExitFailed;

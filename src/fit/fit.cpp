@@ -270,6 +270,45 @@ struct Problem {
   std::vector<Block> blocks;
   std::array<bool, 4> fixed{};
   std::array<std::pair<double, double>, 4> bounds{};  // SI
+  bool tie_T0_to_k1 = false;  // T0 / k1 held at its starting value (the ratio's profile)
+};
+
+// The link parameters (k, k1, T0, c), scaled, with T0 / k1 = rho held: T0 follows k1,
+//   Plus(x, d) = (k + d_k, k1 + d_k1, rho (k1 + d_k1), c + d_c),  rho = T0 / k1 of x,
+// the tangent space being the free ones among k, k1, c (k1 always).
+class RatioTied final : public ceres::Manifold {
+ public:
+  explicit RatioTied(std::vector<int> free) : free_(std::move(free)) {}
+  int AmbientSize() const override { return 4; }
+  int TangentSize() const override { return static_cast<int>(free_.size()); }
+  bool Plus(const double* x, const double* d, double* y) const override {
+    const double rho = x[2] / x[1];
+    std::copy(x, x + 4, y);
+    for (size_t j = 0; j < free_.size(); ++j) y[free_[j]] += d[j];
+    y[2] = rho * y[1];
+    return true;
+  }
+  bool PlusJacobian(const double* x, double* J) const override {  // 4 x tangent, row-major
+    const size_t t = free_.size();
+    std::fill(J, J + 4 * t, 0.0);
+    for (size_t j = 0; j < t; ++j) {
+      J[static_cast<size_t>(free_[j]) * t + j] = 1.0;
+      if (free_[j] == 1) J[2 * t + j] = x[2] / x[1];
+    }
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* d) const override {
+    for (size_t j = 0; j < free_.size(); ++j) d[j] = y[free_[j]] - x[free_[j]];
+    return true;
+  }
+  bool MinusJacobian(const double*, double* J) const override {  // tangent x 4
+    std::fill(J, J + 4 * free_.size(), 0.0);
+    for (size_t j = 0; j < free_.size(); ++j) J[j * 4 + static_cast<size_t>(free_[j])] = 1.0;
+    return true;
+  }
+
+ private:
+  std::vector<int> free_;
 };
 
 struct RunOutput {
@@ -330,8 +369,16 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt,
       if (std::isfinite(P.bounds[i].second)) pb.SetParameterUpperBound(out.theta.data(), i, P.bounds[i].second / P.scale[i]);
     }
   }
-  if (const_phys.size() == 4) pb.SetParameterBlockConstant(out.theta.data());
-  else if (!const_phys.empty()) pb.SetManifold(out.theta.data(), new ceres::SubsetManifold(4, const_phys));
+  if (P.tie_T0_to_k1) {
+    std::vector<int> tangent;
+    for (int i : {0, 1, 3})
+      if (!P.fixed[i]) tangent.push_back(i);
+    pb.SetManifold(out.theta.data(), new RatioTied(tangent));
+  } else if (const_phys.size() == 4) {
+    pb.SetParameterBlockConstant(out.theta.data());
+  } else if (!const_phys.empty()) {
+    pb.SetManifold(out.theta.data(), new ceres::SubsetManifold(4, const_phys));
+  }
   for (size_t b = 0; b < P.blocks.size(); ++b) {
     const Block& B = P.blocks[b];
     std::vector<int> cn;
@@ -860,6 +907,70 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
 }
 
 
+// One profile path from the optimum `best` (value v0, scaled) in both directions: steps of h0
+// growing by 1.6 while the profile stays flat, at most 40 per side, within [lo_b, hi_b]; the
+// threshold crossing refined by three bisection solves. solve_at(from, v) re-optimises at v from
+// a neighbouring point. Returns the crossings (SI, by `scale`), absent where the side is unbounded.
+template <class LR, class Solve>
+std::array<std::optional<double>, 2> profile_walk(const RunOutput& best, double v0, double h0, double lo_b, double hi_b,
+                                                  double scale, const LR& lr, const Solve& solve_at) {
+  std::array<std::optional<double>, 2> ends;
+  for (int dir : {-1, +1}) {
+    RunOutput cur = best;
+    double v = v0, h = h0, prev_lr = 0;
+    for (int k = 0; k < 40; ++k) {
+      const double nv = std::clamp(v + dir * h, lo_b, hi_b);
+      const bool at_bound = nv == lo_b || nv == hi_b;
+      const RunOutput r = solve_at(cur, nv);
+      if (!std::isfinite(r.outcome.cost)) break;
+      const double l = lr(r.outcome.cost);
+      if (l >= kProfileThreshold) {
+        double a = v, b = nv, la = prev_lr, lb = l;
+        RunOutput ra = cur;
+        for (int it = 0; it < 3; ++it) {
+          const double m = 0.5 * (a + b);
+          const RunOutput rm = solve_at(ra, m);
+          if (!std::isfinite(rm.outcome.cost)) break;
+          const double lm = lr(rm.outcome.cost);
+          if (lm < kProfileThreshold) a = m, la = lm, ra = rm;
+          else b = m, lb = lm;
+        }
+        ends[dir < 0 ? 0 : 1] = (a + (kProfileThreshold - la) * (b - a) / (lb - la)) * scale;
+        break;
+      }
+      if (at_bound || nv == v) break;
+      if (l - prev_lr < 0.1 * kProfileThreshold) h *= 1.6;
+      prev_lr = l, v = nv, cur = r;
+    }
+  }
+  return ends;
+}
+
+// The profile of T0 / k1 (k1, T0 free, T0 not identifiable: a record that never slipped), T0
+// tied to k1 at each ratio and everything else re-optimised. A slider that must not slip bounds
+// the ratio from below by its largest deflection; above, nothing changes (unbounded).
+void profile_ratio(const Problem& P, const RunOutput& best, const FitOptions& opt, FitResult& R) {
+  if (P.fixed[1] || P.fixed[2] || !(best.theta[1] > 0) || !(best.theta[2] > 0)) return;
+  const double C0 = best.outcome.cost, N = static_cast<double>(R.residual_count);
+  auto lr = [&](double c) { return N * std::log(c / C0); };
+  Problem Q = P;
+  Q.tie_T0_to_k1 = true;
+  const double scale = P.scale[2] / P.scale[1];  // m per scaled ratio unit
+  const double rho0 = best.theta[2] / best.theta[1], h0 = 0.05 * rho0;
+  ProfiledCombination pc{"T0 / k1", "m", rho0 * scale, {}, {}, {{rho0 * scale, 0.0}}};
+  auto solve_at = [&](const RunOutput& from, double rho) {
+    RunOutput init = from;
+    init.theta[2] = rho * init.theta[1];
+    RunOutput r = solve_from(Q, init, opt);
+    if (std::isfinite(r.outcome.cost)) pc.profile.push_back({rho * scale, std::max(0.0, lr(r.outcome.cost))});
+    return r;
+  };
+  const auto ends = profile_walk(best, rho0, h0, 1e-3 * rho0, rho0 + 20 * rho0, scale, lr, solve_at);
+  pc.lo = ends[0], pc.hi = ends[1];
+  std::sort(pc.profile.begin(), pc.profile.end(), [](const ProfilePoint& a, const ProfilePoint& b) { return a.value < b.value; });
+  R.profiled_combinations.push_back(std::move(pc));
+}
+
 // Profile likelihood of each free physical parameter: theta_i held on a path away from the
 // optimum in both directions, everything else re-optimised from the previous point (a warm
 // start); lr = N ln(C / C_min) against the chi-square(1) 95 % quantile. The noise variance is a
@@ -910,36 +1021,8 @@ void profile_intervals(const Problem& P, const RunOutput& best, const FitOptions
       }
       return r;
     };
-    for (int dir : {-1, +1}) {
-      RunOutput cur = best;
-      double v = v0, h = h0, prev_lr = 0;
-      std::optional<double> end;
-      for (int k = 0; k < 40; ++k) {
-        const double nv = std::clamp(v + dir * h, lo_b, hi_b);
-        const bool at_bound = nv == lo_b || nv == hi_b;
-        const RunOutput r = solve_at(cur, nv);
-        if (!std::isfinite(r.outcome.cost)) break;
-        const double l = lr(r.outcome.cost);
-        if (l >= kProfileThreshold) {
-          double a = v, b = nv, la = prev_lr, lb = l;
-          RunOutput ra = cur;
-          for (int it = 0; it < 3; ++it) {
-            const double m = 0.5 * (a + b);
-            const RunOutput rm = solve_at(ra, m);
-            if (!std::isfinite(rm.outcome.cost)) break;
-            const double lm = lr(rm.outcome.cost);
-            if (lm < kProfileThreshold) a = m, la = lm, ra = rm;
-            else b = m, lb = lm;
-          }
-          end = (a + (kProfileThreshold - la) * (b - a) / (lb - la)) * P.scale[i];
-          break;
-        }
-        if (at_bound || nv == v) break;
-        if (l - prev_lr < 0.1 * kProfileThreshold) h *= 1.6;
-        prev_lr = l, v = nv, cur = r;
-      }
-      (dir < 0 ? e.profile_lo : e.profile_hi) = end;
-    }
+    const auto ends = profile_walk(best, v0, h0, lo_b, hi_b, P.scale[i], lr, solve_at);
+    e.profile_lo = ends[0], e.profile_hi = ends[1];
     std::sort(pts.begin(), pts.end(), [](const ProfilePoint& a, const ProfilePoint& b) { return a.value < b.value; });
     e.profile = std::move(pts);
     e.profiled = true;
@@ -1025,7 +1108,10 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
       R.termination += "; the record has outlier bursts (see the warnings): --loss huber:3 may reach it";
     R.warnings.insert(R.warnings.begin(), std::string("not converged: ") + b);
   }
-  if (opt.profile) profile_intervals(S.P, runs[best], opt, R);
+  if (opt.profile) {
+    profile_intervals(S.P, runs[best], opt, R);
+    if (!R.params[2].identifiable) profile_ratio(S.P, runs[best], opt, R);
+  }
   R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return R;
 }

@@ -38,6 +38,15 @@ struct Combination {  // an identifiable function of the parameters, e.g. k + k1
   double value = 0, std_error = 0;
 };
 
+// A function of the parameters profiled on its own (fit --intervals profile): T0 / k1 of a record
+// that never slipped, which the data bound from below only.
+struct ProfiledCombination {
+  std::string name, unit;
+  double value = 0;
+  std::optional<double> lo, hi;       // 95 % profile crossings; absent: unbounded on that side
+  std::vector<ProfilePoint> profile;  // sorted by value
+};
+
 struct NuisanceEstimate {
   std::string test;
   std::vector<std::pair<std::string, double>> values;  // name -> SI value
@@ -80,6 +89,7 @@ struct FitResult {
   std::string kind, direction;
   std::vector<ParamEstimate> params;  // k, k1, T0, c
   std::vector<Combination> combinations;
+  std::vector<ProfiledCombination> profiled_combinations;
   std::vector<NuisanceEstimate> nuisance;
   std::vector<std::string> corr_names;
   std::vector<std::vector<double>> correlation;  // NaN where undefined

@@ -50,6 +50,15 @@ nlohmann::json to_json(const FitResult& r) {
   for (const auto& c : r.combinations)
     comb.push_back({{"name", c.name}, {"unit", c.unit}, {"value", c.value}, {"std_error", num(c.std_error)}});
   j["identifiable_combinations"] = comb;
+  json pcs = json::array();
+  for (const auto& c : r.profiled_combinations) {
+    json pts = json::array();
+    for (const auto& q : c.profile) pts.push_back({q.value, q.lr});
+    pcs.push_back({{"name", c.name}, {"unit", c.unit}, {"value", c.value},
+                   {"ci95", {c.lo ? json(*c.lo) : json(nullptr), c.hi ? json(*c.hi) : json(nullptr)}},  // null: unbounded
+                   {"threshold", kProfileThreshold}, {"points", pts}});
+  }
+  if (!pcs.empty()) j["profiled_combinations"] = pcs;
   json nuis = json::object();
   for (const auto& n : r.nuisance) {
     json e = json::object();

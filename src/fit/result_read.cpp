@@ -21,6 +21,18 @@ double num(const json& j, const std::string& file, const std::string& where) {
   if (!j.is_number()) throw Error(Location{file, std::nullopt, where}, "expected a number");
   return j.get<double>();
 }
+
+// "ci95": [lo or null, hi or null] and "points": [[value, lr], ...] of a profile.
+void read_profile(const json& pr, std::optional<double>& lo, std::optional<double>& hi, std::vector<ProfilePoint>& pts) {
+  if (pr.contains("ci95") && pr["ci95"].is_array() && pr["ci95"].size() == 2) {
+    if (pr["ci95"][0].is_number()) lo = pr["ci95"][0].get<double>();
+    if (pr["ci95"][1].is_number()) hi = pr["ci95"][1].get<double>();
+  }
+  if (pr.contains("points") && pr["points"].is_array())
+    for (const auto& q : pr["points"])
+      if (q.is_array() && q.size() == 2 && q[0].is_number() && q[1].is_number()) pts.push_back({q[0].get<double>(), q[1].get<double>()});
+}
+
 }  // namespace
 
 FitResult read_fit(const std::filesystem::path& path) {
@@ -56,17 +68,19 @@ FitResult read_fit(const std::filesystem::path& path) {
       if (e.contains("profile") && e["profile"].is_object()) {
         const json& pr = e["profile"];
         p.profiled = true;
-        if (pr.contains("ci95") && pr["ci95"].is_array() && pr["ci95"].size() == 2) {
-          if (pr["ci95"][0].is_number()) p.profile_lo = pr["ci95"][0].get<double>();
-          if (pr["ci95"][1].is_number()) p.profile_hi = pr["ci95"][1].get<double>();
-        }
-        if (pr.contains("points") && pr["points"].is_array())
-          for (const auto& q : pr["points"])
-            if (q.is_array() && q.size() == 2 && q[0].is_number() && q[1].is_number())
-              p.profile.push_back({q[0].get<double>(), q[1].get<double>()});
+        read_profile(pr, p.profile_lo, p.profile_hi, p.profile);
       }
       r.params.push_back(p);
     }
+    if (j.contains("profiled_combinations") && j["profiled_combinations"].is_array())
+      for (const auto& c : j["profiled_combinations"]) {
+        ProfiledCombination pc;
+        pc.name = need(c, "name", file, "profiled_combinations.").get<std::string>();
+        pc.unit = need(c, "unit", file, "profiled_combinations.").get<std::string>();
+        pc.value = num(need(c, "value", file, "profiled_combinations."), file, "profiled_combinations.value");
+        read_profile(c, pc.lo, pc.hi, pc.profile);
+        r.profiled_combinations.push_back(std::move(pc));
+      }
     if (j.contains("identifiable_combinations"))
       for (const auto& c : j["identifiable_combinations"])
         r.combinations.push_back({c["name"], c["unit"], c["value"], num(c["std_error"], file, "combination")});

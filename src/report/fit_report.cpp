@@ -237,31 +237,37 @@ std::string metrics_html(const TestComparison& c) {
   return o.str();
 }
 
-// The profiles N ln(C / C_min) of the four parameters with the 95 % threshold and both intervals.
+// The profiles N ln(C / C_min) of the four parameters (and of T0 / k1 when a record never slipped,
+// in mm) with the 95 % threshold and both intervals.
 FigureRef profile_figure(const fit::FitResult& r, const fs::path& dir) {
-  Figure f{r.name + "-profiles", r.name + ": profile likelihood of each parameter", {}, 960, 900};
-  for (const auto& p : r.params) {
-    if (!p.profiled) continue;
-    Panel q{p.name + " [" + p.unit + "]", p.name + " [" + p.unit + "]", "N ln(C / C_min) [-]", "", {}, false, 1.0};
+  const int panels = static_cast<int>(std::count_if(r.params.begin(), r.params.end(), [](const fit::ParamEstimate& p) { return p.profiled; }) +
+                                      r.profiled_combinations.size());
+  Figure f{r.name + "-profiles", r.name + ": profile likelihood of each parameter", {}, 960, 100 + 200 * std::max(panels, 1)};
+  auto panel = [&](const std::string& label, const std::vector<fit::ProfilePoint>& pts, std::optional<double> lo,
+                   std::optional<double> hi, std::optional<std::array<double, 2>> wald, double factor) {
+    Panel q{label, label, "N ln(C / C_min) [-]", "", {}, false, 1.0};
     Series prof{"profile", {}, {}, {}, "linespoints pt 7 ps 0.5", 0};
-    for (const auto& pt : p.profile) prof.x.push_back(pt.value), prof.y.push_back(pt.lr);
-    if (prof.x.empty()) continue;
+    for (const auto& pt : pts) prof.x.push_back(pt.value * factor), prof.y.push_back(pt.lr);
+    if (prof.x.empty()) return;
     const double x0 = prof.x.front(), x1 = prof.x.back();
     Series thr{"95 % threshold", {x0, x1}, {fit::kProfileThreshold, fit::kProfileThreshold}, {}, "lines dt 2 lw 1", 3};
     q.series = {prof, thr};
     const double top = 2.5 * fit::kProfileThreshold;
-    auto marks = [&](const std::string& title, std::optional<double> lo, std::optional<double> hi, int color) {
+    auto marks = [&](const std::string& title, std::optional<double> a, std::optional<double> b, int color) {
       Series m{title, {}, {}, {}, "impulses lw 2", color};
-      for (const auto& v : {lo, hi})
-        if (v) m.x.push_back(*v), m.y.push_back(top);
+      for (const auto& v : {a, b})
+        if (v) m.x.push_back(*v * factor), m.y.push_back(top);
       if (!m.x.empty()) q.series.push_back(m);
     };
-    marks("profile interval", p.profile_lo, p.profile_hi, 1);
-    if (p.ci95) marks("Wald interval", (*p.ci95)[0], (*p.ci95)[1], 2);
+    marks("profile interval", lo, hi, 1);
+    if (wald) marks("Wald interval", (*wald)[0], (*wald)[1], 2);
     q.yrange = std::pair{0.0, top};
     q.key = "outside right top box";
     f.panels.push_back(q);
-  }
+  };
+  for (const auto& p : r.params)
+    if (p.profiled) panel(p.name + " [" + p.unit + "]", p.profile, p.profile_lo, p.profile_hi, p.ci95, 1.0);
+  for (const auto& c : r.profiled_combinations) panel(c.name + " [mm]", c.profile, c.lo, c.hi, std::nullopt, 1e3);
   return {"Profile likelihood: each parameter held, the others and the nuisances re-optimised; where the profile stays "
           "below the threshold the interval is open on that side (not identifiable there). Bars: profile and Wald 95 % intervals.",
           render(f, dir)};

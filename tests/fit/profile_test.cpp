@@ -96,6 +96,42 @@ TEST(Profile, ARecordThatNeverSlipsBoundsOnlyWhatItCan) {
   EXPECT_FALSE(T0.profile_lo.has_value());
   EXPECT_FALSE(T0.profile_hi.has_value());
   for (const auto& q : T0.profile) EXPECT_LT(q.lr, fit::kProfileThreshold);
+  // What the data do bound: T0 / k1, from below only.
+  ASSERT_EQ(r.profiled_combinations.size(), 1u);
+  const auto& q = r.profiled_combinations[0];
+  EXPECT_EQ(q.name, "T0 / k1");
+  ASSERT_TRUE(q.lo.has_value());
+  EXPECT_FALSE(q.hi.has_value());
+}
+
+// The one-sided bound moves with the release amplitude as the physics says: a slider that never
+// slips deflects by at most the pull-out x0, so the data say T0 / k1 >= x0 and nothing above (the
+// profile's bound lies at x0 give or take what the noise hides: a slip of a few um at the first
+// peak, or a little more margin). Two records of the same link (T0 / k1 = 1.33 mm) pulled out by
+// 0.5 and 0.9 mm: each bound within -5 to +8 % of its x0, both below the truth, and their ratio
+// 1.8 within 5 %.
+TEST(Profile, TheNeverSlippingBoundMovesWithTheReleaseAmplitude) {
+  const auto dir = test::scratch_dir("profile-ratio");
+  fit::FitOptions o;
+  o.profile = true;
+  double lo[2] = {0, 0};
+  const double x0[2] = {0.5e-3, 0.9e-3}, truth = 2000.0 / 1.5e6;
+  for (int a = 0; a < 2; ++a) {
+    const SynthCase c{"ns" + std::to_string(a), 3391, {2.0e5, 1.5e6, 2000, 800}, x0[a], 20e-6, 2e-3, 0.0, 0.5, 200, 6.0};
+    const auto r = fit::fit_tests({read_measurement(test::write_decay(dir, c, 11 + a))}, o);
+    ASSERT_FALSE(r.params[2].identifiable) << "the record slipped";
+    ASSERT_EQ(r.profiled_combinations.size(), 1u);
+    const auto& q = r.profiled_combinations[0];
+    ASSERT_TRUE(q.lo.has_value());
+    EXPECT_FALSE(q.hi.has_value());
+    lo[a] = *q.lo;
+    std::printf("x0 %.2f mm: T0 / k1 >= %.4f mm (truth %.4f mm)\n", x0[a] * 1e3, lo[a] * 1e3, truth * 1e3);
+    EXPECT_GE(lo[a], 0.95 * x0[a]);
+    EXPECT_LE(lo[a], 1.08 * x0[a]);
+    EXPECT_LT(lo[a], truth);
+  }
+  EXPECT_NEAR(lo[1] / lo[0], x0[1] / x0[0], 0.05 * x0[1] / x0[0]);
+  fs::remove_all(dir);
 }
 
 }  // namespace
