@@ -1,6 +1,7 @@
 #include "fit/result_read.hpp"
 
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "common/error.hpp"
@@ -105,6 +106,20 @@ FitResult read_fit(const std::filesystem::path& path) {
     r.termination = need(j, "termination", file, "").get<std::string>();
     r.iterations = j.value("iterations", 0);
     r.starts = j.value("starts", 0);
+    if (j.contains("start_outcomes") && j["start_outcomes"].is_array())
+      for (const auto& so : j["start_outcomes"]) {
+        StartOutcome out;
+        if (so.contains("cost") && so["cost"].is_number()) out.cost = so["cost"].get<double>();
+        else out.cost = std::numeric_limits<double>::infinity();  // null: no usable solution
+        out.iterations = so.value("iterations", 0);
+        out.converged = so.value("converged", false);
+        out.termination = so.value("termination", "");
+        if (so.contains("start") && so["start"].is_object()) {
+          const char* names[4] = {"k", "k1", "T0", "c"};
+          for (int i = 0; i < 4; ++i) out.start[static_cast<size_t>(i)] = so["start"].value(names[i], 0.0);
+        }
+        r.start_outcomes.push_back(std::move(out));
+      }
     r.seconds = j.value("seconds", 0.0);
     r.gradient_norm = j.value("gradient_norm", 0.0);
     r.active_bounds = j.value("active_bounds", std::vector<std::string>{});

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "common/error.hpp"
@@ -186,13 +187,29 @@ std::string param_table(const fit::FitResult& r) {
   return o.str();
 }
 
+// "8: 5 reached the best cost, 3 abandoned as dominated" (within 1e-9 of the best cost).
+std::string starts_summary(const fit::FitResult& r) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& s : r.start_outcomes) best = std::min(best, s.cost);
+  int reached = 0, abandoned = 0;
+  for (const auto& s : r.start_outcomes) {
+    abandoned += s.termination.rfind("ABANDONED", 0) == 0;
+    reached += std::abs(s.cost - best) <= 1e-9 * std::abs(best);
+  }
+  std::string out = std::to_string(r.starts);
+  if (r.start_outcomes.empty()) return out;
+  out += ": " + std::to_string(reached) + " reached the best cost";
+  if (abandoned) out += ", " + std::to_string(abandoned) + " abandoned as dominated (above 10 x the physics start's optimum after 5 iterations)";
+  return out;
+}
+
 std::string diagnostics_html(const fit::FitResult& r) {
   std::ostringstream o;
   o << "<table><tr><td class=l>converged</td><td class=l>"
     << (r.converged ? "<span class=ok>yes</span>" : "<span class=bad>NO</span>") << "</td></tr>"
     << "<tr><td class=l>termination</td><td class=l>" << html_escape(r.termination) << "</td></tr>"
     << "<tr><td class=l>iterations (best start)</td><td class=l>" << r.iterations << "</td></tr>"
-    << "<tr><td class=l>starts</td><td class=l>" << r.starts << "</td></tr>"
+    << "<tr><td class=l>starts</td><td class=l>" << starts_summary(r) << "</td></tr>"
     << "<tr><td class=l>final gradient norm (max, scaled)</td><td class=l>" << fmt(r.gradient_norm, 3) << "</td></tr>"
     << "<tr><td class=l>active bounds</td><td class=l>" << (r.active_bounds.empty() ? "none" : "") ;
   for (const auto& b : r.active_bounds) o << b << " ";
