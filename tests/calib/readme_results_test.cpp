@@ -19,6 +19,7 @@
 #include "fit/result_json.hpp"
 #include "io/param_file.hpp"
 #include "fit/fit.hpp"
+#include "base_sets.hpp"
 #include "test_util.hpp"
 #include "wagon/eigen.hpp"
 #include "wagon/running.hpp"
@@ -217,12 +218,7 @@ TEST(ReadmeResults, CriticalSpeedTable) {
     ASSERT_EQ(c.size(), 5u) << lines[i];
     std::string set = c[0].substr(0, c[0].find(' '));
     for (auto& ch : set) ch = static_cast<char>(std::tolower(ch));
-    const auto P = wagon::Parameters::read(test::source_dir() / "params" / ("hbbills311-" + set + ".toml"));
-    const wagon::FreightWagon w(P);
-    const auto rs = wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, contact::contact_cache_dir(), 2));
-    wagon::CriticalSpeedSettings cs;
-    cs.threads = 2;
-    const auto R = wagon::critical_speed(w, rs, cs);
+    const auto R = test::critical_speed_of_set(set);
     std::smatch m;
     const std::string bracket = current(c[1]), ramp = current(c[2]), cycle = current(c[3]), centre = current(c[4]);
     ASSERT_TRUE(std::regex_search(bracket, m, std::regex(R"(^([0-9]+)-([0-9]+) km/h)"))) << bracket;

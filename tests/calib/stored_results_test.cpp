@@ -12,6 +12,7 @@
 #include <string>
 
 #include "fit/fit.hpp"
+#include "base_sets.hpp"
 #include "test_util.hpp"
 #include "wagon/running.hpp"
 
@@ -64,12 +65,7 @@ void expect_within(double got, double want, double rel, double abs, const std::s
 
 TEST(StoredResults, CriticalSpeedStudyOfTheFourSets) {
   for (const auto& [set, want] : stored().at("critical_speed").items()) {
-    const auto P = wagon::Parameters::read(test::source_dir() / "params" / ("hbbills311-" + set + ".toml"));
-    const wagon::FreightWagon w(P);
-    const auto rs = wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, contact::contact_cache_dir(), 2));
-    wagon::CriticalSpeedSettings cs;
-    cs.threads = 2;
-    const auto R = wagon::critical_speed(w, rs, cs);
+    const auto R = test::critical_speed_of_set(set);
     ASSERT_TRUE(R.bracket_kmh.has_value()) << set;
     EXPECT_EQ((*R.bracket_kmh)[0], want.at("bracket_kmh")[0].get<double>()) << set;
     EXPECT_EQ((*R.bracket_kmh)[1], want.at("bracket_kmh")[1].get<double>()) << set;
