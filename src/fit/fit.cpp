@@ -16,6 +16,7 @@
 #include "common/param_spec.hpp"
 #include "fit/costs.hpp"
 #include "fit/forced_input.hpp"
+#include "fit/problem.hpp"
 #include "fit/signal.hpp"
 #include "fit/uncertainty.hpp"
 #include "friction/uic_link.hpp"
@@ -113,29 +114,6 @@ RobustLoss parse_loss(const std::string& loss) {
   L.delta = std::stod(loss.substr(loss.find(':') + 1));
   return L;
 }
-
-// One test's data, scaled and ready for a residual block.
-struct Block {
-  std::string name;
-  TestKind kind;
-  double mass = 0;
-  double sigma = 1;                  // noise level, data unit
-  std::vector<double> t, x, v, F;    // decay: t, x; forced: x (smoothed), v, F
-  std::vector<double> nuis_scale;    // per nuisance parameter
-  std::vector<double> nuis_start;    // SI
-  std::vector<bool> nuis_fixed;
-  std::vector<std::pair<double, double>> nuis_bounds;  // SI
-  std::vector<std::string> nuis_names;
-  std::vector<std::string> warnings;
-  double final_mean = 0;
-  bool slips = true;
-  double amplitude = 0;
-  double uniform_step = 0;  // s, when the decay's time axis is uniform to 1e-9 of the step
-  NoiseEstimate noise;      // decay: how sigma was found
-  std::vector<double> w;    // residual factors (empty: 1): 0 for saturated samples, sqrt(IRLS weight)
-  double active_end = std::numeric_limits<double>::infinity();  // s, decay: end of the slipping part
-  size_t n() const { return kind == TestKind::decay ? t.size() : F.size(); }
-};
 
 // Forced start: for each (k1, T0) on a log grid the model is linear in (k, c, F_offset); keep
 // the grid point with the least squared error.
@@ -265,13 +243,25 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
   return b;
 }
 
-struct Problem {
-  std::array<double, 4> scale{};  // physical scales (SI)
-  std::vector<Block> blocks;
-  std::array<bool, 4> fixed{};
-  std::array<std::pair<double, double>, 4> bounds{};  // SI
-  bool tie_T0_to_k1 = false;  // T0 / k1 held at its starting value (the ratio's profile)
-};
+// One residual block per test, every sample a residual in noise sigmas (times its factor).
+// Robust losses are not Ceres loss functions here: those act on a block's whole squared norm,
+// which for a test-sized block only rescales the cost; they run as IRLS weights per sample.
+void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vector<std::vector<double>>& nuis) {
+  for (size_t b = 0; b < P.blocks.size(); ++b) {
+    const Block& B = P.blocks[b];
+    ceres::CostFunction* cf;
+    if (B.kind == TestKind::decay) {
+      cf = new ceres::AutoDiffCostFunction<DecayResidual, ceres::DYNAMIC, kPhys, kDecayNuis>(
+          new DecayResidual{B.t, B.x, B.mass, B.sigma, P.scale.data(), B.nuis_scale.data(), B.uniform_step, B.w},
+          static_cast<int>(B.n()));
+    } else {
+      cf = new ceres::AutoDiffCostFunction<ForcedResidual, ceres::DYNAMIC, kPhys, kForcedNuis>(
+          new ForcedResidual{B.x, B.v, B.F, B.sigma, P.scale.data(), B.nuis_scale.data(), B.w},
+          static_cast<int>(B.n()));
+    }
+    pb.AddResidualBlock(cf, nullptr, theta, nuis[b].data());
+  }
+}
 
 // The link parameters (k, k1, T0, c), scaled, with T0 / k1 = rho held: T0 follows k1,
 //   Plus(x, d) = (k + d_k, k1 + d_k1, rho (k1 + d_k1), c + d_c),  rho = T0 / k1 of x,
@@ -311,32 +301,6 @@ class RatioTied final : public ceres::Manifold {
   std::vector<int> free_;
 };
 
-struct RunOutput {
-  std::array<double, 4> theta{};
-  std::vector<std::vector<double>> nuis;  // scaled
-  StartOutcome outcome;
-};
-
-// One residual block per test, every sample a residual in noise sigmas (times its factor).
-// Robust losses are not Ceres loss functions here: those act on a block's whole squared norm,
-// which for a test-sized block only rescales the cost; they run as IRLS weights per sample.
-void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vector<std::vector<double>>& nuis) {
-  for (size_t b = 0; b < P.blocks.size(); ++b) {
-    const Block& B = P.blocks[b];
-    ceres::CostFunction* cf;
-    if (B.kind == TestKind::decay) {
-      cf = new ceres::AutoDiffCostFunction<DecayResidual, ceres::DYNAMIC, kPhys, kDecayNuis>(
-          new DecayResidual{B.t, B.x, B.mass, B.sigma, P.scale.data(), B.nuis_scale.data(), B.uniform_step, B.w},
-          static_cast<int>(B.n()));
-    } else {
-      cf = new ceres::AutoDiffCostFunction<ForcedResidual, ceres::DYNAMIC, kPhys, kForcedNuis>(
-          new ForcedResidual{B.x, B.v, B.F, B.sigma, P.scale.data(), B.nuis_scale.data(), B.w},
-          static_cast<int>(B.n()));
-    }
-    pb.AddResidualBlock(cf, nullptr, theta, nuis[b].data());
-  }
-}
-
 // A start of the multi-start is abandoned once it is clearly dominated: after kDominatedAfter
 // iterations its cost is still above kDominatedFactor times the physics start's optimum (an RMS
 // residual above 3.2 times that optimum's). On the bundled records such starts crawl along a valley
@@ -353,11 +317,10 @@ struct AbandonDominated final : ceres::IterationCallback {
   }
 };
 
-// Levenberg-Marquardt from `out`'s scaled values (the physics start, or the neighbouring point of
-// a profile), with P's fixed parameters held; abandoned (not converged) when dominated by
-// `reference_cost` (infinite: never).
-RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt,
-                     double reference_cost = std::numeric_limits<double>::infinity()) {
+}  // namespace
+
+// (declared in fit/problem.hpp)
+RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, double reference_cost) {
   ceres::Problem::Options po;
   ceres::Problem pb(po);
   add_residuals(pb, P, out.theta.data(), out.nuis);
@@ -421,6 +384,8 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt,
   if (!sum.IsSolutionUsable()) out.outcome.cost = std::numeric_limits<double>::infinity();
   return out;
 }
+
+namespace {
 
 RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, const FitOptions& opt,
                     double reference_cost = std::numeric_limits<double>::infinity()) {
@@ -906,151 +871,6 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
   return R;
 }
 
-
-// One profile path from the optimum `best` (value v0, scaled) in both directions: steps of h0
-// growing by 1.6 while the profile stays flat, at most 40 per side, within [lo_b, hi_b]; the
-// threshold crossing refined by three bisection solves. solve_at(from, v) re-optimises at v from
-// a neighbouring point. Returns the crossings (SI, by `scale`), absent where the side is unbounded.
-template <class LR, class Solve>
-std::array<std::optional<double>, 2> profile_walk(const RunOutput& best, double v0, double h0, double lo_b, double hi_b,
-                                                  double scale, const LR& lr, const Solve& solve_at) {
-  std::array<std::optional<double>, 2> ends;
-  for (int dir : {-1, +1}) {
-    RunOutput cur = best;
-    double v = v0, h = h0, prev_lr = 0;
-    for (int k = 0; k < 40; ++k) {
-      const double nv = std::clamp(v + dir * h, lo_b, hi_b);
-      const bool at_bound = nv == lo_b || nv == hi_b;
-      const RunOutput r = solve_at(cur, nv);
-      if (!std::isfinite(r.outcome.cost)) break;
-      const double l = lr(r.outcome.cost);
-      if (l >= kProfileThreshold) {
-        double a = v, b = nv, la = prev_lr, lb = l;
-        RunOutput ra = cur;
-        for (int it = 0; it < 3; ++it) {
-          const double m = 0.5 * (a + b);
-          const RunOutput rm = solve_at(ra, m);
-          if (!std::isfinite(rm.outcome.cost)) break;
-          const double lm = lr(rm.outcome.cost);
-          if (lm < kProfileThreshold) a = m, la = lm, ra = rm;
-          else b = m, lb = lm;
-        }
-        ends[dir < 0 ? 0 : 1] = (a + (kProfileThreshold - la) * (b - a) / (lb - la)) * scale;
-        break;
-      }
-      if (at_bound || nv == v) break;
-      if (l - prev_lr < 0.1 * kProfileThreshold) h *= 1.6;
-      prev_lr = l, v = nv, cur = r;
-    }
-  }
-  return ends;
-}
-
-// The profile of T0 / k1 (k1, T0 free, T0 not identifiable: a record that never slipped), T0
-// tied to k1 at each ratio and everything else re-optimised. A slider that must not slip bounds
-// the ratio from below by its largest deflection; above, nothing changes (unbounded).
-void profile_ratio(const Problem& P, const RunOutput& best, const FitOptions& opt, FitResult& R) {
-  if (P.fixed[1] || P.fixed[2] || !(best.theta[1] > 0) || !(best.theta[2] > 0)) return;
-  const double C0 = best.outcome.cost, N = static_cast<double>(R.residual_count);
-  auto lr = [&](double c) { return N * std::log(c / C0); };
-  Problem Q = P;
-  Q.tie_T0_to_k1 = true;
-  const double scale = P.scale[2] / P.scale[1];  // m per scaled ratio unit
-  const double rho0 = best.theta[2] / best.theta[1], h0 = 0.05 * rho0;
-  ProfiledCombination pc{"T0 / k1", "m", rho0 * scale, {}, {}, {{rho0 * scale, 0.0}}};
-  auto solve_at = [&](const RunOutput& from, double rho) {
-    RunOutput init = from;
-    init.theta[2] = rho * init.theta[1];
-    RunOutput r = solve_from(Q, init, opt);
-    if (std::isfinite(r.outcome.cost)) pc.profile.push_back({rho * scale, std::max(0.0, lr(r.outcome.cost))});
-    return r;
-  };
-  const auto ends = profile_walk(best, rho0, h0, 1e-3 * rho0, rho0 + 20 * rho0, scale, lr, solve_at);
-  pc.lo = ends[0], pc.hi = ends[1];
-  std::sort(pc.profile.begin(), pc.profile.end(), [](const ProfilePoint& a, const ProfilePoint& b) { return a.value < b.value; });
-  R.profiled_combinations.push_back(std::move(pc));
-}
-
-// Profile likelihood of each free physical parameter: theta_i held on a path away from the
-// optimum in both directions, everything else re-optimised from the previous point (a warm
-// start); lr = N ln(C / C_min) against the chi-square(1) 95 % quantile. The noise variance is a
-// parameter of the likelihood too, maximised out, which gives the N ln form (for small changes
-// 2 dC / s^2 with s^2 = 2 C_min / N, so a misjudged noise level does not move the interval).
-// Steps: half a Wald standard error (5 % of the value without one), growing by 1.6 while the
-// profile stays flat, at most 40 per side and at most 20 times the estimate (or the step) away;
-// a side that reaches the parameter's bound, that range or its last step below the threshold is
-// unbounded. The crossing is refined by three bisection solves.
-void profile_intervals(const Problem& P, const RunOutput& best, const FitOptions& opt, FitResult& R) {
-  const double C0 = best.outcome.cost, N = static_cast<double>(R.residual_count);
-  auto lr = [&](double c) { return N * std::log(c / C0); };
-  std::vector<int> free;
-  for (int i = 0; i < 4; ++i)
-    if (!P.fixed[i]) free.push_back(i);
-  std::vector<std::string> errors(4);
-  std::vector<double> lowest(4, C0);
-  auto one = [&](int i) {
-    Problem Q = P;
-    Q.fixed[i] = true;
-    ParamEstimate& e = R.params[static_cast<size_t>(i)];
-    std::vector<ProfilePoint> pts{{e.value, 0.0}};
-    const double v0 = best.theta[i];
-    const double h0 = e.std_error ? 0.5 * *e.std_error / P.scale[i] : 0.05 * std::max(std::abs(v0), 1e-3);
-    const double lo_b = P.bounds[i].first / P.scale[i];
-    const double hi_b = std::min(std::isfinite(P.bounds[i].second) ? P.bounds[i].second / P.scale[i] : std::numeric_limits<double>::infinity(),
-                                 v0 + 20 * std::max(std::abs(v0), h0));
-    auto solve_at = [&](const RunOutput& from, double v) {
-      RunOutput init = from;
-      init.theta[i] = v;
-      RunOutput r = solve_from(Q, init, opt);
-      // T0 moves along the ridge of a record that never slipped (T0 / k1 and k + k1 fixed): the
-      // slip onset is a kink in the cost, where a plain warm start stalls. Both starts are
-      // tried; the lower optimum is the profile's.
-      if (i == 2 && !Q.fixed[0] && !Q.fixed[1] && from.theta[2] > 0) {
-        RunOutput ridge = init;
-        const double k1 = from.theta[1] * P.scale[1], k = from.theta[0] * P.scale[0];
-        const double k1n = k1 * v / from.theta[2], kn = k + k1 - k1n;
-        if (kn > 0 && k1n > 0) {
-          ridge.theta[1] = k1n / P.scale[1], ridge.theta[0] = kn / P.scale[0];
-          RunOutput r2 = solve_from(Q, std::move(ridge), opt);
-          if (r2.outcome.cost < r.outcome.cost) r = std::move(r2);
-        }
-      }
-      if (std::isfinite(r.outcome.cost)) {
-        lowest[static_cast<size_t>(i)] = std::min(lowest[static_cast<size_t>(i)], r.outcome.cost);
-        pts.push_back({v * P.scale[i], std::max(0.0, lr(r.outcome.cost))});
-      }
-      return r;
-    };
-    const auto ends = profile_walk(best, v0, h0, lo_b, hi_b, P.scale[i], lr, solve_at);
-    e.profile_lo = ends[0], e.profile_hi = ends[1];
-    std::sort(pts.begin(), pts.end(), [](const ProfilePoint& a, const ProfilePoint& b) { return a.value < b.value; });
-    e.profile = std::move(pts);
-    e.profiled = true;
-  };
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int nthreads = std::min<int>(opt.threads > 0 ? opt.threads : hw, static_cast<int>(free.size()));
-  std::atomic<size_t> next{0};
-  {
-    std::vector<std::jthread> pool;
-    for (int w = 0; w < nthreads; ++w)
-      pool.emplace_back([&] {
-        for (size_t j; (j = next.fetch_add(1)) < free.size();) {
-          try {
-            one(free[j]);
-          } catch (const std::exception& ex) {
-            errors[static_cast<size_t>(free[j])] = ex.what();
-          }
-        }
-      });
-  }
-  for (int i : free)
-    if (!errors[static_cast<size_t>(i)].empty())
-      throw NumericalError("profile of " + R.params[static_cast<size_t>(i)].name + " failed: " + errors[static_cast<size_t>(i)]);
-  const double low = *std::min_element(lowest.begin(), lowest.end());
-  if (low < C0 * (1 - 1e-9))
-    R.warnings.push_back("the profile found a lower cost than the fit (" + std::to_string(low) + " against " + std::to_string(C0) +
-                         "): the multi-start missed the optimum");
-}
 
 }  // namespace
 
