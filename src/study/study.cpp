@@ -161,7 +161,7 @@ Study read_study(const fs::path& path) {
   Study s;
   s.file = path;
   const auto& st = doc.table("study");
-  doc.only_keys(st, "study", {"name", "base", "samples", "seed", "service_speed"});
+  doc.only_keys(st, "study", {"name", "base", "samples", "seed", "service_speed", "rtol"});
   s.name = doc.string_opt(st, "study", "name").value_or(path.stem().string());
   s.base = doc.string(st, "study", "base");
   if (s.base.is_relative()) s.base = (path.parent_path() / s.base).lexically_normal();
@@ -175,6 +175,8 @@ Study read_study(const fs::path& path) {
   s.seed = static_cast<std::uint64_t>(seed);
   const double freight = s.base_file.get_or_default(schema, "freight", "mass");
   s.service_kmh = doc.number_opt(st, "study", "service_speed").value_or(freight > 0 ? 100.0 : 120.0);
+  s.rtol = doc.number_opt(st, "study", "rtol").value_or(1e-6);
+  if (!(s.rtol >= 1e-9 && s.rtol <= 1e-3)) throw Error(doc.where(st.get("rtol"), "study.rtol"), "expected a relative tolerance in [1e-9, 1e-3]");
   if (const auto* arr = doc.root().get_as<toml::array>("input")) {
     int k = 0;
     for (const auto& node : *arr) {
@@ -229,7 +231,7 @@ void compute(const Study& s, const std::vector<double>& x, const fs::path& cache
   const wagon::Parameters P = wagon::Parameters::from(file);
   const wagon::FreightWagon w(P);
   const wagon::RunSettings base =
-      wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, cache, 1, nullptr), 1e-6);
+      wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, cache, 1, nullptr), s.rtol);
   const Outputs& o = s.outputs;
   if (o.critical_speed != "none") {
     wagon::CriticalSpeedSettings c;
@@ -412,7 +414,7 @@ double rank_correlation(const std::vector<double>& a, const std::vector<double>&
 nlohmann::json summarise(const Study& s, const std::vector<SampleResult>& rs) {
   using nlohmann::json;
   const auto in = s.input_names(), outn = s.output_names();
-  json j = {{"study", s.name}, {"base", s.base.string()}, {"samples", s.samples}, {"seed", s.seed}, {"service_speed_kmh", s.service_kmh}};
+  json j = {{"study", s.name}, {"base", s.base.string()}, {"samples", s.samples}, {"seed", s.seed}, {"service_speed_kmh", s.service_kmh}, {"rtol", s.rtol}};
   int failed = 0;
   std::vector<json> failures;
   for (const auto& r : rs)

@@ -55,6 +55,7 @@ struct Study {
   int samples = 0;
   std::uint64_t seed = 1;
   double service_kmh = 0;                // hunting below this counts (120 empty, 100 loaded, or given)
+  double rtol = 1e-6;                    // -, CVODE relative tolerance of every run (README: 1e-5 keeps every verdict)
   std::vector<Input> inputs;
   Outputs outputs;
   std::vector<std::string> input_names() const;   // columns, in order

@@ -195,6 +195,18 @@ TEST(Study, BadStudyFilesNameTheLine) {
   EXPECT_NE(b.status, 0);
   EXPECT_NE(b.out.find("b.toml:5"), std::string::npos) << b.out;
   EXPECT_NE(b.out.find("not a declared parameter"), std::string::npos) << b.out;
+  // A tolerance outside [1e-9, 1e-3] names its line and key; a valid one is the study's.
+  const std::string head = "[study]\nbase = \"" + test::source_dir().string() + "/params/hbbills311-empty.toml\"\nsamples = 2\n";
+  const std::string input = "[[input]]\nparameter = \"contact.mu\"\ndistribution = \"uniform\"\nlow = 0.2\nhigh = 0.3\n";
+  test::write(dir / "c.toml", head + "rtol = 0.5\n" + input);
+  const auto c = test::uicfit("study " + (dir / "c.toml").string());
+  EXPECT_NE(c.status, 0);
+  EXPECT_NE(c.out.find("c.toml:4"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("study.rtol"), std::string::npos) << c.out;
+  test::write(dir / "d.toml", head + "rtol = 1e-5\n" + input);
+  EXPECT_DOUBLE_EQ(study::read_study(dir / "d.toml").rtol, 1e-5);
+  test::write(dir / "e.toml", head + input);
+  EXPECT_DOUBLE_EQ(study::read_study(dir / "e.toml").rtol, 1e-6);
 }
 
 }  // namespace
