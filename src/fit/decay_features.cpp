@@ -26,27 +26,32 @@ struct Phasors {
   std::vector<double> c, s;  // e^{-d tau} cos(w tau), e^{-d tau} sin(w tau)
 };
 
-bool uniform_grid(std::span<const double> t, double& h) {
-  if (t.size() < 2) return false;
-  h = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
-  if (!(h > 0)) return false;
+struct TimeGrid {
+  bool uniform = false;
+  double h = 0;  // s, the step when uniform
+};
+
+TimeGrid time_grid(std::span<const double> t) {
+  if (t.size() < 2) return {};
+  const double h = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  if (!(h > 0)) return {};
   for (size_t i = 0; i < t.size(); ++i)
-    if (std::abs(t[i] - (t.front() + static_cast<double>(i) * h)) > 1e-9 * h) return false;
-  return true;
+    if (std::abs(t[i] - (t.front() + static_cast<double>(i) * h)) > 1e-9 * h) return {};
+  return {true, h};
 }
 
-void damped_phasors(std::span<const double> t, double t0, double w, double d, bool uniform, double h, Phasors& P) {
+void damped_phasors(std::span<const double> t, const TimeGrid& grid, double t0, double w, double d, Phasors& P) {
   const size_t n = t.size();
   P.c.resize(n), P.s.resize(n);
   const auto direct = [&](size_t i) {
     const double tau = t[i] - t0, E = std::exp(-d * tau);
     P.c[i] = E * std::cos(w * tau), P.s[i] = E * std::sin(w * tau);
   };
-  if (!uniform) {
+  if (!grid.uniform) {
     for (size_t i = 0; i < n; ++i) direct(i);
     return;
   }
-  const double q = std::exp(-d * h), rc = q * std::cos(w * h), rs = q * std::sin(w * h);
+  const double h = grid.h, q = std::exp(-d * h), rc = q * std::cos(w * h), rs = q * std::sin(w * h);
   for (size_t i = 0; i < n; ++i) {
     if (i % 64 == 0) {
       direct(i);
@@ -65,12 +70,12 @@ class HarmonicResidual final : public ceres::CostFunction {
     set_num_residuals(static_cast<int>(t.size()));
     mutable_parameter_block_sizes()->push_back(4);
     mutable_parameter_block_sizes()->push_back(2);
-    uniform_ = uniform_grid(t, h_);
+    grid_ = time_grid(t);
   }
   bool Evaluate(double const* const* p, double* r, double** J) const override {
     const double c = p[0][0], sl = p[0][1], a = p[0][2], b = p[0][3], w = p[1][0], d = p[1][1];
     Phasors P;
-    damped_phasors(t_, t0_, w, d, uniform_, h_, P);
+    damped_phasors(t_, grid_, t0_, w, d, P);
     for (size_t i = 0; i < t_.size(); ++i) {
       const double tau = t_[i] - t0_, ec = P.c[i], es = P.s[i];
       r[i] = x_[i] - (c + sl * tau + a * ec + b * es);
@@ -82,8 +87,8 @@ class HarmonicResidual final : public ceres::CostFunction {
 
  private:
   std::span<const double> t_, x_;
-  double t0_, h_ = 0;
-  bool uniform_ = false;
+  double t0_;
+  TimeGrid grid_;
 };
 
 // Linear least squares of x on the columns (1, tau, e^{-d tau} cos, e^{-d tau} sin), or on
@@ -91,15 +96,11 @@ class HarmonicResidual final : public ceres::CostFunction {
 // on the records' time scale), accumulated in one pass; *rss (if given) the residual sum of
 // squares sum x^2 - l^T g (the scan compares rss between frequencies that differ far more than
 // the round-off of that difference).
-Eigen::VectorXd linear_fit(std::span<const double> t, std::span<const double> x, double t0, double w, double d,
-                           bool oscillating, double* rss = nullptr) {
+Eigen::VectorXd linear_fit(std::span<const double> t, std::span<const double> x, const TimeGrid& grid, double t0, double w,
+                           double d, bool oscillating, double* rss = nullptr) {
   const int cols = oscillating ? 4 : 2;
   Phasors P;
-  if (oscillating) {
-    double h = 0;
-    const bool uniform = uniform_grid(t, h);
-    damped_phasors(t, t0, w, d, uniform, h, P);
-  }
+  if (oscillating) damped_phasors(t, grid, t0, w, d, P);
   Eigen::Matrix4d G = Eigen::Matrix4d::Zero();
   Eigen::Vector4d g = Eigen::Vector4d::Zero();
   double xx = 0;
@@ -139,6 +140,7 @@ DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const do
   h.t_start = t.empty() ? 0.0 : t.front();
   h.n = t.size();
   if (t.size() < 8) throw Error("damped-harmonic fit: fewer than 8 samples");
+  const TimeGrid grid = time_grid(t);  // once for the scan's 41 linear fits
   // A frequency a few per cent off averages the oscillation out over a long tail: scan +-10 %
   // in 0.5 % steps for the best linear fit before the nonlinear one.
   double best_rss = std::numeric_limits<double>::infinity();
@@ -146,16 +148,16 @@ DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const do
   for (int j = scan ? -20 : 0; j <= (scan ? 20 : 0) && omega0 > 0; ++j) {
     const double w = omega0 * (1 + 0.005 * j);
     double rss = 0;
-    const Eigen::VectorXd l = linear_fit(t, x, h.t_start, w, decay0, true, &rss);
+    const Eigen::VectorXd l = linear_fit(t, x, grid, h.t_start, w, decay0, true, &rss);
     if (rss < best_rss) best_rss = rss, lin = l, h.omega = w;
   }
-  if (lin.size() == 0) lin = linear_fit(t, x, h.t_start, omega0, decay0, true), h.omega = omega0;
+  if (lin.size() == 0) lin = linear_fit(t, x, grid, h.t_start, omega0, decay0, true), h.omega = omega0;
   h.centre = lin(0), h.slope = lin(1), h.a = lin(2), h.b = lin(3), h.decay = decay0;
   omega0 = h.omega;
   h.oscillates = omega0 > 0 && std::hypot(h.a, h.b) > visible && t.size() >= 12;
   if (!h.oscillates) {
     // Centre and slope: the stuck element at rest, or an oscillation drowned in the noise.
-    const Eigen::VectorXd cl = linear_fit(t, x, h.t_start, 0, 0, false);
+    const Eigen::VectorXd cl = linear_fit(t, x, grid, h.t_start, 0, 0, false);
     h.centre = cl(0), h.slope = cl(1), h.a = h.b = 0;
     robust_rss(t, x, h, 2);
     return h;
