@@ -1,12 +1,11 @@
 #include "fit/batch.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <mutex>
 #include <numeric>
 #include <optional>
-#include <thread>
+
+#include "common/parallel.hpp"
 
 namespace uicfit::fit {
 
@@ -21,7 +20,7 @@ void fit_batch(const std::vector<Measurement>& records, const FitOptions& opt, c
   std::vector<bool> finished(n, false);
   std::mutex m;
   size_t released = 0;
-  std::atomic<size_t> next{0};
+  bool stopped = false;  // `done` threw (e.g. an output that cannot be written): nothing more is released
   FitOptions one = opt;
   one.threads = 1;
   auto release = [&] {  // under m: every finished result at the head of the input order
@@ -32,36 +31,25 @@ void fit_batch(const std::vector<Measurement>& records, const FitOptions& opt, c
       ++released;
     }
   };
-  std::exception_ptr failure;  // from `done` (e.g. an output that cannot be written): stops the batch
-  auto worker = [&] {
-    for (size_t k; (k = next.fetch_add(1)) < n;) {
-      const size_t i = order[k];
-      std::optional<FitResult> r;
-      std::string err;
-      try {
-        r = fit_tests({records[i]}, one);
-      } catch (const std::exception& e) {
-        err = e.what();
-      }
-      std::lock_guard lock(m);
-      results[i] = std::move(r), errors[i] = std::move(err), finished[i] = true;
-      if (failure) continue;
-      try {
-        release();
-      } catch (...) {
-        failure = std::current_exception();
-        next = n;
-      }
+  parallel_for(n, opt.threads, [&](size_t k) {
+    const size_t i = order[k];
+    std::optional<FitResult> r;
+    std::string err;
+    try {
+      r = fit_tests({records[i]}, one);
+    } catch (const std::exception& e) {
+      err = e.what();
     }
-  };
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const size_t nthreads = std::min<size_t>(opt.threads > 0 ? static_cast<size_t>(opt.threads) : hw, std::max<size_t>(n, 1));
-  {
-    std::vector<std::jthread> pool;
-    for (size_t w = 1; w < nthreads; ++w) pool.emplace_back(worker);
-    worker();
-  }
-  if (failure) std::rethrow_exception(failure);
+    std::lock_guard lock(m);
+    results[i] = std::move(r), errors[i] = std::move(err), finished[i] = true;
+    if (stopped) return;
+    try {
+      release();
+    } catch (...) {
+      stopped = true;
+      throw;  // parallel_for stops handing out records and rethrows it
+    }
+  });
 }
 
 }  // namespace uicfit::fit

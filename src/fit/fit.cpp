@@ -3,16 +3,15 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Dense>
-#include <atomic>
 #include <chrono>
 #include <limits>
 #include <optional>
 #include <cmath>
 #include <memory>
 #include <numbers>
-#include <thread>
 
 #include "common/error.hpp"
+#include "common/parallel.hpp"
 #include "common/param_spec.hpp"
 #include "fit/costs.hpp"
 #include "fit/forced_input.hpp"
@@ -301,14 +300,6 @@ class RatioTied final : public ceres::Manifold {
   std::vector<int> free_;
 };
 
-// A start of the multi-start is abandoned once it is clearly dominated: after kDominatedAfter
-// iterations its cost is still above kDominatedFactor times the physics start's optimum (an RMS
-// residual above 3.2 times that optimum's). On the bundled records such starts crawl along a valley
-// at 10 to 100 times the optimum for 20 to 40 iterations and then reach the same optimum; a start
-// that heads for a lower optimum falls below the bar within those iterations.
-constexpr int kDominatedAfter = 5;
-constexpr double kDominatedFactor = 10.0;
-
 struct AbandonDominated final : ceres::IterationCallback {
   double limit;  // cost
   explicit AbandonDominated(double l) : limit(l) {}
@@ -380,6 +371,7 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, dou
     std::snprintf(b, sizeof b, "ABANDONED: dominated, cost %.6g after %d iterations above %g x the physics start's optimum %.6g",
                   sum.final_cost, out.outcome.iterations, kDominatedFactor, reference_cost);
     out.outcome.termination = b;
+    out.outcome.abandoned = true;
   }
   if (!sum.IsSolutionUsable()) out.outcome.cost = std::numeric_limits<double>::infinity();
   return out;
@@ -647,10 +639,9 @@ Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt
 // Multi-start on all cores; each start is deterministic, so the result does not depend on
 // the thread count (ties go to the lower start index). With `physics_first`, design[0] (the
 // physics start) runs alone first and its converged cost is the reference that abandons the
-// dominated others (otherwise `reference_cost`, when finite).
+// dominated others.
 std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>& start, const FitOptions& opt,
-                                  std::vector<std::array<double, 4>> design, bool physics_first,
-                                  double reference_cost = std::numeric_limits<double>::infinity()) {
+                                  std::vector<std::array<double, 4>> design, bool physics_first) {
   for (auto& d : design)
     for (int i = 0; i < 4; ++i) {
       if (P.fixed[i]) d[i] = start[i];
@@ -659,29 +650,18 @@ std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>&
     }
   std::vector<RunOutput> runs(design.size());
   size_t first = 0;
+  double reference_cost = std::numeric_limits<double>::infinity();
   if (physics_first && design.size() > 1) {
     runs[0] = run_start(P, design[0], opt);
     if (runs[0].outcome.converged) reference_cost = runs[0].outcome.cost;
     first = 1;
   }
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int nthreads = std::max(1, std::min<int>(opt.threads > 0 ? opt.threads : hw, static_cast<int>(design.size() - first)));
-  std::atomic<size_t> next{first};
-  std::vector<std::string> thread_errors(static_cast<size_t>(nthreads));
-  auto worker = [&](int w) {
-    try {
-      for (size_t i; (i = next.fetch_add(1)) < design.size();) runs[i] = run_start(P, design[i], opt, reference_cost);
-    } catch (const std::exception& e) {
-      thread_errors[static_cast<size_t>(w)] = e.what();
-    }
-  };
-  {
-    std::vector<std::jthread> pool;
-    for (int w = 1; w < nthreads; ++w) pool.emplace_back(worker, w);
-    worker(0);  // the calling thread is a worker too
+  try {
+    parallel_for(design.size() - first, opt.threads,
+                 [&](size_t k) { runs[first + k] = run_start(P, design[first + k], opt, reference_cost); });
+  } catch (const std::exception& e) {
+    throw NumericalError(std::string("fit failed: ") + e.what());
   }
-  for (const auto& e : thread_errors)
-    if (!e.empty()) throw NumericalError("fit failed: " + e);
   return runs;
 }
 

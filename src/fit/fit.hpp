@@ -34,6 +34,14 @@ struct FitOptions {
 // The 95 % threshold of the profile: the chi-square quantile with one degree of freedom.
 inline constexpr double kProfileThreshold = 3.841458820694124;
 
+// A start of the multi-start is abandoned once it is clearly dominated: after kDominatedAfter
+// iterations its cost is still above kDominatedFactor times the physics start's optimum (an RMS
+// residual above 3.2 times that optimum's). On the bundled records such starts crawl along a valley
+// at 10 to 100 times the optimum for 20 to 40 iterations and then reach the same optimum; a start
+// that heads for a lower optimum falls below the bar within those iterations.
+inline constexpr int kDominatedAfter = 5;
+inline constexpr double kDominatedFactor = 10.0;
+
 // Parses "name=value", "name=lo:hi" items; throws Error naming the option on bad input.
 void parse_fix(const std::string& item, FitOptions& o);
 void parse_bound(const std::string& item, FitOptions& o);

@@ -3,14 +3,13 @@
 #include "fit/problem.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "common/error.hpp"
+#include "common/parallel.hpp"
 
 namespace uicfit::fit {
 
@@ -138,22 +137,14 @@ void profile_intervals(const Problem& P, const RunOutput& best, const FitOptions
     e.profile = std::move(pts);
     e.profiled = true;
   };
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int nthreads = std::min<int>(opt.threads > 0 ? opt.threads : hw, static_cast<int>(free.size()));
-  std::atomic<size_t> next{0};
-  {
-    std::vector<std::jthread> pool;
-    for (int w = 0; w < nthreads; ++w)
-      pool.emplace_back([&] {
-        for (size_t j; (j = next.fetch_add(1)) < free.size();) {
-          try {
-            one(free[j]);
-          } catch (const std::exception& ex) {
-            errors[static_cast<size_t>(free[j])] = ex.what();
-          }
-        }
-      });
-  }
+  // Each parameter's error is kept and reported by name below, in parameter order.
+  parallel_for(free.size(), opt.threads, [&](size_t j) {
+    try {
+      one(free[j]);
+    } catch (const std::exception& ex) {
+      errors[static_cast<size_t>(free[j])] = ex.what();
+    }
+  });
   for (int i : free)
     if (!errors[static_cast<size_t>(i)].empty())
       throw NumericalError("profile of " + R.params[static_cast<size_t>(i)].name + " failed: " + errors[static_cast<size_t>(i)]);

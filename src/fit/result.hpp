@@ -59,6 +59,7 @@ struct StartOutcome {
   double cost = 0;
   int iterations = 0;
   bool converged = false;
+  bool abandoned = false;  // stopped as dominated by the physics start (fit.hpp, kDominatedFactor)
   std::string termination;
 };
 

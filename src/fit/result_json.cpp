@@ -101,7 +101,7 @@ nlohmann::json to_json(const FitResult& r) {
   for (const auto& s : r.start_outcomes)
     so.push_back({{"start", {{"k", s.start[0]}, {"k1", s.start[1]}, {"T0", s.start[2]}, {"c", s.start[3]}}},
                   {"cost", num(s.cost)}, {"iterations", s.iterations}, {"converged", s.converged},
-                  {"termination", s.termination}});
+                  {"abandoned", s.abandoned}, {"termination", s.termination}});
   j["start_outcomes"] = so;
   j["warnings"] = r.warnings;
   json src = json::array();

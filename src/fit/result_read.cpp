@@ -113,6 +113,7 @@ FitResult read_fit(const std::filesystem::path& path) {
         else out.cost = std::numeric_limits<double>::infinity();  // null: no usable solution
         out.iterations = so.value("iterations", 0);
         out.converged = so.value("converged", false);
+        out.abandoned = so.value("abandoned", false);
         out.termination = so.value("termination", "");
         if (so.contains("start") && so["start"].is_object()) {
           const char* names[4] = {"k", "k1", "T0", "c"};

@@ -193,13 +193,15 @@ std::string starts_summary(const fit::FitResult& r) {
   for (const auto& s : r.start_outcomes) best = std::min(best, s.cost);
   int reached = 0, abandoned = 0;
   for (const auto& s : r.start_outcomes) {
-    abandoned += s.termination.rfind("ABANDONED", 0) == 0;
+    abandoned += s.abandoned;
     reached += std::abs(s.cost - best) <= 1e-9 * std::abs(best);
   }
   std::string out = std::to_string(r.starts);
   if (r.start_outcomes.empty()) return out;
   out += ": " + std::to_string(reached) + " reached the best cost";
-  if (abandoned) out += ", " + std::to_string(abandoned) + " abandoned as dominated (above 10 x the physics start's optimum after 5 iterations)";
+  if (abandoned)
+    out += ", " + std::to_string(abandoned) + " abandoned as dominated (above " + format_double(fit::kDominatedFactor) +
+           " x the physics start's optimum after " + std::to_string(fit::kDominatedAfter) + " iterations)";
   return out;
 }
 
