@@ -60,6 +60,47 @@ std::vector<double> pchip_slopes(const std::vector<double>& f, double h) {
     d[i] = (s[i - 1] * s[i] <= 0) ? 0.0 : 2.0 / (1.0 / s[i - 1] + 1.0 / s[i]);
   return d;
 }
+
+// The slopes of the C2 cubic spline through f with end slopes equal to the end secants (the
+// Hermite form with these slopes is the spline): d[i-1] + 4 d[i] + d[i+1] = 3 (f[i+1] - f[i-1]) / h,
+// solved by the Thomas algorithm (diagonally dominant, no pivoting needed).
+std::vector<double> spline_slopes(const std::vector<double>& f, double h) {
+  const size_t n = f.size();
+  std::vector<double> d(n), diag(n, 4.0), r(n);
+  d[0] = (f[1] - f[0]) / h, d[n - 1] = (f[n - 1] - f[n - 2]) / h;
+  for (size_t i = 1; i + 1 < n; ++i) r[i] = 3.0 * (f[i + 1] - f[i - 1]) / h;
+  r[1] -= d[0], r[n - 2] -= d[n - 1];
+  for (size_t i = 2; i + 1 < n; ++i) {
+    diag[i] -= 1.0 / diag[i - 1];
+    r[i] -= r[i - 1] / diag[i - 1];
+  }
+  d[n - 2] = r[n - 2] / diag[n - 2];
+  for (size_t i = n - 3; i >= 1; --i) d[i] = (r[i] - d[i + 1]) / diag[i];
+  return d;
+}
+
+// Slopes for the table: the spline's wherever it keeps both neighbouring intervals monotone
+// (Fritsch-Carlson's sufficient condition 0 <= d / secant <= 3, and d = 0 next to a flat
+// interval), the Fritsch-Carlson slope elsewhere. Where the geometry is smooth the right-hand
+// side is then C2, so that CVODE's BDF runs at order 4 and 5 instead of being held near order 3
+// by a jump of the second derivative at every grid point; at the flange-contact transition and
+// at extrema the interpolant stays monotone and does not overshoot.
+std::vector<double> table_slopes(const std::vector<double>& f, double h) {
+  const size_t n = f.size();
+  std::vector<double> d = spline_slopes(f, h);
+  const std::vector<double> fc = pchip_slopes(f, h);
+  auto keeps_monotone = [&](double slope, size_t interval) {
+    const double sec = (f[interval + 1] - f[interval]) / h;
+    if (sec == 0.0) return slope == 0.0;
+    const double ratio = slope / sec;
+    return ratio >= 0.0 && ratio <= 3.0;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const bool ok = (i == 0 || keeps_monotone(d[i], i - 1)) && (i + 1 == n || keeps_monotone(d[i], i));
+    if (!ok) d[i] = fc[i];
+  }
+  return d;
+}
 }  // namespace
 
 ContactTable::ContactTable(double y_max, double step, std::vector<Row> rows) : y_max_(y_max), h_(step), v_(std::move(rows)) {
@@ -70,7 +111,7 @@ ContactTable::ContactTable(double y_max, double step, std::vector<Row> rows) : y
   std::vector<double> col(v_.size());
   for (size_t c = 0; c < kCols; ++c) {
     for (size_t i = 0; i < v_.size(); ++i) col[i] = v_[i][c];
-    const auto d = pchip_slopes(col, h_);
+    const auto d = table_slopes(col, h_);
     for (size_t i = 0; i < v_.size(); ++i) d_[i][c] = d[i];
   }
 }
@@ -111,7 +152,7 @@ ContactTable ContactTable::build(const ContactGeometry& g, const Material& m, do
   return t;
 }
 
-void ContactTable::eval(double y, Row& val, Row* der) const {
+void ContactTable::eval(double y, size_t cols, double* val, double* der) const {
   const double u = std::clamp((y + y_max_) / h_, 0.0, static_cast<double>(v_.size() - 1));
   const size_t i = std::min(static_cast<size_t>(u), v_.size() - 2);
   const double t = u - static_cast<double>(i);
@@ -121,15 +162,15 @@ void ContactTable::eval(double y, Row& val, Row* der) const {
   const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
   const double g00 = (6 * t2 - 6 * t) / h_, g10 = 3 * t2 - 4 * t + 1, g01 = (-6 * t2 + 6 * t) / h_, g11 = 3 * t2 - 2 * t;
   const Row &a = v_[i], &b = v_[i + 1], &da = d_[i], &db = d_[i + 1];
-  // Branch-free loops over the 42 columns (the running model evaluates both at every step).
+  // Branch-free loops over the columns (the running model evaluates both at every step).
   const double k10 = h10 * h_, k11 = h11 * h_;
-  for (size_t c = 0; c < kCols; ++c) val[c] = h00 * a[c] + k10 * da[c] + h01 * b[c] + k11 * db[c];
+  for (size_t c = 0; c < cols; ++c) val[c] = h00 * a[c] + k10 * da[c] + h01 * b[c] + k11 * db[c];
   if (!der) return;
   if (outside) {
-    der->fill(0.0);
+    std::fill(der, der + cols, 0.0);
     return;
   }
-  for (size_t c = 0; c < kCols; ++c) (*der)[c] = g00 * a[c] + g10 * da[c] + g01 * b[c] + g11 * db[c];
+  for (size_t c = 0; c < cols; ++c) der[c] = g00 * a[c] + g10 * da[c] + g01 * b[c] + g11 * db[c];
 }
 
 WheelsetContact ContactTable::unpack(const Row& r) {
@@ -143,9 +184,17 @@ WheelsetContact ContactTable::unpack(const Row& r) {
 // Negative y is evaluated as the mirror of +y, so that mirrored states are mirrored to the bit.
 void ContactTable::lookup(double y, WheelsetContact* value, WheelsetContact* slope) const {
   Row v, d;
-  eval(std::abs(y), v, slope ? &d : nullptr);
+  eval(std::abs(y), kCols, v.data(), slope ? d.data() : nullptr);
   if (value) *value = unpack(y < 0 ? mirror_row(v, false) : v);
   if (slope) *slope = unpack(y < 0 ? mirror_row(d, true) : d);
+}
+
+// The first two columns only (roll odd in y, z even), mirrored as in lookup().
+ContactTable::Pose ContactTable::pose(double y) const {
+  std::array<double, 2> v, d;
+  eval(std::abs(y), 2, v.data(), d.data());
+  const double s = y < 0 ? -1.0 : 1.0;
+  return {s * v[0], v[1], d[0], s * d[1]};
 }
 
 WheelsetContact ContactTable::at(double y) const {

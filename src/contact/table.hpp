@@ -1,8 +1,10 @@
 #pragma once
 // ContactTable: the rigid-wheelset contact geometry (ContactGeometry) precomputed on a uniform
 // grid of lateral displacement y, with the per-contact quantities the creep forces need, and
-// interpolated during a simulation by monotone piecewise-cubic Hermite (Fritsch-Carlson slopes):
-// the right-hand side stays C1, and the steep flange-contact transition does not overshoot.
+// interpolated during a simulation by piecewise-cubic Hermite: with the C2 spline's slopes where
+// those keep the data monotone (the smooth tread), with Fritsch-Carlson's elsewhere (extrema and
+// the steep flange-contact transition, which must not overshoot). The right-hand side is C2 on
+// the tread, which lets the BDF integrator use its higher orders (issue #17), and C1 everywhere.
 //
 // For each wheel the table holds the Hertz semi-axes at unit normal load (the ellipse shape
 // depends only on the curvatures, its size on N^(1/3)):
@@ -63,6 +65,12 @@ class ContactTable {
   WheelsetContact slope(double y) const;  // d/dy of every field
   // Both in one interpolation (either pointer may be null).
   void lookup(double y, WheelsetContact* value, WheelsetContact* slope) const;
+  // The wheelset's roll and height with their slopes d/dy: what its pose needs, at a fraction
+  // of a full lookup (the root functions and the box kinematics ask for it at every call).
+  struct Pose {
+    double roll, z, droll, dz;
+  };
+  Pose pose(double y) const;
   double y_max() const { return y_max_; }
   double step() const { return h_; }
   const std::vector<Row>& rows() const { return v_; }
@@ -79,7 +87,8 @@ class ContactTable {
   double y_max_, h_;
   std::vector<Row> v_, d_;  // values and Hermite slopes per grid point
   size_t clamped_ = 0;
-  void eval(double y, Row& val, Row* der) const;
+  // The first `cols` columns' values (and slopes d/dy, der may be null) at y >= 0.
+  void eval(double y, size_t cols, double* val, double* der) const;
   static WheelsetContact unpack(const Row& r);
 };
 

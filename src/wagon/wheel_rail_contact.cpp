@@ -3,6 +3,7 @@
 #include <ceres/jet.h>
 
 #include <cmath>
+#include <type_traits>
 
 #include "contact/creep.hpp"
 #include "friction/scalar.hpp"
@@ -36,7 +37,11 @@ std::array<WheelRailContact::Wheel<T>, 2> WheelRailContact::wheels(const contact
   using std::cos;
   using std::sin;
   auto make = [&](const contact::WheelContact& c, const contact::WheelContact& dc, double sigma) {
-    auto f = [&](double contact::PointContact::*m, size_t i) { return lift(c.p[i].*m, -(dc.p[i].*m), u); };
+    // With plain values (T = double) the slopes D are not read.
+    auto f = [&](double contact::PointContact::*m, size_t i) {
+      if constexpr (std::is_same_v<T, double>) return c.p[i].*m;
+      else return lift(c.p[i].*m, -(dc.p[i].*m), u);
+    };
     auto shr = [&](size_t i) { return c.p[i].share > 0 ? f(&contact::PointContact::share, i) : T(0.0); };
     const T total = shr(0) + shr(1);
     Wheel<T> w;
@@ -53,11 +58,10 @@ std::array<WheelRailContact::Wheel<T>, 2> WheelRailContact::wheels(const contact
 
 template <class T>
 WheelsetPoseT<T> WheelRailContact::pose(const T& u) const {
-  contact::WheelsetContact V, D;
-  table_->lookup(-value_of(u), &V, &D);
+  const contact::ContactTable::Pose P = table_->pose(-value_of(u));
   // d/du of the slopes (second derivatives) is left out: they multiply u_dot, zero at the
   // linearisation's centred state.
-  return {lift(V.z, -D.z, u), lift(-V.roll, D.roll, u), T(-D.z), T(D.roll)};
+  return {lift(P.z, -P.dz, u), lift(-P.roll, P.droll, u), T(-P.dz), T(P.droll)};
 }
 
 template <class T>
@@ -111,10 +115,19 @@ WheelRailContact::PointLoads<T> WheelRailContact::normal_forces(const std::array
 
 template <class T>
 WheelsetForcesT<T> WheelRailContact::forces(const WheelsetKinematicsT<T>& k) const {
-  contact::WheelsetContact V, D;  // one interpolation for the contacts and the roll rate
-  table_->lookup(-value_of(k.u), &V, &D);
+  contact::WheelsetContact V, D;
+  double droll = 0;  // d(wagon roll)/du = d(table roll)/dy
+  if constexpr (std::is_same_v<T, double>) {
+    // Plain values need no slopes but the roll rate's: the values and a pose lookup cost half of
+    // the full interpolation.
+    table_->lookup(-k.u, &V, nullptr);
+    droll = table_->pose(-k.u).droll;
+  } else {
+    table_->lookup(-value_of(k.u), &V, &D);  // one interpolation for the contacts and the roll rate
+    droll = D.roll;
+  }
   const auto w = wheels(V, D, k.u);
-  const T phidot = D.roll * k.u_dot;  // d(wagon roll)/du = d(table roll)/dy
+  const T phidot = droll * k.u_dot;
   WheelsetForcesT<T> out{};
   PointLoads<T> F_eta{};
   for (auto& wheel : F_eta) wheel = {T(0.0), T(0.0)};

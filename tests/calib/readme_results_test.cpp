@@ -158,7 +158,10 @@ TEST(ReadmeResults, EquivalentConicity) {
   for (int a = 1; a <= 6; ++a) expect_printed(values[static_cast<size_t>(a - 1)], g.equivalent_conicity(a * 1e-3), std::to_string(a) + " mm");
 }
 
-// "| set | linear critical speed, links stuck | ...": eigen with its defaults (20 to 200 km/h).
+std::string current(std::string cell);
+
+// "| set | linear critical speed, links stuck | ...": eigen with its defaults (20 to 200 km/h),
+// and the frequency of the mode that crosses.
 TEST(ReadmeResults, LinearCriticalSpeeds) {
   const auto lines = readme_lines();
   size_t i = 0;
@@ -175,6 +178,13 @@ TEST(ReadmeResults, LinearCriticalSpeeds) {
     const auto R = wagon::eigen_study(w, rs, {});
     ASSERT_TRUE(R.critical_kmh.has_value()) << set;
     expect_printed(c[1].substr(0, c[1].find(' ')), *R.critical_kmh, set);
+    // The crossing mode's frequency: the number before " Hz" in the mode cell.
+    const std::string mode = current(c[2]);
+    const size_t hz = mode.rfind(" Hz");
+    ASSERT_NE(hz, std::string::npos) << set << ": " << mode;
+    const size_t from = mode.find_last_of(' ', hz - 1) + 1;
+    ASSERT_TRUE(R.critical_mode.has_value()) << set;
+    expect_printed(mode.substr(from, hz - from), R.critical_mode->frequency_hz, set + " crossing mode");
   }
   EXPECT_EQ(rows, 4);
 }

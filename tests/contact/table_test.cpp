@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "common/error.hpp"
 #include "test_util.hpp"
@@ -44,6 +45,20 @@ TEST(ContactTable, NodesAreTheGeometryAndTheTableIsMirrorSymmetric) {
   EXPECT_EQ(T.at(0.0).z, 0.0);
 }
 
+// The pose lookup (two columns) is the full lookup's roll and height, to the bit, on both sides.
+TEST(ContactTable, PoseIsTheFullLookupsRollAndHeight) {
+  const auto& T = s1002_table();
+  for (double y : {-0.0113, -0.0031, -0.00037, 0.0, 0.00037, 0.0031, 0.0067, 0.0113, 0.02}) {
+    const auto p = T.pose(y);
+    WheelsetContact v, d;
+    T.lookup(y, &v, &d);
+    EXPECT_EQ(p.roll, v.roll) << y;
+    EXPECT_EQ(p.z, v.z) << y;
+    EXPECT_EQ(p.droll, d.roll) << y;
+    EXPECT_EQ(p.dz, d.z) << y;
+  }
+}
+
 // Fritsch-Carlson keeps every column inside the range of its two neighbouring samples (no
 // overshoot at the flange jump), and the slope is the derivative of the interpolant.
 TEST(ContactTable, InterpolantIsMonotoneBetweenSamplesAndSlopeIsItsDerivative) {
@@ -68,6 +83,59 @@ TEST(ContactTable, InterpolantIsMonotoneBetweenSamplesAndSlopeIsItsDerivative) {
     const double fz = (T.at(y + e).z - T.at(y - e).z) / (2 * e);
     EXPECT_NEAR(T.slope(y).z, fz, 1e-6) << y;
   }
+}
+
+// A table whose every column is the same function of y, for the interpolation tests.
+ContactTable synthetic_table(double y_max, double h, const std::function<double(double)>& f) {
+  const auto n = static_cast<size_t>(std::llround(2 * y_max / h)) + 1;
+  std::vector<ContactTable::Row> rows(n);
+  for (size_t i = 0; i < n; ++i) rows[i].fill(f(-y_max + h * static_cast<double>(i)));
+  return ContactTable(y_max, h, std::move(rows));
+}
+
+// Second derivative of the interpolant just left and right of y (inside one interval each),
+// from difference quotients of its exact slope.
+std::array<double, 2> second_derivative_sides(const ContactTable& T, double y) {
+  const double e = 1e-3 * T.step();
+  return {(T.slope(y - e).z - T.slope(y - 2 * e).z) / e, (T.slope(y + 2 * e).z - T.slope(y + e).z) / e};
+}
+
+// On smooth data the interpolant is the C2 spline (issue #17: the integrator's order depends on
+// it): its second derivative is continuous at the grid points, and it is fourth-order accurate.
+// Against a closed form, f = cos(y / L), f'' = -f / L^2.
+TEST(ContactTable, SmoothDataGiveASecondDerivativeThatIsContinuousAtTheGridPoints) {
+  const double L = 0.003, h = 1e-4;
+  const auto T = synthetic_table(0.012, h, [&](double y) { return std::cos(y / L); });
+  const double f2_max = 1 / (L * L);
+  double jump_max = 0, err_max = 0;
+  for (double y = -0.008; y <= 0.008; y += 7 * h) {
+    const double node = h * std::round(y / h);
+    const auto [l, r] = second_derivative_sides(T, node);
+    jump_max = std::max(jump_max, std::abs(r - l));
+    EXPECT_NEAR(l, -std::cos(node / L) * f2_max, 0.01 * f2_max) << node;
+    err_max = std::max(err_max, std::abs(T.at(y + 0.37 * h).z - std::cos((y + 0.37 * h) / L)));
+  }
+  // A C1 interpolant jumps by O(h |f'''|), a few percent of |f''| here; the spline by round-off.
+  EXPECT_LT(jump_max, 1e-3 * f2_max);
+  // The spline's error bound 5/384 h^4 |f''''| (with a margin of 2).
+  EXPECT_LT(err_max, 2 * 5.0 / 384 * std::pow(h / L, 4));
+}
+
+// Where the data have a kink (a column that is zero up to the flange contact, then rises) the
+// spline would undershoot; the interpolant stays within each interval's samples there.
+TEST(ContactTable, KinkedDataAreInterpolatedWithoutOvershoot) {
+  const double h = 1e-4, y_kink = 0.00625;
+  const auto T = synthetic_table(0.012, h, [&](double y) { return std::abs(y) > y_kink ? 3.0 * (std::abs(y) - y_kink) / h : 0.0; });
+  const auto& rows = T.rows();
+  for (size_t i = 0; i + 1 < rows.size(); ++i)
+    for (double f : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+      const double y = -T.y_max() + (static_cast<double>(i) + f) * h, z = T.at(y).z;
+      EXPECT_GE(z, std::min(rows[i][1], rows[i + 1][1]) - 1e-14) << y;
+      EXPECT_LE(z, std::max(rows[i][1], rows[i + 1][1]) + 1e-14) << y;
+    }
+  // Away from the kink the spline is exact for the linear and the constant pieces.
+  EXPECT_NEAR(T.at(0.0101).z, 3.0 * (0.0101 - y_kink) / h, 1e-9);
+  EXPECT_EQ(T.at(-0.005).z, 0.0);
 }
 
 // The rolling radius difference from the table is the geometry's between the grid points too.
