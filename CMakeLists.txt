@@ -20,7 +20,7 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense)
 find_package(tomlplusplus 3.3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -60,7 +60,7 @@ target_include_directories(uicfit_core PUBLIC
   $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/uicfit>)
 target_link_libraries(uicfit_core PUBLIC
   Eigen3::Eigen Ceres::ceres
-  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
 target_compile_options(uicfit_core PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(uicfit_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module

@@ -3,8 +3,10 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
+#include <sundials/sundials_linearsolver.h>
 #include <sunmatrix/sunmatrix_dense.h>
+
+#include <Eigen/LU>
 
 #include <cstdlib>
 #include <sstream>
@@ -17,6 +19,58 @@ struct VectorDeleter { void operator()(N_Vector v) const { N_VDestroy(v); } };
 struct MatrixDeleter { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } };
 struct LinSolDeleter { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
 struct MemDeleter { void operator()(void* m) const { CVodeFree(&m); } };
+
+// The Newton matrix M = I - gamma J that CVODE assembles in a dense SUNMatrix, factorised by
+// Eigen's partial-pivoting LU. SUNDIALS' own dense LU and solve are scalar column loops; for the
+// wagon's 20 to 28 states they were a fifth of a run (issue #17's profile), Eigen's vectorised
+// kernels take a fraction of that. A SUNLinearSolver of the direct kind, so that CVODE's
+// Jacobian reuse and M's updates stay CVODE's.
+struct EigenLu {
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::VectorXd rhs;  // copy of b when CVODE solves in place (x == b)
+  explicit EigenLu(Eigen::Index n) : lu(n), rhs(n) {}
+
+  static EigenLu& of(SUNLinearSolver S) { return *static_cast<EigenLu*>(S->content); }
+  static SUNLinearSolver_Type type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+  static SUNLinearSolver_ID id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+  static int setup(SUNLinearSolver S, SUNMatrix A) {
+    const sunindextype n = SM_COLUMNS_D(A);
+    EigenLu& me = of(S);
+    me.lu.compute(Eigen::Map<const Eigen::MatrixXd>(SM_DATA_D(A), n, n));
+    // A zero pivot is recoverable for CVODE (it retries with a smaller step), as with
+    // SUNDIALS' dense solver.
+    const auto d = me.lu.matrixLU().diagonal();
+    for (Eigen::Index i = 0; i < d.size(); ++i)
+      if (d[i] == 0.0) return SUNLS_LUFACT_FAIL;
+    return SUNLS_SUCCESS;
+  }
+  static int solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+    EigenLu& me = of(S);
+    const Eigen::Index n = me.rhs.size();
+    Eigen::Map<Eigen::VectorXd> xm(N_VGetArrayPointer(x), n);
+    me.rhs = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n);
+    xm = me.lu.solve(me.rhs);
+    return SUNLS_SUCCESS;
+  }
+  static int free(SUNLinearSolver S) {
+    delete &of(S);
+    S->content = nullptr;
+    SUNLinSolFreeEmpty(S);
+    return 0;
+  }
+};
+
+SUNLinearSolver eigen_lu_solver(size_t n, SUNContext ctx) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->content = new EigenLu(static_cast<Eigen::Index>(n));
+  S->ops->gettype = &EigenLu::type;
+  S->ops->getid = &EigenLu::id;
+  S->ops->setup = &EigenLu::setup;
+  S->ops->solve = &EigenLu::solve;
+  S->ops->free = &EigenLu::free;
+  return S;
+}
 }  // namespace
 
 struct Cvode::Impl {
@@ -92,15 +146,23 @@ Cvode::Cvode(size_t n, Rhs rhs, size_t nroots, Roots roots, const CvodeOptions& 
   N_VConst(0.0, impl_->y.get());
   impl_->A.reset(SUNDenseMatrix(static_cast<sunindextype>(n), static_cast<sunindextype>(n), ctx));
   if (!impl_->A) throw NumericalError("SUNDenseMatrix failed");
-  impl_->LS.reset(SUNLinSol_Dense(impl_->y.get(), impl_->A.get(), ctx));
-  if (!impl_->LS) throw NumericalError("SUNLinSol_Dense failed");
+  impl_->LS.reset(eigen_lu_solver(n, ctx));
+  if (!impl_->LS) throw NumericalError("SUNLinSolNewEmpty failed");
   impl_->mem.reset(CVodeCreate(opt.stiff ? CV_BDF : CV_ADAMS, ctx));
   if (!impl_->mem) throw NumericalError("CVodeCreate failed");
   void* mem = impl_->mem.get();
   check(CVodeSetErrHandlerFn(mem, &Impl::err_handler, impl_.get()), "CVodeSetErrHandlerFn");
   check(CVodeInit(mem, &Impl::f, 0.0, impl_->y.get()), "CVodeInit");
   check(CVodeSetUserData(mem, impl_.get()), "CVodeSetUserData");
-  check(CVodeSStolerances(mem, opt.rtol, opt.atol), "CVodeSStolerances");
+  if (opt.atol_per_state.empty()) {
+    check(CVodeSStolerances(mem, opt.rtol, opt.atol), "CVodeSStolerances");
+  } else {
+    if (opt.atol_per_state.size() != n) throw Error("Cvode: atol_per_state has the wrong size");
+    std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter> a(N_VClone(impl_->y.get()));
+    if (!a) throw NumericalError("N_VClone failed");
+    std::copy(opt.atol_per_state.begin(), opt.atol_per_state.end(), N_VGetArrayPointer(a.get()));
+    check(CVodeSVtolerances(mem, opt.rtol, a.get()), "CVodeSVtolerances");  // CVODE keeps its own copy
+  }
   check(CVodeSetLinearSolver(mem, impl_->LS.get(), impl_->A.get()), "CVodeSetLinearSolver");
   check(CVodeSetMaxNumSteps(mem, opt.max_steps), "CVodeSetMaxNumSteps");
   if (opt.max_step > 0) check(CVodeSetMaxStep(mem, opt.max_step), "CVodeSetMaxStep");

@@ -17,6 +17,8 @@ namespace uicfit::solve {
 struct CvodeOptions {
   double rtol = 1e-8;
   double atol = 1e-10;       // absolute tolerance, in the units of each state
+  // Per state (size n) instead of atol when not empty: for states of different units.
+  std::vector<double> atol_per_state;
   bool stiff = false;        // BDF (stiff) or Adams (non-stiff)
   long max_steps = 500000;   // per call to advance()
   double max_step = 0.0;     // s, 0: no limit

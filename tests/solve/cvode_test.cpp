@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 
 namespace uicfit::solve {
@@ -28,6 +29,31 @@ TEST(Cvode, HarmonicOscillatorAndRootOfPosition) {
   r = cv.advance(2.0);
   EXPECT_FALSE(r.root);
   EXPECT_NEAR(cv.time(), 2.0, 1e-12);
+}
+
+// The stiff path (BDF with Newton on I - gamma J, factorised by the Eigen LU of cvode.cpp) on a
+// linear system y' = A y with eigenvalues -1, -10 and -1e4 and a full, non-symmetric
+// eigenvector matrix V (so that every LU pivot and solve matters): y(t) = V exp(D t) V^-1 y0.
+TEST(Cvode, StiffLinearSystemMatchesItsMatrixExponential) {
+  Eigen::Matrix3d V;
+  V << 1.0, 0.3, -0.2, 0.5, 1.0, 0.4, -0.1, 0.6, 1.0;
+  const Eigen::Vector3d lambda(-1.0, -10.0, -1e4);
+  const Eigen::Matrix3d A = V * lambda.asDiagonal() * V.inverse();
+  const Eigen::Vector3d y0(1.0, -2.0, 0.5);
+  CvodeOptions opt{1e-9, 1e-12};
+  opt.stiff = true;
+  Cvode cv(3, [&](double, std::span<const double> y, std::span<double> d) {
+    Eigen::Map<Eigen::Vector3d>(d.data()) = A * Eigen::Map<const Eigen::Vector3d>(y.data());
+  }, 0, {}, opt);
+  cv.restart(0.0, {y0.data(), 3});
+  for (double t : {0.001, 0.1, 1.0, 3.0}) {
+    cv.advance(t);
+    const Eigen::Vector3d exact = V * (lambda * t).array().exp().matrix().asDiagonal() * V.inverse() * y0;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(cv.state()[static_cast<size_t>(i)], exact[i], 1e-7 * (1 + std::abs(exact[i]))) << t;
+  }
+  // Stiff: the fast mode is not resolved (an explicit method would need about 3e4 steps to 3 s).
+  EXPECT_LT(cv.stats().steps, 2000);
+  EXPECT_GT(cv.stats().lin_setups, 0);
 }
 
 TEST(Cvode, FailureIsAnErrorNamingTimeAndState) {
