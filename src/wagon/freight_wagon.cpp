@@ -442,7 +442,9 @@ WagonTrace FreightWagon::run_from(const RunSettings& rs, Suspension s, std::vect
     for (const char* c : {"F_lat", "F_long", "phase_lat", "phase_long"}) tr.columns.push_back(std::string(c) + "_" + std::to_string(i));
   auto record = [&](double t, const double* y) {
     const Eval E = evaluate(t, y, s, &run);
-    std::vector<double> row{t, rs.s_start + rs.speed.s(t), rs.speed.V(t)};
+    std::vector<double> row;
+    row.reserve(tr.columns.size());  // one allocation per sample (the recording was a tenth of a run)
+    row.insert(row.end(), {t, rs.s_start + rs.speed.s(t), rs.speed.V(t)});
     for (BodyDof d : {kY, kZ, kRoll, kYaw, kX, kPitch}) row.push_back(y[kQ + d]);
     for (size_t w = 0; w < 2; ++w) {
       const double* q = y + kW0 + 2 * kWheelsetDofs * w;
@@ -462,7 +464,9 @@ WagonTrace FreightWagon::run_from(const RunSettings& rs, Suspension s, std::vect
                              phase_code(s.boxes[i].longitudinal.branches()[0].mode)});
     tr.rows.push_back(std::move(row));
   };
-  integrate(s, &run, std::move(y0), output_times(0.0, rs.duration, rs.rate), record, rs.opt, tr);
+  const std::vector<double> t_out = output_times(0.0, rs.duration, rs.rate);
+  tr.rows.reserve(t_out.size());
+  integrate(s, &run, std::move(y0), t_out, record, running_tolerances(rs), tr);
   tr.s_end = rs.s_start + rs.speed.s(rs.duration);
   return tr;
 }
@@ -505,6 +509,16 @@ std::vector<std::string> FreightWagon::state_names() const {
   if (leaf())
     for (int i = 1; i <= 4; ++i) names.push_back("leaf" + std::to_string(i));
   return names;
+}
+
+solve::CvodeOptions FreightWagon::running_tolerances(const RunSettings& rs) const {
+  solve::CvodeOptions opt = rs.opt;
+  if (!opt.atol_per_state.empty() || rs.velocity_atol_rate <= 0) return opt;
+  const std::vector<double> m = state_inertia();  // > 0 exactly at the velocity entries
+  opt.atol_per_state.assign(n_states(), opt.atol);
+  for (size_t i = 0; i < m.size(); ++i)
+    if (m[i] > 0) opt.atol_per_state[i] = opt.atol * rs.velocity_atol_rate;
+  return opt;
 }
 
 std::vector<double> FreightWagon::state_inertia() const {

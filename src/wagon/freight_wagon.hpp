@@ -16,6 +16,7 @@
 #include <array>
 #include <functional>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,6 +68,13 @@ struct RunSettings {
   std::array<double, 2> psi0{0.0, 0.0};  // rad, initial yaw of each wheelset relative to the track
   double s_start = 20.0;               // m, track position of the car body's reference point at t = 0
   solve::CvodeOptions opt;
+  // 1/s: the velocity states' absolute tolerance is opt.atol times this rate, the positions'
+  // opt.atol, so that a velocity error held over the period of a 10 Hz oscillation (the top of
+  // the frequency band the summaries read) moves a position by about its own atol. With one
+  // atol in m and m/s alike (0 here, the setting before issue #17) the error test near every
+  // velocity zero crossing was 60 times tighter than the positions need, and the wheelset
+  // velocities set the step size.
+  double velocity_atol_rate = 2 * std::numbers::pi * 10.0;
   std::function<void(double t, double V)> progress;  // called about every simulated second
   // Continue from the end of an earlier run (state, sliders, track position) instead of the
   // static equilibrium with the disturbance y0, psi0.
@@ -153,6 +161,8 @@ class FreightWagon {
   // table-edge root (running), or -1.
   int apply_roots(const std::vector<int>& info, double t, const double* y, Suspension& s, const Running* run) const;
   std::string describe(std::span<const double> y) const;
+  // rs.opt with per-state absolute tolerances from rs.velocity_atol_rate.
+  solve::CvodeOptions running_tolerances(const RunSettings& rs) const;
   // Runs from state y0 with sliders s; pull_out: first pull the sliders out to y0's deflections.
   WagonTrace run_from(const RunSettings& rs, Suspension s, std::vector<double> y0, bool pull_out) const;
   // The static equilibrium as a state (body z, roll, pitch; the leaf springs' forces).
