@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace uicfit::solve {
 namespace {
@@ -54,6 +56,30 @@ TEST(Cvode, StiffLinearSystemMatchesItsMatrixExponential) {
   // Stiff: the fast mode is not resolved (an explicit method would need about 3e4 steps to 3 s).
   EXPECT_LT(cv.stats().steps, 2000);
   EXPECT_GT(cv.stats().lin_setups, 0);
+}
+
+// Per-state absolute tolerances: the same value on every state is the scalar tolerance to the
+// bit, a loose one on one state changes the steps (it is in effect) and keeps the answer within
+// it; a vector of the wrong size is refused.
+TEST(Cvode, PerStateAbsoluteTolerances) {
+  const double w = 3.0;
+  auto run = [&](double atol, std::vector<double> atols) {
+    CvodeOptions opt{1e-10, atol};
+    opt.atol_per_state = std::move(atols);
+    Cvode cv(2, [&](double, std::span<const double> y, std::span<double> d) { d[0] = y[1], d[1] = -w * w * y[0]; }, 0, {}, opt);
+    const double y0[2] = {1.0, 0.0};
+    cv.restart(0.0, y0);
+    cv.advance(5.0);
+    return std::pair{cv.state()[0], cv.stats().steps};
+  };
+  const auto scalar = run(1e-12, {}), same = run(0.0, {1e-12, 1e-12});
+  EXPECT_EQ(same.first, scalar.first);
+  EXPECT_EQ(same.second, scalar.second);
+  const auto mixed = run(0.0, {1e-12, 1e-5});
+  EXPECT_NE(mixed.second, scalar.second);
+  EXPECT_NEAR(scalar.first, std::cos(w * 5.0), 1e-8);
+  EXPECT_NEAR(mixed.first, std::cos(w * 5.0), 1e-4);
+  EXPECT_THROW(run(0.0, {1e-6}), Error);
 }
 
 TEST(Cvode, FailureIsAnErrorNamingTimeAndState) {
