@@ -6,7 +6,7 @@
 // scratch), a wagon run its trace. glibc by default returns the freed top of the heap to the
 // kernel once it exceeds 128 kB and serves blocks above 128 kB by mmap, so every start faults
 // its working set back in: on a 2000-sample decay fit that was a fifth of the time. Keeping up to
-// 256 MB of freed memory and serving blocks below 64 MB from the heap removes that.
+// 256 MB of freed memory and serving blocks below 32 MB from the heap removes that.
 namespace uicfit {
 
 void tune_allocator();
