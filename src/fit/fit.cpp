@@ -301,17 +301,18 @@ class RatioTied final : public ceres::Manifold {
 };
 
 struct AbandonDominated final : ceres::IterationCallback {
-  double limit;  // cost
-  explicit AbandonDominated(double l) : limit(l) {}
+  std::shared_future<double> reference;  // the physics start's optimum cost (infinite: none)
+  explicit AbandonDominated(std::shared_future<double> r) : reference(std::move(r)) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    return s.iteration >= kDominatedAfter && s.cost > limit ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+    if (s.iteration < kDominatedAfter) return ceres::SOLVER_CONTINUE;
+    return s.cost > kDominatedFactor * reference.get() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
   }
 };
 
 }  // namespace
 
 // (declared in fit/problem.hpp)
-RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, double reference_cost) {
+RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, std::shared_future<double> reference) {
   ceres::Problem::Options po;
   ceres::Problem pb(po);
   add_residuals(pb, P, out.theta.data(), out.nuis);
@@ -358,8 +359,8 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, dou
   so.parameter_tolerance = 1e-12;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
-  AbandonDominated dominated(kDominatedFactor * reference_cost);
-  if (std::isfinite(reference_cost)) so.callbacks.push_back(&dominated);
+  AbandonDominated dominated(reference);
+  if (reference.valid()) so.callbacks.push_back(&dominated);
   ceres::Solver::Summary sum;
   ceres::Solve(so, &pb, &sum);
   out.outcome.cost = sum.final_cost;
@@ -369,7 +370,7 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, dou
   if (sum.termination_type == ceres::USER_SUCCESS) {
     char b[200];
     std::snprintf(b, sizeof b, "ABANDONED: dominated, cost %.6g after %d iterations above %g x the physics start's optimum %.6g",
-                  sum.final_cost, out.outcome.iterations, kDominatedFactor, reference_cost);
+                  sum.final_cost, out.outcome.iterations, kDominatedFactor, reference.get());
     out.outcome.termination = b;
     out.outcome.abandoned = true;
   }
@@ -380,7 +381,7 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, dou
 namespace {
 
 RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, const FitOptions& opt,
-                    double reference_cost = std::numeric_limits<double>::infinity()) {
+                    std::shared_future<double> reference = {}) {
   RunOutput init;
   init.outcome.start = start_si;
   for (int i = 0; i < 4; ++i) init.theta[i] = start_si[i] / P.scale[i];
@@ -389,7 +390,7 @@ RunOutput run_start(const Problem& P, const std::array<double, 4>& start_si, con
     for (size_t j = 0; j < n.size(); ++j) n[j] = B.nuis_start[j] / B.nuis_scale[j];
     init.nuis.push_back(n);
   }
-  return solve_from(P, std::move(init), opt, reference_cost);
+  return solve_from(P, std::move(init), opt, std::move(reference));
 }
 
 // Values layout: 4 physical, then each block's nuisance parameters (x0 first for decays).
@@ -649,16 +650,25 @@ std::vector<RunOutput> run_starts(const Problem& P, const std::array<double, 4>&
       if (std::isfinite(P.bounds[i].second)) d[i] = std::min(d[i], P.bounds[i].second);
     }
   std::vector<RunOutput> runs(design.size());
-  size_t first = 0;
-  double reference_cost = std::numeric_limits<double>::infinity();
-  if (physics_first && design.size() > 1) {
-    runs[0] = run_start(P, design[0], opt);
-    if (runs[0].outcome.converged) reference_cost = runs[0].outcome.cost;
-    first = 1;
-  }
+  // The physics start is item 0, claimed first: the other starts run beside it and wait for its
+  // cost only when they reach the dominance test (no deadlock: item 0 waits for nothing).
+  std::promise<double> physics_cost;
+  std::shared_future<double> reference;
+  if (physics_first && design.size() > 1) reference = physics_cost.get_future().share();
   try {
-    parallel_for(design.size() - first, opt.threads,
-                 [&](size_t k) { runs[first + k] = run_start(P, design[first + k], opt, reference_cost); });
+    parallel_for(design.size(), opt.threads, [&](size_t k) {
+      if (k > 0 || !reference.valid()) {
+        runs[k] = run_start(P, design[k], opt, reference);
+        return;
+      }
+      try {
+        runs[0] = run_start(P, design[0], opt);
+      } catch (...) {
+        physics_cost.set_value(std::numeric_limits<double>::infinity());  // release the waiting starts
+        throw;
+      }
+      physics_cost.set_value(runs[0].outcome.converged ? runs[0].outcome.cost : std::numeric_limits<double>::infinity());
+    });
   } catch (const std::exception& e) {
     throw NumericalError(std::string("fit failed: ") + e.what());
   }

@@ -3,6 +3,7 @@
 // one fit (scales, blocks, fixed and bounded parameters), a solver run's output, and the solver
 // and profile entry points that src/fit/fit.cpp and src/fit/profile.cpp share.
 #include <array>
+#include <future>
 #include <limits>
 #include <string>
 #include <utility>
@@ -51,10 +52,11 @@ struct RunOutput {
 };
 
 // Levenberg-Marquardt from `out`'s scaled values (the physics start, or the neighbouring point of
-// a profile), with P's fixed parameters held; abandoned (not converged) when dominated by
-// `reference_cost` (infinite: never). Defined in fit.cpp.
-RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt,
-                     double reference_cost = std::numeric_limits<double>::infinity());
+// a profile), with P's fixed parameters held; abandoned (not converged) when dominated by the
+// physics start's optimum cost `reference` (infinite, or no future: never). The future lets a
+// start run beside the physics start: it waits for that cost only when its own iteration count
+// reaches kDominatedAfter, so the outcome does not depend on the threads' timing. Defined in fit.cpp.
+RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, std::shared_future<double> reference = {});
 
 // Profile-likelihood intervals of each free physical parameter into R (profile.cpp), and the
 // profile of T0 / k1 of a record that never slipped.
