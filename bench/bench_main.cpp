@@ -179,18 +179,21 @@ BENCHMARK(BM_ContactTableBuild)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args(
 // wheelset onto its limit cycle (a centred start would stay centred and cost nothing); the
 // solver settings of `uicfit wagon run`. Arg 0: with a random alignment irregularity of 1.5 mm
 // RMS; arg 1: the normal contact (0 rigid, 1 elastic two-zone: the default since issue #13).
-void BM_WagonRun60s(benchmark::State& st) {
-  const auto& P = empty_wagon();
-  const wagon::FreightWagon w(P);
-  const auto v = with_contact(P.values(), st.range(1) == 1);
+wagon::RunSettings run60s_settings(bool random, bool elastic) {
+  const auto v = with_contact(empty_wagon().values(), elastic);
   wagon::RunSettings rs = wagon::running_settings(v, wagon::contact_table_for(v, {}, {}, 2));
   rs.speed = wagon::SpeedProfile::constant(100 / 3.6);
   rs.duration = 60, rs.rate = 100, rs.y0 = {0.006, 0.0};
-  if (st.range(0) == 1) {
+  if (random) {
     rs.track.irregularity.kind = wagon::IrregularityKind::random;
     rs.track.irregularity.amplitude = 0.0015;
     rs.track.irregularity.prepare(1800);
   }
+  return rs;
+}
+
+void run60s(benchmark::State& st, const wagon::RunSettings& rs) {
+  const wagon::FreightWagon w(empty_wagon());
   wagon::WagonTrace tr;
   for (auto _ : st) benchmark::DoNotOptimize(tr = w.run(rs));
   // What the run costs and why (issue 17): the integrator's counters of one run.
@@ -202,7 +205,19 @@ void BM_WagonRun60s(benchmark::State& st) {
   st.counters["stick_slip"] = static_cast<double>(tr.stick_slip_events);
   st.counters["stops"] = static_cast<double>(tr.stop_events);
 }
+
+void BM_WagonRun60s(benchmark::State& st) { run60s(st, run60s_settings(st.range(0) == 1, st.range(1) == 1)); }
 BENCHMARK(BM_WagonRun60s)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The elastic runs with one absolute tolerance for positions and velocities alike (the setting
+// before issue #17's per-state tolerances): what the C2 table and the cheaper steps gave alone.
+// Arg: random alignment.
+void BM_WagonRun60sOneAtol(benchmark::State& st) {
+  wagon::RunSettings rs = run60s_settings(st.range(0) == 1, true);
+  rs.velocity_atol_rate = 0;
+  run60s(st, rs);
+}
+BENCHMARK(BM_WagonRun60sOneAtol)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

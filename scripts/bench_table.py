@@ -5,7 +5,7 @@ import sys
 TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_RigExact2000": (0.050, "#3: exact decay sim, 2000 samples <= 50 us"),
     "BM_RigCvode2000": (None, "#3: CVODE decay sim, 2000 samples"),
-    "BM_FitDecay2000": (50.0, "#4: one 2000-sample decay fit <= 50 ms"),
+    "BM_FitDecay2000": (10.0, "#17: one 2000-sample decay fit, default 8 starts <= 10 ms (#4: 50 ms)"),
     "BM_FitDecay60s1kHz": (None, "#20: a 60 s, 1 kHz decay record (60000 samples, fitted on block means of 3)"),
     "BM_FitDecayProfile2000": (1000.0, "#19: the same fit with profile-likelihood intervals <= 1 s on 2 cores"),
     "BM_FitJointEmptyLateral": (None, "#4: joint fit, 3 empty lateral decays"),
@@ -23,8 +23,10 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_ContactTableBuild/2/1": (None, "#13: contact table, elastic two-zone, 2 threads"),
     "BM_WagonRun60s/0/0": (1200.0, "#7: 60 s at 100 km/h, tangent, empty wagon, rigid contact <= 1.2 s (50x real time)"),
     "BM_WagonRun60s/1/0": (None, "#7: the same with a random alignment irregularity, 1.5 mm RMS"),
-    "BM_WagonRun60s/0/1": (1200.0, "#13: 60 s at 100 km/h, elastic two-zone contact (the default) <= 1.2 s"),
-    "BM_WagonRun60s/1/1": (None, "#13: the same with the random irregularity"),
+    "BM_WagonRun60s/0/1": (300.0, "#17: 60 s at 100 km/h, elastic two-zone contact (the default) <= 0.3 s (200x real time)"),
+    "BM_WagonRun60s/1/1": (400.0, "#17: the same with the random irregularity <= 0.4 s (150x real time)"),
+    "BM_WagonRun60sOneAtol/0": (None, "#17: 60 s elastic, one atol for positions and velocities (before #17's per-state atol)"),
+    "BM_WagonRun60sOneAtol/1": (None, "#17: the same with the random irregularity"),
 }
 UNIT = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
 
@@ -35,6 +37,14 @@ for b in data["benchmarks"]:
         name = b["run_name"].replace("/real_time", "")
         med[name] = b["real_time"] * UNIT[b["time_unit"]]
 
+COUNTERS = ("steps", "rhs", "jacobians", "lu_setups", "restarts", "stick_slip", "stops")
+counters = {}
+for b in data["benchmarks"]:
+    if b.get("aggregate_name") == "median":
+        c = {k: b[k] for k in COUNTERS if k in b}
+        if c:
+            counters[b["run_name"].replace("/real_time", "")] = c
+
 print(f"{'benchmark':28} {'median':>12} {'target':>10}  status  what")
 for name, (target, what) in TARGETS.items():
     if name not in med:
@@ -43,15 +53,17 @@ for name, (target, what) in TARGETS.items():
     status = "" if target is None else ("ok" if t <= target else "MISSED")
     tgt = "" if target is None else f"{target:.3f} ms"
     print(f"{name:28} {t:9.3f} ms {tgt:>10}  {status:6}  {what}")
+    if name in counters:  # the integrator's work of one run (#17)
+        print(f"{'':28} " + ", ".join(f"{k} {v:.0f}" for k, v in counters[name].items()))
 def ratio(a, b, label):
     if a in med and b in med:
         print(f"ratio {label}: {med[a] / med[b]:.3f}")
 ratio("BM_RigExact2000", "BM_RigCvode2000", "exact / CVODE")
-ratio("BM_FitBatchBundled/1", "BM_FitBatchBundled/2", "1 thread / 2 threads")
 ratio("BM_StudyRanks/1", "BM_StudyRanks/2", "study 1 rank / 2 ranks (target >= 1.8, #16)")
 ratio("BM_ContactTableBuild/1/0", "BM_ContactTableBuild/2/0", "contact table 1 thread / 2 threads")
 ratio("BM_ContactTableBuild/2/1", "BM_ContactTableBuild/2/0", "contact table elastic / rigid (after / before #13)")
 ratio("BM_WagonRun60s/0/1", "BM_WagonRun60s/0/0", "60 s run elastic / rigid (after / before #13)")
+ratio("BM_FitBatchBundled/1", "BM_FitBatchBundled/2", "batch 1 / 2 threads (target >= 1.8, #17)")
 for n in ("BM_WagonRun60s/0/0", "BM_WagonRun60s/1/0", "BM_WagonRun60s/0/1", "BM_WagonRun60s/1/1"):
     if n in med:
         print(f"real-time factor {n}: {60e3 / med[n]:.1f}x (simulated 60 s / wall time)")
