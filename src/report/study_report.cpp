@@ -57,10 +57,14 @@ Figure output_figure(const std::string& name, const std::vector<double>& v, cons
   for (double c : h.y) top = std::max(top, c);
   p.yrange = std::pair{0.0, 1.15 * top};
   p.xrange = std::pair{lo - w, hi + w};
-  Series e{"empirical CDF", {}, {}, {}, "steps lw 1.5", 1};
+  // A step function from 0 before the smallest sample to 1 after the largest, on the histogram's
+  // range: without the end points the last step to 1 sat on the frame and could not be seen.
+  Series e{"empirical CDF", {p.xrange->first}, {0.0}, {}, "steps lw 1.5", 1};
   for (size_t i = 0; i < s.size(); ++i) e.x.push_back(s[i]), e.y.push_back(static_cast<double>(i + 1) / static_cast<double>(s.size()));
+  e.x.push_back(p.xrange->second), e.y.push_back(1.0);
   Panel q{"empirical distribution", label, "fraction of samples", "", {e}, false, 1.0};
-  q.yrange = std::pair{0.0, 1.0};
+  q.xrange = p.xrange;
+  q.yrange = std::pair{0.0, 1.05};
   q.key = "bottom right box opaque";
   f.panels = {p, q};
   return f;
