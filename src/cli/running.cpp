@@ -21,6 +21,7 @@ struct RunOptions {
   std::string params, out, summary, track = "tangent", irregularity = "none", wheel_csv, rail_csv, cache, creep_law;
   double speed = 100.0, duration = 60.0, radius = 0.0, cant_mm = 0.0, amplitude_mm = 5.0, wavelength = 20.0;
   double y0_mm = 0.0, rate = 100.0, rtol = 1e-6, threshold_mm = 0.3;
+  double velocity_atol_rate = wagon::RunSettings{}.velocity_atol_rate;  // 1/s
   unsigned long seed = 1;
   bool no_cache = false;
   int threads = 2;
@@ -58,6 +59,7 @@ Prepared prepare(const RunOptions& o) {
   rs.speed = wagon::SpeedProfile::constant(o.speed / 3.6);
   rs.duration = o.duration;
   rs.rate = o.rate;
+  rs.velocity_atol_rate = o.velocity_atol_rate;
   rs.y0 = {o.y0_mm * 1e-3, 0.0};
   return {std::move(P), std::move(rs)};
 }
@@ -103,7 +105,8 @@ nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, con
                           {"jacobian_rhs_evals", S.cvode.jac_rhs_evals}, {"linear_solver_setups", S.cvode.lin_setups},
                           {"newton_iterations", S.cvode.nonlin_iters}, {"error_test_failures", S.cvode.error_test_fails},
                           {"root_evals", S.cvode.root_evals}, {"restarts", S.cvode.restarts},
-                          {"root_events", S.events}, {"stick_slip_events", S.stick_slip_events}, {"stop_events", S.stop_events}}}};
+                          {"root_events", S.events}, {"stick_slip_events", S.stick_slip_events}, {"stop_events", S.stop_events},
+                          {"rtol", o.rtol}, {"velocity_atol_rate_per_s", o.velocity_atol_rate}}}};
 }
 
 std::filesystem::path beside(const std::string& out, const std::string& ext) {
@@ -353,6 +356,10 @@ void shared_options(CLI::App* s, RunOptions& o) {
   s->add_option("--cache", o.cache, "contact-table cache folder [default: $UICFIT_CACHE_DIR or ~/.cache/uicfit]");
   s->add_flag("--no-cache", o.no_cache, "build the contact table without reading or writing the cache");
   s->add_option("--rtol", o.rtol, "CVODE relative tolerance [-]");
+  s->add_option("--velocity-atol-rate", o.velocity_atol_rate,
+                "CVODE absolute tolerance of the velocities per that of the positions [1/s] (default 2 pi x 10 Hz; "
+                "0: one absolute tolerance for both, as before issue #17)")
+      ->check(CLI::NonNegativeNumber);
   s->add_option("--rate", o.rate, "output sample rate [Hz]");
   s->add_option("--threshold", o.threshold_mm, "lateral wheelset amplitude counted as hunting [mm]");
   s->add_option("--threads", o.threads, "worker threads (contact table, independent runs)");

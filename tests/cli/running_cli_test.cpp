@@ -40,6 +40,19 @@ TEST(CliRunning, WagonRunWritesTraceAndSummary) {
                             (dir / "c.csv").string());
   EXPECT_EQ(curve.status, 1) << curve.out;
   EXPECT_NE(curve.out.find("--radius"), std::string::npos) << curve.out;
+  // The velocities' absolute tolerance (issue #17): 0 is the single atol of before, which costs
+  // more steps for the same motion; it is recorded in the summary; a negative rate is refused.
+  const auto one = uicfit("wagon run --params " + params("hbbills311-h2o.toml") +
+                          " --speed 80 --duration 6 --irregularity bump --amplitude 4 --velocity-atol-rate 0 --out " +
+                          (dir / "one.csv").string());
+  ASSERT_EQ(one.status, 0) << one.out;
+  const auto js1 = nlohmann::json::parse(slurp(dir / "one.json"));
+  EXPECT_EQ(js1["integrator"]["velocity_atol_rate_per_s"].get<double>(), 0.0);
+  EXPECT_NEAR(js["integrator"]["velocity_atol_rate_per_s"].get<double>(), 2 * M_PI * 10, 1e-9);
+  EXPECT_GT(js1["integrator"]["steps"].get<long>(), js["integrator"]["steps"].get<long>());
+  EXPECT_NEAR(js1["wheelset_u_max_mm"][0].get<double>(), js["wheelset_u_max_mm"][0].get<double>(), 1e-3);
+  EXPECT_EQ(uicfit("wagon run --params " + params("hbbills311-h2o.toml") + " --velocity-atol-rate -1 --out " +
+                   (dir / "neg.csv").string()).status, 2);
   const auto help = uicfit("wagon run --help");
   for (const char* u : {"[km/h]", "[mm]", "[m]", "[s]", "[Hz]"}) EXPECT_NE(help.out.find(u), std::string::npos) << u;
   EXPECT_NE(uicfit("wagon critical-speed --help").out.find("=160"), std::string::npos);  // defaults shown
