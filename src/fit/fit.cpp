@@ -357,6 +357,12 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, std
   so.function_tolerance = 1e-12;
   so.gradient_tolerance = 1e-12;
   so.parameter_tolerance = 1e-12;
+  // No projected line search after each trust-region step: with bounds Ceres runs one by default,
+  // and its first trial (the full step, which Armijo accepts here) evaluates residuals and
+  // Jacobian once more than the step itself needs: half of every fit's Jacobians (issue #17).
+  // The bounds still hold (Ceres projects every step onto them); on the bundled records the
+  // estimates are the same to 4e-6 standard errors, most to the bit.
+  so.max_num_line_search_step_size_iterations = 0;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   AbandonDominated dominated(reference);
