@@ -161,7 +161,7 @@ Study read_study(const fs::path& path) {
   Study s;
   s.file = path;
   const auto& st = doc.table("study");
-  doc.only_keys(st, "study", {"name", "base", "samples", "seed", "service_speed", "rtol"});
+  doc.only_keys(st, "study", {"name", "base", "samples", "seed", "service_speed", "rtol", "velocity_atol_rate"});
   s.name = doc.string_opt(st, "study", "name").value_or(path.stem().string());
   s.base = doc.string(st, "study", "base");
   if (s.base.is_relative()) s.base = (path.parent_path() / s.base).lexically_normal();
@@ -177,6 +177,9 @@ Study read_study(const fs::path& path) {
   s.service_kmh = doc.number_opt(st, "study", "service_speed").value_or(freight > 0 ? 100.0 : 120.0);
   s.rtol = doc.number_opt(st, "study", "rtol").value_or(1e-6);
   if (!(s.rtol >= 1e-9 && s.rtol <= 1e-3)) throw Error(doc.where(st.get("rtol"), "study.rtol"), "expected a relative tolerance in [1e-9, 1e-3]");
+  s.velocity_atol_rate = doc.number_opt(st, "study", "velocity_atol_rate").value_or(s.velocity_atol_rate);
+  if (!(s.velocity_atol_rate >= 0 && s.velocity_atol_rate <= 1e4))
+    throw Error(doc.where(st.get("velocity_atol_rate"), "study.velocity_atol_rate"), "expected a rate in [0, 1e4] 1/s");
   if (const auto* arr = doc.root().get_as<toml::array>("input")) {
     int k = 0;
     for (const auto& node : *arr) {
@@ -230,8 +233,9 @@ void compute(const Study& s, const std::vector<double>& x, const fs::path& cache
   }
   const wagon::Parameters P = wagon::Parameters::from(file);
   const wagon::FreightWagon w(P);
-  const wagon::RunSettings base =
+  wagon::RunSettings base =
       wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, cache, 1, nullptr), s.rtol);
+  base.velocity_atol_rate = s.velocity_atol_rate;
   const Outputs& o = s.outputs;
   if (o.critical_speed != "none") {
     wagon::CriticalSpeedSettings c;
@@ -414,7 +418,8 @@ double rank_correlation(const std::vector<double>& a, const std::vector<double>&
 nlohmann::json summarise(const Study& s, const std::vector<SampleResult>& rs) {
   using nlohmann::json;
   const auto in = s.input_names(), outn = s.output_names();
-  json j = {{"study", s.name}, {"base", s.base.string()}, {"samples", s.samples}, {"seed", s.seed}, {"service_speed_kmh", s.service_kmh}, {"rtol", s.rtol}};
+  json j = {{"study", s.name}, {"base", s.base.string()}, {"samples", s.samples}, {"seed", s.seed}, {"service_speed_kmh", s.service_kmh}, {"rtol", s.rtol},
+           {"velocity_atol_rate_per_s", s.velocity_atol_rate}};
   int failed = 0;
   std::vector<json> failures;
   for (const auto& r : rs)

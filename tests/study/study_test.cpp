@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -207,6 +208,15 @@ TEST(Study, BadStudyFilesNameTheLine) {
   EXPECT_DOUBLE_EQ(study::read_study(dir / "d.toml").rtol, 1e-5);
   test::write(dir / "e.toml", head + input);
   EXPECT_DOUBLE_EQ(study::read_study(dir / "e.toml").rtol, 1e-6);
+  // The velocities' absolute tolerance rate likewise (default: the running default, 2 pi 10 1/s).
+  EXPECT_NEAR(study::read_study(dir / "e.toml").velocity_atol_rate, 2 * std::numbers::pi * 10, 1e-12);
+  test::write(dir / "f.toml", head + "velocity_atol_rate = -1\n" + input);
+  const auto f = test::uicfit("study " + (dir / "f.toml").string());
+  EXPECT_NE(f.status, 0);
+  EXPECT_NE(f.out.find("f.toml:4"), std::string::npos) << f.out;
+  EXPECT_NE(f.out.find("study.velocity_atol_rate"), std::string::npos) << f.out;
+  test::write(dir / "g.toml", head + "velocity_atol_rate = 0\n" + input);
+  EXPECT_EQ(study::read_study(dir / "g.toml").velocity_atol_rate, 0.0);
 }
 
 }  // namespace
