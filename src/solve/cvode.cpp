@@ -22,12 +22,12 @@ struct MemDeleter { void operator()(void* m) const { CVodeFree(&m); } };
 
 // The Newton matrix M = I - gamma J that CVODE assembles in a dense SUNMatrix, factorised by
 // Eigen's partial-pivoting LU. SUNDIALS' own dense LU and solve are scalar column loops; for the
-// wagon's 20 to 28 states they were a fifth of a run (issue #17's profile), Eigen's vectorised
+// wagon's 20 to 24 states they were a fifth of a run (issue #17's profile), Eigen's vectorised
 // kernels take a fraction of that. A SUNLinearSolver of the direct kind, so that CVODE's
 // Jacobian reuse and M's updates stay CVODE's.
 struct EigenLu {
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
-  Eigen::VectorXd rhs;  // copy of b when CVODE solves in place (x == b)
+  Eigen::VectorXd rhs;  // b, copied first: CVODE may solve in place (x == b)
   explicit EigenLu(Eigen::Index n) : lu(n), rhs(n) {}
 
   static EigenLu& of(SUNLinearSolver S) { return *static_cast<EigenLu*>(S->content); }

@@ -37,11 +37,7 @@ std::array<WheelRailContact::Wheel<T>, 2> WheelRailContact::wheels(const contact
   using std::cos;
   using std::sin;
   auto make = [&](const contact::WheelContact& c, const contact::WheelContact& dc, double sigma) {
-    // With plain values (T = double) the slopes D are not read.
-    auto f = [&](double contact::PointContact::*m, size_t i) {
-      if constexpr (std::is_same_v<T, double>) return c.p[i].*m;
-      else return lift(c.p[i].*m, -(dc.p[i].*m), u);
-    };
+    auto f = [&](double contact::PointContact::*m, size_t i) { return lift(c.p[i].*m, -(dc.p[i].*m), u); };
     auto shr = [&](size_t i) { return c.p[i].share > 0 ? f(&contact::PointContact::share, i) : T(0.0); };
     const T total = shr(0) + shr(1);
     Wheel<T> w;
@@ -115,8 +111,8 @@ WheelRailContact::PointLoads<T> WheelRailContact::normal_forces(const std::array
 
 template <class T>
 WheelsetForcesT<T> WheelRailContact::forces(const WheelsetKinematicsT<T>& k) const {
-  contact::WheelsetContact V, D;
-  double droll = 0;  // d(wagon roll)/du = d(table roll)/dy
+  contact::WheelsetContact V, D{};  // D stays zero for plain values: lift() does not use it then
+  double droll = 0;                   // d(wagon roll)/du = d(table roll)/dy
   if constexpr (std::is_same_v<T, double>) {
     // Plain values need no slopes but the roll rate's: the values and a pose lookup cost half of
     // the full interpolation.

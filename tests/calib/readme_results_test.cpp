@@ -158,7 +158,11 @@ TEST(ReadmeResults, EquivalentConicity) {
   for (int a = 1; a <= 6; ++a) expect_printed(values[static_cast<size_t>(a - 1)], g.equivalent_conicity(a * 1e-3), std::to_string(a) + " mm");
 }
 
-std::string current(std::string cell);
+// A table cell without its "(was ...)" history.
+std::string current(std::string cell) {
+  for (auto a = cell.find(" (was"); a != std::string::npos; a = cell.find(" (was")) cell.erase(a, cell.find(')', a) - a + 1);
+  return cell;
+}
 
 // "| set | linear critical speed, links stuck | ...": eigen with its defaults (20 to 200 km/h),
 // and the frequency of the mode that crosses.
@@ -187,12 +191,6 @@ TEST(ReadmeResults, LinearCriticalSpeeds) {
     expect_printed(mode.substr(from, hz - from), R.critical_mode->frequency_hz, set + " crossing mode");
   }
   EXPECT_EQ(rows, 4);
-}
-
-// A table cell without its "(was ...)" history.
-std::string current(std::string cell) {
-  for (auto a = cell.find(" (was"); a != std::string::npos; a = cell.find(" (was")) cell.erase(a, cell.find(')', a) - a + 1);
-  return cell;
 }
 
 const wagon::BifurcationPoint& step_at(const wagon::CriticalSpeedResult& R, double kmh) {

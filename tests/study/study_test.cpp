@@ -199,22 +199,21 @@ TEST(Study, BadStudyFilesNameTheLine) {
   // A tolerance outside [1e-9, 1e-3] names its line and key; a valid one is the study's.
   const std::string head = "[study]\nbase = \"" + test::source_dir().string() + "/params/hbbills311-empty.toml\"\nsamples = 2\n";
   const std::string input = "[[input]]\nparameter = \"contact.mu\"\ndistribution = \"uniform\"\nlow = 0.2\nhigh = 0.3\n";
-  test::write(dir / "c.toml", head + "rtol = 0.5\n" + input);
-  const auto c = test::uicfit("study " + (dir / "c.toml").string());
-  EXPECT_NE(c.status, 0);
-  EXPECT_NE(c.out.find("c.toml:4"), std::string::npos) << c.out;
-  EXPECT_NE(c.out.find("study.rtol"), std::string::npos) << c.out;
+  auto expect_refused = [&](const std::string& name, const std::string& line, const std::string& key) {
+    test::write(dir / (name + ".toml"), head + line + "\n" + input);
+    const auto r = test::uicfit("study " + (dir / (name + ".toml")).string());
+    EXPECT_NE(r.status, 0) << name;
+    EXPECT_NE(r.out.find(name + ".toml:4"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(key), std::string::npos) << r.out;
+  };
+  expect_refused("c", "rtol = 0.5", "study.rtol");
   test::write(dir / "d.toml", head + "rtol = 1e-5\n" + input);
   EXPECT_DOUBLE_EQ(study::read_study(dir / "d.toml").rtol, 1e-5);
   test::write(dir / "e.toml", head + input);
   EXPECT_DOUBLE_EQ(study::read_study(dir / "e.toml").rtol, 1e-6);
   // The velocities' absolute tolerance rate likewise (default: the running default, 2 pi 10 1/s).
   EXPECT_NEAR(study::read_study(dir / "e.toml").velocity_atol_rate, 2 * std::numbers::pi * 10, 1e-12);
-  test::write(dir / "f.toml", head + "velocity_atol_rate = -1\n" + input);
-  const auto f = test::uicfit("study " + (dir / "f.toml").string());
-  EXPECT_NE(f.status, 0);
-  EXPECT_NE(f.out.find("f.toml:4"), std::string::npos) << f.out;
-  EXPECT_NE(f.out.find("study.velocity_atol_rate"), std::string::npos) << f.out;
+  expect_refused("f", "velocity_atol_rate = -1", "study.velocity_atol_rate");
   test::write(dir / "g.toml", head + "velocity_atol_rate = 0\n" + input);
   EXPECT_EQ(study::read_study(dir / "g.toml").velocity_atol_rate, 0.0);
 }
