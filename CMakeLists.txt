@@ -26,7 +26,12 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-find_path(FCCP_INCLUDE_DIR NAMES libfccp/csv.h REQUIRED)
+# Lab files: HDF5's C++ API (the serial build; Debian also ships Open MPI's) and matio for
+# MATLAB v5 / v7.3 MAT-files (no CMake package: pkg-config).
+set(HDF5_PREFER_PARALLEL FALSE)
+find_package(HDF5 REQUIRED COMPONENTS CXX)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
 # The git commit is stamped into every file uicfit writes (provenance).
 execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -56,12 +61,12 @@ set_target_properties(uicfit_core PROPERTIES EXPORT_NAME uicfit OUTPUT_NAME uicf
 # <uicfit/fit/fit.hpp>); include/uicfit is on the path too, for the headers' own includes.
 target_include_directories(uicfit_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
-  $<BUILD_INTERFACE:${FCCP_INCLUDE_DIR}>
   $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/uicfit>)
 target_link_libraries(uicfit_core PUBLIC
   Eigen3::Eigen Ceres::ceres
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
+target_link_libraries(uicfit_core PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO)
 target_compile_options(uicfit_core PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(uicfit_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 

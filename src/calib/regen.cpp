@@ -22,7 +22,7 @@ std::string num(double v) {
 }
 }  // namespace
 
-RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, bool allow_weak) {
+RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, bool allow_weak, bool allow_implausible) {
   const auto schema = wagon::wagon_schema();
   RegenResult R;
   R.file = io::read_param_file(base, schema);
@@ -39,11 +39,22 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     const std::string slot = "suspension." + f.direction;
     if (!used.insert(slot).second)
       throw Error(Location{where}, "a second fit for [" + slot + "]: pass one fit per direction (a joint fit combines tests)");
+    // A unit or mass slip fits as well as the truth; it must never become a parameter set.
+    if (!f.implausible.empty()) {
+      std::string why;
+      for (const auto& p : f.implausible) why += "\n  " + p;
+      if (!allow_implausible)
+        throw Error(Location{where}, "the fit is implausible as a freight-wagon link test (a unit or mass slip?): not used" + why +
+                                         "\n(correct the recording's sidecar and fit again; --allow-implausible takes it all the same)");
+      if (!f.optimizer_converged) throw Error(Location{where}, "the fit did not converge: not used");
+      R.notes.push_back(where + ": taken although implausible (--allow-implausible):" + why);
+    }
     for (double m : f.masses)
       if (std::abs(m - quarter) > 0.05 * quarter)
         throw Error(Location{where}, "load state mismatch: the fit's rig mass " + num(m) + " kg is not a quarter of the base set's "
                                      "body and freight (" + num(quarter) + " kg, " + base.string() + ")");
-    if (!f.converged) throw Error(Location{where}, "the fit did not converge (" + f.termination + "): not used");
+    if (!f.converged && !(allow_implausible && !f.implausible.empty()))
+      throw Error(Location{where}, "the fit did not converge (" + f.termination + "): not used");
     for (const auto& p : f.params)
       if (!p.identifiable && !p.fixed && !allow_weak)
         throw Error(Location{where}, "parameter " + p.name + " is not identifiable from this fit: not used (--allow-weak "

@@ -33,7 +33,10 @@ struct RegenResult {
 // slot, whose rig mass does not match the base set's load state (quarter of body + freight,
 // within 5 %), that did not converge, or with a parameter not identifiable (unless allow_weak:
 // then that parameter keeps its base value, noted).
-RegenResult regenerate(const std::filesystem::path& base, const std::vector<FitInput>& fits, bool allow_weak);
+// An implausible fit (fit/plausibility.hpp: a unit or mass slip) is refused with its reasons
+// unless allow_implausible.
+RegenResult regenerate(const std::filesystem::path& base, const std::vector<FitInput>& fits, bool allow_weak,
+                       bool allow_implausible = false);
 
 std::string format_changes(const RegenResult& r);
 

@@ -21,7 +21,7 @@ namespace {
 struct RegenOptions {
   std::string base, out, report_dir;
   std::vector<std::string> fits;
-  bool allow_weak = false;
+  bool allow_weak = false, allow_implausible = false;
 };
 struct VerifyCli {
   std::string params, report_dir, base;
@@ -61,7 +61,7 @@ int run_regen(const RegenOptions& o) {
   }
   if (std::filesystem::exists(o.out) && std::filesystem::equivalent(o.out, o.base))
     throw Error("--out is the base file: the base is never modified, write elsewhere");
-  const auto r = calib::regenerate(o.base, in, o.allow_weak);
+  const auto r = calib::regenerate(o.base, in, o.allow_weak, o.allow_implausible);
   io::write_param_file(o.out, r.file, wagon::wagon_schema());
   std::cout << "regenerated " << o.out << " from " << o.base << ":\n" << calib::format_changes(r);
   if (!o.report_dir.empty()) {
@@ -123,6 +123,8 @@ void add_calib(CLI::App& app, Action& run) {
   rg->add_option("--out", r->out, "regenerated parameter set (TOML)")->required();
   rg->add_option("--report", r->report_dir, "write a page with the changes and the file under this reports folder");
   rg->add_flag("--allow-weak", r->allow_weak, "take a fit with non-identifiable parameters; those keep their base values");
+  rg->add_flag("--allow-implausible", r->allow_implausible,
+               "take a fit outside the plausibility ranges of a freight-wagon link (normally a unit or mass slip); said in the notes");
   rg->callback([r, &run] { run = [r] { return run_regen(*r); }; });
 
   auto v = std::make_shared<VerifyCli>();

@@ -1,11 +1,13 @@
 // uicfit inspect: read and summarise rig recordings.
 #include <algorithm>
+#include <array>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/common.hpp"
 #include "common/error.hpp"
+#include "common/plausibility.hpp"
 #include "io/measurement.hpp"
 #include "io/sidecar.hpp"
 
@@ -16,6 +18,26 @@ struct InspectOptions {
   std::vector<std::string> paths;
   bool json = false;
 };
+
+// The reader's warnings and what makes the record implausible as a rig test (with the slip that
+// most likely explains it).
+std::vector<std::string> plausibility_warnings(const Measurement& m) {
+  std::vector<std::string> w = m.warnings;
+  if (auto s = plausible::outside("sample_rate", m.sample_rate); !s.empty())
+    w.push_back(s + (m.sample_rate < plausible::range("sample_rate").min ? ": a time channel in ms declared s? did you mean ms?"
+                                                                          : ": a time channel in s declared ms?"));
+  if (auto s = plausible::outside("duration", m.duration()); !s.empty())
+    w.push_back(s + (m.duration() > plausible::range("duration").max ? ": did you mean ms?" : ": a time channel in s declared ms?"));
+  if (auto s = plausible::outside("rig.mass", m.mass); !s.empty())
+    w.push_back(s + (m.mass < plausible::range("rig.mass").min ? ": a mass in tonnes? [rig] mass is in kg" : ""));
+  if (!m.x.empty()) {
+    const auto [lo, hi] = std::minmax_element(m.x.begin(), m.x.end());
+    if (auto s = plausible::outside("displacement_span", *hi - *lo); !s.empty())
+      w.push_back(s + (*hi - *lo > plausible::range("displacement_span").max ? ": a displacement in mm declared m?"
+                                                                            : ": a displacement in m declared mm?"));
+  }
+  return w;
+}
 
 nlohmann::json summary(const Measurement& m) {
   auto [xlo, xhi] = std::minmax_element(m.x.begin(), m.x.end());
@@ -28,7 +50,8 @@ nlohmann::json summary(const Measurement& m) {
                       {"duration_s", m.duration()},
                       {"displacement_mm", {*xlo * 1e3, *xhi * 1e3}},
                       {"csv", m.csv_path.string()},
-                      {"warnings", m.warnings}};
+                      {"format", m.format_notes},
+                      {"warnings", plausibility_warnings(m)}};
   if (m.vertical_load) j["vertical_load_n"] = *m.vertical_load;
   if (!m.force.empty()) {
     auto [flo, fhi] = std::minmax_element(m.force.begin(), m.force.end());
@@ -48,6 +71,7 @@ void print_text(const nlohmann::json& j) {
   if (j.contains("force_kn"))
     std::cout << "  F " << j["force_kn"][0].get<double>() << " .. " << j["force_kn"][1].get<double>() << " kN";
   std::cout << "\n";
+  for (const auto& f : j["format"]) std::cout << "  read: " << f.get<std::string>() << "\n";
   for (const auto& w : j["warnings"]) std::cout << "  warning: " << w.get<std::string>() << "\n";
 }
 }  // namespace
@@ -82,31 +106,42 @@ void add_inspect(CLI::App& app, Action& run) {
 
 void add_sidecar(CLI::App& app, Action& run) {
   auto r = std::make_shared<io::SidecarRequest>();
-  auto csv = std::make_shared<std::string>();
-  auto tu = std::make_shared<std::string>(), du = std::make_shared<std::string>(), fu = std::make_shared<std::string>();
+  auto data = std::make_shared<std::string>();
+  // Options left empty mean "from the file" (CLI11 fills plain strings).
+  auto opt = std::make_shared<std::array<std::string, 6>>();
   auto vl = std::make_shared<double>(0.0);
-  auto* sub = app.add_subcommand("sidecar", "Write a commented template sidecar NAME.toml for a recording NAME.csv that has none:\n"
-                                            "columns and delimiter from the CSV header, time unit guessed from the sampling step,\n"
-                                            "displacement unit from the values; never overwrites an existing sidecar. Check it, then\n"
-                                            "'uicfit inspect NAME.csv'.");
-  sub->add_option("csv", *csv, "the recording (CSV with a header row)")->required()->check(CLI::ExistingFile);
+  auto* sub = app.add_subcommand("sidecar",
+      "Write a commented sidecar NAME.toml for a recording that has none: text in any dialect (delimiter\n"
+      "',' ';' tab or blanks, decimal comma, preamble lines, a unit row, units in header cells, UTF-8 with or\n"
+      "without BOM or Latin-1, CRLF), HDF5 (.h5) or a MATLAB MAT-file (v5, v7.3). Every detection and\n"
+      "guess is printed; a unit the file does not state is taken only when exactly one unit gives a\n"
+      "plausible rig record, else the option that settles it is named. Never overwrites a sidecar.\n"
+      "Then 'uicfit inspect NAME.csv'.");
+  sub->add_option("data", *data, "the recording (text, .h5 or .mat)")->required()->check(CLI::ExistingFile);
   sub->add_option("--kind", r->kind, "decay | forced")->required();
   sub->add_option("--direction", r->direction, "lateral | longitudinal")->required();
   sub->add_option("--mass", r->mass, "moving mass of the rig [kg]")->required();
   sub->add_option("--vertical-load", *vl, "vertical load per axle box [N] (optional)");
-  sub->add_option("--time-unit", *tu, "s | ms (default: guessed from the step)");
-  sub->add_option("--displacement-unit", *du, "m | mm (default: guessed from the values)");
-  sub->add_option("--force-unit", *fu, "N | kN (forced tests; default kN)");
+  sub->add_option("--time-unit", (*opt)[0], "s | ms (default: from the file, else the one plausible unit)");
+  sub->add_option("--displacement-unit", (*opt)[1], "m | mm | um (default: from the file, else the one plausible unit)");
+  sub->add_option("--force-unit", (*opt)[2], "N | kN (default: from the file, else the one plausible unit)");
+  sub->add_option("--time-channel", (*opt)[3], "the time column / dataset / variable (default: by its name: t, time, zeit)");
+  sub->add_option("--displacement-channel", (*opt)[4], "the displacement channel (default: by its name: x, s, disp..., weg)");
+  sub->add_option("--force-channel", (*opt)[5], "the force channel (default: by its name: F, force, kraft; optional for decays)");
   sub->callback([=, &run] {
     run = [=] {
       io::SidecarRequest q = *r;
-      if (!tu->empty()) q.time_unit = *tu;
-      if (!du->empty()) q.displacement_unit = *du;
-      if (!fu->empty()) q.force_unit = *fu;
+      auto set = [&](std::optional<std::string>& o, const std::string& v) {
+        if (!v.empty()) o = v;
+      };
+      set(q.time_unit, (*opt)[0]), set(q.displacement_unit, (*opt)[1]), set(q.force_unit, (*opt)[2]);
+      set(q.time_channel, (*opt)[3]), set(q.displacement_channel, (*opt)[4]), set(q.force_channel, (*opt)[5]);
       if (*vl > 0) q.vertical_load = *vl;
-      const auto path = io::write_sidecar_template(*csv, q);
+      std::vector<std::string> notes;
+      const auto path = io::write_sidecar_template(*data, q, &notes);
+      for (const auto& n : notes) std::cerr << "  " << n << "\n";
       std::cout << path.string() << "\n";
-      std::cerr << "wrote " << path.string() << ": check the guessed units and channels, then 'uicfit inspect " << *csv << "'\n";
+      std::cerr << "wrote " << path.string() << ": check it, then 'uicfit inspect " << *data << "'\n";
       return kExitOk;
     };
   });

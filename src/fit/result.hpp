@@ -84,6 +84,14 @@ struct Source {
   std::string csv, toml, csv_sha256, toml_sha256;
 };
 
+// A decay's force channel against the fitted link force along the fitted motion (fit/plausibility.hpp).
+struct ForceCheck {
+  std::string test;
+  double ratio = 1, ratio_se = 0;  // F_meas = ratio F_link + offset
+  double offset = 0;               // N
+  bool agrees = true;
+};
+
 struct FitResult {
   std::vector<std::string> tests;
   std::string name;  // output file stem
@@ -111,6 +119,12 @@ struct FitResult {
   std::string zero_shift, loss;
   std::vector<double> masses;  // kg, per test
   bool model_mismatch = false;
+  // Physical plausibility (fit/plausibility.hpp): what is outside the declared ranges or
+  // disagrees with the record's force channel, with the slip it most likely is. Non-empty:
+  // not converged, whatever the optimiser said (optimizer_converged).
+  std::vector<std::string> implausible;
+  std::vector<ForceCheck> force_checks;
+  bool optimizer_converged = false;
   size_t outlier_bursts = 0;  // residual bursts beyond 6 noise sigma (all tests)
 };
 

@@ -97,6 +97,13 @@ nlohmann::json to_json(const FitResult& r) {
   }
   j["diagnostics"] = diags;
   j["model_mismatch"] = r.model_mismatch;
+  {
+    json fc = json::array();
+    for (const auto& c : r.force_checks)
+      fc.push_back({{"test", c.test}, {"ratio", num(c.ratio)}, {"ratio_se", num(c.ratio_se)}, {"offset_n", num(c.offset)}, {"agrees", c.agrees}});
+    j["plausibility"] = {{"plausible", r.implausible.empty()}, {"problems", r.implausible}, {"force_checks", fc},
+                         {"optimizer_converged", r.optimizer_converged}};
+  }
   json so = json::array();
   for (const auto& s : r.start_outcomes)
     so.push_back({{"start", {{"k", s.start[0]}, {"k1", s.start[1]}, {"T0", s.start[2]}, {"c", s.start[3]}}},
@@ -126,6 +133,13 @@ void write_fit(const FitResult& r, const std::filesystem::path& dir) {
                                               "): measurement folders are never modified; choose another --out");
   }
   io::write_file_atomic(dir / (r.name + ".json"), to_json(r).dump(2) + "\n");
+  // An implausible fit (a unit or mass slip, fit/plausibility.hpp) gets no parameter file: the
+  // JSON says why, and a parameter file of an earlier fit of the same name would now mislead.
+  if (!r.implausible.empty()) {
+    std::error_code ec;
+    fs::remove(dir / (r.name + ".toml"), ec);
+    return;
+  }
   const auto sch = rig_schema();
   io::ParamFile f;
   std::string src;
@@ -153,7 +167,7 @@ std::string one_line_summary(const FitResult& r) {
   };
   std::snprintf(buf, sizeof buf, "%-22s %s %s %s %s [%s]  rms/noise %.2f  %s%s", r.name.c_str(), val(0).c_str(),
                 val(1).c_str(), val(2).c_str(), val(3).c_str(), r.params[3].unit.c_str(),
-                r.noise_sigma > 0 ? r.residual_rms / r.noise_sigma : NAN, r.converged ? "converged" : "NOT CONVERGED",
+                r.noise_sigma > 0 ? r.residual_rms / r.noise_sigma : NAN, r.converged ? "converged" : !r.implausible.empty() ? "IMPLAUSIBLE (not converged)" : "NOT CONVERGED",
                 r.warnings.empty() ? "" : ("  (" + std::to_string(r.warnings.size()) + " warning(s))").c_str());
   return buf;
 }

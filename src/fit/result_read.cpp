@@ -126,6 +126,16 @@ FitResult read_fit(const std::filesystem::path& path) {
     r.active_bounds = j.value("active_bounds", std::vector<std::string>{});
     r.warnings = j.value("warnings", std::vector<std::string>{});
     r.model_mismatch = j.value("model_mismatch", false);
+    r.optimizer_converged = r.converged;
+    if (j.contains("plausibility")) {
+      const auto& p = j["plausibility"];
+      r.implausible = p.value("problems", std::vector<std::string>{});
+      r.optimizer_converged = p.value("optimizer_converged", r.converged);
+      if (p.contains("force_checks"))
+        for (const auto& c : p["force_checks"])
+          r.force_checks.push_back({c.value("test", ""), c.value("ratio", 1.0), c.value("ratio_se", 0.0), c.value("offset_n", 0.0),
+                                    c.value("agrees", true)});
+    }
     r.zero_shift = j.value("zero_shift", "");
     r.loss = j.value("loss", "none");
     if (j.contains("diagnostics"))

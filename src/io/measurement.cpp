@@ -1,16 +1,16 @@
 #include "io/measurement.hpp"
 
-#define CSV_IO_NO_THREAD
-#include <libfccp/csv.h>
-
 #include <algorithm>
-#include <charconv>
+#include <array>
 #include <cmath>
 #include <sstream>
 
 #include "common/error.hpp"
+#include "io/binary_data.hpp"
+#include "io/dialect.hpp"
 #include "io/text_file.hpp"
 #include "io/toml_util.hpp"
+#include "io/units.hpp"
 
 namespace uicfit {
 namespace fs = std::filesystem;
@@ -27,27 +27,73 @@ std::string format_time(double t) {
   return s.str();
 }
 
+// The three channels, in this order everywhere below.
+constexpr std::array<io::Quantity, 3> kQuantities{io::Quantity::time, io::Quantity::length, io::Quantity::force};
+constexpr std::array<std::string_view, 3> kKeys{"time", "displacement", "force"};
+
+struct Channel {
+  std::string name;        // column name / dataset path / variable ("" : absent)
+  io::UnitDef unit{};      // from the sidecar's [units]
+  Location unit_where;     // the sidecar line that says it
+};
+
+enum class DataType { text, hdf5, mat };
+
 struct Sidecar {
   std::string name;
   TestKind kind;
   Direction direction;
   double mass;
   std::optional<double> vertical_load;
-  std::string ch_time, ch_disp, ch_force;  // ch_force empty for decay tests
-  double time_scale, disp_scale, force_scale;  // to SI
-  char delimiter = ',';
+  std::array<Channel, 3> ch;  // time, displacement, force (force absent when not recorded)
+  std::optional<DataType> type;
+  std::optional<std::string> file;
+  io::TextFormat fmt;
 };
 
-double unit_scale(const io::TomlDoc& doc, const toml::table& units, std::string_view key,
-                  std::initializer_list<std::pair<std::string_view, double>> allowed) {
+io::UnitDef unit_of(const io::TomlDoc& doc, const toml::table& units, size_t c) {
+  const std::string key(kKeys[c]);
   const std::string u = doc.string(units, "units", key);
-  std::string list;
-  for (auto& [name, s] : allowed) {
-    if (u == name) return s;
-    list += (list.empty() ? "" : " | ") + std::string(name);
+  if (auto d = io::find_unit(kQuantities[c], u)) return *d;
+  throw Error(doc.where(units.get(key), "units." + key),
+              "unknown unit '" + u + "': expected " + io::unit_list(kQuantities[c]));
+}
+
+void read_format(const io::TomlDoc& doc, const toml::table& fmt, Sidecar& s) {
+  doc.only_keys(fmt, "format", {"type", "file", "delimiter", "decimal", "header_line", "unit_row", "encoding"});
+  auto bad = [&](const char* key, const std::string& v, const std::string& expected) {
+    return Error(doc.where(fmt.get(key), std::string("format.") + key), "unknown " + std::string(key) + " '" + v + "': expected " + expected);
+  };
+  if (auto t = doc.string_opt(fmt, "format", "type")) {
+    if (*t == "text" || *t == "csv") s.type = DataType::text;
+    else if (*t == "hdf5") s.type = DataType::hdf5;
+    else if (*t == "mat") s.type = DataType::mat;
+    else throw bad("type", *t, "text | hdf5 | mat");
   }
-  throw Error(doc.where(units.get(key), "units." + std::string(key)),
-              "unknown unit '" + u + "': expected " + list);
+  s.file = doc.string_opt(fmt, "format", "file");
+  if (auto d = doc.string_opt(fmt, "format", "delimiter")) {
+    if (*d == "," || *d == ";") s.fmt.delimiter = (*d)[0];
+    else if (*d == "\t" || *d == "\\t" || *d == "tab") s.fmt.delimiter = '\t';
+    else if (*d == "whitespace" || *d == " ") s.fmt.delimiter = ' ';
+    else throw bad("delimiter", *d, "\",\" | \";\" | \"\\t\" | \"whitespace\"");
+  }
+  if (auto d = doc.string_opt(fmt, "format", "decimal")) {
+    if (*d == "." || *d == ",") s.fmt.decimal = (*d)[0];
+    else throw bad("decimal", *d, "\".\" | \",\"");
+  }
+  if (s.fmt.decimal == ',' && s.fmt.delimiter == ',')
+    throw Error(doc.where(fmt.get("decimal"), "format.decimal"), "a decimal comma needs another delimiter (\";\", \"\\t\" or \"whitespace\")");
+  if (auto h = doc.number_opt(fmt, "format", "header_line")) {
+    if (!(*h >= 1) || *h != std::floor(*h) || *h > 1e6)
+      throw Error(doc.where(fmt.get("header_line"), "format.header_line"), "expected a line number >= 1");
+    s.fmt.header_line = static_cast<long>(*h);
+  }
+  if (auto u = doc.boolean_opt(fmt, "format", "unit_row")) s.fmt.unit_row = *u;
+  if (auto e = doc.string_opt(fmt, "format", "encoding")) {
+    if (*e == "utf-8" || *e == "UTF-8" || *e == "utf8") s.fmt.encoding = io::Encoding::utf8;
+    else if (*e == "latin-1" || *e == "latin1" || *e == "iso-8859-1" || *e == "ISO-8859-1") s.fmt.encoding = io::Encoding::latin1;
+    else throw bad("encoding", *e, "\"utf-8\" | \"latin-1\"");
+  }
 }
 
 Sidecar read_sidecar(const fs::path& toml_path) {
@@ -75,114 +121,191 @@ Sidecar read_sidecar(const fs::path& toml_path) {
   if (s.vertical_load && !(*s.vertical_load > 0))
     throw Error(doc.where(rig.get("vertical_load"), "rig.vertical_load"), "vertical_load must be > 0 N");
 
-  const bool forced = s.kind == TestKind::forced;
+  // A forced test needs its force channel; a decay may carry one (a free check of mass and units).
   const auto& ch = doc.table("channels");
   doc.only_keys(ch, "channels", {"time", "displacement", "force"});
-  s.ch_time = doc.string(ch, "channels", "time");
-  s.ch_disp = doc.string(ch, "channels", "displacement");
-  if (forced) s.ch_force = doc.string(ch, "channels", "force");
-
   const auto& units = doc.table("units");
   doc.only_keys(units, "units", {"time", "displacement", "force"});
-  s.time_scale = unit_scale(doc, units, "time", {{"s", 1.0}, {"ms", 1e-3}});
-  s.disp_scale = unit_scale(doc, units, "displacement", {{"m", 1.0}, {"mm", 1e-3}});
-  s.force_scale = forced ? unit_scale(doc, units, "force", {{"N", 1.0}, {"kN", 1e3}}) : 1.0;
-
-  if (const auto* fmt = doc.table_opt("format")) {
-    doc.only_keys(*fmt, "format", {"delimiter"});
-    if (auto d = doc.string_opt(*fmt, "format", "delimiter")) {
-      if (*d == ",") s.delimiter = ',';
-      else if (*d == ";") s.delimiter = ';';
-      else if (*d == "\t" || *d == "tab") s.delimiter = '\t';
-      else throw Error(doc.where(fmt->get("delimiter"), "format.delimiter"),
-                       "unknown delimiter '" + *d + "': expected \",\" | \";\" | \"\\t\"");
-    }
+  for (size_t c = 0; c < 3; ++c) {
+    const std::string key(kKeys[c]);
+    const bool required = c < 2 || s.kind == TestKind::forced;
+    auto name = required ? std::optional(doc.string(ch, "channels", key)) : doc.string_opt(ch, "channels", key);
+    if (!name) continue;
+    s.ch[c].name = *name;
+    s.ch[c].unit = unit_of(doc, units, c);
+    s.ch[c].unit_where = doc.where(units.get(key), "units." + key);
   }
+  if (const auto* fmt = doc.table_opt("format")) read_format(doc, *fmt, s);
   return s;
 }
 
-double parse_cell(const char* cell, const std::string& file, long line, const std::string& col) {
-  const char* end = cell + std::strlen(cell);
-  if (cell == end) throw Error(Location{file, line, col}, "empty cell: expected a number");
-  double v = 0;
-  auto [p, ec] = std::from_chars(cell, end, v);
-  if (ec == std::errc::result_out_of_range)
-    throw Error(Location{file, line, col}, "'" + std::string(cell) + "' is out of the range of a double");
-  if (ec != std::errc() || p != end)
-    throw Error(Location{file, line, col}, "'" + std::string(cell) + "' is not a number");
-  if (!std::isfinite(v))
-    throw Error(Location{file, line, col}, "'" + std::string(cell) + "': NaN or Inf is not a valid sample");
-  return v;
+// ---------------------------------------------------------------- units written in the file
+
+// A unit the data file states for a channel (unit row, header cell, name suffix, HDF5 attribute)
+// must agree with the sidecar's: a disagreement is the unit slip this reader exists to catch.
+void check_file_unit(const Sidecar& s, size_t c, const std::string& file_unit, const std::string& where_in_file,
+                     const std::string& file, Measurement& m, std::string& note) {
+  if (file_unit.empty()) return;
+  const auto u = io::find_unit(kQuantities[c], file_unit);
+  if (!u) {
+    m.warnings.push_back(file + ": " + where_in_file + " gives the " + std::string(kKeys[c]) + " channel the unit '" + file_unit +
+                         "', which is not a " + io::to_string(kQuantities[c]) + " unit (" + io::unit_list(kQuantities[c]) +
+                         "): the sidecar's '" + std::string(s.ch[c].unit.name) + "' is taken");
+    note += "; " + where_in_file + " says '" + file_unit + "' (not a unit uicfit knows)";
+    return;
+  }
+  if (u->name != s.ch[c].unit.name) {
+    const double factor = s.ch[c].unit.to_si / u->to_si;
+    std::ostringstream f;
+    f << (factor >= 1 ? factor : 1 / factor);
+    throw Error(s.ch[c].unit_where, "the sidecar says " + std::string(kKeys[c]) + " = \"" + std::string(s.ch[c].unit.name) +
+                                        "\" but " + where_in_file + " of " + file + " says " + std::string(u->name) +
+                                        ": one of them is wrong, and every " + std::string(kKeys[c]) +
+                                        " would be off by a factor " + f.str() + " (correct the sidecar's [units])");
+  }
+  note += "; " + where_in_file + " agrees";
 }
 
-// Translates libfccp's exceptions (which carry file, line and column) into the project error.
-[[noreturn]] void rethrow_fccp(const std::string& file, long line) {
-  try {
-    throw;
-  } catch (const ::io::error::header_missing&) {
+// ---------------------------------------------------------------- text files
+
+// Why a channel's column is missing, as far as the file shows it.
+std::string missing_column_hint(const io::TextLines& text, const Sidecar& s, const std::vector<std::string>& cells,
+                                const std::string& name) {
+  const io::TextFormat& f = s.fmt;
+  if (cells.size() == 1)
+    for (char d : {';', '\t', ','})
+      if (d != f.delimiter && cells[0].find(d) != std::string::npos)
+        return ": the header row is one cell '" + cells[0] + "' with " + io::delimiter_label(d) +
+               " in it: declare the delimiter in the sidecar, [format] delimiter = \"" + io::delimiter_name(d) + "\"";
+  for (size_t k = 0; k < text.lines.size() && k < 200; ++k) {
+    if (static_cast<long>(k + 1) == f.header_line) continue;
+    if (io::find_column(io::split_cells(text.lines[k], f.delimiter), name))
+      return ": line " + std::to_string(k + 1) + " names it: declare the header line in the sidecar, [format] header_line = " +
+             std::to_string(k + 1);
+  }
+  std::string list;
+  for (const auto& c : cells) list += (list.empty() ? "'" : ", '") + c + "'";
+  return " (named in the sidecar's [channels]); the header row has " + list;
+}
+
+double parse_sample(const std::string& cell, const io::TextFormat& f, const Location& where, bool first_row) {
+  if (cell.empty()) throw Error(where, "empty cell: expected a number");
+  const auto v = io::parse_number(cell, f.decimal);
+  if (!v) {
+    std::string hint;
+    if (f.decimal == '.' && io::parse_number(cell, ',')) hint = ": it reads as a number with a decimal comma: declare [format] decimal = \",\"";
+    else if (first_row && io::any_unit(cell)) hint = ": the row under the header looks like a unit row: declare [format] unit_row = true";
+    else if (f.decimal == ',' && io::parse_number(cell, '.')) hint = ": the sidecar declares a decimal comma, this cell has a point ([format] decimal)";
+    throw Error(where, "'" + cell + "' is not a number" + hint);
+  }
+  if (!std::isfinite(*v)) throw Error(where, "'" + cell + "': NaN or Inf is not a valid sample");
+  return *v;
+}
+
+void read_text(const fs::path& path, const Sidecar& s, Measurement& m, std::array<std::vector<double>, 3>& raw,
+               std::vector<long>& lines) {
+  const std::string file = path.string();
+  const io::TextFormat& f = s.fmt;
+  const io::TextLines text = io::decode_text(io::read_text_file_bytes(path), file, f.encoding);
+  const size_t h = static_cast<size_t>(f.header_line - 1);
+  if (text.lines.empty() || (text.lines.size() == 1 && text.lines[0].empty()))
     throw Error(Location{file}, "empty file: expected a header row naming the columns");
-  } catch (const ::io::error::missing_column_in_header& e) {
-    throw Error(Location{file, 1, std::string(e.column_name)},
-                "column not found in the header row (named in the sidecar's [channels])");
-  } catch (const ::io::error::duplicated_column_in_header& e) {
-    throw Error(Location{file, 1, std::string(e.column_name)}, "column named twice in the header row");
-  } catch (const ::io::error::too_few_columns&) {
-    throw Error(Location{file, line}, "short row: fewer cells than the header has columns");
-  } catch (const ::io::error::too_many_columns&) {
-    throw Error(Location{file, line}, "row has more cells than the header has columns");
-  } catch (const ::io::error::base& e) {
-    throw Error(Location{file, line}, std::string("CSV error: ") + e.what());
+  if (h >= text.lines.size())
+    throw Error(Location{file, static_cast<long>(text.lines.size())},
+                "the file ends before the header line " + std::to_string(f.header_line) + " the sidecar's [format] header_line names");
+  const size_t first = h + 1 + (f.unit_row ? 1 : 0);
+  size_t ncol = 0;
+  for (size_t k = first; k < text.lines.size() && ncol == 0; ++k) ncol = io::split_cells(text.lines[k], f.delimiter).size();
+  const auto cells = io::split_header(text.lines[h], f.delimiter, ncol);
+  std::vector<std::string> unit_cells;
+  if (f.unit_row) {
+    if (h + 1 >= text.lines.size()) throw Error(Location{file, f.header_line + 1}, "the sidecar declares a unit row, the file ends");
+    unit_cells = io::split_header(text.lines[h + 1], f.delimiter, cells.size());
   }
-}
-
-template <unsigned N, char Sep>
-void read_columns(const std::string& file, const std::string& text, const Sidecar& sc,
-                  std::vector<double>& t, std::vector<double>& x, std::vector<double>& f) {
-  using Trim = std::conditional_t<Sep == '\t', ::io::trim_chars<' '>, ::io::trim_chars<' ', '\t'>>;
-  ::io::CSVReader<N, Trim, ::io::no_quote_escape<Sep>> csv(file, text.data(), text.data() + text.size());
-  const std::string names[3] = {sc.ch_time, sc.ch_disp, sc.ch_force};
-  long line = 1;
-  try {
-    if constexpr (N == 2) csv.read_header(::io::ignore_extra_column, names[0], names[1]);
-    else csv.read_header(::io::ignore_extra_column, names[0], names[1], names[2]);
-    char *c0 = nullptr, *c1 = nullptr, *c2 = nullptr;
-    while (true) {
-      bool got;
-      if constexpr (N == 2) got = csv.read_row(c0, c1);
-      else got = csv.read_row(c0, c1, c2);
-      line = csv.get_file_line();
-      if (!got) break;
-      t.push_back(parse_cell(c0, file, line, names[0]) * sc.time_scale);
-      x.push_back(parse_cell(c1, file, line, names[1]) * sc.disp_scale);
-      if constexpr (N == 3) f.push_back(parse_cell(c2, file, line, names[2]) * sc.force_scale);
+  std::array<size_t, 3> col{};
+  for (size_t c = 0; c < 3; ++c) {
+    if (s.ch[c].name.empty()) continue;
+    const auto i = io::find_column(cells, s.ch[c].name);
+    if (!i) throw Error(Location{file, f.header_line, s.ch[c].name}, "column not found in the header row" + missing_column_hint(text, s, cells, s.ch[c].name));
+    for (size_t d = 0; d < c; ++d)
+      if (!s.ch[d].name.empty() && col[d] == *i)
+        throw Error(Location{file, f.header_line, s.ch[c].name}, "column named twice: the " + std::string(kKeys[d]) + " and " +
+                                                                   std::string(kKeys[c]) + " channels are the same column");
+    col[c] = *i;
+    const auto hc = io::parse_header_cell(cells[*i]);
+    std::string note = std::string(kKeys[c]) + ": column " + std::to_string(*i + 1) + " '" + cells[*i] + "', " +
+                       std::string(s.ch[c].unit.name) + " (sidecar";
+    check_file_unit(s, c, hc.unit, "the " + hc.unit_from + " '" + cells[*i] + "'", file, m, note);
+    if (f.unit_row && *i < unit_cells.size())
+      check_file_unit(s, c, unit_cells[*i], "the unit row (line " + std::to_string(f.header_line + 1) + ")", file, m, note);
+    m.format_notes.push_back(note + ")");
+  }
+  for (size_t k = first; k < text.lines.size(); ++k) {
+    const auto& l = text.lines[k];
+    if (l.find_first_not_of(" \t") == std::string::npos) continue;
+    const long line = static_cast<long>(k + 1);
+    auto row = io::split_cells(l, f.delimiter);
+    while (row.size() > cells.size() && row.back().empty()) row.pop_back();  // a trailing delimiter
+    if (row.size() > cells.size()) throw Error(Location{file, line}, "row has more cells than the header has columns");
+    for (size_t c = 0; c < 3; ++c) {
+      if (s.ch[c].name.empty()) continue;
+      if (col[c] >= row.size())
+        throw Error(Location{file, line}, "short row: " + std::to_string(row.size()) + " cells, the " + std::string(kKeys[c]) +
+                                              " channel is column " + std::to_string(col[c] + 1));
+      raw[c].push_back(parse_sample(row[col[c]], f, Location{file, line, s.ch[c].name}, lines.empty()));
     }
-  } catch (const ::io::error::base&) {
-    rethrow_fccp(file, static_cast<long>(csv.get_file_line()));
+    lines.push_back(line);
   }
+  std::string fmt = "text: delimiter " + io::delimiter_label(f.delimiter) + ", decimal '" + std::string(1, f.decimal) +
+                    "', header line " + std::to_string(f.header_line);
+  if (f.header_line > 1) fmt += " (" + std::to_string(f.header_line - 1) + " preamble lines)";
+  if (f.unit_row) fmt += ", unit row";
+  fmt += std::string(", ") + io::to_string(text.encoding) + (text.bom ? " with BOM" : "") + (text.crlf ? ", CRLF" : "");
+  m.format_notes.insert(m.format_notes.begin(), fmt);
 }
 
-template <char Sep>
-void read_columns_n(const std::string& file, const std::string& text, const Sidecar& sc,
-                    std::vector<double>& t, std::vector<double>& x, std::vector<double>& f) {
-  if (sc.ch_force.empty()) read_columns<2, Sep>(file, text, sc, t, x, f);
-  else read_columns<3, Sep>(file, text, sc, t, x, f);
+// ---------------------------------------------------------------- binary files
+
+void read_binary(const fs::path& path, io::BinaryKind kind, const Sidecar& s, Measurement& m,
+                 std::array<std::vector<double>, 3>& raw) {
+  m.format_notes.push_back(std::string(io::to_string(kind)) + " file");
+  for (size_t c = 0; c < 3; ++c) {
+    if (s.ch[c].name.empty()) continue;
+    io::ChannelData d = io::read_channel(path, kind, s.ch[c].name);
+    std::string note = std::string(kKeys[c]) + ": " + (kind == io::BinaryKind::hdf5 ? "dataset '" : "variable '") + s.ch[c].name +
+                       "', " + std::string(s.ch[c].unit.name) + " (sidecar";
+    check_file_unit(s, c, d.unit, "the dataset's unit attribute", path.string(), m, note);
+    m.format_notes.push_back(note + ")");
+    for (size_t i = 0; i < d.values.size(); ++i)
+      if (!std::isfinite(d.values[i]))
+        throw Error(Location{path.string(), std::nullopt, s.ch[c].name}, "sample " + std::to_string(i + 1) + " is NaN or Inf");
+    raw[c] = std::move(d.values);
+  }
+  for (size_t c = 1; c < 3; ++c)
+    if (!s.ch[c].name.empty() && raw[c].size() != raw[0].size())
+      throw Error(Location{path.string(), std::nullopt, s.ch[c].name},
+                  std::to_string(raw[c].size()) + " samples where the time channel '" + s.ch[0].name + "' has " +
+                      std::to_string(raw[0].size()) + ": expected channels of one length");
 }
 
-void check_time_axis(Measurement& m, const std::string& file) {
+// ---------------------------------------------------------------- time axis
+
+void check_time_axis(Measurement& m, const std::string& file, const std::vector<long>& lines) {
   if (m.t.size() < kMinSamples)
     throw Error(Location{file}, "only " + std::to_string(m.t.size()) + " samples: expected at least " +
                                     std::to_string(kMinSamples));
+  auto where = [&](size_t i) {
+    return lines.empty() ? Location{file, std::nullopt, "time, sample " + std::to_string(i + 1)}
+                         : Location{file, lines[i], std::string("time")};
+  };
   std::vector<double> dt(m.t.size() - 1);
   for (size_t i = 1; i < m.t.size(); ++i) {
     dt[i - 1] = m.t[i] - m.t[i - 1];
     if (!(dt[i - 1] > 0))
-      // line = header (1) + sample index (0-based) + 1
-      throw Error(Location{file, static_cast<long>(i + 2), std::string("time")},
-                  "time is not strictly increasing (" + format_time(m.t[i - 1]) + " s then " +
-                      format_time(m.t[i]) + " s)");
+      throw Error(where(i), "time is not strictly increasing (" + format_time(m.t[i - 1]) + " s then " + format_time(m.t[i]) + " s)");
   }
   std::vector<double> sorted = dt;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
   const double h = sorted[sorted.size() / 2];
   m.sample_rate = 1.0 / h;
   double worst = 0;
@@ -191,27 +314,40 @@ void check_time_axis(Measurement& m, const std::string& file) {
     if (std::abs(dt[i] - h) > worst) worst = std::abs(dt[i] - h), worst_i = i;
   if (worst > 0.01 * h) {
     std::ostringstream w;
-    w << file << ":" << worst_i + 3 << ": irregular sampling: step deviates by "
-      << 100.0 * worst / h << " % from the median step " << h << " s";
+    w << file << ":" << (lines.empty() ? static_cast<long>(worst_i + 2) : lines[worst_i + 1])
+      << ": irregular sampling: step deviates by " << 100.0 * worst / h << " % from the median step " << h << " s";
     m.warnings.push_back(w.str());
   }
+}
+
+// The data file beside a sidecar: [format] file, else the one file of the sidecar's stem with a
+// data extension.
+fs::path data_file_for(const fs::path& toml, const Sidecar& s) {
+  if (s.file) return toml.parent_path() / *s.file;
+  for (const char* ext : {".csv", ".txt", ".dat", ".asc", ".tsv", ".h5", ".hdf5", ".mat"}) {
+    fs::path p = toml;
+    p.replace_extension(ext);
+    if (fs::exists(p)) return p;
+  }
+  fs::path p = toml;
+  return p.replace_extension(".csv");
 }
 
 }  // namespace
 
 Measurement read_measurement(const fs::path& path) {
-  fs::path csv = path, toml = path;
-  if (path.extension() == ".toml") csv.replace_extension(".csv");
-  else toml.replace_extension(".toml");
+  fs::path toml = path;
+  toml.replace_extension(".toml");
   if (!fs::exists(toml))
-    throw Error(Location{toml.string()}, "missing sidecar: every NAME.csv needs NAME.toml beside it; write a template with "
-                                         "'uicfit sidecar " + csv.string() + " --kind decay|forced --direction lateral|longitudinal "
-                                         "--mass KG' and check it");
-  if (!fs::exists(csv))
-    throw Error(Location{csv.string()}, "missing data file: the sidecar's NAME.csv is not there");
+    throw Error(Location{toml.string()}, "missing sidecar: every recording NAME.csv (or .h5, .mat) needs NAME.toml beside it; "
+                                         "write one with 'uicfit sidecar " + path.string() + " --kind decay|forced "
+                                         "--direction lateral|longitudinal --mass KG' and check it");
   const Sidecar sc = read_sidecar(toml);
-  const std::string file = csv.string();
-  const std::string text = io::read_text_file(csv);
+  const fs::path data = path.extension() == ".toml" ? data_file_for(toml, sc) : path;
+  if (!fs::exists(data))
+    throw Error(Location{data.string()}, "missing data file: the sidecar " + toml.filename().string() +
+                                             " has no NAME.csv (or .txt, .dat, .h5, .mat) beside it, nor a [format] file");
+  const std::string file = data.string();
 
   Measurement m;
   m.name = sc.name;
@@ -219,14 +355,28 @@ Measurement read_measurement(const fs::path& path) {
   m.direction = sc.direction;
   m.mass = sc.mass;
   m.vertical_load = sc.vertical_load;
-  m.csv_path = csv;
+  m.csv_path = data;
   m.toml_path = toml;
-  switch (sc.delimiter) {
-    case ';': read_columns_n<';'>(file, text, sc, m.t, m.x, m.force); break;
-    case '\t': read_columns_n<'\t'>(file, text, sc, m.t, m.x, m.force); break;
-    default: read_columns_n<','>(file, text, sc, m.t, m.x, m.force); break;
+  std::array<std::vector<double>, 3> raw;
+  std::vector<long> lines;
+  const auto kind = io::binary_kind(data);
+  const DataType type = sc.type ? *sc.type : !kind ? DataType::text : *kind == io::BinaryKind::hdf5 ? DataType::hdf5 : DataType::mat;
+  if (type == DataType::text) {
+    read_text(data, sc, m, raw, lines);
+  } else {
+    const auto want = type == DataType::hdf5 ? io::BinaryKind::hdf5 : io::BinaryKind::mat;
+    if (kind != want)
+      throw Error(Location{file}, std::string("the sidecar's [format] type says ") + io::to_string(want) + ", the file is " +
+                                      (kind ? io::to_string(*kind) : "not a binary file uicfit reads"));
+    read_binary(data, want, sc, m, raw);
   }
-  check_time_axis(m, file);
+  auto scaled = [&](size_t c) {
+    std::vector<double> v = std::move(raw[c]);
+    for (double& x : v) x *= sc.ch[c].unit.to_si;
+    return v;
+  };
+  m.t = scaled(0), m.x = scaled(1), m.force = scaled(2);
+  check_time_axis(m, file, lines);
   return m;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
-// A rig recording (CSV + TOML sidecar) converted to SI units. Unit conversion happens here and
-// nowhere else.
+// A rig recording (a data file + its TOML sidecar) converted to SI units. Unit conversion happens
+// here and nowhere else. The data file is text in any dialect the sidecar's [format] records
+// (io/dialect.hpp), or HDF5 or a MATLAB MAT-file (io/binary_data.hpp).
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -21,17 +22,21 @@ struct Measurement {
   std::optional<double> vertical_load; // N on the suspension position
   std::vector<double> t;               // s
   std::vector<double> x;               // m
-  std::vector<double> force;           // N (forced tests; empty otherwise)
+  std::vector<double> force;           // N (forced tests; decays when they have a force channel)
   double sample_rate = 0;              // Hz, from the median step
-  std::filesystem::path csv_path, toml_path;
+  std::filesystem::path csv_path, toml_path;  // csv_path: the data file, whatever its format
   std::vector<std::string> warnings;   // e.g. irregular sampling
+  // How the file was read: the dialect or binary format, and each channel's column and unit with
+  // where the unit came from ("time: column 'Zeit', ms (sidecar; the unit row agrees)").
+  std::vector<std::string> format_notes;
 
   double duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
 };
 
 inline constexpr std::size_t kMinSamples = 20;
 
-// Reads a test from the path of its CSV or of its TOML sidecar (same stem, same folder).
+// Reads a test from the path of its data file or of its TOML sidecar (same stem, same folder;
+// the sidecar's [format] file names a data file of another name).
 Measurement read_measurement(const std::filesystem::path& path);
 
 }  // namespace uicfit

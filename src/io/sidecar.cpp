@@ -1,48 +1,25 @@
 #include "io/sidecar.hpp"
 
 #include <algorithm>
-#include <cctype>
+#include <array>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <vector>
 
 #include "common/error.hpp"
+#include "common/plausibility.hpp"
+#include "io/binary_data.hpp"
+#include "io/dialect.hpp"
 #include "io/text_file.hpp"
+#include "io/units.hpp"
 
 namespace uicfit::io {
 namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<std::string> split(const std::string& line, char d) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == d) out.push_back(cur), cur.clear();
-    else if (c != '\r') cur += c;
-  }
-  out.push_back(cur);
-  for (auto& s : out) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.erase(s.begin());
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-    if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
-  }
-  return out;
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-// The first column whose lower-case name starts with one of `prefixes`, else `fallback`.
-size_t find_column(const std::vector<std::string>& cols, std::initializer_list<const char*> prefixes, size_t fallback) {
-  for (const char* p : prefixes)
-    for (size_t i = 0; i < cols.size(); ++i)
-      if (lower(cols[i]).rfind(p, 0) == 0) return i;
-  return std::min(fallback, cols.size() - 1);
-}
+constexpr std::array<Quantity, 3> kQuantities{Quantity::time, Quantity::length, Quantity::force};
+constexpr std::array<const char*, 3> kOption{"--time-channel", "--displacement-channel", "--force-channel"};
+constexpr std::array<const char*, 3> kUnitOption{"--time-unit", "--displacement-unit", "--force-unit"};
 
 std::string one_of(const std::string& v, std::initializer_list<const char*> allowed, const std::string& what) {
   for (const char* a : allowed)
@@ -52,79 +29,293 @@ std::string one_of(const std::string& v, std::initializer_list<const char*> allo
   throw Error("sidecar: unknown " + what + " '" + v + "': expected " + list);
 }
 
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// TOML basic string.
+std::string quoted(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o.push_back('\\');
+    if (c == '\t') {
+      o += "\\t";
+      continue;
+    }
+    o.push_back(c);
+  }
+  return o + "\"";
+}
+
+// One channel the file offers: its label as the sidecar names it, the unit the file writes
+// with it and where, and its values as written.
+struct Column {
+  std::string label;  // header cell / dataset path / variable
+  HeaderCell cell;    // the label's name and unit
+  std::string file_unit, unit_from;
+  std::vector<double> values;
+};
+
+struct Offer {
+  std::vector<Column> columns;
+  std::string format_toml;  // the [format] table
+  std::vector<std::string> notes;
+};
+
+Offer offer_text(const fs::path& data) {
+  const std::string file = data.string();
+  const TextLines text = decode_text(read_text_file_bytes(data), file, std::nullopt);
+  const SniffedText s = sniff_text(text, file);
+  Offer o;
+  o.notes = s.notes;
+  for (size_t i = 0; i < s.header.size(); ++i) {
+    Column c;
+    c.label = s.header[i].text;
+    c.cell = s.header[i];
+    c.file_unit = c.cell.unit, c.unit_from = c.cell.unit_from;
+    if (i < s.unit_row.size() && !s.unit_row[i].empty() && s.unit_row[i] != "-") {
+      if (!c.file_unit.empty() && any_unit(c.file_unit) && any_unit(s.unit_row[i]) &&
+          any_unit(c.file_unit)->second.name != any_unit(s.unit_row[i])->second.name)
+        throw Error(Location{file, s.format.header_line + 1, c.label},
+                    "the unit row says '" + s.unit_row[i] + "' where the header cell says '" + c.file_unit + "'");
+      c.file_unit = s.unit_row[i], c.unit_from = "unit row";
+    }
+    o.columns.push_back(std::move(c));
+  }
+  const size_t first = static_cast<size_t>(s.format.header_line) + (s.format.unit_row ? 1 : 0);
+  for (size_t k = first; k < text.lines.size(); ++k) {
+    if (text.lines[k].find_first_not_of(" \t") == std::string::npos) continue;
+    const auto cells = split_cells(text.lines[k], s.format.delimiter);
+    for (size_t i = 0; i < o.columns.size() && i < cells.size(); ++i)
+      if (auto v = parse_number(cells[i], s.format.decimal)) o.columns[i].values.push_back(*v);
+  }
+  const TextFormat& f = s.format;
+  o.format_toml = "\n[format]  # how the file is written (detected by 'uicfit sidecar'; edit if wrong)\ntype = \"text\"\n";
+  o.format_toml += "delimiter = " + quoted(delimiter_name(f.delimiter)) + "  # \",\" | \";\" | \"\\t\" | \"whitespace\"\n";
+  o.format_toml += "decimal = " + quoted(std::string(1, f.decimal)) + "  # \".\" | \",\"\n";
+  o.format_toml += "header_line = " + std::to_string(f.header_line) + "  # line naming the channels; lines above are preamble\n";
+  o.format_toml += std::string("unit_row = ") + (f.unit_row ? "true" : "false") + "  # the line under the header names the units\n";
+  o.format_toml += "encoding = " + quoted(to_string(f.encoding)) + "  # \"utf-8\" | \"latin-1\"\n";
+  return o;
+}
+
+Offer offer_binary(const fs::path& data, BinaryKind kind) {
+  Offer o;
+  std::string list;
+  for (const auto& ch : list_channels(data, kind)) {
+    list += (list.empty() ? "" : ", ") + ch.name + (ch.length ? " (" + std::to_string(ch.length) + ")" : " (" + ch.note + ")") +
+            (ch.unit.empty() ? "" : " [" + ch.unit + "]");
+    if (ch.length == 0) continue;
+    Column c;
+    c.label = ch.name;
+    const size_t slash = ch.name.rfind('/');
+    c.cell = parse_header_cell(slash == std::string::npos ? ch.name : ch.name.substr(slash + 1));
+    c.file_unit = c.cell.unit, c.unit_from = c.cell.unit_from;
+    if (!ch.unit.empty()) c.file_unit = ch.unit, c.unit_from = "unit attribute";
+    c.values = read_channel(data, kind, ch.name).values;
+    o.columns.push_back(std::move(c));
+  }
+  o.notes.push_back(std::string(kind == BinaryKind::hdf5 ? "HDF5 file, datasets: " : "MAT-file, variables: ") + (list.empty() ? "none" : list));
+  o.format_toml = std::string("\n[format]\ntype = \"") + to_string(kind) + "\"\nfile = " + quoted(data.filename().string()) + "\n";
+  return o;
+}
+
+// The column for quantity q: the one the option names, else the first whose name says q.
+std::optional<size_t> choose(const Offer& o, size_t q, const std::optional<std::string>& option, const fs::path& data,
+                             bool required, std::vector<std::string>& notes) {
+  std::vector<std::string> labels;
+  for (const auto& c : o.columns) labels.push_back(c.label);
+  std::string list;
+  for (const auto& l : labels) list += (list.empty() ? "'" : ", '") + l + "'";
+  if (option) {
+    const auto i = find_column(labels, *option);
+    if (!i) throw Error(Location{data.string()}, std::string(kOption[q]) + " '" + *option + "' is not a channel of the file; it has " + list);
+    notes.push_back(std::string(to_string(kQuantities[q])) + " channel '" + labels[*i] + "' (" + kOption[q] + ")");
+    return i;
+  }
+  std::vector<size_t> hits;
+  for (size_t i = 0; i < o.columns.size(); ++i)
+    if (channel_quantity(o.columns[i].cell.name) == kQuantities[q]) hits.push_back(i);
+  if (hits.empty()) {
+    if (!required) return std::nullopt;
+    throw Error(Location{data.string()}, std::string("no channel named as a ") + to_string(kQuantities[q]) +
+                                             " channel (English or German: t, time, zeit; x, s, disp, weg; F, force, kraft) among " +
+                                             list + ": name it with " + kOption[q]);
+  }
+  std::string why = "(by its name";
+  if (hits.size() > 1) {
+    why += "; the first of";
+    for (size_t i : hits) why += " '" + labels[i] + "'";
+    why += ", " + std::string(kOption[q]) + " picks another";
+  }
+  notes.push_back(std::string(to_string(kQuantities[q])) + " channel '" + labels[hits[0]] + "' " + why + ")");
+  return hits[0];
+}
+
+double span(const std::vector<double>& v) {
+  if (v.empty()) return 0;
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  return *hi - *lo;
+}
+
+double median_step(const std::vector<double>& t) {
+  std::vector<double> dt;
+  for (size_t i = 1; i < t.size(); ++i) dt.push_back(t[i] - t[i - 1]);
+  if (dt.empty()) return 0;
+  std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+  return dt[dt.size() / 2];
+}
+
+// What the record looks like in unit u, and whether that is a plausible rig record.
+struct Reading {
+  std::string text;
+  bool plausible;
+};
+
+Reading read_as(size_t q, const UnitDef& u, const std::array<const Column*, 3>& cols, const std::array<double, 3>& to_si) {
+  using plausible::range;
+  if (q == 0) {
+    const double h = median_step(cols[0]->values) * u.to_si, T = span(cols[0]->values) * u.to_si;
+    const double rate = h > 0 ? 1 / h : 0;
+    return {"as " + std::string(u.name) + " the record is " + fmt("%.4g", rate) + " Hz for " + fmt("%.4g", T) + " s",
+            range("sample_rate").admits(rate) && range("duration").admits(T)};
+  }
+  if (q == 1) {
+    const double d = span(cols[1]->values) * u.to_si;
+    return {"as " + std::string(u.name) + " the displacement spans " + fmt("%.4g", d * 1e3) + " mm",
+            range("displacement_span").admits(d)};
+  }
+  const double F = span(cols[2]->values) * u.to_si, d = span(cols[1]->values) * to_si[1];
+  const double k = d > 0 ? F / d : 0;
+  return {"as " + std::string(u.name) + " the force spans " + fmt("%.4g", F * 1e-3) + " kN, " + fmt("%.3g", k) + " N/m over the stroke",
+          range("force_span").admits(F) && range("apparent_stiffness").admits(k)};
+}
+
+std::string plausible_rule(size_t q) {
+  using plausible::range;
+  using plausible::span_text;
+  if (q == 0) return span_text(range("sample_rate")) + " and " + span_text(range("duration"));
+  if (q == 1) return "a span of " + span_text(range("displacement_span"));
+  return "a span of " + span_text(range("force_span")) + " and " + span_text(range("apparent_stiffness"));
+}
+
+struct Settled {
+  UnitDef unit;
+  std::string from;  // for the sidecar's comment
+};
+
+// The channel's unit: the option, else what the file writes, else the one plausible candidate.
+Settled settle_unit(size_t q, const Column& c, const std::optional<std::string>& option, const std::array<const Column*, 3>& cols,
+                    const std::array<double, 3>& to_si, const fs::path& data, std::vector<std::string>& notes) {
+  const Quantity Q = kQuantities[q];
+  const std::string what = to_string(Q);
+  std::optional<UnitDef> from_file;
+  if (!c.file_unit.empty()) {
+    from_file = find_unit(Q, c.file_unit);
+    if (!from_file && !option)
+      throw Error(Location{data.string(), std::nullopt, c.label},
+                  "the " + c.unit_from + " gives the unit '" + c.file_unit + "', which is not a " + what + " unit (" + unit_list(Q) +
+                      "): a raw or scaled channel needs converting first, or " + kUnitOption[q] + " if the label is wrong");
+  }
+  if (option) {
+    const auto u = find_unit(Q, *option);
+    if (!u) throw Error("sidecar: unknown " + std::string(kUnitOption[q]) + " '" + *option + "': expected " + unit_list(Q));
+    if (from_file && from_file->name != u->name)
+      throw Error(Location{data.string(), std::nullopt, c.label},
+                  std::string(kUnitOption[q]) + " " + std::string(u->name) + " contradicts the " + c.unit_from + ", which says " +
+                      std::string(from_file->name) + ": one of them is wrong");
+    notes.push_back(what + " unit " + std::string(u->name) + " (" + kUnitOption[q] + ")");
+    return {*u, std::string("given as ") + kUnitOption[q]};
+  }
+  if (from_file) {
+    const Reading r = read_as(q, *from_file, cols, to_si);
+    notes.push_back(what + " unit " + std::string(from_file->name) + " (" + c.unit_from + ")" +
+                    (r.plausible ? "" : "; warning: " + r.text + ", outside " + plausible_rule(q)));
+    return {*from_file, "from the " + c.unit_from};
+  }
+  std::vector<UnitDef> ok;
+  std::string all;
+  for (const auto& u : units_of(Q)) {
+    const Reading r = read_as(q, u, cols, to_si);
+    all += (all.empty() ? "" : "; ") + r.text;
+    if (r.plausible) ok.push_back(u);
+  }
+  if (ok.size() == 1) {
+    notes.push_back(what + " unit " + std::string(ok[0].name) + " (guessed: no unit in the file; " + all + "; only " +
+                    std::string(ok[0].name) + " gives " + plausible_rule(q) + ")");
+    return {ok[0], "guessed: the only unit that gives a plausible rig record"};
+  }
+  const std::string why = ok.empty() ? "no unit gives a plausible rig record (" + plausible_rule(q) + ")"
+                                     : std::to_string(ok.size()) + " units stay plausible (" + plausible_rule(q) + ")";
+  throw Error(Location{data.string(), std::nullopt, c.label},
+              "the file names no " + what + " unit and " + why + ": " + all + ". Give " + kUnitOption[q] + " " + unit_list(Q));
+}
+
 }  // namespace
 
-std::string sidecar_template(const fs::path& csv, const SidecarRequest& r) {
+SidecarDraft draft_sidecar(const fs::path& data, const SidecarRequest& r) {
   const std::string kind = one_of(r.kind, {"decay", "forced"}, "--kind");
   const std::string dir = one_of(r.direction, {"lateral", "longitudinal"}, "--direction");
   if (!(r.mass > 0)) throw Error("sidecar: --mass must be > 0 kg");
-  std::ifstream in(csv);
-  if (!in) throw Error(Location{csv.string()}, "cannot open the recording");
-  std::string header;
-  std::getline(in, header);
-  const char delim = header.find(';') != std::string::npos ? ';' : (header.find('\t') != std::string::npos ? '\t' : ',');
-  const auto cols = split(header, delim);
-  const size_t need = kind == "forced" ? 3 : 2;
-  if (cols.size() < need || cols[0].empty())
-    throw Error(Location{csv.string(), 1}, "expected a header row with at least " + std::to_string(need) +
-                                               " column names (time, displacement" + (kind == "forced" ? ", force" : "") + ")");
-  const size_t ct = find_column(cols, {"t", "time", "zeit"}, 0);
-  const size_t cx = find_column(cols, {"x", "disp", "weg", "s"}, ct == 0 ? 1 : 0);
-  const size_t cf = kind == "forced" ? find_column(cols, {"f", "force", "kraft"}, 2) : 0;
-  // The first rows: time step and displacement range.
-  std::vector<double> t;
-  double xmax = 0;
-  std::string line;
-  for (size_t row = 2; t.size() < 200 && std::getline(in, line); ++row) {
-    const auto v = split(line, delim);
-    if (v.size() < cols.size()) continue;
-    try {
-      t.push_back(std::stod(v[ct]));
-      xmax = std::max(xmax, std::abs(std::stod(v[cx])));
-    } catch (const std::exception&) {
-      throw Error(Location{csv.string(), static_cast<long>(row)}, "expected numbers in columns '" + cols[ct] + "' and '" + cols[cx] + "'");
-    }
+  if (const auto w = plausible::outside("rig.mass", r.mass); !w.empty())
+    throw Error("sidecar: --mass " + fmt("%g", r.mass) + " kg: " + w + (r.mass < 300 ? "; --mass is in kg (a mass in tonnes?)" : ""));
+  if (!fs::exists(data)) throw Error(Location{data.string()}, "cannot open the recording");
+  const auto bkind = binary_kind(data);
+  Offer o = bkind ? offer_binary(data, *bkind) : offer_text(data);
+  SidecarDraft d;
+  d.notes = o.notes;
+  const bool forced = kind == "forced";
+  const std::array<std::optional<std::string>, 3> ch_opt{r.time_channel, r.displacement_channel, r.force_channel};
+  const std::array<std::optional<std::string>, 3> unit_opt{r.time_unit, r.displacement_unit, r.force_unit};
+  std::array<std::optional<size_t>, 3> col;
+  for (size_t q = 0; q < 3; ++q) col[q] = choose(o, q, ch_opt[q], data, q < 2 || forced, d.notes);
+  for (size_t q = 1; q < 3; ++q)
+    for (size_t p = 0; p < q; ++p)
+      if (col[q] && col[p] && *col[q] == *col[p])
+        throw Error(Location{data.string()}, std::string("the ") + to_string(kQuantities[p]) + " and " + to_string(kQuantities[q]) +
+                                                 " channels are the same column '" + o.columns[*col[q]].label + "': name one with " + kOption[q]);
+  std::array<const Column*, 3> cols{};
+  for (size_t q = 0; q < 3; ++q) cols[q] = col[q] ? &o.columns[*col[q]] : nullptr;
+  if (cols[0]->values.size() < 3) throw Error(Location{data.string()}, "expected at least 3 samples of the time channel");
+  std::array<double, 3> to_si{1, 1, 1};
+  std::array<Settled, 3> unit{};
+  for (size_t q = 0; q < 3; ++q) {
+    if (!cols[q]) continue;
+    unit[q] = settle_unit(q, *cols[q], unit_opt[q], cols, to_si, data, d.notes);
+    to_si[q] = unit[q].unit.to_si;
   }
-  if (t.size() < 3) throw Error(Location{csv.string()}, "expected at least 3 data rows below the header");
-  std::vector<double> dt;
-  for (size_t i = 1; i < t.size(); ++i) dt.push_back(t[i] - t[i - 1]);
-  std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
-  const double step = dt[dt.size() / 2];
-  // A rig records at 10 Hz to 100 kHz: a step of 0.05 or more is milliseconds.
-  const std::string tu = r.time_unit ? one_of(*r.time_unit, {"s", "ms"}, "--time-unit") : (step >= 0.05 ? "ms" : "s");
-  // Rig strokes are some tens of millimetres: values above 1 are millimetres.
-  const std::string du = r.displacement_unit ? one_of(*r.displacement_unit, {"m", "mm"}, "--displacement-unit")
-                                             : (xmax > 1.0 ? "mm" : "m");
-  const std::string fu = r.force_unit ? one_of(*r.force_unit, {"N", "kN"}, "--force-unit") : "kN";
-  const double rate = 1.0 / (step * (tu == "ms" ? 1e-3 : 1.0));
-  char b[200];
-  std::string s = "# Sidecar written by 'uicfit sidecar' from " + csv.filename().string() +
-                  ". Check every line: the units and\n# channels were guessed from the CSV (see the comments), the rest is what you gave.\n\n";
-  s += "[test]\nname = \"" + csv.stem().string() + "\"\nkind = \"" + kind + "\"  # decay | forced\ndirection = \"" + dir +
+
+  std::string s = "# Sidecar written by 'uicfit sidecar' from " + data.filename().string() +
+                  ". The format, channels and units\n# were detected or guessed as the comments say: check them; the rest is what you gave.\n\n";
+  s += "[test]\nname = " + quoted(data.stem().string()) + "\nkind = \"" + kind + "\"  # decay | forced\ndirection = \"" + dir +
        "\"  # lateral | longitudinal\n\n[rig]\n";
-  std::snprintf(b, sizeof b, "mass = %.6g  # kg, moving mass\n", r.mass);
-  s += b;
-  if (r.vertical_load) std::snprintf(b, sizeof b, "vertical_load = %.6g  # N per axle box\n", *r.vertical_load), s += b;
+  s += "mass = " + fmt("%.6g", r.mass) + "  # kg, moving mass\n";
+  if (r.vertical_load) s += "vertical_load = " + fmt("%.6g", *r.vertical_load) + "  # N per axle box\n";
   else s += "# vertical_load = 33265.7  # N per axle box (optional)\n";
-  s += "\n[channels]  # column names in the CSV header\ntime = \"" + cols[ct] + "\"\ndisplacement = \"" + cols[cx] + "\"\n";
-  if (kind == "forced") s += "force = \"" + cols[cf] + "\"\n";
-  std::snprintf(b, sizeof b, "\n[units]\ntime = \"%s\"  # s | ms; guessed from the step %.6g (%.4g Hz if %s)\n", tu.c_str(), step,
-                rate, tu.c_str());
-  s += b;
-  std::snprintf(b, sizeof b, "displacement = \"%s\"  # m | mm; guessed from the largest value %.4g in the first rows\n", du.c_str(),
-                xmax);
-  s += b;
-  if (kind == "forced") s += "force = \"" + fu + "\"  # N | kN" + (r.force_unit ? "" : "; not guessed, check it") + "\n";
-  if (delim != ',') s += std::string("\n[format]\ndelimiter = \"") + (delim == ';' ? ";" : "\\t") + "\"\n";
-  return s;
+  s += "\n[channels]  # as the file names them\n";
+  const std::array<const char*, 3> keys{"time", "displacement", "force"};
+  for (size_t q = 0; q < 3; ++q)
+    if (cols[q]) s += std::string(keys[q]) + " = " + quoted(cols[q]->label) + "\n";
+  s += "\n[units]  # " + std::string("time: ") + unit_list(Quantity::time) + "; displacement: " + unit_list(Quantity::length) +
+       "; force: " + unit_list(Quantity::force) + "\n";
+  for (size_t q = 0; q < 3; ++q) {
+    if (!cols[q]) continue;
+    s += std::string(keys[q]) + " = " + quoted(std::string(unit[q].unit.name)) + "  # " + unit[q].from + "\n";
+  }
+  s += o.format_toml;
+  d.toml = s;
+  return d;
 }
 
-fs::path write_sidecar_template(const fs::path& csv, const SidecarRequest& r) {
-  fs::path toml = csv;
+fs::path write_sidecar_template(const fs::path& data, const SidecarRequest& r, std::vector<std::string>* notes) {
+  fs::path toml = data;
   toml.replace_extension(".toml");
   if (fs::exists(toml)) throw Error(Location{toml.string()}, "a sidecar exists already: it is not overwritten");
-  const std::string text = sidecar_template(csv, r);
-  write_file_atomic(toml, text);
+  SidecarDraft d = draft_sidecar(data, r);
+  write_file_atomic(toml, d.toml);
+  if (notes) *notes = std::move(d.notes);
   return toml;
 }
 

@@ -41,12 +41,16 @@ size_t utf8_sequence_length(const std::string& s, size_t i) {
 
 }  // namespace
 
-std::string read_text_file(const fs::path& path) {
+std::string read_text_file_bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(Location{path.string()}, std::string("cannot open file: ") + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
-  std::string s = ss.str();
+  return ss.str();
+}
+
+std::string read_text_file(const fs::path& path) {
+  std::string s = read_text_file_bytes(path);
   for (size_t i = 0; i < s.size();) {
     if (s[i] == '\0')
       throw Error(Location{path.string(), line_of(s, i)},

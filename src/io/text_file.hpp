@@ -7,6 +7,8 @@ namespace uicfit::io {
 // Reads a whole text file. Rejects (with file and line) a file that cannot be opened, holds a
 // NUL byte (binary) or is not valid UTF-8, so that no parser ever sees such bytes.
 std::string read_text_file(const std::filesystem::path& path);
+// The file's bytes as they are (for readers that decode dialects themselves, io/dialect.hpp).
+std::string read_text_file_bytes(const std::filesystem::path& path);
 
 // Writes `content` atomically: a temporary file in the same folder, flushed, then renamed over
 // the target. An interrupted or failing write never leaves a half-written target; the old file

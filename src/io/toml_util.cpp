@@ -100,4 +100,11 @@ double TomlDoc::number(const toml::table& t, std::string_view path, std::string_
   return *v;
 }
 
+std::optional<bool> TomlDoc::boolean_opt(const toml::table& t, std::string_view path, std::string_view key) const {
+  const toml::node* n = t.get(key);
+  if (!n) return std::nullopt;
+  if (!n->is_boolean()) throw Error(where(n, std::string(path) + "." + std::string(key)), "expected true or false");
+  return n->as_boolean()->get();
+}
+
 }  // namespace uicfit::io

@@ -39,6 +39,7 @@ class TomlDoc {
   double number(const toml::table& t, std::string_view path, std::string_view key) const;
   std::optional<double> number_opt(const toml::table& t, std::string_view path,
                                    std::string_view key) const;
+  std::optional<bool> boolean_opt(const toml::table& t, std::string_view path, std::string_view key) const;
 
  private:
   TomlDoc(std::string file, toml::table root) : file_(std::move(file)), root_(std::move(root)) {}

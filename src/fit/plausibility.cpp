@@ -1,0 +1,119 @@
+#include "fit/plausibility.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "common/plausibility.hpp"
+#include "fit/model_eval.hpp"
+
+namespace uicfit::fit {
+
+namespace {
+
+std::string g(double v, const char* f = "%.4g") {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// What a value below / above its range most likely is, per quantity: every parameter of the
+// element scales with the mass, k and k1 with 1 / time^2, T0 with the displacement unit too.
+std::string hint(const std::string& name, bool low, bool forced) {
+  // A forced test's stiffnesses and slider limit come from the load cell over the stroke, not
+  // from mass and time.
+  if (forced && (name == "k" || name == "k1" || name == "stick_frequency"))
+    return low ? "a force channel in kN declared N, or a displacement in mm declared m?"
+               : "a force channel in N declared kN, or a displacement in m declared mm?";
+  if (forced && name == "T0") return low ? "a force channel in kN declared N?" : "a force channel in N declared kN?";
+  if (forced && name == "damping_ratio") return low ? "" : "a record in s declared ms, or a force channel in N declared kN?";
+  if (name == "rig.mass") return low ? "a mass in tonnes? [rig] mass is in kg" : "a mass in grams?";
+  if (name == "sample_rate") return low ? "a record in ms declared s?" : "a record in s declared ms?";
+  if (name == "duration") return low ? "a record in s declared ms?" : "a record in ms declared s?";
+  if (name == "stick_frequency") return low ? "a record in ms declared s?" : "a record in s declared ms?";
+  if (name == "k" || name == "k1") return low ? "a mass in tonnes, or a record in ms declared s?" : "a record in s declared ms, or a mass in grams?";
+  if (name == "T0") return low ? "a mass in tonnes, a displacement in m declared mm, or a record in ms declared s?"
+                               : "a displacement in mm declared m?";
+  if (name == "damping_ratio") return low ? "" : "a record in s declared ms?";
+  return "";
+}
+
+void check(std::vector<std::string>& out, const std::string& who, const std::string& name, double v, bool forced) {
+  const std::string s = plausible::outside(name, v);
+  if (s.empty()) return;
+  const std::string h = hint(name, v < plausible::range(name).min, forced);
+  out.push_back(who + s + (h.empty() ? "" : ": " + h));
+}
+
+ForceCheck force_check(const FitResult& R, size_t i, const Measurement& m) {
+  const FitSeries s = evaluate_fit(R, i, m);
+  const size_t n = std::min(s.F_fit.size(), m.force.size());
+  double mx = 0, my = 0;
+  for (size_t k = 0; k < n; ++k) mx += s.F_fit[k], my += m.force[k];
+  mx /= static_cast<double>(n), my /= static_cast<double>(n);
+  double sxx = 0, sxy = 0;
+  for (size_t k = 0; k < n; ++k) sxx += (s.F_fit[k] - mx) * (s.F_fit[k] - mx), sxy += (s.F_fit[k] - mx) * (m.force[k] - my);
+  ForceCheck c;
+  c.test = m.name;
+  if (!(sxx > 0)) return c;  // a model force without variation says nothing
+  c.ratio = sxy / sxx;
+  c.offset = my - c.ratio * mx;
+  double ss = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const double e = m.force[k] - c.offset - c.ratio * s.F_fit[k];
+    ss += e * e;
+  }
+  c.ratio_se = std::sqrt(ss / static_cast<double>(n > 2 ? n - 2 : 1) / sxx);
+  c.agrees = std::abs(c.ratio - 1) <= std::max(0.1, 5 * c.ratio_se);
+  return c;
+}
+
+}  // namespace
+
+std::string likely_unit_slip(double a) {
+  if (!(a > 0)) return "the force channel runs against the fitted link force (a sign or channel mix-up?)";
+  const double e = std::log10(a) / 3.0;  // in powers of 1000
+  const double r = std::round(e);
+  if (std::abs(e - r) > 0.15 || r == 0) return "a mass or a force calibration off by that factor?";
+  if (r == 1) return "a mass in tonnes instead of kg, a force channel in N declared kN, or a displacement in m declared mm?";
+  if (r == -1) return "a displacement in mm declared m, or a force channel in kN declared N?";
+  if (r == 2) return "a record in ms declared s (forces scale with 1 / time^2)?";
+  if (r == -2) return "a record in s declared ms (forces scale with 1 / time^2)?";
+  return "units off by a factor 1000^" + g(r, "%.0f") + "?";
+}
+
+void check_plausibility(FitResult& R, const std::vector<Measurement>& tests) {
+  R.optimizer_converged = R.converged;
+  std::vector<std::string> out;
+  const double k = R.params[0].value, k1 = R.params[1].value, T0 = R.params[2].value, c = R.params[3].value;
+  const bool forced = !tests.empty() && tests[0].kind == TestKind::forced;
+  for (const auto& m : tests) {
+    const std::string who = tests.size() > 1 ? m.name + ": " : "";
+    check(out, who, "rig.mass", m.mass, forced);
+    check(out, who, "sample_rate", m.sample_rate, forced);
+    check(out, who, "duration", m.duration(), forced);
+    check(out, who, "stick_frequency", std::sqrt((k + k1) / m.mass) / (2 * std::numbers::pi), forced);
+    check(out, who, "damping_ratio", c / (2 * std::sqrt((k + k1) * m.mass)), forced);
+  }
+  if (R.params[0].identifiable) check(out, "", "k", k, forced);
+  if (R.params[1].identifiable) check(out, "", "k1", k1, forced);
+  if (R.params[2].identifiable) check(out, "", "T0", T0, forced);
+  for (size_t i = 0; i < tests.size(); ++i) {
+    const Measurement& m = tests[i];
+    if (m.kind != TestKind::decay || m.force.empty()) continue;
+    ForceCheck fc = force_check(R, i, m);
+    if (!fc.agrees)
+      out.push_back(m.name + ": the force channel is " + g(fc.ratio) + " (+- " + g(fc.ratio_se, "%.2g") +
+                    ") x the fitted link force, expected 1 within max(10 %, 5 standard errors): " + likely_unit_slip(fc.ratio));
+    R.force_checks.push_back(fc);
+  }
+  R.implausible = out;
+  if (out.empty()) return;
+  R.converged = false;
+  std::string t = "implausible as a freight-wagon link test: ";
+  for (size_t j = 0; j < out.size(); ++j) t += (j ? "; " : "") + out[j];
+  R.termination = t;
+  R.warnings.insert(R.warnings.begin(), "not converged: " + t);
+}
+
+}  // namespace uicfit::fit

@@ -1,0 +1,196 @@
+#include "io/binary_data.hpp"
+
+#include <H5Cpp.h>
+#include <matio.h>
+
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <memory>
+
+#include "common/error.hpp"
+
+namespace uicfit::io {
+namespace fs = std::filesystem;
+
+const char* to_string(BinaryKind k) { return k == BinaryKind::hdf5 ? "hdf5" : "mat"; }
+
+std::optional<BinaryKind> binary_kind(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  char head[128] = {};
+  in.read(head, sizeof head);
+  const auto n = static_cast<size_t>(in.gcount());
+  static const char kHdf5[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+  if (n >= 8 && std::memcmp(head, kHdf5, 8) == 0) return BinaryKind::hdf5;
+  // A MAT file (v5 and v7.3 alike) starts with a 116-byte text header "MATLAB 5.0 MAT-file ..." /
+  // "MATLAB 7.3 MAT-file ...": v7.3 is HDF5 behind it, and matio reads both.
+  if (n >= 19 && std::memcmp(head, "MATLAB ", 7) == 0 && std::string_view(head, n).find("MAT-file") != std::string_view::npos)
+    return BinaryKind::mat;
+  return std::nullopt;
+}
+
+namespace {
+
+// ---------------------------------------------------------------- HDF5 (C++ API)
+
+// HDF5 prints its error stack to stderr by default; uicfit turns the exceptions into its own
+// messages instead.
+void quiet_hdf5() { H5::Exception::dontPrint(); }
+
+std::string string_attribute(const H5::DataSet& ds) {
+  for (const char* key : {"unit", "units", "Unit", "Units", "UNIT"}) {
+    if (!ds.attrExists(key)) continue;
+    const H5::Attribute a = ds.openAttribute(key);
+    if (a.getTypeClass() != H5T_STRING) continue;
+    std::string v;
+    a.read(a.getStrType(), v);
+    while (!v.empty() && (v.back() == '\0' || v.back() == ' ')) v.pop_back();
+    return v;
+  }
+  return "";
+}
+
+// Samples of a dataset that is a vector (rank 1, or rank 2 with one dimension 1), 0 otherwise.
+size_t vector_length(const H5::DataSet& ds, std::string& note) {
+  const H5::DataSpace sp = ds.getSpace();
+  const int rank = sp.getSimpleExtentNdims();
+  if (rank < 1 || rank > 2) return note = "rank " + std::to_string(rank), 0;
+  hsize_t d[2] = {1, 1};
+  sp.getSimpleExtentDims(d);
+  if (rank == 2 && d[0] != 1 && d[1] != 1)
+    return note = "a " + std::to_string(d[0]) + " x " + std::to_string(d[1]) + " matrix, not a vector", 0;
+  const H5T_class_t c = ds.getTypeClass();
+  if (c != H5T_FLOAT && c != H5T_INTEGER) return note = "not numeric", 0;
+  return static_cast<size_t>(d[0] * d[1]);
+}
+
+herr_t visit(hid_t, const char* name, const H5O_info_t* info, void* data) {
+  if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(std::string("/") + name);
+  return 0;
+}
+
+std::vector<ChannelInfo> list_hdf5(const fs::path& file) {
+  quiet_hdf5();
+  std::vector<ChannelInfo> out;
+  try {
+    const H5::H5File f(file.string(), H5F_ACC_RDONLY);
+    std::vector<std::string> names;
+    if (H5Ovisit(f.getId(), H5_INDEX_NAME, H5_ITER_INC, visit, &names) < 0)
+      throw Error(Location{file.string()}, "HDF5: cannot walk the file's groups");
+    for (const auto& n : names) {
+      const H5::DataSet ds = f.openDataSet(n);
+      ChannelInfo c;
+      c.name = n;
+      c.length = vector_length(ds, c.note);
+      c.unit = string_attribute(ds);
+      out.push_back(std::move(c));
+    }
+  } catch (const H5::Exception& e) {
+    throw Error(Location{file.string()}, "HDF5: " + e.getDetailMsg() + ": expected a readable HDF5 file");
+  }
+  return out;
+}
+
+ChannelData read_hdf5(const fs::path& file, const std::string& name) {
+  quiet_hdf5();
+  ChannelData out;
+  try {
+    const H5::H5File f(file.string(), H5F_ACC_RDONLY);
+    if (!f.nameExists(name))
+      throw Error(Location{file.string(), std::nullopt, name}, "no such dataset in the HDF5 file (named in the sidecar's [channels])");
+    const H5::DataSet ds = f.openDataSet(name);
+    std::string note;
+    const size_t n = vector_length(ds, note);
+    if (n == 0) throw Error(Location{file.string(), std::nullopt, name}, "dataset is " + note + ": expected a numeric vector");
+    out.values.resize(n);
+    ds.read(out.values.data(), H5::PredType::NATIVE_DOUBLE);
+    out.unit = string_attribute(ds);
+  } catch (const H5::Exception& e) {
+    throw Error(Location{file.string(), std::nullopt, name}, "HDF5: " + e.getDetailMsg());
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- MATLAB (matio)
+
+struct MatClose {
+  void operator()(mat_t* m) const { Mat_Close(m); }
+};
+struct VarFree {
+  void operator()(matvar_t* v) const { Mat_VarFree(v); }
+};
+using MatFile = std::unique_ptr<mat_t, MatClose>;
+using MatVar = std::unique_ptr<matvar_t, VarFree>;
+
+MatFile open_mat(const fs::path& file) {
+  MatFile m(Mat_Open(file.string().c_str(), MAT_ACC_RDONLY));
+  if (!m) throw Error(Location{file.string()}, "matio cannot open the file: expected a MATLAB v5 or v7.3 MAT-file");
+  return m;
+}
+
+size_t mat_vector_length(const matvar_t* v, std::string& note) {
+  if (v->rank != 2) return note = "rank " + std::to_string(v->rank), 0;
+  if (v->isComplex) return note = "complex", 0;
+  if (v->dims[0] != 1 && v->dims[1] != 1)
+    return note = "a " + std::to_string(v->dims[0]) + " x " + std::to_string(v->dims[1]) + " matrix, not a vector", 0;
+  switch (v->class_type) {
+    case MAT_C_DOUBLE: case MAT_C_SINGLE: case MAT_C_INT8: case MAT_C_UINT8: case MAT_C_INT16: case MAT_C_UINT16:
+    case MAT_C_INT32: case MAT_C_UINT32: case MAT_C_INT64: case MAT_C_UINT64: break;
+    default: return note = "not a numeric array (MATLAB class " + std::to_string(static_cast<int>(v->class_type)) + ")", 0;
+  }
+  return v->dims[0] * v->dims[1];
+}
+
+template <class T>
+void widen(const void* data, size_t n, std::vector<double>& out) {
+  const T* p = static_cast<const T*>(data);
+  out.assign(p, p + n);
+}
+
+std::vector<ChannelInfo> list_mat(const fs::path& file) {
+  const MatFile m = open_mat(file);
+  std::vector<ChannelInfo> out;
+  while (MatVar v{Mat_VarReadNextInfo(m.get())}) {
+    ChannelInfo c;
+    c.name = v->name ? v->name : "";
+    c.length = mat_vector_length(v.get(), c.note);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+ChannelData read_mat(const fs::path& file, const std::string& name) {
+  const MatFile m = open_mat(file);
+  const MatVar v{Mat_VarRead(m.get(), name.c_str())};
+  if (!v) throw Error(Location{file.string(), std::nullopt, name}, "no such variable in the MAT-file (named in the sidecar's [channels])");
+  std::string note;
+  const size_t n = mat_vector_length(v.get(), note);
+  if (n == 0) throw Error(Location{file.string(), std::nullopt, name}, "variable is " + note + ": expected a numeric vector");
+  if (!v->data) throw Error(Location{file.string(), std::nullopt, name}, "matio read no data for the variable");
+  ChannelData out;
+  switch (v->class_type) {
+    case MAT_C_DOUBLE: widen<double>(v->data, n, out.values); break;
+    case MAT_C_SINGLE: widen<float>(v->data, n, out.values); break;
+    case MAT_C_INT8: widen<int8_t>(v->data, n, out.values); break;
+    case MAT_C_UINT8: widen<uint8_t>(v->data, n, out.values); break;
+    case MAT_C_INT16: widen<int16_t>(v->data, n, out.values); break;
+    case MAT_C_UINT16: widen<uint16_t>(v->data, n, out.values); break;
+    case MAT_C_INT32: widen<int32_t>(v->data, n, out.values); break;
+    case MAT_C_UINT32: widen<uint32_t>(v->data, n, out.values); break;
+    case MAT_C_INT64: widen<int64_t>(v->data, n, out.values); break;
+    default: widen<uint64_t>(v->data, n, out.values); break;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ChannelInfo> list_channels(const fs::path& file, BinaryKind kind) {
+  return kind == BinaryKind::hdf5 ? list_hdf5(file) : list_mat(file);
+}
+
+ChannelData read_channel(const fs::path& file, BinaryKind kind, const std::string& name) {
+  return kind == BinaryKind::hdf5 ? read_hdf5(file, name) : read_mat(file, name);
+}
+
+}  // namespace uicfit::io

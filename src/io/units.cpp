@@ -1,0 +1,88 @@
+#include "io/units.hpp"
+
+#include <array>
+#include <cctype>
+
+namespace uicfit::io {
+
+namespace {
+
+constexpr std::string_view kSeconds[] = {"s", "sec", "second", "seconds", "sek"};
+constexpr std::string_view kMillis[] = {"ms", "msec", "millisecond", "milliseconds"};
+constexpr std::string_view kMetres[] = {"m", "meter", "metre", "meters", "metres"};
+constexpr std::string_view kMillimetres[] = {"mm", "millimeter", "millimetre"};
+// "µ" as the micro sign U+00B5 and as the Greek mu U+03BC (both in UTF-8), or plain "u".
+constexpr std::string_view kMicrometres[] = {"um", "\xce\xbcm", "micron", "micrometer", "micrometre"};
+constexpr std::string_view kNewtons[] = {"n", "newton"};
+constexpr std::string_view kKilonewtons[] = {"kn", "kilonewton"};
+
+constexpr std::array<UnitDef, 2> kTime{{{"s", 1.0, kSeconds}, {"ms", 1e-3, kMillis}}};
+constexpr std::array<UnitDef, 3> kLength{{{"m", 1.0, kMetres}, {"mm", 1e-3, kMillimetres}, {"\xc2\xb5m", 1e-6, kMicrometres}}};
+constexpr std::array<UnitDef, 2> kForce{{{"N", 1.0, kNewtons}, {"kN", 1e3, kKilonewtons}}};
+
+// Strips blanks and one pair of brackets: "[mm]", "(mm)", "{mm}", " mm ".
+std::string_view strip(std::string_view t) {
+  auto trim = [](std::string_view s) {
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+    return s;
+  };
+  t = trim(t);
+  if (t.size() >= 2 && ((t.front() == '[' && t.back() == ']') || (t.front() == '(' && t.back() == ')') ||
+                        (t.front() == '{' && t.back() == '}')))
+    t = trim(t.substr(1, t.size() - 2));
+  return t;
+}
+
+std::string lower_ascii(std::string_view s) {
+  std::string o(s);
+  for (char& c : o)
+    if (static_cast<unsigned char>(c) < 0x80) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return o;
+}
+
+}  // namespace
+
+std::span<const UnitDef> units_of(Quantity q) {
+  switch (q) {
+    case Quantity::time: return kTime;
+    case Quantity::length: return kLength;
+    default: return kForce;
+  }
+}
+
+const char* to_string(Quantity q) {
+  return q == Quantity::time ? "time" : q == Quantity::length ? "displacement" : "force";
+}
+const char* si_unit(Quantity q) { return q == Quantity::time ? "s" : q == Quantity::length ? "m" : "N"; }
+
+std::optional<UnitDef> find_unit(Quantity q, std::string_view text) {
+  const std::string_view t = strip(text);
+  if (t.empty()) return std::nullopt;
+  for (const auto& u : units_of(q))
+    if (t == u.name) return u;
+  // Case is forgiven, except where it carries meaning: "M" or "MM" is not a length a DAQ writes
+  // for metres (mega), so only the lower-case forms of the lengths are taken.
+  const std::string l = lower_ascii(t);
+  for (const auto& u : units_of(q)) {
+    if (q == Quantity::length && l != std::string(t)) continue;
+    if (l == lower_ascii(u.name)) return u;
+    for (auto a : u.aliases)
+      if (l == a) return u;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::pair<Quantity, UnitDef>> any_unit(std::string_view text) {
+  for (Quantity q : {Quantity::time, Quantity::length, Quantity::force})
+    if (auto u = find_unit(q, text)) return std::pair{q, *u};
+  return std::nullopt;
+}
+
+std::string unit_list(Quantity q) {
+  std::string s;
+  for (const auto& u : units_of(q)) s += (s.empty() ? "" : " | ") + std::string(u.name);
+  return s;
+}
+
+}  // namespace uicfit::io

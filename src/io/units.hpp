@@ -1,0 +1,32 @@
+#pragma once
+// The units a recording may be written in, per quantity, with their factor to SI. Declared once:
+// the sidecar reader, the dialect sniffer, the header-cell parser and the help texts all read
+// this table.
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace uicfit::io {
+
+enum class Quantity { time, length, force };
+
+struct UnitDef {
+  std::string_view name;   // as written in sidecars ("ms", "µm")
+  double to_si;            // factor: value [unit] * to_si = value [SI]
+  std::span<const std::string_view> aliases;  // other spellings accepted in files
+};
+
+std::span<const UnitDef> units_of(Quantity q);
+const char* to_string(Quantity q);   // "time", "displacement", "force"
+const char* si_unit(Quantity q);     // "s", "m", "N"
+
+// The unit `text` names for quantity q ("[ms]", "(mm)", "msec", "um", "μm" (Greek mu) are
+// accepted; brackets, blanks and case of the prefix letters are forgiven where unambiguous).
+std::optional<UnitDef> find_unit(Quantity q, std::string_view text);
+// The quantity and unit `text` names, when it names a unit of any quantity.
+std::optional<std::pair<Quantity, UnitDef>> any_unit(std::string_view text);
+// "s | ms" for help and error texts.
+std::string unit_list(Quantity q);
+
+}  // namespace uicfit::io
