@@ -19,6 +19,7 @@ endfunction()
 
 file(GLOB IO_TESTS CONFIGURE_DEPENDS io/*.cpp common/*.cpp)
 uicfit_test(test_io ${IO_TESTS})
+target_link_libraries(test_io PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO)  # the tests write lab files
 file(GLOB FRICTION_TESTS CONFIGURE_DEPENDS friction/*.cpp solve/*.cpp)
 file(GLOB WAGON_TESTS CONFIGURE_DEPENDS wagon/*.cpp contact/*.cpp)
 if(WAGON_TESTS)

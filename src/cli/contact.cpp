@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "contact/profile_files.hpp"
 #include "cli/common.hpp"
 #include "common/param_spec.hpp"
 #include "contact/geometry.hpp"
@@ -26,8 +27,8 @@ int run_table(const ContactOptions& o) {
   const double Q = wagon::static_wheel_load(P.values());  // N, the elastic contact's load per wheel
   std::shared_ptr<const contact::Profile> wheel = std::make_shared<contact::S1002Wheel>();
   std::shared_ptr<const contact::Profile> rail = std::make_shared<contact::Uic60Rail>();
-  if (!o.wheel_csv.empty()) wheel = std::make_shared<contact::TableProfile>(contact::TableProfile::read(o.wheel_csv));
-  if (!o.rail_csv.empty()) rail = std::make_shared<contact::TableProfile>(contact::TableProfile::read(o.rail_csv));
+  if (!o.wheel_csv.empty()) wheel = std::make_shared<contact::TableProfile>(contact::read_profile_file(o.wheel_csv, contact::ProfileRole::wheel));
+  if (!o.rail_csv.empty()) rail = std::make_shared<contact::TableProfile>(contact::read_profile_file(o.rail_csv, contact::ProfileRole::rail));
   std::cerr << "contact geometry of " << wheel->name() << " on " << rail->name() << ", |y| <= " << o.y_max * 1e3
             << " mm, rigid and elastic at " << format_double(std::round(Q) * 1e-3) << " kN per wheel ...\n";
   const contact::ContactGeometry g(wheel, rail, s);
@@ -101,8 +102,10 @@ void add_contact(CLI::App& app, Action& run) {
   tb->add_option("--out", o->out, "output CSV")->required();
   tb->add_option("--y-max", o->y_max, "largest lateral displacement [m]");
   tb->add_option("--step", o->step, "step of y [m]");
-  tb->add_option("--wheel-csv", o->wheel_csv, "wheel profile CSV (y_mm, z_mm; closed-form S1002 convention)");
-  tb->add_option("--rail-csv", o->rail_csv, "rail profile CSV (y_mm, z_mm; uncanted, crown at 0, z down)");
+  tb->add_option("--wheel-profile,--wheel-csv", o->wheel_csv,
+                 "wheel profile: MiniProf .whl, SIMPACK .prw or CSV (y_mm, z_mm; S1002 table convention); default the closed-form S1002");
+  tb->add_option("--rail-profile,--rail-csv", o->rail_csv,
+                 "rail profile: MiniProf .ban, SIMPACK .prr or CSV (y_mm, z_mm; uncanted, crown at 0, z down); default UIC60");
   tb->callback([o, &run] { run = [o] { return run_table(*o); }; });
 }
 

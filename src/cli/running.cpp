@@ -349,8 +349,8 @@ void speed_range(CLI::App* s, double& from, double& to, double& step, const std:
 
 void shared_options(CLI::App* s, RunOptions& o) {
   s->add_option("--params", o.params, "wagon parameter set (TOML) with a [contact] section")->required()->check(CLI::ExistingFile);
-  s->add_option("--wheel-csv", o.wheel_csv, "wheel profile CSV (y_mm, z_mm) instead of the built-in S1002")->check(CLI::ExistingFile);
-  s->add_option("--rail-csv", o.rail_csv, "rail profile CSV (y_mm, z_mm) instead of the built-in UIC60")->check(CLI::ExistingFile);
+  s->add_option("--wheel-profile,--wheel-csv", o.wheel_csv, "wheel profile (MiniProf .whl, SIMPACK .prw or CSV y_mm,z_mm) instead of the built-in S1002")->check(CLI::ExistingFile);
+  s->add_option("--rail-profile,--rail-csv", o.rail_csv, "rail profile (MiniProf .ban, SIMPACK .prr or CSV y_mm,z_mm) instead of the built-in UIC60")->check(CLI::ExistingFile);
   s->add_option("--creep-law", o.creep_law, "override the parameter file's creep law: she | polach | linear")
       ->check(CLI::IsMember({"she", "polach", "linear"}));
   s->add_option("--cache", o.cache, "contact-table cache folder [default: $UICFIT_CACHE_DIR or ~/.cache/uicfit]");

@@ -95,14 +95,19 @@ TableProfile TableProfile::read(const std::filesystem::path& csv) {
     p.y_.push_back(y), p.z_.push_back(z);
   }
   if (p.y_.size() < 2) throw Error(Location{csv.string()}, "a profile needs at least two points");
+  return from_points(p.name_, p.y_, p.z_);
+}
+
+TableProfile TableProfile::from_points(std::string name, const std::vector<double>& ys, const std::vector<double>& zs) {
+  TableProfile p;
+  p.name_ = std::move(name);
   // Tables may run in either direction; keep y increasing, drop repeated y (vertical parts).
-  std::vector<size_t> idx(p.y_.size());
+  std::vector<size_t> idx(ys.size());
   for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-  std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return p.y_[a] < p.y_[b]; });
-  std::vector<double> y, z;
+  std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return ys[a] < ys[b]; });
   for (size_t i : idx)
-    if (y.empty() || p.y_[i] > y.back()) y.push_back(p.y_[i]), z.push_back(p.z_[i]);
-  p.y_ = y, p.z_ = z;
+    if (p.y_.empty() || ys[i] > p.y_.back()) p.y_.push_back(ys[i]), p.z_.push_back(zs[i]);
+  if (p.y_.size() < 2) throw Error("profile " + p.name_ + ": a profile needs at least two points of different y");
   return p;
 }
 

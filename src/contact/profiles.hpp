@@ -53,6 +53,8 @@ class Uic60Rail : public Profile {
 class TableProfile : public Profile {
  public:
   static TableProfile read(const std::filesystem::path& csv);
+  // From points in uicfit's convention, in any order: sorted by y, repeated y dropped.
+  static TableProfile from_points(std::string name, const std::vector<double>& y, const std::vector<double>& z);
   double z(double y) const override;
   double y_min() const override { return y_.front(); }
   double y_max() const override { return y_.back(); }

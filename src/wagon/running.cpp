@@ -6,6 +6,7 @@
 #include <thread>
 #include <unsupported/Eigen/FFT>
 
+#include "contact/profile_files.hpp"
 #include "common/error.hpp"
 #include "common/param_spec.hpp"
 
@@ -30,8 +31,8 @@ std::shared_ptr<const contact::ContactTable> contact_table_for(const WagonParams
                                                                std::string* note) {
   std::shared_ptr<const contact::Profile> wheel = std::make_shared<contact::S1002Wheel>();
   std::shared_ptr<const contact::Profile> rail = std::make_shared<contact::Uic60Rail>();
-  if (!prof.wheel_csv.empty()) wheel = std::make_shared<contact::TableProfile>(contact::TableProfile::read(prof.wheel_csv));
-  if (!prof.rail_csv.empty()) rail = std::make_shared<contact::TableProfile>(contact::TableProfile::read(prof.rail_csv));
+  if (!prof.wheel_csv.empty()) wheel = std::make_shared<contact::TableProfile>(contact::read_profile_file(prof.wheel_csv, contact::ProfileRole::wheel));
+  if (!prof.rail_csv.empty()) rail = std::make_shared<contact::TableProfile>(contact::read_profile_file(prof.rail_csv, contact::ProfileRole::rail));
   const std::string names = wheel->name() + " on " + rail->name();
   const double Q = p.normal_contact == "rigid" ? 0.0 : static_wheel_load(p);
   auto c = contact::cached_contact_table(wheel, rail, track_settings(p), {p.E, p.nu}, p.table_y_max, p.table_step,
