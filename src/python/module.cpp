@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/error.hpp"
+#include "contact/profile_files.hpp"
 #include "fit/fit.hpp"
 #include "fit/result_json.hpp"
 #include "friction/rig.hpp"
@@ -50,6 +51,7 @@ py::dict measurement_dict(Measurement m) {
   d["vertical_load"] = m.vertical_load ? py::cast(*m.vertical_load) : py::none();
   d["t"] = array(std::move(m.t)), d["x"] = array(std::move(m.x)), d["force"] = array(std::move(m.force)), d["sample_rate"] = m.sample_rate;
   d["warnings"] = m.warnings;
+  d["format"] = m.format_notes;
   return d;
 }
 
@@ -264,12 +266,12 @@ PYBIND11_MODULE(_uicfit, m) {
 
   m.def(
       "contact_table",
-      [](const std::string& params) {
+      [](const std::string& params, const std::string& wheel_profile, const std::string& rail_profile) {
         const auto P = wagon::Parameters::read(params);
         std::shared_ptr<const contact::ContactTable> T;
         {
           py::gil_scoped_release nogil;
-          T = wagon::contact_table_for(P.values(), {}, contact::contact_cache_dir(), 2);
+          T = wagon::contact_table_for(P.values(), {wheel_profile, rail_profile}, contact::contact_cache_dir(), 2);
         }
         const size_t n = T->rows().size();
         auto col = [&](size_t c) {
@@ -288,7 +290,24 @@ PYBIND11_MODULE(_uicfit, m) {
             for (const char* f : fields) d[py::str(std::string(wheel) + "_p" + std::to_string(p) + "_" + f)] = col(c++);
         return d;
       },
-      py::arg("params"),
+      py::arg("params"), py::arg("wheel_profile") = "", py::arg("rail_profile") = "",
       "The parameter set's contact table (geometry frame, y to the right, SI): y, roll, z, and per wheel and point the position, "
-      "radius, contact angle, Hertz semi-axes at 1 N, Kalker's coefficients and the load share.");
+      "radius, contact angle, Hertz semi-axes at 1 N, Kalker's coefficients and the load share. wheel_profile / rail_profile: "
+      "a MiniProf, SIMPACK or CSV profile file instead of the built-in S1002 / UIC60.");
+
+  m.def(
+      "read_profile",
+      [](const std::string& path, const std::string& role) {
+        if (role != "wheel" && role != "rail") throw Error("role: expected wheel or rail, got '" + role + "'");
+        std::vector<std::string> notes;
+        const auto p = contact::read_profile_file(path, role == "wheel" ? contact::ProfileRole::wheel : contact::ProfileRole::rail, &notes);
+        py::dict d;
+        d["y_mm"] = array(std::vector<double>(p.ys())), d["z_mm"] = array(std::vector<double>(p.zs()));
+        d["notes"] = notes;
+        return d;
+      },
+      py::arg("path"), py::arg("role"),
+      "A wheel or rail profile (MiniProf .whl/.ban, SIMPACK .prw/.prr or CSV, the format from the content) in uicfit's convention: "
+      "y_mm, z_mm (wheel: flange at +y, z the radius increase, tape circle at 0; rail: uncanted, z down, gauge side at -y) and the "
+      "notes of what was found and done.");
 }

@@ -136,3 +136,21 @@ def test_fit_from_arrays_equals_the_fit_of_the_file():
     assert a["sources"][0]["csv"] == ""
     with pytest.raises(uicfit.Error):
         uicfit.fit_arrays(m["t"][:10], m["x"][:10], 3391.0)
+
+
+def test_profiles_as_devices_write_them():
+    fmt = SRC / "tests" / "data" / "contact" / "formats"
+    w = uicfit.read_profile(str(fmt / "Car7216_0001r.whl"), "wheel")
+    # The flange tip of the file, (X, Y) = (15.8950, 27.8119) mm, at y = 70 mm - X.
+    i = int(w["z_mm"].argmax())
+    assert abs(w["y_mm"][i] - (70.0 - 15.8950)) < 1e-9
+    assert any("y = 70 mm - X" in n for n in w["notes"])
+    r = uicfit.read_profile(str(fmt / "MBench_UIC60_v3.prr"), "rail")
+    assert any("canted 1:40" in n for n in r["notes"])
+    with pytest.raises(uicfit.Error, match="rail profile given as the wheel"):
+        uicfit.read_profile(str(fmt / "MBench_UIC60_v3.prr"), "wheel")
+
+
+def test_a_measurement_says_how_it_was_read():
+    m = uicfit.read_measurement(str(SRC / "measurements" / "lat-empty-forced-01.csv"))
+    assert m["format"][0].startswith("text: delimiter ';'")
