@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cctype>
 #include <cstdlib>
 #include <functional>
 
@@ -116,7 +117,12 @@ void expect_same_samples(const Measurement& a, const Measurement& ref) {
   EXPECT_NEAR(a.sample_rate, ref.sample_rate, 1e-9 * ref.sample_rate);
 }
 
-TEST(LabFiles, EveryDialectReadsToThePlainCsvsSamplesAndFit) {
+// One test per dialect: the file written, its sidecar from kind, direction and mass alone, the
+// samples against the plain CSV's, the fit against the plain CSV's.
+class EveryDialect : public ::testing::TestWithParam<size_t> {};
+
+TEST_P(EveryDialect, ReadsToThePlainCsvsSamplesAndFit) {
+  const Dialect d = dialects()[GetParam()];
   const auto dir = test::scratch_dir("dialects");
   const LabRecord rec = test::make_lab_record();
   const Measurement ref = plain(dir, rec);
@@ -125,32 +131,36 @@ TEST(LabFiles, EveryDialectReadsToThePlainCsvsSamplesAndFit) {
   ASSERT_EQ(ref_fit.force_checks.size(), 1u);
   EXPECT_TRUE(ref_fit.force_checks[0].agrees);
   EXPECT_NEAR(ref_fit.force_checks[0].ratio, 1.0, 0.02);
-  for (const auto& d : dialects()) {
-    SCOPED_TRACE(d.name);
-    const fs::path f = dir / d.file;
-    d.write(f, rec);
-    std::vector<std::string> notes;
-    ASSERT_NO_THROW(io::write_sidecar_template(f, decay_request(), &notes));
-    for (const auto& want : d.notes)
-      EXPECT_NE(std::find(notes.begin(), notes.end(), want), notes.end()) << "no note '" << want << "' among the sidecar's";
-    const Measurement m = read_measurement(f);
-    expect_same_samples(m, ref);
-    EXPECT_FALSE(m.format_notes.empty());
-    const fit::FitResult r = fit::fit_tests({m}, {});
-    ASSERT_TRUE(r.converged) << r.termination;
-    for (int p = 0; p < 4; ++p) {
-      const double se = ref_fit.params[p].std_error.value_or(0);
-      EXPECT_NEAR(r.params[p].value, ref_fit.params[p].value, 1e-3 * se + 1e-9 * std::abs(ref_fit.params[p].value))
-          << ref_fit.params[p].name;
-    }
+  const fs::path f = dir / d.file;
+  d.write(f, rec);
+  std::vector<std::string> notes;
+  ASSERT_NO_THROW(io::write_sidecar_template(f, decay_request(), &notes));
+  for (const auto& want : d.notes)
+    EXPECT_NE(std::find(notes.begin(), notes.end(), want), notes.end()) << "no note '" << want << "' among the sidecar's";
+  const Measurement m = read_measurement(f);
+  expect_same_samples(m, ref);
+  EXPECT_FALSE(m.format_notes.empty());
+  const fit::FitResult r = fit::fit_tests({m}, {});
+  ASSERT_TRUE(r.converged) << r.termination;
+  for (int p = 0; p < 4; ++p) {
+    const double se = ref_fit.params[p].std_error.value_or(0);
+    EXPECT_NEAR(r.params[p].value, ref_fit.params[p].value, 1e-3 * se + 1e-9 * std::abs(ref_fit.params[p].value))
+        << ref_fit.params[p].name;
   }
   // scripts/fuzz seeds its dialect, HDF5 and MAT targets with these files.
   if (const char* keep = std::getenv("UICFIT_KEEP_LAB_FILES")) {
     fs::create_directories(keep);
-    for (const auto& d : dialects()) fs::copy_file(dir / d.file, fs::path(keep) / d.file, fs::copy_options::overwrite_existing);
+    fs::copy_file(f, fs::path(keep) / d.file, fs::copy_options::overwrite_existing);
   }
   fs::remove_all(dir);
 }
+
+INSTANTIATE_TEST_SUITE_P(LabFiles, EveryDialect, ::testing::Range<size_t>(0, dialects().size()), [](const auto& info) {
+  const std::string name = dialects()[info.param].name;  // a copy: the vector is a temporary
+  std::string n;
+  for (char c : name) n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return n;
+});
 
 TEST(LabFiles, MatFilesWithoutUnitsTakeTheOnePlausibleUnitAndSaySo) {
   const auto dir = test::scratch_dir("matunits");
