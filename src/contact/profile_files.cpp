@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/strings.hpp"
 #include "io/text_file.hpp"
 
 namespace uicfit::contact {
@@ -18,17 +19,8 @@ const char* to_string(ProfileRole r) { return r == ProfileRole::wheel ? "wheel" 
 
 namespace {
 
-std::string trim(std::string s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-  size_t i = 0;
-  while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-  return s.substr(i);
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
+std::string trim(const std::string& s) { return std::string(trim_view(s)); }
+std::string lower(const std::string& s) { return lower_ascii(s); }
 
 std::string g(double v) {
   char b[48];

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "common/error.hpp"
+#include "common/strings.hpp"
+#include "io/text_file.hpp"
 
 namespace uicfit::io {
 
@@ -31,43 +33,7 @@ namespace {
 
 bool blank(char c) { return c == ' ' || c == '\t'; }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::string lower_ascii(std::string_view s) {
-  std::string o(s);
-  for (char& c : o)
-    if (static_cast<unsigned char>(c) < 0x80) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return o;
-}
-
-// Length of the UTF-8 sequence at s[i], 0 when malformed.
-size_t utf8_length(const std::string& s, size_t i) {
-  const auto b = static_cast<unsigned char>(s[i]);
-  size_t n;
-  if (b < 0x80) return 1;
-  if (b >= 0xC2 && b <= 0xDF) n = 2;
-  else if (b >= 0xE0 && b <= 0xEF) n = 3;
-  else if (b >= 0xF0 && b <= 0xF4) n = 4;
-  else return 0;
-  if (i + n > s.size()) return 0;
-  for (size_t k = 1; k < n; ++k)
-    if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return 0;
-  return n;
-}
-
-// Offset of the first malformed UTF-8 byte, npos when valid.
-size_t first_invalid_utf8(const std::string& s) {
-  for (size_t i = 0; i < s.size();) {
-    const size_t n = utf8_length(s, i);
-    if (n == 0) return i;
-    i += n;
-  }
-  return std::string::npos;
-}
+std::string_view trim(std::string_view s) { return trim_view(s); }
 
 long line_at(const std::string& s, size_t pos) { return 1 + static_cast<long>(std::count(s.begin(), s.begin() + static_cast<long>(pos), '\n')); }
 

@@ -41,6 +41,15 @@ size_t utf8_sequence_length(const std::string& s, size_t i) {
 
 }  // namespace
 
+size_t first_invalid_utf8(const std::string& s) {
+  for (size_t i = 0; i < s.size();) {
+    const size_t n = utf8_sequence_length(s, i);
+    if (n == 0) return i;
+    i += n;
+  }
+  return std::string::npos;
+}
+
 std::string read_text_file_bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(Location{path.string()}, std::string("cannot open file: ") + std::strerror(errno));

@@ -7,6 +7,9 @@ namespace uicfit::io {
 // Reads a whole text file. Rejects (with file and line) a file that cannot be opened, holds a
 // NUL byte (binary) or is not valid UTF-8, so that no parser ever sees such bytes.
 std::string read_text_file(const std::filesystem::path& path);
+// Offset of the first byte that is not part of a valid UTF-8 sequence, npos when all are.
+size_t first_invalid_utf8(const std::string& s);
+
 // The file's bytes as they are (for readers that decode dialects themselves, io/dialect.hpp).
 std::string read_text_file_bytes(const std::filesystem::path& path);
 

@@ -1,7 +1,8 @@
 #include "io/units.hpp"
 
 #include <array>
-#include <cctype>
+
+#include "common/strings.hpp"
 
 namespace uicfit::io {
 
@@ -22,23 +23,11 @@ constexpr std::array<UnitDef, 2> kForce{{{"N", 1.0, kNewtons}, {"kN", 1e3, kKilo
 
 // Strips blanks and one pair of brackets: "[mm]", "(mm)", "{mm}", " mm ".
 std::string_view strip(std::string_view t) {
-  auto trim = [](std::string_view s) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-    return s;
-  };
-  t = trim(t);
+  t = trim_view(t);
   if (t.size() >= 2 && ((t.front() == '[' && t.back() == ']') || (t.front() == '(' && t.back() == ')') ||
                         (t.front() == '{' && t.back() == '}')))
-    t = trim(t.substr(1, t.size() - 2));
+    t = trim_view(t.substr(1, t.size() - 2));
   return t;
-}
-
-std::string lower_ascii(std::string_view s) {
-  std::string o(s);
-  for (char& c : o)
-    if (static_cast<unsigned char>(c) < 0x80) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return o;
 }
 
 }  // namespace
