@@ -6,6 +6,7 @@
 #include "common/error.hpp"
 #include "fit/batch.hpp"
 #include "fit/fit.hpp"
+#include "fit/load_law.hpp"
 #include "fit/result_json.hpp"
 
 namespace uicfit::cli {
@@ -14,7 +15,7 @@ namespace {
 struct FitCli {
   std::vector<std::string> paths, fix, bound, start;
   std::string out = "fits", zero_shift = "fit", loss = "none", name, intervals = "wald";
-  bool joint = false, no_drift = false, quiet = false;
+  bool joint = false, no_drift = false, quiet = false, load_law = false, free_exponents = false;
   int threads = 0, starts = 8, max_iterations = 200;
 };
 
@@ -60,6 +61,19 @@ int run_fit(const FitCli& c) {
       for (const auto& w : r.warnings) std::cout << "    warning: " << w << "\n";
     if (!r.converged) rc = kExitFailed;
   };
+  if (c.load_law) {
+    if (c.name.empty()) throw Error("--load-law needs --name NAME for the output file");
+    if (rc != kExitOk) return rc;  // a law needs every record
+    fit::LawOptions lo;
+    lo.fit = o;
+    lo.free_exponents = c.free_exponents;
+    std::cerr << "fitting the load law of " << ms.size() << " records as " << c.name << " (each record's own fit first) ...\n";
+    fit::LoadLawResult L = fit::fit_load_law(ms, lo);
+    L.name = c.name;
+    fit::write_load_law(L, c.out);
+    std::cout << fit::load_law_summary(L);
+    return L.converged ? kExitOk : kExitFailed;
+  }
   if (c.joint) {
     if (c.name.empty()) throw Error("--joint needs --name NAME for the output file");
     o.name = c.name;
@@ -98,7 +112,13 @@ void add_fit(CLI::App& app, Action& run) {
   sub->add_option("paths", c->paths, "recordings (CSV or TOML sidecar)")->required();
   sub->add_option("--out", c->out, "output folder [default: fits]");
   sub->add_flag("--joint", c->joint, "fit all tests together: shared k, k1, T0, c; per-test x0, offset, release");
-  sub->add_option("--name", c->name, "output name of a joint fit");
+  sub->add_option("--name", c->name, "output name of a joint fit or a load law");
+  sub->add_flag("--load-law", c->load_law,
+                "fit the link's load law to records of one link at two or more vertical loads N (each record's\n"
+                "vertical_load, else its rig mass x g): p = p_ref (N / N_ref)^alpha for k, k1, T0, c, alpha = 1 for\n"
+                "k and T0 (pendulum and Coulomb laws), free for k1 and c; a likelihood-ratio test against each\n"
+                "record's own fit; writes DIR/NAME.json (kind load-law) with mu and the pendulum length");
+  sub->add_flag("--free-exponents", c->free_exponents, "with --load-law: free the exponents of k and T0 too");
   sub->add_option("--zero-shift", c->zero_shift,
                   "sensor zero: fit (nuisance offset, default) | final-mean (offset = mean of the final\n"
                   "oscillation) | none (data already in element coordinates)")

@@ -313,6 +313,38 @@ struct AbandonDominated final : ceres::IterationCallback {
 }  // namespace
 
 // (declared in fit/problem.hpp)
+void configure_nuisances(ceres::Problem& pb, const Block& B, double* nuis) {
+  std::vector<int> cn;
+  for (size_t j = 0; j < B.nuis_fixed.size(); ++j) {
+    if (B.nuis_fixed[j]) cn.push_back(static_cast<int>(j));
+    else {
+      if (std::isfinite(B.nuis_bounds[j].first)) pb.SetParameterLowerBound(nuis, static_cast<int>(j), B.nuis_bounds[j].first / B.nuis_scale[j]);
+      if (std::isfinite(B.nuis_bounds[j].second)) pb.SetParameterUpperBound(nuis, static_cast<int>(j), B.nuis_bounds[j].second / B.nuis_scale[j]);
+    }
+  }
+  if (!cn.empty()) pb.SetManifold(nuis, new ceres::SubsetManifold(static_cast<int>(B.nuis_fixed.size()), cn));
+}
+
+ceres::Solver::Options solver_options(const FitOptions& opt) {
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = opt.max_iterations;
+  so.function_tolerance = 1e-12;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-12;
+  // No projected line search after each trust-region step: with bounds Ceres runs one by default,
+  // and its first trial (the full step, which Armijo accepts here) evaluates residuals and
+  // Jacobian once more than the step itself needs: half of every fit's Jacobians (issue #17).
+  // The bounds still hold (Ceres projects every step onto them); on the bundled records the
+  // estimates are the same to 4e-6 standard errors, most to the bit.
+  so.max_num_line_search_step_size_iterations = 0;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  return so;
+}
+
 RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, std::shared_future<double> reference) {
   ceres::Problem::Options po;
   ceres::Problem pb(po);
@@ -335,37 +367,8 @@ RunOutput solve_from(const Problem& P, RunOutput out, const FitOptions& opt, std
   } else if (!const_phys.empty()) {
     pb.SetManifold(out.theta.data(), new ceres::SubsetManifold(4, const_phys));
   }
-  for (size_t b = 0; b < P.blocks.size(); ++b) {
-    const Block& B = P.blocks[b];
-    std::vector<int> cn;
-    for (size_t j = 0; j < B.nuis_fixed.size(); ++j) {
-      if (B.nuis_fixed[j]) cn.push_back(static_cast<int>(j));
-      else {
-        if (std::isfinite(B.nuis_bounds[j].first))
-          pb.SetParameterLowerBound(out.nuis[b].data(), static_cast<int>(j), B.nuis_bounds[j].first / B.nuis_scale[j]);
-        if (std::isfinite(B.nuis_bounds[j].second))
-          pb.SetParameterUpperBound(out.nuis[b].data(), static_cast<int>(j), B.nuis_bounds[j].second / B.nuis_scale[j]);
-      }
-    }
-    if (!cn.empty())
-      pb.SetManifold(out.nuis[b].data(), new ceres::SubsetManifold(static_cast<int>(B.nuis_fixed.size()), cn));
-  }
-  ceres::Solver::Options so;
-  so.minimizer_type = ceres::TRUST_REGION;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = opt.max_iterations;
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
-  // No projected line search after each trust-region step: with bounds Ceres runs one by default,
-  // and its first trial (the full step, which Armijo accepts here) evaluates residuals and
-  // Jacobian once more than the step itself needs: half of every fit's Jacobians (issue #17).
-  // The bounds still hold (Ceres projects every step onto them); on the bundled records the
-  // estimates are the same to 4e-6 standard errors, most to the bit.
-  so.max_num_line_search_step_size_iterations = 0;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
+  for (size_t b = 0; b < P.blocks.size(); ++b) configure_nuisances(pb, P.blocks[b], out.nuis[b].data());
+  ceres::Solver::Options so = solver_options(opt);
   AbandonDominated dominated(reference);
   if (reference.valid()) so.callbacks.push_back(&dominated);
   ceres::Solver::Summary sum;
@@ -586,63 +589,6 @@ RunOutput robust_refit(const Problem& base, RunOutput run, const FitOptions& opt
 // result is reported as not converged.
 constexpr double kFarAboveNoise = 2.0;
 
-struct Setup {
-  Problem P;
-  std::array<double, 4> start{};  // SI
-};
-
-// The problem: validation, one block per test, the joint physics start, scales and bounds.
-Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt) {
-  if (tests.empty()) throw Error("no tests to fit");
-  for (const auto& t : tests) {
-    if (t.direction != tests[0].direction)
-      throw Error("cannot fit '" + t.name + "' (" + to_string(t.direction) + ") jointly with '" + tests[0].name +
-                  "' (" + to_string(tests[0].direction) + "): tests of different direction do not share parameters");
-    if (t.kind != tests[0].kind)
-      throw Error("cannot fit '" + t.name + "' (" + to_string(t.kind) + ") jointly with '" + tests[0].name + "' (" +
-                  to_string(tests[0].kind) + "): join tests of one kind");
-  }
-  validate_loss(opt.loss);
-  if (opt.profile && opt.loss != "none")
-    throw Error("--intervals profile is the plain least-squares likelihood's; with --loss " + opt.loss +
-                " use the Wald intervals (Huber's sandwich covariance)");
-  Setup S;
-  Problem& P = S.P;
-  std::array<double, 4>& start = S.start;
-  std::vector<std::array<double, 4>> starts_per_test;
-  for (const auto& m : tests) {
-    std::array<double, 4> s{};
-    P.blocks.push_back(make_block(m, opt, s));
-    starts_per_test.push_back(s);
-  }
-  // Joint start: the geometric mean over tests (the same physics).
-  for (int i = 0; i < 4; ++i) {
-    double lg = 0;
-    for (const auto& s : starts_per_test) lg += std::log(std::max(s[i], 1e-12));
-    start[i] = std::exp(lg / static_cast<double>(starts_per_test.size()));
-  }
-  for (int i = 0; i < 4; ++i) {
-    const std::string n = kLinkNames[i];
-    if (opt.start.count(n)) start[i] = opt.start.at(n);
-    if (opt.fix.count(n)) start[i] = opt.fix.at(n), P.fixed[i] = true;
-  }
-  // Scales and bounds (SI): k, k1, T0 > 0; c >= 0.
-  double K_ref = start[0] + start[1];
-  double m_ref = P.blocks[0].mass;
-  for (int i = 0; i < 4; ++i) P.scale[i] = std::max(std::abs(start[i]), i == 3 ? 0.02 * 2 * std::sqrt(K_ref * m_ref) : 1e-6);
-  for (int i = 0; i < 4; ++i) {
-    P.bounds[i] = {i == 3 ? 0.0 : 1e-4 * P.scale[i], std::numeric_limits<double>::infinity()};
-    const std::string n = kLinkNames[i];
-    if (opt.bounds.count(n)) {
-      const Bound& b = opt.bounds.at(n);
-      if (b.lo) P.bounds[i].first = std::max(P.bounds[i].first, *b.lo);
-      if (b.hi) P.bounds[i].second = *b.hi;
-      start[i] = std::clamp(start[i], P.bounds[i].first, std::isfinite(P.bounds[i].second) ? P.bounds[i].second : start[i]);
-    }
-  }
-  if (P.fixed[3] && start[3] == 0) P.scale[3] = 1.0;
-  return S;
-}
 
 // Multi-start on all cores; each start is deterministic, so the result does not depend on
 // the thread count (ties go to the lower start index). With `physics_first`, design[0] (the
@@ -870,6 +816,59 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
 
 
 }  // namespace
+
+// (declared in fit/problem.hpp)
+Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt) {
+  if (tests.empty()) throw Error("no tests to fit");
+  for (const auto& t : tests) {
+    if (t.direction != tests[0].direction)
+      throw Error("cannot fit '" + t.name + "' (" + to_string(t.direction) + ") jointly with '" + tests[0].name +
+                  "' (" + to_string(tests[0].direction) + "): tests of different direction do not share parameters");
+    if (t.kind != tests[0].kind)
+      throw Error("cannot fit '" + t.name + "' (" + to_string(t.kind) + ") jointly with '" + tests[0].name + "' (" +
+                  to_string(tests[0].kind) + "): join tests of one kind");
+  }
+  validate_loss(opt.loss);
+  if (opt.profile && opt.loss != "none")
+    throw Error("--intervals profile is the plain least-squares likelihood's; with --loss " + opt.loss +
+                " use the Wald intervals (Huber's sandwich covariance)");
+  Setup S;
+  Problem& P = S.P;
+  std::array<double, 4>& start = S.start;
+  std::vector<std::array<double, 4>> starts_per_test;
+  for (const auto& m : tests) {
+    std::array<double, 4> s{};
+    P.blocks.push_back(make_block(m, opt, s));
+    starts_per_test.push_back(s);
+  }
+  // Joint start: the geometric mean over tests (the same physics).
+  for (int i = 0; i < 4; ++i) {
+    double lg = 0;
+    for (const auto& s : starts_per_test) lg += std::log(std::max(s[i], 1e-12));
+    start[i] = std::exp(lg / static_cast<double>(starts_per_test.size()));
+  }
+  for (int i = 0; i < 4; ++i) {
+    const std::string n = kLinkNames[i];
+    if (opt.start.count(n)) start[i] = opt.start.at(n);
+    if (opt.fix.count(n)) start[i] = opt.fix.at(n), P.fixed[i] = true;
+  }
+  // Scales and bounds (SI): k, k1, T0 > 0; c >= 0.
+  double K_ref = start[0] + start[1];
+  double m_ref = P.blocks[0].mass;
+  for (int i = 0; i < 4; ++i) P.scale[i] = std::max(std::abs(start[i]), i == 3 ? 0.02 * 2 * std::sqrt(K_ref * m_ref) : 1e-6);
+  for (int i = 0; i < 4; ++i) {
+    P.bounds[i] = {i == 3 ? 0.0 : 1e-4 * P.scale[i], std::numeric_limits<double>::infinity()};
+    const std::string n = kLinkNames[i];
+    if (opt.bounds.count(n)) {
+      const Bound& b = opt.bounds.at(n);
+      if (b.lo) P.bounds[i].first = std::max(P.bounds[i].first, *b.lo);
+      if (b.hi) P.bounds[i].second = *b.hi;
+      start[i] = std::clamp(start[i], P.bounds[i].first, std::isfinite(P.bounds[i].second) ? P.bounds[i].second : start[i]);
+    }
+  }
+  if (P.fixed[3] && start[3] == 0) P.scale[3] = 1.0;
+  return S;
+}
 
 FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt) {
   const auto t_begin = std::chrono::steady_clock::now();

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include <ceres/ceres.h>
+
 #include "fit/fit.hpp"
 #include "fit/noise.hpp"
 
@@ -50,6 +52,19 @@ struct RunOutput {
   std::vector<std::vector<double>> nuis;  // scaled
   StartOutcome outcome;
 };
+
+// The problem of a fit of `tests` (one kind, one direction): validation, one block per test,
+// the joint physics start (SI), scales and bounds. Defined in fit.cpp.
+struct Setup {
+  Problem P;
+  std::array<double, 4> start{};  // SI
+};
+Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt);
+
+// A block's nuisance parameters in a Ceres problem: bounds, and the fixed ones held (SubsetManifold).
+void configure_nuisances(ceres::Problem& pb, const Block& B, double* nuis);
+// The fit's Levenberg-Marquardt settings (tolerances, no line search, silent).
+ceres::Solver::Options solver_options(const FitOptions& opt);
 
 // Levenberg-Marquardt from `out`'s scaled values (the physics start, or the neighbouring point of
 // a profile), with P's fixed parameters held; abandoned (not converged) when dominated by the

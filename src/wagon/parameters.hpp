@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "common/constants.hpp"
 #include "friction/uic_link.hpp"
 #include "io/param_file.hpp"
 
@@ -112,7 +113,7 @@ struct WagonParams {
   double gap_lat, gap_long, k_stop, c_stop;
   double gauge, flange_back, rail_cant, r0, mu_wr, E, nu, table_y_max, table_step;
   std::string creep_law, normal_contact;
-  static constexpr double g = 9.81;  // m/s^2
+  static constexpr double g = kGravity;  // m/s^2
 };
 
 class Parameters {
