@@ -35,7 +35,10 @@ namespace {
 
 // HDF5 prints its error stack to stderr by default; uicfit turns the exceptions into its own
 // messages instead.
-void quiet_hdf5() { H5::Exception::dontPrint(); }
+void quiet_hdf5() {
+  H5::Exception::dontPrint();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 std::string string_attribute(const H5::DataSet& ds) {
   for (const char* key : {"unit", "units", "Unit", "Units", "UNIT"}) {
@@ -122,7 +125,35 @@ struct VarFree {
 using MatFile = std::unique_ptr<mat_t, MatClose>;
 using MatVar = std::unique_ptr<matvar_t, VarFree>;
 
+// matio trusts a v5 file's element tags: a damaged tag that claims gigabytes is allocated before
+// anything is read (found by fuzzing). The top-level elements are walked first: each must fit in
+// what is left of the file. (v7.3 files are HDF5, which checks its own sizes.)
+void check_mat5_elements(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  if (bytes.size() < 128 || bytes.compare(0, 10, "MATLAB 7.3") == 0) return;
+  const bool swap = bytes[126] == 'M' && bytes[127] == 'I';
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, bytes.data() + at, 4);
+    return swap ? __builtin_bswap32(v) : v;
+  };
+  for (size_t at = 128; at + 8 <= bytes.size();) {
+    const uint32_t type = u32(at), n = u32(at + 4);
+    if (type >> 16) {  // a small data element: its 4 bytes of data sit in the tag
+      at += 8;
+      continue;
+    }
+    if (n > bytes.size() - at - 8)
+      throw Error(Location{file.string()}, "MAT-file damaged or truncated: the element at byte " + std::to_string(at) + " claims " +
+                                               std::to_string(n) + " bytes, " + std::to_string(bytes.size() - at - 8) + " are left");
+    at += 8 + n + (type == 15 ? 0 : (8 - n % 8) % 8);  // uncompressed elements are padded to 8 bytes
+  }
+}
+
 MatFile open_mat(const fs::path& file) {
+  quiet_hdf5();  // v7.3 files go through HDF5's C library
+  check_mat5_elements(file);
   MatFile m(Mat_Open(file.string().c_str(), MAT_ACC_RDONLY));
   if (!m) throw Error(Location{file.string()}, "matio cannot open the file: expected a MATLAB v5 or v7.3 MAT-file");
   return m;

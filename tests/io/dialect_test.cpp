@@ -10,6 +10,7 @@
 
 #include "common/error.hpp"
 #include "fit/fit.hpp"
+#include "io/binary_data.hpp"
 #include "io/dialect.hpp"
 #include "io/measurement.hpp"
 #include "io/sidecar.hpp"
@@ -301,6 +302,17 @@ TEST(LabFiles, Latin1WithoutItsDeclarationNamesTheEncodingKey) {
   const std::string e = expect_read_error(csv, toml);
   EXPECT_NE(e.find("r.csv:1"), std::string::npos) << e;
   EXPECT_NE(e.find("[format] encoding = \"latin-1\""), std::string::npos) << e;
+}
+
+TEST(LabFiles, ADamagedMatFileIsRefusedBeforeMatioAllocatesWhatItClaims) {
+  const fs::path f = test::source_dir() / "tests/data/io/mat5-claims-2gb.mat";
+  ASSERT_EQ(io::binary_kind(f), io::BinaryKind::mat);
+  try {
+    io::list_channels(f, io::BinaryKind::mat);
+    ADD_FAILURE() << "a damaged MAT-file was listed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("MAT-file damaged or truncated: the element at byte 128 claims"), std::string::npos) << e.what();
+  }
 }
 
 // ---------------------------------------------------------------- pieces
