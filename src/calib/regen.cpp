@@ -3,9 +3,12 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <tuple>
 
 #include "common/clock.hpp"
+#include "common/constants.hpp"
 #include "common/error.hpp"
+#include "fit/load_law.hpp"
 #include "fit/result_read.hpp"
 #include "io/text_file.hpp"
 #include "uicfit/version.hpp"
@@ -22,16 +25,85 @@ std::string num(double v) {
 }
 }  // namespace
 
-RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, bool allow_weak, bool allow_implausible) {
+namespace {
+
+// The set's static box load: a quarter of body and freight, times g.
+double box_load(const io::ParamFile& f, const io::ParamSchema& schema) {
+  return (f.get_or_default(schema, "carbody", "mass") + f.get_or_default(schema, "freight", "mass")) / 4 * kGravity;
+}
+
+void set_freight(RegenResult& R, const io::ParamSchema& schema, double mass, const std::string& why) {
+  const double old = R.file.get_or_default(schema, "freight", "mass");
+  R.file.set("freight", "mass", mass);
+  R.file.sources["freight.mass"] = why;
+  R.changes.push_back({"freight.mass", old, mass, "kg"});
+}
+
+// A load law's link at the set's static box load.
+void apply_law(RegenResult& R, const io::ParamSchema& schema, const FitInput& in, const RegenOptions& opt, std::string& fits_meta) {
+  const fit::LoadLawResult L = fit::read_load_law(in.path);
+  const std::string where = in.path.string();
+  if (in.slot && *in.slot != L.direction) throw Error(Location{where}, "load law is " + L.direction + " but was given for the " + *in.slot + " slot");
+  if (!L.converged) throw Error(Location{where}, "the load law is not usable (" + L.termination + "): not used");
+  const std::string slot = "suspension." + L.direction;
+  const double N = box_load(R.file, schema);
+  double lo = INFINITY, hi = 0;
+  for (const auto& r : L.records) lo = std::min(lo, r.load), hi = std::max(hi, r.load);
+  if (N < 0.9 * lo || N > 1.1 * hi)
+    R.notes.push_back(where + ": extrapolated: the set's static box load " + num(N) + " N is " +
+                      (N < lo ? num(100 * (1 - N / lo)) + " % below the lowest" : num(100 * (N / hi - 1)) + " % above the highest") +
+                      " load the law was fitted to (" + num(lo) + " to " + num(hi) + " N)");
+  const std::string sha = io::sha256_file(in.path);
+  std::string records;
+  for (const auto& r : L.records) records += " " + r.csv + " (" + num(r.load) + " N, sha256 " + r.csv_sha256.substr(0, 16) + ")";
+  for (int j = 0; j < 4; ++j) {
+    const auto& p = L.params[j];
+    const fit::LawValue v = fit::law_value(L, j, N);
+    const std::string key = slot + "." + p.name;
+    const double old = R.file.get_or_default(schema, slot, p.name);
+    R.file.set(slot, p.name, v.value);
+    R.file.sources[key] = "load law " + where + " (sha256 " + sha.substr(0, 16) + ") at the static box load " + num(N) + " N: " + p.name +
+                          " = " + num(v.value) + " " + p.unit + " +/- " + num(v.se) + " (1 sigma, the law's covariance); law " + num(p.ref) +
+                          " " + p.unit + " (N / " + num(L.N_ref) + " N)^" + num(p.exponent) + (p.exponent_fixed ? " (exponent fixed)" : "") +
+                          "; records:" + records;
+    R.changes.push_back({key, old, v.value, p.unit});
+  }
+  if (opt.load_dependent) {
+    if (!L.mu || !L.pendulum_length)
+      throw Error(Location{where}, "--load-dependent: the law's exponents of k and T0 are free, but the running wagon's load-dependent link "
+                                   "is k = N / l and T0 = mu N (exponent 1): fit the law without --free-exponents, or write the set at one load");
+    R.file.choices[slot]["load_dependent"] = "yes";
+    for (auto [name, value, se, unit] : {std::tuple{"mu", *L.mu, *L.mu_se, "-"}, std::tuple{"pendulum_length", *L.pendulum_length, *L.pendulum_length_se, "m"}}) {
+      const double old = R.file.get_or_default(schema, slot, name);
+      R.file.set(slot, name, value);
+      R.file.sources[slot + "." + name] = std::string("load law ") + where + ": " + name + " = " + num(value) + " " + unit + " +/- " + num(se);
+      R.changes.push_back({slot + "." + name, old, value, unit});
+    }
+    R.file.sources[slot + ".load_dependent"] = "load law " + where + ": k = N / pendulum_length and T0 = mu N from the dynamic box load";
+    R.notes.push_back(slot + ": load_dependent = yes: k and T0 follow the dynamic box load; k1 and c stay at their values at the static load");
+  }
+  fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + sha + " (load law, likelihood-ratio p = " + num(L.p_value) + ")";
+}
+
+}  // namespace
+
+RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, const RegenOptions& opt) {
   const auto schema = wagon::wagon_schema();
   RegenResult R;
   R.file = io::read_param_file(base, schema);
-  const auto P = wagon::Parameters::from(R.file);
-  const auto& v = P.values();
-  const double quarter = (v.body_mass + v.freight_mass) / 4;
+  if (opt.freight_mass) {
+    if (!(*opt.freight_mass >= 0)) throw Error("--freight-mass must be >= 0 kg");
+    set_freight(R, schema, *opt.freight_mass, "regen --freight-mass " + num(*opt.freight_mass) + " kg");
+  }
   std::set<std::string> used;
   std::string fits_meta;
   for (const auto& in : fits) {
+    if (fit::is_load_law_file(in.path)) {
+      const std::string d = fit::read_load_law(in.path).direction;
+      if (!used.insert("suspension." + d).second) throw Error(Location{in.path.string()}, "a second fit for [suspension." + d + "]");
+      apply_law(R, schema, in, opt, fits_meta);
+      continue;
+    }
     const fit::FitResult f = fit::read_fit(in.path);
     const std::string where = in.path.string();
     if (in.slot && *in.slot != f.direction)
@@ -43,20 +115,35 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     if (!f.implausible.empty()) {
       std::string why;
       for (const auto& p : f.implausible) why += "\n  " + p;
-      if (!allow_implausible)
+      if (!opt.allow_implausible)
         throw Error(Location{where}, "the fit is implausible as a freight-wagon link test (a unit or mass slip?): not used" + why +
                                          "\n(correct the recording's sidecar and fit again; --allow-implausible takes it all the same)");
       if (!f.optimizer_converged) throw Error(Location{where}, "the fit did not converge: not used");
       R.notes.push_back(where + ": taken although implausible (--allow-implausible):" + why);
     }
-    for (double m : f.masses)
-      if (std::abs(m - quarter) > 0.05 * quarter)
-        throw Error(Location{where}, "load state mismatch: the fit's rig mass " + num(m) + " kg is not a quarter of the base set's "
-                                     "body and freight (" + num(quarter) + " kg, " + base.string() + ")");
-    if (!f.converged && !(allow_implausible && !f.implausible.empty()))
+    for (double N_rec : f.loads) {
+      const double N = box_load(R.file, schema);
+      if (std::abs(N_rec - N) <= kLoadStateTolerance * N) continue;
+      if (opt.at_record_load && !opt.freight_mass) {
+        const double freight = 4 * N_rec / kGravity - R.file.get_or_default(schema, "carbody", "mass");
+        if (freight < 0)
+          throw Error(Location{where}, "--at-record-load: the record's load " + num(N_rec) + " N is below the empty body's box load (" +
+                                           num(R.file.get_or_default(schema, "carbody", "mass") / 4 * kGravity) + " N)");
+        set_freight(R, schema, freight, "regen --at-record-load: the freight that puts the static box load at the load of " + where + " (" +
+                                            num(N_rec) + " N)");
+        R.notes.push_back("freight set to " + num(freight) + " kg so that the static box load is the record's " + num(N_rec) + " N");
+        continue;
+      }
+      throw Error(Location{where}, "load state mismatch: the fit's record was tested at a vertical load of " + num(N_rec) +
+                                       " N, the set's static box load is " + num(N) + " N (a quarter of body and freight, times g, " +
+                                       base.string() + "), more than " + num(100 * kLoadStateTolerance) +
+                                       " % apart. Either fit a load law to records at several loads ('uicfit fit --load-law', then "
+                                       "'regen --fit LAW.json'), or write the set at the record's load (--at-record-load)");
+    }
+    if (!f.converged && !(opt.allow_implausible && !f.implausible.empty()))
       throw Error(Location{where}, "the fit did not converge (" + f.termination + "): not used");
     for (const auto& p : f.params)
-      if (!p.identifiable && !p.fixed && !allow_weak)
+      if (!p.identifiable && !p.fixed && !opt.allow_weak)
         throw Error(Location{where}, "parameter " + p.name + " is not identifiable from this fit: not used (--allow-weak "
                                      "keeps the base value for it and takes the others)");
     if (f.model_mismatch) R.notes.push_back(where + ": the fit carries a model-mismatch warning; its values are approximate");

@@ -21,7 +21,8 @@ namespace {
 struct RegenOptions {
   std::string base, out, report_dir;
   std::vector<std::string> fits;
-  bool allow_weak = false, allow_implausible = false;
+  bool allow_weak = false, allow_implausible = false, load_dependent = false, at_record_load = false;
+  double freight_mass = -1;  // kg; negative: the base set's
 };
 struct VerifyCli {
   std::string params, report_dir, base;
@@ -61,7 +62,11 @@ int run_regen(const RegenOptions& o) {
   }
   if (std::filesystem::exists(o.out) && std::filesystem::equivalent(o.out, o.base))
     throw Error("--out is the base file: the base is never modified, write elsewhere");
-  const auto r = calib::regenerate(o.base, in, o.allow_weak, o.allow_implausible);
+  calib::RegenOptions ro;
+  ro.allow_weak = o.allow_weak, ro.allow_implausible = o.allow_implausible;
+  ro.load_dependent = o.load_dependent, ro.at_record_load = o.at_record_load;
+  if (o.freight_mass >= 0) ro.freight_mass = o.freight_mass;
+  const auto r = calib::regenerate(o.base, in, ro);
   io::write_param_file(o.out, r.file, wagon::wagon_schema());
   std::cout << "regenerated " << o.out << " from " << o.base << ":\n" << calib::format_changes(r);
   if (!o.report_dir.empty()) {
@@ -123,6 +128,14 @@ void add_calib(CLI::App& app, Action& run) {
   rg->add_option("--out", r->out, "regenerated parameter set (TOML)")->required();
   rg->add_option("--report", r->report_dir, "write a page with the changes and the file under this reports folder");
   rg->add_flag("--allow-weak", r->allow_weak, "take a fit with non-identifiable parameters; those keep their base values");
+  rg->add_option("--freight-mass", r->freight_mass,
+                 "freight [kg] of the new set (a load law gives the link at its static box load); default: the base set's");
+  rg->add_flag("--load-dependent", r->load_dependent,
+               "with a load law: load_dependent = yes with its mu and pendulum length, so that the running wagon's k and T0\n"
+               "follow the dynamic box load");
+  rg->add_flag("--at-record-load", r->at_record_load,
+               "a fit of one load that is not the base set's: adjust the set's freight so that its static box load is the\n"
+               "record's vertical load (said in the set's sources)");
   rg->add_flag("--allow-implausible", r->allow_implausible,
                "take a fit outside the plausibility ranges of a freight-wagon link (normally a unit or mass slip); said in the notes");
   rg->callback([r, &run] { run = [r] { return run_regen(*r); }; });

@@ -5,7 +5,9 @@
 #include "common/error.hpp"
 #include "fit/model_eval.hpp"
 #include "fit/result_read.hpp"
+#include "fit/load_law.hpp"
 #include "report/fit_report.hpp"
+#include "report/law_report.hpp"
 
 namespace uicfit::cli {
 
@@ -56,7 +58,8 @@ int run_report(const ReportOptions& o) {
   for (size_t i = 0; i < o.fits.size(); ++i) {
     std::cerr << "[" << i + 1 << "/" << o.fits.size() << "] report " << o.fits[i] << "\n";
     try {
-      const auto page = report::write_fit_report(fit::read_fit(o.fits[i]), o.fits[i], o.out);
+      const auto page = fit::is_load_law_file(o.fits[i]) ? report::write_law_report(fit::read_load_law(o.fits[i]), o.fits[i], o.out)
+                                                         : report::write_fit_report(fit::read_fit(o.fits[i]), o.fits[i], o.out);
       std::cout << page.string() << "\n";
     } catch (const Error& e) {
       std::cerr << "uicfit: error: " << e.what() << "\n";

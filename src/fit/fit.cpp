@@ -15,6 +15,7 @@
 #include "common/param_spec.hpp"
 #include "fit/costs.hpp"
 #include "fit/forced_input.hpp"
+#include "fit/load_law.hpp"
 #include "fit/plausibility.hpp"
 #include "fit/problem.hpp"
 #include "fit/signal.hpp"
@@ -924,6 +925,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
       R.termination += "; the record has outlier bursts (see the warnings): --loss huber:3 may reach it";
     R.warnings.insert(R.warnings.begin(), std::string("not converged: ") + b);
   }
+  for (const auto& m : tests) R.loads.push_back(record_load(m));
   check_plausibility(R, tests);
   if (opt.profile) {
     profile_intervals(S.P, runs[best], opt, R);

@@ -118,6 +118,7 @@ struct FitResult {
   std::vector<Source> sources;
   std::string zero_shift, loss;
   std::vector<double> masses;  // kg, per test
+  std::vector<double> loads;   // N, per test: the vertical load it was tested at (vertical_load, else mass x g)
   bool model_mismatch = false;
   // Physical plausibility (fit/plausibility.hpp): what is outside the declared ranges or
   // disagrees with the record's force channel, with the slip it most likely is. Non-empty:

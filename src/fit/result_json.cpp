@@ -26,6 +26,7 @@ nlohmann::json to_json(const FitResult& r) {
   j["kind"] = r.kind;
   j["direction"] = r.direction;
   j["masses"] = r.masses;
+  j["vertical_loads_n"] = r.loads;
   json params = json::object();
   for (const auto& p : r.params) {
     json e = {{"value", p.value}, {"unit", p.unit}, {"fixed", p.fixed}, {"identifiable", p.identifiable},

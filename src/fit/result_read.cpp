@@ -4,6 +4,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "common/constants.hpp"
 #include "common/error.hpp"
 #include "io/text_file.hpp"
 
@@ -51,6 +52,11 @@ FitResult read_fit(const std::filesystem::path& path) {
     r.kind = need(j, "kind", file, "").get<std::string>();
     r.direction = need(j, "direction", file, "").get<std::string>();
     r.masses = need(j, "masses", file, "").get<std::vector<double>>();
+    r.loads = j.value("vertical_loads_n", std::vector<double>{});
+    if (r.loads.size() != r.masses.size()) {  // a fit written before the loads were recorded
+      r.loads.clear();
+      for (double mass : r.masses) r.loads.push_back(mass * kGravity);
+    }
     const json& P = need(j, "parameters", file, "");
     for (const char* n : {"k", "k1", "T0", "c"}) {
       const json& e = need(P, n, file, "parameters.");

@@ -10,10 +10,12 @@
 #include <numeric>
 #include <thread>
 
+#include "common/constants.hpp"
 #include "common/error.hpp"
 #include "common/mvn.hpp"
 #include "common/param_spec.hpp"
 #include "contact/table.hpp"
+#include "fit/load_law.hpp"
 #include "fit/model_eval.hpp"
 #include "fit/result_read.hpp"
 #include "io/text_file.hpp"
@@ -56,6 +58,48 @@ Input fit_input(const io::TomlDoc& doc, const toml::table& t, const std::string&
   }
   in.factor = covariance_factor(C);
   return in;
+}
+
+Input law_input(const io::TomlDoc& doc, const toml::table& t, const std::string& where, const fs::path& dir) {
+  Input in;
+  in.kind = Input::law;
+  fs::path p = doc.string(t, where, "load_law");
+  if (p.is_relative()) p = (dir / p).lexically_normal();
+  in.source = p.string();
+  const fit::LoadLawResult L = fit::read_load_law(p);
+  if (!L.converged) throw Error(doc.where(t.get("load_law"), where + ".load_law"), "the load law " + p.string() + " is not usable: " + L.termination);
+  in.slot = "suspension." + L.direction;
+  in.N_ref = L.N_ref;
+  std::vector<int> free;
+  for (int j = 0; j < 4; ++j) {
+    free.push_back(j);
+    in.names.push_back(in.slot + "." + L.params[j].name + "_ref");
+    in.mean.push_back(std::log(L.params[j].ref));
+    in.bounds.push_back({-INFINITY, INFINITY});
+    in.fixed_exponent[j] = L.params[j].exponent_fixed ? L.params[j].exponent : NAN;
+  }
+  for (int j = 0; j < 4; ++j)
+    if (!L.params[j].exponent_fixed) {
+      free.push_back(4 + j);
+      in.names.push_back(in.slot + "." + L.params[j].name + "_exponent");
+      in.mean.push_back(L.params[j].exponent);
+      in.bounds.push_back({-INFINITY, INFINITY});
+    }
+  in.law_index = free;
+  Eigen::MatrixXd C(free.size(), free.size());
+  for (size_t a = 0; a < free.size(); ++a)
+    for (size_t b = 0; b < free.size(); ++b) C(static_cast<long>(a), static_cast<long>(b)) = L.cov[free[a]][free[b]];
+  in.factor = covariance_factor(C);
+  return in;
+}
+
+// The link of a drawn law at the sample's static box load: p_j = exp(log p_ref + alpha ln(N / N_ref)).
+void apply_law(const Input& in, const double* x, io::ParamFile& file, const io::ParamSchema& schema) {
+  std::array<double, 8> beta{};
+  for (int j = 0; j < 4; ++j) beta[4 + j] = in.fixed_exponent[j];
+  for (size_t a = 0; a < in.law_index.size(); ++a) beta[in.law_index[a]] = in.law_index[a] < 4 ? std::log(x[a]) : x[a];
+  const double N = (file.get_or_default(schema, "carbody", "mass") + file.get_or_default(schema, "freight", "mass")) / 4 * kGravity;
+  for (int j = 0; j < 4; ++j) file.set(in.slot, kLinkNames[j], std::exp(beta[j] + beta[4 + j] * std::log(N / in.N_ref)));
 }
 
 Input declared_input(const io::TomlDoc& doc, const toml::table& t, const std::string& where, const io::ParamSchema& schema) {
@@ -126,6 +170,12 @@ std::string column_label(const std::string& n) {
     return n.find("amplitude") != std::string::npos ? "limit cycle at " + v + " km/h: amplitude [mm]"
                                                    : "limit cycle at " + v + " km/h: frequency [Hz]";
   }
+  if (n.size() > 4 && n.ends_with("_exponent")) return n + " [-]";
+  if (n.size() > 4 && n.ends_with("_ref")) {
+    std::string sec, key;
+    if (const ParamSpec* p = declared(wagon::wagon_schema(), n.substr(0, n.size() - 4), sec, key))
+      return n + " at the law's reference load [" + std::string(p->unit) + "]";
+  }
   // An input "section.key": its declared unit.
   std::string sec, key;
   if (const ParamSpec* p = declared(wagon::wagon_schema(), n, sec, key)) return n + " [" + std::string(p->unit) + "]";
@@ -135,7 +185,7 @@ std::string column_label(const std::string& n) {
 std::vector<std::string> Study::input_names() const {
   std::vector<std::string> n;
   for (const auto& in : inputs) {
-    if (in.kind == Input::fit) n.insert(n.end(), in.names.begin(), in.names.end());
+    if (in.kind == Input::fit || in.kind == Input::law) n.insert(n.end(), in.names.begin(), in.names.end());
     else n.push_back(in.parameter);
   }
   return n;
@@ -189,6 +239,9 @@ Study read_study(const fs::path& path) {
       if (t->contains("fit")) {
         doc.only_keys(*t, where, {"fit", "slot"});
         s.inputs.push_back(fit_input(doc, *t, where, path.parent_path()));
+      } else if (t->contains("load_law")) {
+        doc.only_keys(*t, where, {"load_law"});
+        s.inputs.push_back(law_input(doc, *t, where, path.parent_path()));
       } else {
         doc.only_keys(*t, where, {"parameter", "distribution", "low", "high", "mean", "sd", "values"});
         s.inputs.push_back(declared_input(doc, *t, where, schema));
@@ -211,6 +264,13 @@ std::vector<double> draw_inputs(const Study& s, int i) {
         out.insert(out.end(), v.begin(), v.end());
         break;
       }
+      case Input::law: {  // drawn in log p_ref; the columns carry p_ref in SI
+        auto v = draw_mvn(in.mean, in.factor, in.bounds, rng);
+        for (size_t a = 0; a < v.size(); ++a)
+          if (in.law_index[a] < 4) v[a] = std::exp(v[a]);
+        out.insert(out.end(), v.begin(), v.end());
+        break;
+      }
       case Input::uniform: out.push_back(std::uniform_real_distribution<double>(in.a, in.b)(rng)); break;
       case Input::normal: out.push_back(std::normal_distribution<double>(in.a, in.b)(rng)); break;
       case Input::grid: out.push_back(in.values[static_cast<size_t>(i) % in.values.size()]); break;
@@ -225,12 +285,25 @@ void compute(const Study& s, const std::vector<double>& x, const fs::path& cache
   io::ParamFile file = s.base_file;
   const io::ParamSchema schema = wagon::wagon_schema();
   const auto names = s.input_names();
-  for (size_t j = 0; j < names.size(); ++j) {
-    std::string sec, key;
-    const ParamSpec* spec = declared(schema, names[j], sec, key);
-    validate(*spec, x[j], Location{s.file.string(), std::nullopt, names[j]});
-    file.set(sec, key, x[j]);
+  // Declared inputs first (a freight.mass among them sets the load), then the laws at that load.
+  std::vector<std::pair<const Input*, size_t>> laws;
+  size_t col = 0;
+  for (const auto& in : s.inputs) {
+    const size_t n = in.kind == Input::fit || in.kind == Input::law ? in.names.size() : 1;
+    if (in.kind == Input::law) {
+      laws.push_back({&in, col});
+      col += n;
+      continue;
+    }
+    for (size_t j = col; j < col + n; ++j) {
+      std::string sec, key;
+      const ParamSpec* spec = declared(schema, names[j], sec, key);
+      validate(*spec, x[j], Location{s.file.string(), std::nullopt, names[j]});
+      file.set(sec, key, x[j]);
+    }
+    col += n;
   }
+  for (const auto& [in, c] : laws) apply_law(*in, x.data() + c, file, schema);
   const wagon::Parameters P = wagon::Parameters::from(file);
   const wagon::FreightWagon w(P);
   wagon::RunSettings base =

@@ -8,6 +8,7 @@
 // killed study resumable. The engines (a thread pool here, MPI ranks in the CLI) only hand out
 // sample indices.
 #include <cstdint>
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -25,9 +26,12 @@ namespace uicfit::study {
 
 // One varying input. From a fit: the identified link parameters drawn jointly from the fit's
 // covariance (a multivariate normal truncated to the parameters' declared bounds) into the
-// fit's slot (suspension.<direction>). Else one declared parameter, "section.key".
+// fit's slot (suspension.<direction>). From a load law (fit/load_law.hpp): its references and
+// free exponents drawn jointly from its covariance (in log p_ref and alpha), the link then taken
+// at each sample's static box load (so that a freight.mass input sweeps the payload). Else one
+// declared parameter, "section.key".
 struct Input {
-  enum Kind { fit, uniform, normal, grid } kind = uniform;
+  enum Kind { fit, uniform, normal, grid, law } kind = uniform;
   std::string parameter;                 // section.key (not for fit)
   double a = 0, b = 0;                   // uniform: low, high; normal: mean, sd
   std::vector<double> values;            // grid: sample i takes values[i % n]
@@ -37,6 +41,12 @@ struct Input {
   std::vector<std::vector<double>> factor;
   std::vector<std::pair<double, double>> bounds;
   std::string source;                    // the fit JSON
+  // law: names "<slot>.<p>_ref" [SI] and "<slot>.<p>_exponent" [-] of the drawn ones; the law's
+  // fixed exponents and reference load; the draw is of (log p_ref, free exponents).
+  std::string slot;
+  std::array<double, 4> fixed_exponent{};  // NaN where drawn
+  std::vector<int> law_index;              // per name: 0..3 a reference, 4..7 an exponent
+  double N_ref = 0;
 };
 
 struct Outputs {
