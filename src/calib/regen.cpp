@@ -169,6 +169,9 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
                  num(f.residual_rms / f.noise_sigma) + ", " + std::to_string(f.iterations) + " iterations)";
   }
   R.file.meta["description"] = R.file.meta.count("description") ? R.file.meta["description"] + "; links regenerated from fits" : "links regenerated from fits";
+  if (R.changes.size() && R.changes.front().key == "freight.mass")  // --freight-mass or --at-record-load
+    R.file.meta["description"] += "; freight set to " + num(R.file.get_or_default(schema, "freight", "mass")) + " kg (" +
+                                  R.file.sources["freight.mass"] + ")";
   R.file.meta["base"] = base.string() + " sha256 " + io::sha256_file(base);
   R.file.meta["fits"] = fits_meta;
   R.file.meta["created"] = utc_now();

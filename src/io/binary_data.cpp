@@ -151,9 +151,24 @@ void check_mat5_elements(const fs::path& file) {
   }
 }
 
+// A v7.3 file is HDF5 behind its MAT header: HDF5 opens it first (and closes it, RAII), so that a
+// damaged one is refused before matio, whose failure path leaves HDF5's buffers behind.
+void check_mat73_opens(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  char head[10] = {};
+  in.read(head, sizeof head);
+  if (std::string_view(head, 10) != "MATLAB 7.3") return;
+  try {
+    const H5::H5File f(file.string(), H5F_ACC_RDONLY);
+  } catch (const H5::Exception& e) {
+    throw Error(Location{file.string()}, "MAT-file (v7.3, HDF5) damaged or truncated: " + e.getDetailMsg());
+  }
+}
+
 MatFile open_mat(const fs::path& file) {
   quiet_hdf5();  // v7.3 files go through HDF5's C library
   check_mat5_elements(file);
+  check_mat73_opens(file);
   MatFile m(Mat_Open(file.string().c_str(), MAT_ACC_RDONLY));
   if (!m) throw Error(Location{file.string()}, "matio cannot open the file: expected a MATLAB v5 or v7.3 MAT-file");
   return m;
