@@ -185,8 +185,10 @@ std::string format_changes(const RegenResult& r) {
   char b[256];
   for (const auto& c : r.changes) {
     const double rel = c.old_value != 0 ? (c.new_value - c.old_value) / std::abs(c.old_value) : NAN;
-    std::snprintf(b, sizeof b, "  %-32s %12.6g -> %12.6g %-6s (%+.1f %%)\n", c.key.c_str(), c.old_value, c.new_value,
-                  c.unit.c_str(), 100 * rel);
+    if (std::isfinite(rel))
+      std::snprintf(b, sizeof b, "  %-32s %12.6g -> %12.6g %-6s (%+.1f %%)\n", c.key.c_str(), c.old_value, c.new_value, c.unit.c_str(), 100 * rel);
+    else
+      std::snprintf(b, sizeof b, "  %-32s %12.6g -> %12.6g %-6s\n", c.key.c_str(), c.old_value, c.new_value, c.unit.c_str());
     s += b;
   }
   for (const auto& n : r.notes) s += "  note: " + n + "\n";

@@ -187,7 +187,8 @@ LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptio
   }
   if (fixed_alpha[2]) L.mu = L.params[2].ref / L.N_ref, L.mu_se = L.params[2].ref_se / L.N_ref;
   if (fixed_alpha[0]) L.pendulum_length = L.N_ref / L.params[0].ref, L.pendulum_length_se = *L.pendulum_length * L.params[0].ref_se / L.params[0].ref;
-  if (!ci && opt.free_exponents) L.warnings.push_back("two loads: the free exponents are determined exactly by the two records' own fits (no intervals)");
+  if (!ci && opt.free_exponents)
+    L.warnings.push_back("two distinct loads: no 95 % interval for the exponents (three or more loads test a power law; two only fit one)");
 
   // The likelihood-ratio test against the records' own fits.
   double ss_own = 0;

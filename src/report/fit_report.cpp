@@ -44,13 +44,15 @@ std::string html_page(const std::string& title, const std::string& body) {
          ")</p></body></html>\n";
 }
 
-namespace {
-std::string fmt(double v, int prec = 4) {
+std::string html_number(double v, int prec) {
   if (!std::isfinite(v)) return "&ndash;";
   char b[64];
   std::snprintf(b, sizeof b, "%.*g", prec, v);
   return b;
 }
+
+namespace {
+std::string fmt(double v, int prec = 4) { return html_number(v, prec); }
 std::string fmt_opt(const std::optional<double>& v, int prec = 4) { return v ? fmt(*v, prec) : "&ndash;"; }
 }  // namespace
 

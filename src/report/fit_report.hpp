@@ -38,6 +38,8 @@ void write_index(const std::filesystem::path& reports_dir,
                  const std::vector<std::pair<std::string, std::string>>& extra_pages = {});
 
 std::string html_escape(const std::string& s);
+// A number for a page: %.PRECg, an en dash for NaN or infinity.
+std::string html_number(double v, int prec = 4);
 std::string html_page(const std::string& title, const std::string& body);
 
 }  // namespace uicfit::report

@@ -14,12 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string g(double v, int prec = 5) {
-  if (!std::isfinite(v)) return "&ndash;";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*g", prec, v);
-  return b;
-}
+std::string g(double v, int prec = 5) { return html_number(v, prec); }
 
 // One panel per parameter: the law and its 95 % band over the loads, the own fits as points with
 // their 95 % intervals (vertical strokes), load in kN.
