@@ -131,7 +131,8 @@ using MatVar = std::unique_ptr<matvar_t, VarFree>;
 void check_mat5_elements(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  if (bytes.size() < 128 || bytes.compare(0, 10, "MATLAB 7.3") == 0) return;
+  if (bytes.size() < 128) throw Error(Location{file.string()}, "MAT-file shorter than its 128-byte header: truncated");
+  if (bytes.compare(0, 10, "MATLAB 7.3") == 0) return;
   const bool swap = bytes[126] == 'M' && bytes[127] == 'I';
   auto u32 = [&](size_t at) {
     uint32_t v;
@@ -231,11 +232,23 @@ ChannelData read_mat(const fs::path& file, const std::string& name) {
 
 }  // namespace
 
+namespace {
+// Only a file whose content is of the kind reaches its library (matio reads anything else as a
+// MAT v4 file, with whatever sizes its bytes claim).
+void check_kind(const fs::path& file, BinaryKind kind) {
+  if (binary_kind(file) != kind)
+    throw Error(Location{file.string()}, std::string("not ") + (kind == BinaryKind::hdf5 ? "an HDF5 file (no HDF5 signature)"
+                                                                                        : "a MAT-file (no 'MATLAB 5.0 / 7.3 MAT-file' header)"));
+}
+}  // namespace
+
 std::vector<ChannelInfo> list_channels(const fs::path& file, BinaryKind kind) {
+  check_kind(file, kind);
   return kind == BinaryKind::hdf5 ? list_hdf5(file) : list_mat(file);
 }
 
 ChannelData read_channel(const fs::path& file, BinaryKind kind, const std::string& name) {
+  check_kind(file, kind);
   return kind == BinaryKind::hdf5 ? read_hdf5(file, name) : read_mat(file, name);
 }
 

@@ -315,6 +315,17 @@ TEST(LabFiles, ADamagedMatFileIsRefusedBeforeMatioAllocatesWhatItClaims) {
   }
 }
 
+TEST(LabFiles, AFileThatIsNotAMatFileNeverReachesMatio) {
+  const fs::path f = test::source_dir() / "tests/data/io/not-a-mat-file.mat";
+  EXPECT_FALSE(io::binary_kind(f).has_value());
+  try {
+    io::list_channels(f, io::BinaryKind::mat);
+    ADD_FAILURE() << "listed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a MAT-file"), std::string::npos) << e.what();
+  }
+}
+
 // ---------------------------------------------------------------- pieces
 
 TEST(Dialect, HeaderCellsGiveNameAndUnit) {
