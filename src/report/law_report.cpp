@@ -56,11 +56,48 @@ Figure law_figure(const fit::LoadLawResult& L) {
   return f;
 }
 
+// The same against the law itself: each own fit and the band divided by the law's value at its
+// load, so that deviations of a fraction of a per cent are seen (the band is that narrow).
+Figure relative_figure(const fit::LoadLawResult& L) {
+  Figure f;
+  f.name = "load-law-relative";
+  f.title = "Own fits of " + L.name + " relative to the law (1: on the law)";
+  f.height = 900;
+  double lo = INFINITY, hi = 0;
+  for (const auto& r : L.records) lo = std::min(lo, r.load), hi = std::max(hi, r.load);
+  const double a = 0.8 * lo, b = 1.2 * hi;
+  for (int j = 0; j < 4; ++j) {
+    Panel p;
+    p.title = L.params[j].name;
+    p.xlabel = "vertical load N [kN]";
+    p.ylabel = L.params[j].name + " / law [-]";
+    p.key = "bottom center box opaque";  // the points sit at the ends
+    Series one{"law", {a * 1e-3, b * 1e-3}, {1.0, 1.0}, {}, "lines", 0}, up{"95 % band", {}, {}, {}, "lines dt 2", 0},
+        dn{"", {}, {}, {}, "lines dt 2", 0};
+    for (int i = 0; i <= 60; ++i) {
+      const double N = a * std::pow(b / a, i / 60.0);
+      const auto v = fit::law_value(L, j, N);
+      up.x.push_back(N * 1e-3), up.y.push_back(1 + 1.96 * v.se / v.value);
+      dn.x.push_back(N * 1e-3), dn.y.push_back(1 - 1.96 * v.se / v.value);
+    }
+    p.series = {up, dn, one};
+    Series pts{"own fits, 95 % intervals", {}, {}, {}, "points pt 7 ps 0.8", 1};
+    for (const auto& r : L.records) {
+      const double law = fit::law_value(L, j, r.load).value;
+      pts.x.push_back(r.load * 1e-3), pts.y.push_back(r.value[j] / law);
+      p.series.push_back({"", {r.load * 1e-3, r.load * 1e-3}, {(r.value[j] - 1.96 * r.se[j]) / law, (r.value[j] + 1.96 * r.se[j]) / law}, {}, "lines", 1});
+    }
+    p.series.push_back(pts);
+    f.panels.push_back(p);
+  }
+  return f;
+}
+
 }  // namespace
 
 fs::path write_law_report(const fit::LoadLawResult& L, const fs::path& law_json, const fs::path& reports_dir) {
   const fs::path dir = reports_dir / L.name;
-  const FigureFiles fig = render(law_figure(L), dir / "figures");
+  const FigureFiles fig = render(law_figure(L), dir / "figures"), rel = render(relative_figure(L), dir / "figures");
   std::ostringstream o;
   o << "<h1>Load law: " << html_escape(L.name) << "</h1>\n<p>" << L.records.size() << " " << L.direction << " " << L.kind
     << " records of one link; every parameter p = p_ref (N / N_ref)<sup>&alpha;</sup>, N_ref = " << g(L.N_ref) << " N (the records' "
@@ -85,6 +122,9 @@ fs::path write_law_report(const fit::LoadLawResult& L, const fs::path& law_json,
       << "(line) with its 95 % band (dashed), the records' own fits (points) with their 95 % intervals.</figcaption></figure>\n";
   else
     o << "<p class=\"warn\">figure not made: " << html_escape(fig.error) << "</p>\n";
+  if (rel.ok)
+    o << "<figure><img src=\"figures/" << rel.svg.filename().string() << "\"><figcaption>The same relative to the law: each own fit and "
+      << "its 95 % interval divided by the law's value at its load, the law's 95 % band likewise.</figcaption></figure>\n";
   o << "<h2>Records and their own fits</h2>\n<table id=\"records\"><tr><th class=\"l\">test</th><th>load [kN]</th><th class=\"l\">load from</th>"
        "<th>k [N/m]</th><th>k1 [N/m]</th><th>T0 [N]</th><th>c [N s/m]</th></tr>\n";
   for (const auto& r : L.records) {
