@@ -3,9 +3,14 @@
 #include <H5Cpp.h>
 #include <matio.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <memory>
 
 #include "common/error.hpp"
@@ -242,14 +247,121 @@ void check_kind(const fs::path& file, BinaryKind kind) {
 }
 }  // namespace
 
+namespace {
+
+// HDF5 1.10.8 and matio are not memory-safe on damaged files (fuzzing found a heap-buffer
+// overflow in HDF5's attribute decoding, reached through matio's v7.3 reader). A lab file is
+// therefore read in a child process: a library that crashes there becomes uicfit's error naming
+// the file, never a crash of uicfit. The child returns its result through a pipe as bytes:
+// 'E' + message for an Error, 'D' + payload otherwise.
+std::string in_child(const fs::path& file, const std::function<std::string()>& work) {
+  int fd[2];
+  if (::pipe(fd) != 0) throw Error(Location{file.string()}, std::string("cannot create a pipe: ") + std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd[0]), ::close(fd[1]);
+    throw Error(Location{file.string()}, std::string("cannot fork the reader: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    ::close(fd[0]);
+    std::string out;
+    try {
+      out = "D" + work();
+    } catch (const Error& e) {
+      out = std::string("E") + e.what();
+    } catch (const std::exception& e) {
+      out = std::string("E") + file.string() + ": " + e.what();
+    }
+    for (size_t done = 0; done < out.size();) {
+      const ssize_t w = ::write(fd[1], out.data() + done, out.size() - done);
+      if (w <= 0) ::_exit(3);
+      done += static_cast<size_t>(w);
+    }
+    ::_exit(0);
+  }
+  ::close(fd[1]);
+  std::string got;
+  char buf[65536];
+  for (ssize_t r; (r = ::read(fd[0], buf, sizeof buf)) != 0;) {
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) break;
+    got.append(buf, static_cast<size_t>(r));
+  }
+  ::close(fd[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || got.empty()) {
+    const std::string how = WIFSIGNALED(status) ? "with signal " + std::to_string(WTERMSIG(status))
+                                                : "with status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    throw Error(Location{file.string()}, "the HDF5 / MAT library failed reading the file (its reader ended " + how +
+                                             "): the file is damaged or not what its header says");
+  }
+  if (got[0] == 'E') throw Error(got.substr(1));
+  return got.substr(1);
+}
+
+void put_u64(std::string& s, uint64_t v) { s.append(reinterpret_cast<const char*>(&v), 8); }
+void put_str(std::string& s, const std::string& v) { put_u64(s, v.size()), s += v; }
+struct Reader {
+  const std::string& s;
+  size_t at = 0;
+  uint64_t u64() {
+    uint64_t v;
+    std::memcpy(&v, s.data() + at, 8);
+    at += 8;
+    return v;
+  }
+  std::string str() {
+    const size_t n = u64();
+    std::string v = s.substr(at, n);
+    at += n;
+    return v;
+  }
+};
+
+}  // namespace
+
 std::vector<ChannelInfo> list_channels(const fs::path& file, BinaryKind kind) {
   check_kind(file, kind);
-  return kind == BinaryKind::hdf5 ? list_hdf5(file) : list_mat(file);
+  const std::string bytes = in_child(file, [&] {
+    std::string s;
+    const auto v = kind == BinaryKind::hdf5 ? list_hdf5(file) : list_mat(file);
+    put_u64(s, v.size());
+    for (const auto& c : v) put_str(s, c.name), put_u64(s, c.length), put_str(s, c.unit), put_str(s, c.note);
+    return s;
+  });
+  Reader r{bytes};
+  std::vector<ChannelInfo> out(r.u64());
+  for (auto& c : out) c.name = r.str(), c.length = r.u64(), c.unit = r.str(), c.note = r.str();
+  return out;
+}
+
+std::vector<ChannelData> read_channels(const fs::path& file, BinaryKind kind, const std::vector<std::string>& names) {
+  check_kind(file, kind);
+  const std::string bytes = in_child(file, [&] {
+    std::string s;
+    for (const auto& name : names) {
+      const ChannelData d = kind == BinaryKind::hdf5 ? read_hdf5(file, name) : read_mat(file, name);
+      put_str(s, d.unit);
+      put_u64(s, d.values.size());
+      s.append(reinterpret_cast<const char*>(d.values.data()), d.values.size() * sizeof(double));
+    }
+    return s;
+  });
+  Reader r{bytes};
+  std::vector<ChannelData> out(names.size());
+  for (auto& d : out) {
+    d.unit = r.str();
+    d.values.resize(r.u64());
+    std::memcpy(d.values.data(), bytes.data() + r.at, d.values.size() * sizeof(double));
+    r.at += d.values.size() * sizeof(double);
+  }
+  return out;
 }
 
 ChannelData read_channel(const fs::path& file, BinaryKind kind, const std::string& name) {
-  check_kind(file, kind);
-  return kind == BinaryKind::hdf5 ? read_hdf5(file, name) : read_mat(file, name);
+  return std::move(read_channels(file, kind, {name}).front());
 }
 
 }  // namespace uicfit::io

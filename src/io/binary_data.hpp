@@ -2,7 +2,9 @@
 // Channels of binary lab files: HDF5 (datasets by their path inside the file, the unit from a
 // "unit" or "units" attribute when the writer left one) and MATLAB .mat files, v5 and v7.3
 // (variables by name; column or row vectors). Values come out as written (no unit conversion:
-// that happens where the sidecar's units are applied).
+// that happens where the sidecar's units are applied). The libraries read in a child process
+// (they are not memory-safe on damaged files): a crash there is an Error naming the file. Call
+// these before starting threads (fork copies the calling thread only).
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -35,5 +37,7 @@ struct ChannelData {
 // One channel as doubles. A missing channel, a matrix that is not a vector, a non-numeric class
 // or an unreadable file is an Error naming the file and the channel.
 ChannelData read_channel(const std::filesystem::path& file, BinaryKind kind, const std::string& name);
+// Several channels in one reading (one child process), in the order of `names`.
+std::vector<ChannelData> read_channels(const std::filesystem::path& file, BinaryKind kind, const std::vector<std::string>& names);
 
 }  // namespace uicfit::io

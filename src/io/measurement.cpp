@@ -269,9 +269,14 @@ void read_text(const fs::path& path, const Sidecar& s, Measurement& m, std::arra
 void read_binary(const fs::path& path, io::BinaryKind kind, const Sidecar& s, Measurement& m,
                  std::array<std::vector<double>, 3>& raw) {
   m.format_notes.push_back(std::string(io::to_string(kind)) + " file");
+  std::vector<std::string> names;
+  for (size_t c = 0; c < 3; ++c)
+    if (!s.ch[c].name.empty()) names.push_back(s.ch[c].name);
+  std::vector<io::ChannelData> got = io::read_channels(path, kind, names);
+  size_t k = 0;
   for (size_t c = 0; c < 3; ++c) {
     if (s.ch[c].name.empty()) continue;
-    io::ChannelData d = io::read_channel(path, kind, s.ch[c].name);
+    io::ChannelData& d = got[k++];
     std::string note = std::string(kKeys[c]) + ": " + (kind == io::BinaryKind::hdf5 ? "dataset '" : "variable '") + s.ch[c].name +
                        "', " + std::string(s.ch[c].unit.name) + " (sidecar";
     check_file_unit(s, c, d.unit, "the dataset's unit attribute", path.string(), m, note);

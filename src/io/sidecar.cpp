@@ -104,6 +104,7 @@ Offer offer_text(const fs::path& data) {
 Offer offer_binary(const fs::path& data, BinaryKind kind) {
   Offer o;
   std::string list;
+  std::vector<std::string> vectors;
   for (const auto& ch : list_channels(data, kind)) {
     list += (list.empty() ? "" : ", ") + ch.name + (ch.length ? " (" + std::to_string(ch.length) + ")" : " (" + ch.note + ")") +
             (ch.unit.empty() ? "" : " [" + ch.unit + "]");
@@ -114,9 +115,11 @@ Offer offer_binary(const fs::path& data, BinaryKind kind) {
     c.cell = parse_header_cell(slash == std::string::npos ? ch.name : ch.name.substr(slash + 1));
     c.file_unit = c.cell.unit, c.unit_from = c.cell.unit_from;
     if (!ch.unit.empty()) c.file_unit = ch.unit, c.unit_from = "unit attribute";
-    c.values = read_channel(data, kind, ch.name).values;
+    vectors.push_back(ch.name);
     o.columns.push_back(std::move(c));
   }
+  auto values = read_channels(data, kind, vectors);
+  for (size_t i = 0; i < values.size(); ++i) o.columns[i].values = std::move(values[i].values);
   o.notes.push_back(std::string(kind == BinaryKind::hdf5 ? "HDF5 file, datasets: " : "MAT-file, variables: ") + (list.empty() ? "none" : list));
   o.format_toml = std::string("\n[format]\ntype = \"") + to_string(kind) + "\"\nfile = " + quoted(data.filename().string()) + "\n";
   return o;

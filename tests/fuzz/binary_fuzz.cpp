@@ -15,8 +15,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string f = uicfit::fuzz::put("r.h5", data, size);
 #endif
   try {
+    std::vector<std::string> names;
     for (const auto& c : uicfit::io::list_channels(f, kind))
-      if (c.length > 0 && c.length < 10'000'000) (void)uicfit::io::read_channel(f, kind, c.name);
+      if (c.length > 0 && c.length < 10'000'000) names.push_back(c.name);
+    (void)uicfit::io::read_channels(f, kind, names);
   } catch (const uicfit::Error&) {
   }
   return 0;
