@@ -16,16 +16,21 @@ namespace {
 
 std::string g(double v, int prec = 5) { return html_number(v, prec); }
 
+// Both figures' frame: a tall figure, loads from 0.8 times the lowest to 1.2 times the highest.
+Figure frame(const std::string& name, const std::string& title, const fit::LoadLawResult& L, double& a, double& b) {
+  Figure f;
+  f.name = name, f.title = title, f.height = 900;
+  double lo = INFINITY, hi = 0;
+  for (const auto& r : L.records) lo = std::min(lo, r.load), hi = std::max(hi, r.load);
+  a = 0.8 * lo, b = 1.2 * hi;
+  return f;
+}
+
 // One panel per parameter: the law and its 95 % band over the loads, the own fits as points with
 // their 95 % intervals (vertical strokes), load in kN.
 Figure law_figure(const fit::LoadLawResult& L) {
-  Figure f;
-  f.name = "load-law";
-  f.title = "Load law of " + L.name + ": p = p_{ref} (N / N_{ref})^{α}";
-  f.height = 900;
-  double lo = INFINITY, hi = 0;
-  for (const auto& r : L.records) lo = std::min(lo, r.load), hi = std::max(hi, r.load);
-  const double a = 0.8 * lo, b = 1.2 * hi;
+  double a, b;
+  Figure f = frame("load-law", "Load law of " + L.name + ": p = p_{ref} (N / N_{ref})^{α}", L, a, b);
   static const char* kScale[] = {"kN/m", "kN/m", "kN", "N s/m"};
   static const double kFactor[] = {1e-3, 1e-3, 1e-3, 1.0};
   for (int j = 0; j < 4; ++j) {
@@ -59,13 +64,8 @@ Figure law_figure(const fit::LoadLawResult& L) {
 // The same against the law itself: each own fit and the band divided by the law's value at its
 // load, so that deviations of a fraction of a per cent are seen (the band is that narrow).
 Figure relative_figure(const fit::LoadLawResult& L) {
-  Figure f;
-  f.name = "load-law-relative";
-  f.title = "Own fits of " + L.name + " relative to the law (1: on the law)";
-  f.height = 900;
-  double lo = INFINITY, hi = 0;
-  for (const auto& r : L.records) lo = std::min(lo, r.load), hi = std::max(hi, r.load);
-  const double a = 0.8 * lo, b = 1.2 * hi;
+  double a, b;
+  Figure f = frame("load-law-relative", "Own fits of " + L.name + " relative to the law (1: on the law)", L, a, b);
   for (int j = 0; j < 4; ++j) {
     Panel p;
     p.title = L.params[j].name;
