@@ -34,7 +34,16 @@ TEST(CliLoadLaw, TheBundledLateralDecaysAsOneLawToASixTonneSet) {
   const auto rg = test::uicfit("regen --base " + src("params/hbbills311-empty.toml") + " --fit lateral=" + out + "/law-free.json" +
                                " --freight-mass 6000 --out " + set);
   ASSERT_EQ(rg.status, 0) << rg.out;
-  EXPECT_NE(test::slurp(set).find("load law"), std::string::npos);
+  EXPECT_EQ(rg.out.find("extrapolated"), std::string::npos) << rg.out;  // 48 kN: inside the tested 33 to 82 kN
+  const std::string written = test::slurp(set);
+  EXPECT_NE(written.find("load law"), std::string::npos);
+  EXPECT_NE(written.find("at the static box load 47978.3 N: k1 = "), std::string::npos) << written;  // (13563 + 6000) / 4 x 9.81
+  EXPECT_NE(written.find("(1 sigma, the law's covariance)"), std::string::npos);
+  // 30 t: 106.8 kN, 29.8 % above the highest tested load: said.
+  const auto far = test::uicfit("regen --base " + src("params/hbbills311-empty.toml") + " --fit " + out + "/law-free.json" +
+                                " --freight-mass 30000 --out " + (dir / "law-30t.toml").string());
+  ASSERT_EQ(far.status, 0) << far.out;
+  EXPECT_NE(far.out.find("extrapolated: the set's static box load 106838 N is 29.79"), std::string::npos) << far.out;
   EXPECT_EQ(test::uicfit("wagon static --params " + set).status, 0);
   const auto cs = test::uicfit("wagon critical-speed --params " + set + " --from 120 --to 60 --step 30 --out " + (dir / "cs").string());
   EXPECT_EQ(cs.status, 0) << cs.out;
