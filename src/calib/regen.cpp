@@ -40,15 +40,14 @@ void set_freight(RegenResult& R, const io::ParamSchema& schema, double mass, con
 }
 
 // A load law's link at the set's static box load.
-void apply_law(RegenResult& R, const io::ParamSchema& schema, const FitInput& in, const RegenOptions& opt, std::string& fits_meta) {
-  const fit::LoadLawResult L = fit::read_load_law(in.path);
+void apply_law(RegenResult& R, const io::ParamSchema& schema, const fit::LoadLawResult& L, const FitInput& in, const RegenOptions& opt,
+               std::string& fits_meta) {
   const std::string where = in.path.string();
   if (in.slot && *in.slot != L.direction) throw Error(Location{where}, "load law is " + L.direction + " but was given for the " + *in.slot + " slot");
   if (!L.converged) throw Error(Location{where}, "the load law is not usable (" + L.termination + "): not used");
   const std::string slot = "suspension." + L.direction;
   const double N = box_load(R.file, schema);
-  double lo = INFINITY, hi = 0;
-  for (const auto& r : L.records) lo = std::min(lo, r.load), hi = std::max(hi, r.load);
+  const auto [lo, hi] = fit::loads_covered(L);
   if (N < 0.9 * lo || N > 1.1 * hi)
     R.notes.push_back(where + ": extrapolated: the set's static box load " + num(N) + " N is " +
                       (N < lo ? num(100 * (1 - N / lo)) + " % below the lowest" : num(100 * (N / hi - 1)) + " % above the highest") +
@@ -99,9 +98,10 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
   std::string fits_meta;
   for (const auto& in : fits) {
     if (fit::is_load_law_file(in.path)) {
-      const std::string d = fit::read_load_law(in.path).direction;
-      if (!used.insert("suspension." + d).second) throw Error(Location{in.path.string()}, "a second fit for [suspension." + d + "]");
-      apply_law(R, schema, in, opt, fits_meta);
+      const fit::LoadLawResult L = fit::read_load_law(in.path);
+      if (!used.insert("suspension." + L.direction).second)
+        throw Error(Location{in.path.string()}, "a second fit for [suspension." + L.direction + "]");
+      apply_law(R, schema, L, in, opt, fits_meta);
       continue;
     }
     const fit::FitResult f = fit::read_fit(in.path);

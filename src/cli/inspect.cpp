@@ -7,7 +7,7 @@
 
 #include "cli/common.hpp"
 #include "common/error.hpp"
-#include "common/plausibility.hpp"
+#include "fit/plausibility.hpp"
 #include "io/measurement.hpp"
 #include "io/sidecar.hpp"
 
@@ -23,18 +23,16 @@ struct InspectOptions {
 // most likely explains it).
 std::vector<std::string> plausibility_warnings(const Measurement& m) {
   std::vector<std::string> w = m.warnings;
-  if (auto s = plausible::outside("sample_rate", m.sample_rate); !s.empty())
-    w.push_back(s + (m.sample_rate < plausible::range("sample_rate").min ? ": a time channel in ms declared s? did you mean ms?"
-                                                                          : ": a time channel in s declared ms?"));
-  if (auto s = plausible::outside("duration", m.duration()); !s.empty())
-    w.push_back(s + (m.duration() > plausible::range("duration").max ? ": did you mean ms?" : ": a time channel in s declared ms?"));
-  if (auto s = plausible::outside("rig.mass", m.mass); !s.empty())
-    w.push_back(s + (m.mass < plausible::range("rig.mass").min ? ": a mass in tonnes? [rig] mass is in kg" : ""));
+  const bool forced = m.kind == TestKind::forced;
+  auto check = [&](const char* name, double v) {
+    if (std::string s = fit::implausible(name, v, forced); !s.empty()) w.push_back(s);
+  };
+  check("sample_rate", m.sample_rate);
+  check("duration", m.duration());
+  check("rig.mass", m.mass);
   if (!m.x.empty()) {
     const auto [lo, hi] = std::minmax_element(m.x.begin(), m.x.end());
-    if (auto s = plausible::outside("displacement_span", *hi - *lo); !s.empty())
-      w.push_back(s + (*hi - *lo > plausible::range("displacement_span").max ? ": a displacement in mm declared m?"
-                                                                            : ": a displacement in m declared mm?"));
+    check("displacement_span", *hi - *lo);
   }
   return w;
 }

@@ -94,7 +94,7 @@ LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptio
   L.kind = to_string(tests[0].kind);
   // Each record's own fit: the law's start and the alternative of its likelihood-ratio test.
   std::vector<FitResult> own;
-  double lg = 0, lo = INFINITY, hi = 0;
+  double lg = 0;
   for (const auto& m : tests) {
     FitOptions o = opt.fit;
     o.profile = false;
@@ -109,9 +109,8 @@ LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptio
     for (int j = 0; j < 4; ++j) rec.value[j] = R.params[j].value, rec.se[j] = R.params[j].std_error.value_or(0.0);
     L.records.push_back(rec);
     lg += std::log(rec.load);
-    lo = std::min(lo, rec.load), hi = std::max(hi, rec.load);
   }
-  if (hi < 1.05 * lo) throw Error("--load-law: every record was tested at about the same load (" + std::to_string(lo) + " N): nothing to fit a law to");
+  if (const auto [lo, hi] = loads_covered(L); hi < 1.05 * lo) throw Error("--load-law: every record was tested at about the same load (" + std::to_string(lo) + " N): nothing to fit a law to");
   L.N_ref = std::exp(lg / static_cast<double>(tests.size()));
   size_t distinct = 1;
   {
@@ -212,6 +211,12 @@ LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptio
   return L;
 }
 
+std::pair<double, double> loads_covered(const LoadLawResult& r) {
+  double lo = INFINITY, hi = 0;
+  for (const auto& x : r.records) lo = std::min(lo, x.load), hi = std::max(hi, x.load);
+  return {lo, hi};
+}
+
 LawValue law_value(const LoadLawResult& r, int j, double N) {
   const double x = std::log(N / r.N_ref);
   const double v = r.params[j].ref * std::pow(N / r.N_ref, r.params[j].exponent);
@@ -243,8 +248,7 @@ void write_load_law(const LoadLawResult& r, const fs::path& dir) {
                     {"own_fit", {{"k", x.value[0]}, {"k1", x.value[1]}, {"T0", x.value[2]}, {"c", x.value[3]}}},
                     {"own_fit_se", {{"k", x.se[0]}, {"k1", x.se[1]}, {"T0", x.se[2]}, {"c", x.se[3]}}}});
   j["records"] = recs;
-  double lo = INFINITY, hi = 0;
-  for (const auto& x : r.records) lo = std::min(lo, x.load), hi = std::max(hi, x.load);
+  const auto [lo, hi] = loads_covered(r);
   j["loads_covered_n"] = {lo, hi};
   j["likelihood_ratio"] = {{"statistic", r.lr}, {"df", r.lr_df}, {"p_value", r.p_value}, {"rejected", r.rejected}};
   j["derived"] = {{"mu", r.mu ? json(*r.mu) : json(nullptr)},
@@ -310,16 +314,10 @@ LoadLawResult read_load_law(const fs::path& file) {
 std::string load_law_summary(const LoadLawResult& r) {
   std::string s;
   char b[320];
+  const auto [lo, hi] = r.records.empty() ? std::pair{0.0, 0.0} : loads_covered(r);
   std::snprintf(b, sizeof b, "%-22s load law of %zu %s %s records, N_ref = %.5g N, loads %.5g to %.5g N  %s\n", r.name.c_str(),
-                r.records.size(), r.direction.c_str(), r.kind.c_str(), r.N_ref, r.records.empty() ? 0.0 : [&] {
-                  double lo = INFINITY;
-                  for (const auto& x : r.records) lo = std::min(lo, x.load);
-                  return lo;
-                }(), [&] {
-                  double hi = 0;
-                  for (const auto& x : r.records) hi = std::max(hi, x.load);
-                  return hi;
-                }(), r.converged ? "converged" : r.rejected ? "LAW REJECTED" : "NOT CONVERGED");
+                r.records.size(), r.direction.c_str(), r.kind.c_str(), r.N_ref, lo, hi,
+                r.converged ? "converged" : r.rejected ? "LAW REJECTED" : "NOT CONVERGED");
   s += b;
   for (const auto& p : r.params) {
     if (p.exponent_fixed)

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fit/fit.hpp"
@@ -62,6 +63,9 @@ struct LawOptions {
 double record_load(const Measurement& m, std::string* from = nullptr);
 
 LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptions& opt);
+
+// The lowest and highest load the law's records were tested at (N).
+std::pair<double, double> loads_covered(const LoadLawResult& r);
 
 // The law's value of parameter j at load N with its standard error (delta method in log p).
 struct LawValue {

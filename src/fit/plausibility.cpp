@@ -28,8 +28,9 @@ std::string hint(const std::string& name, bool low, bool forced) {
   if (forced && name == "T0") return low ? "a force channel in kN declared N?" : "a force channel in N declared kN?";
   if (forced && name == "damping_ratio") return low ? "" : "a record in s declared ms, or a force channel in N declared kN?";
   if (name == "rig.mass") return low ? "a mass in tonnes? [rig] mass is in kg" : "a mass in grams?";
-  if (name == "sample_rate") return low ? "a record in ms declared s?" : "a record in s declared ms?";
-  if (name == "duration") return low ? "a record in s declared ms?" : "a record in ms declared s?";
+  if (name == "sample_rate") return low ? "a record in ms declared s? did you mean ms?" : "a record in s declared ms?";
+  if (name == "duration") return low ? "a record in s declared ms?" : "a record in ms declared s? did you mean ms?";
+  if (name == "displacement_span") return low ? "a displacement in m declared mm?" : "a displacement in mm declared m?";
   if (name == "stick_frequency") return low ? "a record in ms declared s?" : "a record in s declared ms?";
   if (name == "k" || name == "k1") return low ? "a mass in tonnes, or a record in ms declared s?" : "a record in s declared ms, or a mass in grams?";
   if (name == "T0") return low ? "a mass in tonnes, a displacement in m declared mm, or a record in ms declared s?"
@@ -39,10 +40,7 @@ std::string hint(const std::string& name, bool low, bool forced) {
 }
 
 void check(std::vector<std::string>& out, const std::string& who, const std::string& name, double v, bool forced) {
-  const std::string s = plausible::outside(name, v);
-  if (s.empty()) return;
-  const std::string h = hint(name, v < plausible::range(name).min, forced);
-  out.push_back(who + s + (h.empty() ? "" : ": " + h));
+  if (std::string s = implausible(name, v, forced); !s.empty()) out.push_back(who + s);
 }
 
 ForceCheck force_check(const FitResult& R, size_t i, const Measurement& m) {
@@ -69,6 +67,13 @@ ForceCheck force_check(const FitResult& R, size_t i, const Measurement& m) {
 }
 
 }  // namespace
+
+std::string implausible(const std::string& name, double v, bool forced) {
+  const std::string s = plausible::outside(name, v);
+  if (s.empty()) return s;
+  const std::string h = hint(name, v < plausible::range(name).min, forced);
+  return s + (h.empty() ? "" : ": " + h);
+}
 
 std::string likely_unit_slip(double a) {
   if (!(a > 0)) return "the force channel runs against the fitted link force (a sign or channel mix-up?)";

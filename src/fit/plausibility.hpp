@@ -18,6 +18,11 @@
 
 namespace uicfit::fit {
 
+// "" when v is inside the declared range `name` (common/plausibility.hpp), else the value, its
+// range and the slip that most likely explains it (a forced test's stiffnesses come from its
+// load cell, not from mass and time). inspect and the fit say the same.
+std::string implausible(const std::string& name, double v, bool forced = false);
+
 // The slip a force ratio F_meas / F_link of `a` most likely means ("" when a is near 1).
 std::string likely_unit_slip(double a);
 

@@ -27,9 +27,9 @@ std::string format_time(double t) {
   return s.str();
 }
 
-// The three channels, in this order everywhere below.
-constexpr std::array<io::Quantity, 3> kQuantities{io::Quantity::time, io::Quantity::length, io::Quantity::force};
-constexpr std::array<std::string_view, 3> kKeys{"time", "displacement", "force"};
+using io::kChannels;
+// The sidecar key of channel c: "time", "displacement", "force".
+std::string key_of(size_t c) { return io::to_string(kChannels[c]); }
 
 struct Channel {
   std::string name;        // column name / dataset path / variable ("" : absent)
@@ -52,11 +52,11 @@ struct Sidecar {
 };
 
 io::UnitDef unit_of(const io::TomlDoc& doc, const toml::table& units, size_t c) {
-  const std::string key(kKeys[c]);
+  const std::string key = key_of(c);
   const std::string u = doc.string(units, "units", key);
-  if (auto d = io::find_unit(kQuantities[c], u)) return *d;
+  if (auto d = io::find_unit(kChannels[c], u)) return *d;
   throw Error(doc.where(units.get(key), "units." + key),
-              "unknown unit '" + u + "': expected " + io::unit_list(kQuantities[c]));
+              "unknown unit '" + u + "': expected " + io::unit_list(kChannels[c]));
 }
 
 void read_format(const io::TomlDoc& doc, const toml::table& fmt, Sidecar& s) {
@@ -127,7 +127,7 @@ Sidecar read_sidecar(const fs::path& toml_path) {
   const auto& units = doc.table("units");
   doc.only_keys(units, "units", {"time", "displacement", "force"});
   for (size_t c = 0; c < 3; ++c) {
-    const std::string key(kKeys[c]);
+    const std::string key = key_of(c);
     const bool required = c < 2 || s.kind == TestKind::forced;
     auto name = required ? std::optional(doc.string(ch, "channels", key)) : doc.string_opt(ch, "channels", key);
     if (!name) continue;
@@ -146,10 +146,10 @@ Sidecar read_sidecar(const fs::path& toml_path) {
 void check_file_unit(const Sidecar& s, size_t c, const std::string& file_unit, const std::string& where_in_file,
                      const std::string& file, Measurement& m, std::string& note) {
   if (file_unit.empty()) return;
-  const auto u = io::find_unit(kQuantities[c], file_unit);
+  const auto u = io::find_unit(kChannels[c], file_unit);
   if (!u) {
-    m.warnings.push_back(file + ": " + where_in_file + " gives the " + std::string(kKeys[c]) + " channel the unit '" + file_unit +
-                         "', which is not a " + io::to_string(kQuantities[c]) + " unit (" + io::unit_list(kQuantities[c]) +
+    m.warnings.push_back(file + ": " + where_in_file + " gives the " + key_of(c) + " channel the unit '" + file_unit +
+                         "', which is not a " + io::to_string(kChannels[c]) + " unit (" + io::unit_list(kChannels[c]) +
                          "): the sidecar's '" + std::string(s.ch[c].unit.name) + "' is taken");
     note += "; " + where_in_file + " says '" + file_unit + "' (not a unit uicfit knows)";
     return;
@@ -158,9 +158,9 @@ void check_file_unit(const Sidecar& s, size_t c, const std::string& file_unit, c
     const double factor = s.ch[c].unit.to_si / u->to_si;
     std::ostringstream f;
     f << (factor >= 1 ? factor : 1 / factor);
-    throw Error(s.ch[c].unit_where, "the sidecar says " + std::string(kKeys[c]) + " = \"" + std::string(s.ch[c].unit.name) +
+    throw Error(s.ch[c].unit_where, "the sidecar says " + key_of(c) + " = \"" + std::string(s.ch[c].unit.name) +
                                         "\" but " + where_in_file + " of " + file + " says " + std::string(u->name) +
-                                        ": one of them is wrong, and every " + std::string(kKeys[c]) +
+                                        ": one of them is wrong, and every " + key_of(c) +
                                         " would be off by a factor " + f.str() + " (correct the sidecar's [units])");
   }
   note += "; " + where_in_file + " agrees";
@@ -229,11 +229,11 @@ void read_text(const fs::path& path, const Sidecar& s, Measurement& m, std::arra
     if (!i) throw Error(Location{file, f.header_line, s.ch[c].name}, "column not found in the header row" + missing_column_hint(text, s, cells, s.ch[c].name));
     for (size_t d = 0; d < c; ++d)
       if (!s.ch[d].name.empty() && col[d] == *i)
-        throw Error(Location{file, f.header_line, s.ch[c].name}, "column named twice: the " + std::string(kKeys[d]) + " and " +
-                                                                   std::string(kKeys[c]) + " channels are the same column");
+        throw Error(Location{file, f.header_line, s.ch[c].name}, "column named twice: the " + key_of(d) + " and " +
+                                                                   key_of(c) + " channels are the same column");
     col[c] = *i;
     const auto hc = io::parse_header_cell(cells[*i]);
-    std::string note = std::string(kKeys[c]) + ": column " + std::to_string(*i + 1) + " '" + cells[*i] + "', " +
+    std::string note = key_of(c) + ": column " + std::to_string(*i + 1) + " '" + cells[*i] + "', " +
                        std::string(s.ch[c].unit.name) + " (sidecar";
     check_file_unit(s, c, hc.unit, "the " + hc.unit_from + " '" + cells[*i] + "'", file, m, note);
     if (f.unit_row && *i < unit_cells.size())
@@ -250,7 +250,7 @@ void read_text(const fs::path& path, const Sidecar& s, Measurement& m, std::arra
     for (size_t c = 0; c < 3; ++c) {
       if (s.ch[c].name.empty()) continue;
       if (col[c] >= row.size())
-        throw Error(Location{file, line}, "short row: " + std::to_string(row.size()) + " cells, the " + std::string(kKeys[c]) +
+        throw Error(Location{file, line}, "short row: " + std::to_string(row.size()) + " cells, the " + key_of(c) +
                                               " channel is column " + std::to_string(col[c] + 1));
       raw[c].push_back(parse_sample(row[col[c]], f, Location{file, line, s.ch[c].name}, lines.empty()));
     }
@@ -277,7 +277,7 @@ void read_binary(const fs::path& path, io::BinaryKind kind, const Sidecar& s, Me
   for (size_t c = 0; c < 3; ++c) {
     if (s.ch[c].name.empty()) continue;
     io::ChannelData& d = got[k++];
-    std::string note = std::string(kKeys[c]) + ": " + (kind == io::BinaryKind::hdf5 ? "dataset '" : "variable '") + s.ch[c].name +
+    std::string note = key_of(c) + ": " + (kind == io::BinaryKind::hdf5 ? "dataset '" : "variable '") + s.ch[c].name +
                        "', " + std::string(s.ch[c].unit.name) + " (sidecar";
     check_file_unit(s, c, d.unit, "the dataset's unit attribute", path.string(), m, note);
     m.format_notes.push_back(note + ")");

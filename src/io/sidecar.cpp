@@ -17,7 +17,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::array<Quantity, 3> kQuantities{Quantity::time, Quantity::length, Quantity::force};
 constexpr std::array<const char*, 3> kOption{"--time-channel", "--displacement-channel", "--force-channel"};
 constexpr std::array<const char*, 3> kUnitOption{"--time-unit", "--displacement-unit", "--force-unit"};
 
@@ -135,15 +134,15 @@ std::optional<size_t> choose(const Offer& o, size_t q, const std::optional<std::
   if (option) {
     const auto i = find_column(labels, *option);
     if (!i) throw Error(Location{data.string()}, std::string(kOption[q]) + " '" + *option + "' is not a channel of the file; it has " + list);
-    notes.push_back(std::string(to_string(kQuantities[q])) + " channel '" + labels[*i] + "' (" + kOption[q] + ")");
+    notes.push_back(std::string(to_string(kChannels[q])) + " channel '" + labels[*i] + "' (" + kOption[q] + ")");
     return i;
   }
   std::vector<size_t> hits;
   for (size_t i = 0; i < o.columns.size(); ++i)
-    if (channel_quantity(o.columns[i].cell.name) == kQuantities[q]) hits.push_back(i);
+    if (channel_quantity(o.columns[i].cell.name) == kChannels[q]) hits.push_back(i);
   if (hits.empty()) {
     if (!required) return std::nullopt;
-    throw Error(Location{data.string()}, std::string("no channel named as a ") + to_string(kQuantities[q]) +
+    throw Error(Location{data.string()}, std::string("no channel named as a ") + to_string(kChannels[q]) +
                                              " channel (English or German: t, time, zeit; x, s, disp, weg; F, force, kraft) among " +
                                              list + ": name it with " + kOption[q]);
   }
@@ -153,7 +152,7 @@ std::optional<size_t> choose(const Offer& o, size_t q, const std::optional<std::
     for (size_t i : hits) why += " '" + labels[i] + "'";
     why += ", " + std::string(kOption[q]) + " picks another";
   }
-  notes.push_back(std::string(to_string(kQuantities[q])) + " channel '" + labels[hits[0]] + "' " + why + ")");
+  notes.push_back(std::string(to_string(kChannels[q])) + " channel '" + labels[hits[0]] + "' " + why + ")");
   return hits[0];
 }
 
@@ -212,7 +211,7 @@ struct Settled {
 // The channel's unit: the option, else what the file writes, else the one plausible candidate.
 Settled settle_unit(size_t q, const Column& c, const std::optional<std::string>& option, const std::array<const Column*, 3>& cols,
                     const std::array<double, 3>& to_si, const fs::path& data, std::vector<std::string>& notes) {
-  const Quantity Q = kQuantities[q];
+  const Quantity Q = kChannels[q];
   const std::string what = to_string(Q);
   std::optional<UnitDef> from_file;
   if (!c.file_unit.empty()) {
@@ -277,7 +276,7 @@ SidecarDraft draft_sidecar(const fs::path& data, const SidecarRequest& r) {
   for (size_t q = 1; q < 3; ++q)
     for (size_t p = 0; p < q; ++p)
       if (col[q] && col[p] && *col[q] == *col[p])
-        throw Error(Location{data.string()}, std::string("the ") + to_string(kQuantities[p]) + " and " + to_string(kQuantities[q]) +
+        throw Error(Location{data.string()}, std::string("the ") + to_string(kChannels[p]) + " and " + to_string(kChannels[q]) +
                                                  " channels are the same column '" + o.columns[*col[q]].label + "': name one with " + kOption[q]);
   std::array<const Column*, 3> cols{};
   for (size_t q = 0; q < 3; ++q) cols[q] = col[q] ? &o.columns[*col[q]] : nullptr;
@@ -298,14 +297,13 @@ SidecarDraft draft_sidecar(const fs::path& data, const SidecarRequest& r) {
   if (r.vertical_load) s += "vertical_load = " + fmt("%.6g", *r.vertical_load) + "  # N per axle box\n";
   else s += "# vertical_load = 33265.7  # N per axle box (optional)\n";
   s += "\n[channels]  # as the file names them\n";
-  const std::array<const char*, 3> keys{"time", "displacement", "force"};
   for (size_t q = 0; q < 3; ++q)
-    if (cols[q]) s += std::string(keys[q]) + " = " + quoted(cols[q]->label) + "\n";
+    if (cols[q]) s += std::string(to_string(kChannels[q])) + " = " + quoted(cols[q]->label) + "\n";
   s += "\n[units]  # " + std::string("time: ") + unit_list(Quantity::time) + "; displacement: " + unit_list(Quantity::length) +
        "; force: " + unit_list(Quantity::force) + "\n";
   for (size_t q = 0; q < 3; ++q) {
     if (!cols[q]) continue;
-    s += std::string(keys[q]) + " = " + quoted(std::string(unit[q].unit.name)) + "  # " + unit[q].from + "\n";
+    s += std::string(to_string(kChannels[q])) + " = " + quoted(std::string(unit[q].unit.name)) + "  # " + unit[q].from + "\n";
   }
   s += o.format_toml;
   d.toml = s;

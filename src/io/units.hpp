@@ -2,6 +2,7 @@
 // The units a recording may be written in, per quantity, with their factor to SI. Declared once:
 // the sidecar reader, the dialect sniffer, the header-cell parser and the help texts all read
 // this table.
+#include <array>
 #include <optional>
 #include <span>
 #include <string>
@@ -10,6 +11,10 @@
 namespace uicfit::io {
 
 enum class Quantity { time, length, force };
+
+// The channels of a recording, in the order every reader keeps them; to_string(q) is the key
+// each has in a sidecar's [channels] and [units].
+inline constexpr std::array<Quantity, 3> kChannels{Quantity::time, Quantity::length, Quantity::force};
 
 struct UnitDef {
   std::string_view name;   // as written in sidecars ("ms", "µm")

@@ -20,8 +20,7 @@ std::string g(double v, int prec = 5) { return html_number(v, prec); }
 Figure frame(const std::string& name, const std::string& title, const fit::LoadLawResult& L, double& a, double& b) {
   Figure f;
   f.name = name, f.title = title, f.height = 900;
-  double lo = INFINITY, hi = 0;
-  for (const auto& r : L.records) lo = std::min(lo, r.load), hi = std::max(hi, r.load);
+  const auto [lo, hi] = fit::loads_covered(L);
   a = 0.8 * lo, b = 1.2 * hi;
   return f;
 }
