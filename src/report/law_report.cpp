@@ -133,7 +133,11 @@ fs::path write_law_report(const fit::LoadLawResult& L, const fs::path& law_json,
   }
   o << "</table>\n";
   io::write_file_atomic(dir / "index.html", html_page("uicfit: load law " + L.name, o.str()));
-  nlohmann::json js = {{"page_title", "Load law " + L.name}, {"law", law_json.string()}, {"rejected", L.rejected}, {"p_value", L.p_value}};
+  // The index lists the page by this title: say there whether the records follow the law.
+  const std::string verdict = L.lr_df <= 0 ? " (no likelihood-ratio test)"
+                              : std::string(L.rejected ? " (rejected by its records" : " (consistent with its records") +
+                                    ", p = " + html_number(L.p_value, 2) + ")";
+  nlohmann::json js = {{"page_title", "Load law " + L.name + verdict}, {"law", law_json.string()}, {"rejected", L.rejected}, {"p_value", L.p_value}};
   io::write_file_atomic(dir / "summary.json", js.dump(2) + "\n");
   return dir / "index.html";
 }
