@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(fmt REQUIRED)  # {fmt}: the one number formatter of every printed value (src/common/format.cpp)
 # Lab files: HDF5's C++ API (the serial build; Debian also ships Open MPI's) and matio for
 # MATLAB v5 / v7.3 MAT-files (no CMake package: pkg-config).
 set(HDF5_PREFER_PARALLEL FALSE)
@@ -66,7 +67,7 @@ target_link_libraries(uicfit_core PUBLIC
   Eigen3::Eigen Ceres::ceres
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
-target_link_libraries(uicfit_core PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO)
+target_link_libraries(uicfit_core PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO fmt::fmt)
 target_compile_options(uicfit_core PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(uicfit_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 

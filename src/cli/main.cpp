@@ -1,10 +1,12 @@
 // uicfit: parameter identification for the UIC double-link suspension, and the wagon simulator
 // the fitted parameters feed.
+#include <algorithm>
 #include <iostream>
 
 #include "cli/common.hpp"
 #include "common/allocator.hpp"
 #include "common/error.hpp"
+#include "fit/solver_log.hpp"
 #include "uicfit/version.hpp"
 
 int main(int argc, char** argv) {
@@ -18,6 +20,11 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(uicfit::kVersion) + " (" + uicfit::kGitCommit + ")");
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();  // every option's help shows its default
+  int verbose = 0;
+  app.add_flag("-v,--verbose", verbose,
+               "also show the numerical libraries' own log lines (Ceres via glog): once for warnings and errors,\n"
+               "twice for their informational lines; without it uicfit prints only its own messages");
+  app.fallthrough();  // --verbose is accepted after the subcommand too
   Action run;
   add_inspect(app, run);
   add_sidecar(app, run);
@@ -35,6 +42,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitUsage;
   }
   try {
+    uicfit::fit::set_verbosity(std::min(verbose, 2));
     return run ? run() : kExitUsage;
   } catch (const uicfit::Error& e) {
     std::cerr << "uicfit: error: " << e.what() << "\n";

@@ -33,7 +33,7 @@ double pick(const RigOptions& o, const io::ParamFile& f, const io::ParamSchema& 
             const std::string& section, const ParamSpec& spec) {
   const std::string name(spec.name);
   double v = o.given.count(name) ? o.given.at(name) : f.get_or_default(sch, section, name);
-  validate(spec, v, Location{o.given.count(name) ? "command line" : o.params, std::nullopt, "--" + name});
+  validate(spec, v, Location{o.given.count(name) ? "command line" : o.params, std::nullopt, "--" + name, std::nullopt, o.given.count(name) ? Named::option : Named::key});
   return v;
 }
 

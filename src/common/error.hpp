@@ -7,10 +7,16 @@
 
 namespace uicfit {
 
+// What a Location's name is: a TOML or JSON key path, a CSV column's header, an HDF5 dataset or
+// MAT variable, a command-line option.
+enum class Named { key, column, dataset, option };
+
 struct Location {
   std::string file;
-  std::optional<long> line = {};  // 1-based
-  std::optional<std::string> column = {};  // column name or key path
+  std::optional<long> line = {};          // 1-based
+  std::optional<std::string> name = {};   // the key path, column header, dataset or option
+  std::optional<long> column = {};        // 1-based column number (of a CSV row, or of a TOML line)
+  Named named = Named::key;
 };
 
 class Error : public std::runtime_error {
@@ -23,7 +29,13 @@ class Error : public std::runtime_error {
   static std::string format(const Location& w, const std::string& what) {
     std::string s = w.file;
     if (w.line) s += ":" + std::to_string(*w.line);
-    if (w.column) s += ": column '" + *w.column + "'";
+    if (w.line && w.column) s += ":" + std::to_string(*w.column);
+    if (w.name) {
+      static constexpr const char* kWord[] = {"key", "column", "dataset", "option"};
+      s += std::string(": ") + kWord[static_cast<int>(w.named)] + " '" + *w.name + "'";
+    } else if (w.column && !w.line) {
+      s += ": column " + std::to_string(*w.column);
+    }
     return s + ": " + what;
   }
 

@@ -1,4 +1,5 @@
 #include "fit/decay_features.hpp"
+#include "fit/solver_log.hpp"
 
 #include <ceres/ceres.h>
 
@@ -167,6 +168,7 @@ DampedHarmonic fit_damped_harmonic(std::span<const double> t, std::span<const do
   problem.AddResidualBlock(new HarmonicResidual(t, x, h.t_start), nullptr, lp, np);
   problem.SetParameterLowerBound(np, 0, 0.5 * omega0);
   problem.SetParameterUpperBound(np, 0, 2.0 * omega0);
+  prepare_solver_logging();
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::DENSE_QR;
   o.max_num_iterations = 50;

@@ -18,6 +18,7 @@
 #include "fit/load_law.hpp"
 #include "fit/plausibility.hpp"
 #include "fit/problem.hpp"
+#include "fit/solver_log.hpp"
 #include "fit/signal.hpp"
 #include "fit/uncertainty.hpp"
 #include "friction/uic_link.hpp"
@@ -327,6 +328,7 @@ void configure_nuisances(ceres::Problem& pb, const Block& B, double* nuis) {
 }
 
 ceres::Solver::Options solver_options(const FitOptions& opt) {
+  prepare_solver_logging();
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;

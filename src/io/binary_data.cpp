@@ -105,16 +105,16 @@ ChannelData read_hdf5(const fs::path& file, const std::string& name) {
   try {
     const H5::H5File f(file.string(), H5F_ACC_RDONLY);
     if (!f.nameExists(name))
-      throw Error(Location{file.string(), std::nullopt, name}, "no such dataset in the HDF5 file (named in the sidecar's [channels])");
+      throw Error(Location{file.string(), std::nullopt, name, std::nullopt, Named::dataset}, "no such dataset in the HDF5 file (named in the sidecar's [channels])");
     const H5::DataSet ds = f.openDataSet(name);
     std::string note;
     const size_t n = vector_length(ds, note);
-    if (n == 0) throw Error(Location{file.string(), std::nullopt, name}, "dataset is " + note + ": expected a numeric vector");
+    if (n == 0) throw Error(Location{file.string(), std::nullopt, name, std::nullopt, Named::dataset}, "dataset is " + note + ": expected a numeric vector");
     out.values.resize(n);
     ds.read(out.values.data(), H5::PredType::NATIVE_DOUBLE);
     out.unit = string_attribute(ds);
   } catch (const H5::Exception& e) {
-    throw Error(Location{file.string(), std::nullopt, name}, "HDF5: " + e.getDetailMsg());
+    throw Error(Location{file.string(), std::nullopt, name, std::nullopt, Named::dataset}, "HDF5: " + e.getDetailMsg());
   }
   return out;
 }
@@ -214,11 +214,11 @@ std::vector<ChannelInfo> list_mat(const fs::path& file) {
 ChannelData read_mat(const fs::path& file, const std::string& name) {
   const MatFile m = open_mat(file);
   const MatVar v{Mat_VarRead(m.get(), name.c_str())};
-  if (!v) throw Error(Location{file.string(), std::nullopt, name}, "no such variable in the MAT-file (named in the sidecar's [channels])");
+  if (!v) throw Error(Location{file.string(), std::nullopt, name, std::nullopt, Named::dataset}, "no such variable in the MAT-file (named in the sidecar's [channels])");
   std::string note;
   const size_t n = mat_vector_length(v.get(), note);
-  if (n == 0) throw Error(Location{file.string(), std::nullopt, name}, "variable is " + note + ": expected a numeric vector");
-  if (!v->data) throw Error(Location{file.string(), std::nullopt, name}, "matio read no data for the variable");
+  if (n == 0) throw Error(Location{file.string(), std::nullopt, name, std::nullopt, Named::dataset}, "variable is " + note + ": expected a numeric vector");
+  if (!v->data) throw Error(Location{file.string(), std::nullopt, name, std::nullopt, Named::dataset}, "matio read no data for the variable");
   ChannelData out;
   switch (v->class_type) {
     case MAT_C_DOUBLE: widen<double>(v->data, n, out.values); break;

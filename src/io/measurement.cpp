@@ -226,10 +226,10 @@ void read_text(const fs::path& path, const Sidecar& s, Measurement& m, std::arra
   for (size_t c = 0; c < 3; ++c) {
     if (s.ch[c].name.empty()) continue;
     const auto i = io::find_column(cells, s.ch[c].name);
-    if (!i) throw Error(Location{file, f.header_line, s.ch[c].name}, "column not found in the header row" + missing_column_hint(text, s, cells, s.ch[c].name));
+    if (!i) throw Error(Location{file, f.header_line, s.ch[c].name, std::nullopt, Named::column}, "column not found in the header row" + missing_column_hint(text, s, cells, s.ch[c].name));
     for (size_t d = 0; d < c; ++d)
       if (!s.ch[d].name.empty() && col[d] == *i)
-        throw Error(Location{file, f.header_line, s.ch[c].name}, "column named twice: the " + key_of(d) + " and " +
+        throw Error(Location{file, f.header_line, s.ch[c].name, static_cast<long>(*i + 1), Named::column}, "column named twice: the " + key_of(d) + " and " +
                                                                    key_of(c) + " channels are the same column");
     col[c] = *i;
     const auto hc = io::parse_header_cell(cells[*i]);
@@ -252,7 +252,7 @@ void read_text(const fs::path& path, const Sidecar& s, Measurement& m, std::arra
       if (col[c] >= row.size())
         throw Error(Location{file, line}, "short row: " + std::to_string(row.size()) + " cells, the " + key_of(c) +
                                               " channel is column " + std::to_string(col[c] + 1));
-      raw[c].push_back(parse_sample(row[col[c]], f, Location{file, line, s.ch[c].name}, lines.empty()));
+      raw[c].push_back(parse_sample(row[col[c]], f, Location{file, line, s.ch[c].name, static_cast<long>(col[c] + 1), Named::column}, lines.empty()));
     }
     lines.push_back(line);
   }
@@ -283,12 +283,12 @@ void read_binary(const fs::path& path, io::BinaryKind kind, const Sidecar& s, Me
     m.format_notes.push_back(note + ")");
     for (size_t i = 0; i < d.values.size(); ++i)
       if (!std::isfinite(d.values[i]))
-        throw Error(Location{path.string(), std::nullopt, s.ch[c].name}, "sample " + std::to_string(i + 1) + " is NaN or Inf");
+        throw Error(Location{path.string(), std::nullopt, s.ch[c].name, std::nullopt, Named::dataset}, "sample " + std::to_string(i + 1) + " is NaN or Inf");
     raw[c] = std::move(d.values);
   }
   for (size_t c = 1; c < 3; ++c)
     if (!s.ch[c].name.empty() && raw[c].size() != raw[0].size())
-      throw Error(Location{path.string(), std::nullopt, s.ch[c].name},
+      throw Error(Location{path.string(), std::nullopt, s.ch[c].name, std::nullopt, Named::dataset},
                   std::to_string(raw[c].size()) + " samples where the time channel '" + s.ch[0].name + "' has " +
                       std::to_string(raw[0].size()) + ": expected channels of one length");
 }
@@ -300,8 +300,8 @@ void check_time_axis(Measurement& m, const std::string& file, const std::vector<
     throw Error(Location{file}, "only " + std::to_string(m.t.size()) + " samples: expected at least " +
                                     std::to_string(kMinSamples));
   auto where = [&](size_t i) {
-    return lines.empty() ? Location{file, std::nullopt, "time, sample " + std::to_string(i + 1)}
-                         : Location{file, lines[i], std::string("time")};
+    return lines.empty() ? Location{file, std::nullopt, "time, sample " + std::to_string(i + 1), std::nullopt, Named::dataset}
+                         : Location{file, lines[i], std::string("time"), std::nullopt, Named::column};
   };
   std::vector<double> dt(m.t.size() - 1);
   for (size_t i = 1; i < m.t.size(); ++i) {

@@ -77,7 +77,7 @@ Offer offer_text(const fs::path& data) {
     if (i < s.unit_row.size() && !s.unit_row[i].empty() && s.unit_row[i] != "-") {
       if (!c.file_unit.empty() && any_unit(c.file_unit) && any_unit(s.unit_row[i]) &&
           any_unit(c.file_unit)->second.name != any_unit(s.unit_row[i])->second.name)
-        throw Error(Location{file, s.format.header_line + 1, c.label},
+        throw Error(Location{file, s.format.header_line + 1, c.label, static_cast<long>(i + 1), Named::column},
                     "the unit row says '" + s.unit_row[i] + "' where the header cell says '" + c.file_unit + "'");
       c.file_unit = s.unit_row[i], c.unit_from = "unit row";
     }
@@ -217,7 +217,7 @@ Settled settle_unit(size_t q, const Column& c, const std::optional<std::string>&
   if (!c.file_unit.empty()) {
     from_file = find_unit(Q, c.file_unit);
     if (!from_file && !option)
-      throw Error(Location{data.string(), std::nullopt, c.label},
+      throw Error(Location{data.string(), std::nullopt, c.label, std::nullopt, Named::column},
                   "the " + c.unit_from + " gives the unit '" + c.file_unit + "', which is not a " + what + " unit (" + unit_list(Q) +
                       "): a raw or scaled channel needs converting first, or " + kUnitOption[q] + " if the label is wrong");
   }
@@ -225,7 +225,7 @@ Settled settle_unit(size_t q, const Column& c, const std::optional<std::string>&
     const auto u = find_unit(Q, *option);
     if (!u) throw Error("sidecar: unknown " + std::string(kUnitOption[q]) + " '" + *option + "': expected " + unit_list(Q));
     if (from_file && from_file->name != u->name)
-      throw Error(Location{data.string(), std::nullopt, c.label},
+      throw Error(Location{data.string(), std::nullopt, c.label, std::nullopt, Named::column},
                   std::string(kUnitOption[q]) + " " + std::string(u->name) + " contradicts the " + c.unit_from + ", which says " +
                       std::string(from_file->name) + ": one of them is wrong");
     notes.push_back(what + " unit " + std::string(u->name) + " (" + kUnitOption[q] + ")");
@@ -251,7 +251,7 @@ Settled settle_unit(size_t q, const Column& c, const std::optional<std::string>&
   }
   const std::string why = ok.empty() ? "no unit gives a plausible rig record (" + plausible_rule(q) + ")"
                                      : std::to_string(ok.size()) + " units stay plausible (" + plausible_rule(q) + ")";
-  throw Error(Location{data.string(), std::nullopt, c.label},
+  throw Error(Location{data.string(), std::nullopt, c.label, std::nullopt, Named::column},
               "the file names no " + what + " unit and " + why + ": " + all + ". Give " + kUnitOption[q] + " " + unit_list(Q));
 }
 

@@ -11,15 +11,15 @@ TomlDoc TomlDoc::parse_file(const std::filesystem::path& path) {
   try {
     return TomlDoc(path.string(), toml::parse(text, path.string()));
   } catch (const toml::parse_error& e) {
-    Location w{path.string(), static_cast<long>(e.source().begin.line)};
-    throw Error(w, "invalid TOML (column " + std::to_string(e.source().begin.column) +
-                       "): " + std::string(e.description()));
+    Location w{path.string(), static_cast<long>(e.source().begin.line), std::nullopt, static_cast<long>(e.source().begin.column)};
+    throw Error(w, "invalid TOML: " + std::string(e.description()));
   }
 }
 
 Location TomlDoc::where(const toml::node* node, std::string key) const {
   Location w{file_, std::nullopt, std::move(key)};
   if (node && node->source().begin.line > 0) w.line = static_cast<long>(node->source().begin.line);
+  if (node && node->source().begin.column > 0) w.column = static_cast<long>(node->source().begin.column);
   return w;
 }
 

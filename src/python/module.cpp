@@ -14,6 +14,7 @@
 #include "contact/profile_files.hpp"
 #include "fit/fit.hpp"
 #include "fit/result_json.hpp"
+#include "fit/solver_log.hpp"
 #include "friction/rig.hpp"
 #include "io/measurement.hpp"
 #include "report/running_report.hpp"
@@ -86,8 +87,8 @@ py::dict trace_dict(RigTrace tr) {
 PYBIND11_MODULE(_uicfit, m) {
   m.doc() = "uicfit: UIC double-link suspension identification and the Hbbills 311 wagon simulator (SI units)";
   // uicfit.Error (a RuntimeError) is the base of every uicfit failure; uicfit.InputError (also a
-  // ValueError) is bad input with its place as attributes file, line, column (None where
-  // unknown); uicfit.NumericalError a solver or optimiser failure.
+  // ValueError) is bad input with its place as attributes file, line, column (1-based numbers)
+  // and key (the key path, column header, dataset or option by name; None where unknown); uicfit.NumericalError a solver or optimiser failure.
   static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
   static py::object input_error = [&] {
     py::object t = py::module_::import("builtins").attr("type")(
@@ -112,9 +113,15 @@ PYBIND11_MODULE(_uicfit, m) {
       inst.attr("file") = w.file;
       inst.attr("line") = w.line ? py::cast(*w.line) : py::none();
       inst.attr("column") = w.column ? py::cast(*w.column) : py::none();
+      inst.attr("key") = w.name ? py::cast(*w.name) : py::none();
       PyErr_SetObject(input_error.ptr(), inst.ptr());
     }
   });
+
+  m.def("set_verbosity", &fit::set_verbosity, py::arg("level"),
+        "What the numerical libraries may print on stderr: 0 nothing (default; their messages that matter come as "
+        "uicfit's own, in results and exceptions), 1 their warnings and errors, 2 also their informational lines.");
+  fit::prepare_solver_logging();  // before any fit: no "Logging before InitGoogleLogging()" line
 
   m.def("read_measurement", [](const std::string& path) { return measurement_dict(read_measurement(path)); }, py::arg("path"),
         "A rig recording (CSV or its TOML sidecar): name, kind, direction, mass [kg], t [s], x [m], force [N] as numpy arrays.");
@@ -154,7 +161,8 @@ PYBIND11_MODULE(_uicfit, m) {
       "fit_arrays",
       [](const InArray& t, const InArray& x, double mass, const std::string& kind, const std::string& direction,
          const std::string& name, std::optional<InArray> force, const std::string& zero_shift, bool drift, const std::string& loss,
-         const std::vector<std::string>& fix, int threads, int starts, const std::string& intervals) {
+         const std::vector<std::string>& fix, const std::vector<std::string>& bound, const std::vector<std::string>& start,
+         int threads, int starts, int max_iterations, const std::string& intervals) {
         Measurement me;
         me.name = name, me.mass = mass;
         if (kind != "decay" && kind != "forced") throw Error("kind: expected decay or forced, got '" + kind + "'");
@@ -175,7 +183,7 @@ PYBIND11_MODULE(_uicfit, m) {
         }
         std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
         me.sample_rate = 1.0 / dt[dt.size() / 2];
-        const auto o = fit_options(zero_shift, drift, loss, fix, {}, {}, threads, starts, 200, intervals);
+        const auto o = fit_options(zero_shift, drift, loss, fix, bound, start, threads, starts, max_iterations, intervals);
         nlohmann::json out;
         {
           py::gil_scoped_release nogil;
@@ -185,7 +193,8 @@ PYBIND11_MODULE(_uicfit, m) {
       },
       py::arg("t"), py::arg("x"), py::arg("mass"), py::arg("kind") = "decay", py::arg("direction") = "lateral",
       py::arg("name") = "arrays", py::arg("force") = py::none(), py::arg("zero_shift") = "fit", py::arg("drift") = true,
-      py::arg("loss") = "none", py::arg("fix") = std::vector<std::string>{}, py::arg("threads") = 0, py::arg("starts") = 8,
+      py::arg("loss") = "none", py::arg("fix") = std::vector<std::string>{}, py::arg("bound") = std::vector<std::string>{},
+      py::arg("start") = std::vector<std::string>{}, py::arg("threads") = 0, py::arg("starts") = 8, py::arg("max_iterations") = 200,
       py::arg("intervals") = "wald",
       "Fit a record given as arrays (t [s], x [m], force [N] for forced tests, mass [kg]) with the CLI's options: one "
       "result with the fit JSON's fields (sources empty: there is no file).");

@@ -26,6 +26,23 @@ TEST(Cli, HelpExplainsEveryCommandWithUnits) {
   EXPECT_EQ(uicfit("").status, 2);
 }
 
+// A start at which the model cannot be evaluated (c = 1e7 N s/m overdamps every phase) makes Ceres
+// log "Terminating: Residual and Jacobian evaluation failed." through glog. Without --verbose the
+// terminal shows uicfit's own message only, which carries what Ceres said; with it, glog's line too.
+TEST(Cli, NoThirdPartyLogLinesUnlessVerbose) {
+  const auto d = test::scratch_dir("cli-glog");
+  const std::string args = "fit " + kMeas + "/lat-empty-decay-01.toml --start c=1e7 --starts 1 --out " + d.string();
+  const auto quiet = uicfit(args);
+  EXPECT_EQ(quiet.status, 1) << quiet.out;
+  EXPECT_NE(quiet.out.find("uicfit: error: lat-empty-decay-01: fit failed"), std::string::npos) << quiet.out;
+  EXPECT_NE(quiet.out.find("Residual and Jacobian evaluation failed"), std::string::npos) << quiet.out;
+  EXPECT_EQ(quiet.out.find("InitGoogleLogging"), std::string::npos) << quiet.out;
+  EXPECT_EQ(quiet.out.find("trust_region_minimizer.cc"), std::string::npos) << quiet.out;
+  const auto loud = uicfit(args + " --verbose");
+  EXPECT_EQ(loud.status, 1);
+  EXPECT_NE(loud.out.find("trust_region_minimizer.cc"), std::string::npos) << loud.out;
+}
+
 TEST(Cli, InspectEveryBundledRecording) {
   const auto r = uicfit("inspect --json " + kMeas + "/*.csv");
   ASSERT_EQ(r.status, 0) << r.out;
@@ -47,7 +64,7 @@ TEST(Cli, BadInputsAreClearErrorsWithNonZeroExit) {
       {"bad-unit", rep(toml, "displacement = \"mm\"", "displacement = \"in\""), csv, "unknown unit 'in'"},
       {"zero-mass", rep(toml, "mass = 3391.0", "mass = 0"), csv, "mass must be > 0"},
       {"no-column", toml, rep(csv, "t,x", "t,y"), "column 'x'"},
-      {"not-number", toml, rep(csv, "0.015000,47.70300", "0.015000,4x"), ":5: column 'x': '4x' is not a number"},
+      {"not-number", toml, rep(csv, "0.015000,47.70300", "0.015000,4x"), ":5:2: column 'x': '4x' is not a number"},
       {"nan", toml, rep(csv, "0.015000,47.70300", "0.015000,nan"), "NaN or Inf"},
       {"short-row", toml, rep(csv, "0.015000,47.70300", "0.015000"), ":5: short row"},
       {"empty", toml, "", "empty file"},

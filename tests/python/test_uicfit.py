@@ -114,16 +114,61 @@ def test_arrays_come_out_without_copies():
         assert a.dtype == np.float64 and a.flags.c_contiguous
 
 
-def test_exception_types_carry_the_place():
+def test_exception_types_carry_the_place(tmp_path):
     with pytest.raises(uicfit.InputError) as e:
         uicfit.read_measurement(str(SRC / "measurements" / "nowhere.csv"))
     assert isinstance(e.value, uicfit.Error) and isinstance(e.value, ValueError) and isinstance(e.value, RuntimeError)
     assert e.value.file.endswith("nowhere.toml") or e.value.file.endswith("nowhere.csv"), e.value.file
     assert e.value.line is None
+    bad = tmp_path / "bad.toml"
+    bad.write_text((SRC / "measurements" / "lat-empty-decay-01.toml").read_text().replace("mass = ", "mass = -", 1))
+    (tmp_path / "bad.csv").write_bytes((SRC / "measurements" / "lat-empty-decay-01.csv").read_bytes())
+    with pytest.raises(uicfit.InputError) as e:
+        uicfit.read_measurement(str(bad))
+    # The place as documented: numbers for line and column, the key by name.
+    assert isinstance(e.value.line, int) and isinstance(e.value.column, int), (e.value.line, e.value.column)
+    assert e.value.key == "rig.mass", e.value.key
+    assert "key 'rig.mass'" in str(e.value)
     with pytest.raises(uicfit.Error) as e:
         uicfit.fit([str(SRC / "measurements" / "lat-empty-decay-01.csv")], fix=["q=1"])
     assert not isinstance(e.value, uicfit.InputError)  # a bad option has no file
     assert issubclass(uicfit.NumericalError, uicfit.Error)
+
+
+def test_no_solver_log_lines_unless_asked(capfd):
+    # c = 1e7 N s/m overdamps every phase: Ceres logs "Terminating: Residual and Jacobian
+    # evaluation failed." through glog, which must not reach stderr at the default verbosity.
+    m = uicfit.read_measurement(str(SRC / "measurements" / "lat-empty-decay-01.csv"))
+    with pytest.raises(uicfit.NumericalError) as e:
+        uicfit.fit_arrays(m["t"], m["x"], m["mass"], start=["c=1e7"], starts=1)
+    assert "Residual and Jacobian evaluation failed" in str(e.value)
+    err = capfd.readouterr().err
+    assert "InitGoogleLogging" not in err and "trust_region_minimizer" not in err, err
+    uicfit.set_verbosity(1)
+    try:
+        with pytest.raises(uicfit.NumericalError):
+            uicfit.fit_arrays(m["t"], m["x"], m["mass"], start=["c=1e7"], starts=1)
+        assert "trust_region_minimizer" in capfd.readouterr().err
+    finally:
+        uicfit.set_verbosity(0)
+    with pytest.raises(uicfit.Error):
+        uicfit.set_verbosity(3)
+
+
+def test_fit_arrays_takes_the_cli_options():
+    # The bounds, start, fix and iteration options of the CLI reach the fit of arrays.
+    m = uicfit.read_measurement(str(SRC / "measurements" / "lat-empty-decay-02.csv"))
+    free = uicfit.fit_arrays(m["t"], m["x"], m["mass"], starts=2)
+    k = next(p for p in free["parameters"] if p["name"] == "k")["value"]
+    hi = 0.98 * k
+    b = uicfit.fit_arrays(m["t"], m["x"], m["mass"], starts=2, bound=[f"k=1e5:{hi}"])
+    kb = next(p for p in b["parameters"] if p["name"] == "k")
+    assert kb["value"] <= hi * (1 + 1e-9) and "k" in b["active_bounds"], b["active_bounds"]
+    f = uicfit.fit_arrays(m["t"], m["x"], m["mass"], starts=1, fix=["c=0"], max_iterations=1)
+    assert next(p for p in f["parameters"] if p["name"] == "c")["fixed"]
+    assert not f["converged"]  # one iteration is not convergence
+    with pytest.raises(uicfit.Error):
+        uicfit.fit_arrays(m["t"], m["x"], m["mass"], start=["q=1"])
 
 
 def test_fit_from_arrays_equals_the_fit_of_the_file():
