@@ -8,9 +8,11 @@
 #include "common/clock.hpp"
 #include "common/constants.hpp"
 #include "common/error.hpp"
+#include "common/format.hpp"
 #include "fit/load_law.hpp"
 #include "fit/result_read.hpp"
 #include "io/text_file.hpp"
+#include "report/fit_report.hpp"
 #include "uicfit/version.hpp"
 #include "wagon/parameters.hpp"
 
@@ -18,11 +20,8 @@ namespace uicfit::calib {
 namespace fs = std::filesystem;
 
 namespace {
-std::string num(double v) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+// Numbers in provenance strings and notes: the project's printed form (common/format.hpp).
+std::string num(double v) { return num::plain(v, 6); }
 }  // namespace
 
 namespace {
@@ -168,7 +167,11 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + fit_sha + " (residual/noise " +
                  num(f.residual_rms / f.noise_sigma) + ", " + std::to_string(f.iterations) + " iterations)";
   }
-  R.file.meta["description"] = R.file.meta.count("description") ? R.file.meta["description"] + "; links regenerated from fits" : "links regenerated from fits";
+  // The base's description updated in place: its "links not yet fitted" becomes what now holds.
+  std::string& desc = R.file.meta["description"];
+  static constexpr std::string_view kUnfitted = "links not yet fitted", kFitted = "links regenerated from fits";
+  if (const size_t at = desc.find(kUnfitted); at != std::string::npos) desc.replace(at, kUnfitted.size(), kFitted);
+  else if (desc.find(kFitted) == std::string::npos) desc += desc.empty() ? std::string(kFitted) : "; " + std::string(kFitted);
   if (R.changes.size() && R.changes.front().key == "freight.mass")  // --freight-mass or --at-record-load
     R.file.meta["description"] += "; freight set to " + num(R.file.get_or_default(schema, "freight", "mass")) + " kg (" +
                                   R.file.sources["freight.mass"] + ")";
@@ -182,16 +185,29 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
 
 std::string format_changes(const RegenResult& r) {
   std::string s;
-  char b[256];
   for (const auto& c : r.changes) {
     const double rel = c.old_value != 0 ? (c.new_value - c.old_value) / std::abs(c.old_value) : NAN;
-    if (std::isfinite(rel))
-      std::snprintf(b, sizeof b, "  %-32s %12.6g -> %12.6g %-6s (%+.1f %%)\n", c.key.c_str(), c.old_value, c.new_value, c.unit.c_str(), 100 * rel);
-    else
-      std::snprintf(b, sizeof b, "  %-32s %12.6g -> %12.6g %-6s\n", c.key.c_str(), c.old_value, c.new_value, c.unit.c_str());
-    s += b;
+    s += "  " + c.key + ": " + num::with_unit(c.old_value, c.unit, 6) + " -> " + num::with_unit(c.new_value, c.unit, 6) +
+         (std::isfinite(rel) ? " (" + std::string(rel >= 0 ? "+" : "") + num::plain(100 * rel, 2) + " %)" : "") + "\n";
   }
   for (const auto& n : r.notes) s += "  note: " + n + "\n";
+  return s;
+}
+
+std::string changes_html(const RegenResult& r) {
+  std::string s = "<table id=changes><tr><th class=l>key</th><th class=l>unit</th><th>base</th><th>regenerated</th><th>change</th></tr>\n";
+  for (const auto& c : r.changes) {
+    const double rel = c.old_value != 0 ? (c.new_value - c.old_value) / std::abs(c.old_value) : NAN;
+    s += "<tr><td class=l>" + report::html_escape(c.key) + "</td><td class=l>" + c.unit + "</td><td>" + num::plain(c.old_value, 6) + "</td><td>" +
+         num::plain(c.new_value, 6) + "</td><td>" + (std::isfinite(rel) ? (rel >= 0 ? "+" : "") + num::plain(100 * rel, 2) + " %" : "&ndash;") +
+         "</td></tr>\n";
+  }
+  s += "</table>\n";
+  if (!r.notes.empty()) {
+    s += "<ul>";
+    for (const auto& n : r.notes) s += "<li class=warn>" + report::html_escape(n) + "</li>";
+    s += "</ul>\n";
+  }
   return s;
 }
 

@@ -58,5 +58,7 @@ inline RegenResult regenerate(const std::filesystem::path& base, const std::vect
 }
 
 std::string format_changes(const RegenResult& r);
+// The same as an HTML table (id "changes": key, unit, base, regenerated, change) and the notes.
+std::string changes_html(const RegenResult& r);
 
 }  // namespace uicfit::calib

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/format.hpp"
 #include "fit/fit.hpp"
 #include "fit/forced_input.hpp"
 #include "fit/signal.hpp"
@@ -34,9 +35,9 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
   const auto& v = P.values();
   const double quarter = (v.body_mass + v.freight_mass) / 4;
   if (std::abs(m.mass - quarter) > 0.05 * quarter)
-    throw Error(Location{m.toml_path.string()}, "load state mismatch: the rig mass " + std::to_string(m.mass) +
-                                                    " kg is not a quarter of the wagon's body and freight (" +
-                                                    std::to_string(quarter) + " kg, " + params.string() + ")");
+    throw Error(Location{m.toml_path.string()}, "load state mismatch: the rig mass " + num::with_unit(m.mass, "kg") +
+                                                    " is not a quarter of the wagon's body and freight (" +
+                                                    num::with_unit(quarter, "kg") + ", " + params.string() + ")");
   const bool lateral = m.direction == Direction::lateral;
   const wagon::LinkSet& L = lateral ? v.lateral : v.longitudinal;
   // Nuisance values with the physics of the parameter set held fixed.
@@ -73,7 +74,7 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
       s.F_fit[i] = tau < 0 ? s.F_fit[i] : interp(F, 0.0, 1.0 / rate, tau);
       s.residual[i] = m.x[i] - s.x_fit[i];
     }
-    const auto af = fit::savitzky_golay(s.x_fit, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
+    const auto af = fit::savitzky_golay_split(s.x_fit, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
     for (size_t i = 0; i < af.size(); ++i) s.F_fit_filtered[i] = -m.mass * af[i];
     const auto vf = fit::savitzky_golay(s.x_elem_fit, 3, 2, 1, 1.0 / m.sample_rate);
     for (size_t i = 0; i < vf.size(); ++i) s.v_fit[i] = m.t[i] < t_rel ? 0.0 : vf[i];
@@ -100,11 +101,9 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
   for (double r : s.residual) ss += r * r;
   R.residual_rms = std::sqrt(ss / static_cast<double>(s.residual.size()));
   R.consistent = R.residual_rms <= 1.5 * R.noise_sigma;
-  char b[300];
-  std::snprintf(b, sizeof b, "%s: residual RMS %.3g x the noise level: %s", m.name.c_str(), R.residual_rms / R.noise_sigma,
-                R.consistent ? "consistent, the wagon with this parameter set reproduces the rig test"
-                             : "INCONSISTENT, the wagon with this parameter set does not reproduce the rig test");
-  R.verdict = b;
+  R.verdict = m.name + ": residual RMS / noise = " + num::plain(R.residual_rms / R.noise_sigma, 3) + " (at most 1.5 is consistent): " +
+              (R.consistent ? "consistent, the wagon with this parameter set reproduces the rig test"
+                            : "INCONSISTENT, the wagon with this parameter set does not reproduce the rig test");
   R.series = s;
   R.loops = report::compare_test(s);
   return R;
@@ -117,7 +116,7 @@ fs::path write_verify_report(const VerifyResult& r, const fs::path& dir) {
        << "<p>parameter set <code>" << report::html_escape(r.params) << "</code>, " << r.kind << " test, " << r.direction
        << ", re-simulated on the whole wagon (" << r.events << " stick/slip and stop events).</p>\n<p class="
        << (r.consistent ? "ok" : "bad") << ">" << report::html_escape(r.verdict) << "</p>\n"
-       << "<pre>" << report::html_escape(report::format_table(r.loops)) << "</pre>\n";
+       << "<h2>Loops, measured against the wagon</h2>\n" << report::metrics_html(r.loops);
   const auto& s = r.series;
   report::Figure th{r.test + "-verify", r.test + ": measured against the whole-wagon simulation", {}, 960, 600};
   report::Panel p{"", "time [s]", r.data_unit == "m" ? "displacement [mm]" : "force [kN]", "", {}, false, 2.0};
@@ -136,6 +135,8 @@ fs::path write_verify_report(const VerifyResult& r, const fs::path& dir) {
     body << "<figure><img src=\"" << fig.svg.filename().string() << "\"><figcaption>measured against the wagon (<a href=\""
          << fig.png.filename().string() << "\">PNG</a>)</figcaption></figure>\n";
   else body << "<p class=bad>Figure not made: " << report::html_escape(fig.error) << "</p>\n";
+  const report::FigureRef loop = report::loop_figure(s, dir, &r.loops);
+  body << report::figure_html(loop, dir);
   io::write_file_atomic(dir / "index.html", report::html_page("uicfit verification: " + r.test, body.str()));
   nlohmann::json j = {{"page_title", "Verification on the wagon: " + r.test + " with " + fs::path(r.params).filename().string() +
                                          (r.consistent ? " (consistent)" : " (INCONSISTENT)")},

@@ -75,7 +75,7 @@ int run_regen(const RegenOptions& o) {
     std::ostringstream b;
     b << "<p><a href=\"../index.html\">&larr; index</a></p><h1>Regenerated parameter set: " << report::html_escape(stem)
       << "</h1>\n<p>from <code>" << report::html_escape(o.base) << "</code> into <code>" << report::html_escape(o.out)
-      << "</code></p>\n<h2>Changes</h2><pre>" << report::html_escape(calib::format_changes(r)) << "</pre>\n<h2>Provenance</h2><ul>";
+      << "</code></p>\n<h2>Changes</h2>" << calib::changes_html(r) << "\n<h2>Provenance</h2><ul>";
     for (const auto& [k, v] : r.file.meta) b << "<li><b>" << k << "</b>: " << report::html_escape(v) << "</li>";
     b << "</ul>\n<h2>The file</h2><pre>" << report::html_escape(io::read_text_file(o.out)) << "</pre>\n";
     io::write_file_atomic(dir / "index.html", report::html_page("uicfit: " + stem, b.str()));

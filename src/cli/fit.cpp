@@ -4,6 +4,7 @@
 #include "cli/common.hpp"
 #include "common/param_spec.hpp"
 #include "common/error.hpp"
+#include "common/format.hpp"
 #include "fit/batch.hpp"
 #include "fit/fit.hpp"
 #include "fit/load_law.hpp"
@@ -46,15 +47,18 @@ int run_fit(const FitCli& c) {
   auto report = [&](const fit::FitResult& r) {
     fit::write_fit(r, c.out);
     std::cout << fit::one_line_summary(r) << "\n";
+    // Interval ends to the estimate's precision (the standard error's two digits).
     if (o.profile)
       for (const auto& p : r.params)
         if (p.profiled) {
-          auto side = [](const std::optional<double>& v) { return v ? format_double(*v) : std::string("unbounded"); };
+          const double se = p.std_error.value_or(NAN);
+          auto side = [se](const std::optional<double>& v) { return v ? num::rounded_like(*v, se) : std::string("unbounded"); };
           std::cout << "    profile 95 % " << p.name << ": [" << side(p.profile_lo) << ", " << side(p.profile_hi) << "] " << p.unit
-                    << (p.ci95 ? "  (Wald [" + format_double((*p.ci95)[0]) + ", " + format_double((*p.ci95)[1]) + "])" : "") << "\n";
+                    << (p.ci95 ? "  (Wald [" + num::rounded_like((*p.ci95)[0], se) + ", " + num::rounded_like((*p.ci95)[1], se) + "] " + p.unit + ")" : "")
+                    << "\n";
         }
     for (const auto& pc : r.profiled_combinations) {
-      auto side = [](const std::optional<double>& v) { return v ? format_double(*v * 1e3) : std::string("unbounded"); };
+      auto side = [](const std::optional<double>& v) { return v ? num::plain(*v * 1e3, 4) : std::string("unbounded"); };
       std::cout << "    profile 95 % " << pc.name << ": [" << side(pc.lo) << ", " << side(pc.hi) << "] mm\n";
     }
     if (!c.quiet)

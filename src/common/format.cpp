@@ -75,6 +75,15 @@ std::string pm(double v, double u, std::string_view unit) {
          group(fmt::format("{:.{}f}", ur, decimals)) + tail;
 }
 
+std::string rounded_like(double v, double u) {
+  if (!std::isfinite(v)) return special(v);
+  if (!(u > 0) || !std::isfinite(u)) return plain(v);
+  const int q = exponent10(u) - 1;
+  const double step = std::pow(10.0, q), vr = std::round(v / step) * step;
+  if (scientific(std::abs(vr))) return plain(vr);
+  return group(fmt::format("{:.{}f}", vr, std::max(0, -q)));
+}
+
 DisplayUnit display_unit(std::string_view u) {
   if (u == "m") return {1e3, "mm"};
   if (u == "m/s") return {1e3, "mm/s"};

@@ -23,6 +23,9 @@ std::string plain(double v, int significant = 5);
 std::string with_unit(double v, std::string_view unit, int significant = 5);
 // "value ± uncertainty unit"; a non-finite or non-positive uncertainty prints the value alone.
 std::string pm(double v, double uncertainty, std::string_view unit);
+// A value to the decimal place of an uncertainty's second significant digit (interval ends
+// beside their estimate), no unit; plain() when the uncertainty is not positive.
+std::string rounded_like(double v, double uncertainty);
 
 // The unit a person reads for an SI unit, and the factor from SI to it.
 struct DisplayUnit {

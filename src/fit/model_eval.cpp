@@ -82,6 +82,7 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   s.x_meas = m.x;
   s.stick_period = 2 * std::numbers::pi / std::sqrt((L.k + L.k1) / m.mass);
   s.mass = m.mass;
+  s.link = L;
   s.step = 1.0 / m.sample_rate;
   const TestDiagnostics* diag = i < fit.diagnostics.size() ? &fit.diagnostics[i] : nullptr;
   s.noise_sigma = diag ? diag->noise_sigma : fit.noise_sigma;
@@ -92,6 +93,8 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
     const double x0 = fit.nuisance.at(i).get("x0"), off = fit.nuisance.at(i).get("offset");
     const double t_rel = fit.nuisance.at(i).get("release_time"), drift = fit.nuisance.at(i).get("drift");
     s.offset = off, s.drift = drift, s.release_time = t_rel;
+    while (s.release_index < N && m.t[s.release_index] <= t_rel) ++s.release_index;
+    if (m.force.size() == N) s.F_channel = m.force;
     if (const ParameterDraws draws(fit); !draws.empty())
       s.draw_trajectory = [draws, fit, i, mass = m.mass, t = m.t](std::mt19937_64& rng) {
         return decay_trajectory(fit, i, draws(rng), mass, t);
@@ -126,15 +129,16 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
     while (s.sg_half < half_max && m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h) > 0.02 * peak)
       ++s.sg_half;
     const double F_noise = m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h);
-    const auto a = savitzky_golay(m.x, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
+    const auto a = savitzky_golay_split(m.x, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
     for (double an : a) s.F_meas.push_back(-m.mass * an);
-    const auto af = savitzky_golay(s.x_fit, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
+    const auto af = savitzky_golay_split(s.x_fit, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
     for (double an : af) s.F_fit_filtered.push_back(-m.mass * an);
     char buf[400];
     std::snprintf(buf, sizeof buf,
                   "measured restoring force -m a, a from a Savitzky-Golay differentiator of order 4 over %d samples "
                   "(%.0f ms; the fitted stick period is %.0f ms): the shortest window that brings the force noise "
-                  "(%.0f N from %.0f um sensor noise) under 2 %% of the peak force, capped at a third of the stick period",
+                  "(%.0f N from %.0f um sensor noise) under 2 %% of the peak force, capped at a third of the stick period; "
+                  "held and released parts filtered apart, so that no window straddles the release",
                   2 * s.sg_half + 1, (2 * s.sg_half + 1) * h * 1e3, s.stick_period * 1e3, F_noise, sigma * 1e6);
     s.note = buf;
   } else {

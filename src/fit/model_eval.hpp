@@ -34,6 +34,10 @@ struct FitSeries {
   double mass = 0;                // kg
   double step = 0;                // s, sampling step
   double offset = 0, drift = 0, release_time = 0;  // decay nuisances: m, m/s, s
+  size_t release_index = 0;       // decay: the first sample after the release
+  LinkParams<double> link{};      // the fitted element
+  // N, decay: the record's own force channel when it has one (else empty), as recorded.
+  std::vector<double> F_channel;
   // Noise of the data channel (m for decays, N for forced tests): level, white part, recorder
   // step, from the fit's diagnostics.
   double noise_sigma = 0, noise_white = 0, quantum = 0;

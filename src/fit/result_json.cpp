@@ -1,5 +1,7 @@
 #include "fit/result_json.hpp"
 
+#include "common/format.hpp"
+
 #include "fit/fit.hpp"
 
 #include <cmath>
@@ -155,22 +157,21 @@ void write_fit(const FitResult& r, const std::filesystem::path& dir) {
   io::write_param_file(dir / (r.name + ".toml"), f, sch);
 }
 
+// "name  k = 207 946 ± 77 N/m  k1 = ...  rms/noise 1.01  converged": each value to its standard
+// error's two digits with its unit beside it (common/format.hpp).
 std::string one_line_summary(const FitResult& r) {
-  char buf[512];
-  auto val = [&](int i) {
-    const auto& p = r.params[i];
-    char b[96];
-    if (p.fixed) std::snprintf(b, sizeof b, "%s=%.4g (fixed)", p.name.c_str(), p.value);
-    else if (!p.identifiable && p.lower_bound) std::snprintf(b, sizeof b, "%s>=%.4g (n.i.)", p.name.c_str(), *p.lower_bound);
-    else if (!p.identifiable) std::snprintf(b, sizeof b, "%s=n.i.", p.name.c_str());
-    else std::snprintf(b, sizeof b, "%s=%.4g±%.2g", p.name.c_str(), p.value, p.std_error.value_or(NAN));
-    return std::string(b);
-  };
-  std::snprintf(buf, sizeof buf, "%-22s %s %s %s %s [%s]  rms/noise %.2f  %s%s", r.name.c_str(), val(0).c_str(),
-                val(1).c_str(), val(2).c_str(), val(3).c_str(), r.params[3].unit.c_str(),
-                r.noise_sigma > 0 ? r.residual_rms / r.noise_sigma : NAN, r.converged ? "converged" : !r.implausible.empty() ? "IMPLAUSIBLE (not converged)" : "NOT CONVERGED",
-                r.warnings.empty() ? "" : ("  (" + std::to_string(r.warnings.size()) + " warning(s))").c_str());
-  return buf;
+  std::string line = r.name;
+  for (const auto& p : r.params) {
+    line += "  " + p.name + " = ";
+    if (p.fixed) line += num::with_unit(p.value, p.unit) + " (fixed)";
+    else if (!p.identifiable && p.lower_bound) line += ">= " + num::with_unit(*p.lower_bound, p.unit) + " (not identifiable)";
+    else if (!p.identifiable) line += "not identifiable";
+    else line += num::pm(p.value, p.std_error.value_or(NAN), p.unit);
+  }
+  line += "  rms/noise " + (r.noise_sigma > 0 ? num::plain(r.residual_rms / r.noise_sigma, 3) : std::string("-")) + "  ";
+  line += r.converged ? "converged" : !r.implausible.empty() ? "IMPLAUSIBLE (not converged)" : "NOT CONVERGED";
+  if (!r.warnings.empty()) line += "  (" + std::to_string(r.warnings.size()) + " warning(s))";
+  return line;
 }
 
 }  // namespace uicfit::fit

@@ -46,6 +46,21 @@ std::vector<double> savitzky_golay(std::span<const double> y, int half, int orde
   return out;
 }
 
+std::vector<double> savitzky_golay_split(std::span<const double> y, size_t split, int half, int order, int deriv, double h) {
+  std::vector<double> out(y.size(), 0.0);
+  const size_t n = static_cast<size_t>(2 * half + 1);
+  split = std::min(split, y.size());
+  if (split >= n) {
+    const auto a = savitzky_golay(y.first(split), half, order, deriv, h);
+    std::copy(a.begin(), a.end(), out.begin());
+  }
+  if (y.size() - split >= n) {
+    const auto b = savitzky_golay(y.subspan(split), half, order, deriv, h);
+    std::copy(b.begin(), b.end(), out.begin() + static_cast<long>(split));
+  }
+  return out;
+}
+
 double savitzky_golay_noise_gain(int half, int order, int deriv) {
   return sg_weights(2 * half + 1, half, order, deriv, 1.0).norm();
 }

@@ -13,6 +13,10 @@ std::vector<double> savitzky_golay(std::span<const double> y, int half, int orde
 // Noise gain of that filter at the window centre: the standard deviation of its output for
 // unit white noise at unit step, i.e. the 2-norm of the central weights (divide by h^deriv).
 double savitzky_golay_noise_gain(int half, int order, int deriv);
+// The same on [0, split) and [split, N) separately, so that no window straddles the release of a
+// decay (where the acceleration jumps from 0 to -F0 / m and a straddling window halves the
+// release peak). A side shorter than the window gets 0.
+std::vector<double> savitzky_golay_split(std::span<const double> y, size_t split, int half, int order, int deriv, double h);
 
 // Robust noise standard deviation of white noise on a smooth signal, from the MAD of the
 // second differences (which remove offset and slope): sigma = 1.4826 MAD / sqrt(6).

@@ -1,5 +1,8 @@
 #include "io/param_file.hpp"
 
+#include <algorithm>
+#include <set>
+
 #include <sstream>
 
 #include "io/text_file.hpp"
@@ -100,13 +103,17 @@ void read_table(const TomlDoc& doc, const toml::table& t, const std::string& pat
     }
     if (path.empty() && key == "sources" && schema.allow_sources) {
       if (!node.is_table()) throw Error(doc.where(&node, "sources"), "expected a table [sources]");
+      std::vector<std::pair<size_t, std::string>> at;
       for (const auto& [sk, sv] : *node.as_table()) {
         const std::string skey(sk.str());
+        at.emplace_back(sv.source().begin.line, skey);
         if (!is_declared(schema, skey))
           throw Error(doc.where(&sv, "sources." + skey), "[sources] names '" + skey + "', which is no declared parameter");
         if (!sv.is_string()) throw Error(doc.where(&sv, "sources." + skey), "expected a string");
         out.sources[skey] = std::string(sv.as_string()->get());
       }
+      std::sort(at.begin(), at.end());
+      for (auto& [line, k] : at) out.source_order.push_back(std::move(k));
       continue;
     }
     if (node.is_table()) {
@@ -198,7 +205,12 @@ std::string format_param_file(const ParamFile& file, const ParamSchema& schema) 
   }
   if (!file.sources.empty()) {
     o << "[sources]  # where each value comes from\n";
-    for (const auto& [k, v] : file.sources) o << toml_string(k) << " = " << toml_string(v) << "\n";
+    std::set<std::string> done;
+    for (const auto& k : file.source_order)
+      if (auto it = file.sources.find(k); it != file.sources.end() && done.insert(k).second)
+        o << toml_string(k) << " = " << toml_string(it->second) << "\n";
+    for (const auto& [k, v] : file.sources)
+      if (!done.count(k)) o << toml_string(k) << " = " << toml_string(v) << "\n";
   }
   return o.str();
 }

@@ -35,6 +35,9 @@ struct ParamFile {
   std::map<std::string, std::map<std::string, double>> values;
   std::map<std::string, std::map<std::string, std::string>> choices;  // section -> (name -> value)
   std::map<std::string, std::string> sources;  // "section.key" -> provenance of that value
+  // The order of [sources] in the file read (toml++ tables iterate sorted): written back in
+  // it, keys new to the file after them, so that a regenerated set diffs line for line.
+  std::vector<std::string> source_order;
 
   bool has(const std::string& section) const { return values.count(section) > 0; }
   std::optional<double> get(const std::string& section, const std::string& name) const;

@@ -9,6 +9,9 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/format.hpp"
+
+#include <fmt/format.h>
 #include "fit/decay_features.hpp"
 #include "fit/signal.hpp"
 
@@ -49,18 +52,57 @@ void append_loop(const LoopMetrics& L, Values& v) {
   v.push_back(L.stick_stiffness), v.push_back(L.slip_stiffness), v.push_back(L.breakout_force), v.push_back(L.c_eq);
 }
 
+// The turning point of `half` cycle j nearest a time (index into the record).
+size_t sample_at(std::span<const double> t, double when) {
+  const auto it = std::lower_bound(t.begin(), t.end(), when);
+  if (it == t.end()) return t.size() - 1;
+  const size_t i = static_cast<size_t>(it - t.begin());
+  return i > 0 && when - t[i - 1] < t[i] - when ? i - 1 : i;
+}
+
+// Stored energy of the element at rest (v = 0): E = k x^2 / 2 + f^2 / (2 k1), f = F - k x the
+// branch force (J); x in element coordinates, F the restoring force there.
+double stored_energy(const LinkParams<double>& L, double x, double F) {
+  const double f = F - L.k * x;
+  return 0.5 * L.k * x * x + 0.5 * f * f / L.k1;
+}
+
 // The measured pipeline of a free decay: a displacement record in sensor coordinates goes to
-// element coordinates (fitted offset and drift), to F = -m a through the fit's differentiator,
-// to the loop metrics of the released part and to the displacement features.
+// element coordinates (fitted offset and drift), to F = -m a through the fit's differentiator
+// (held and released parts apart), to the whole-decay metrics, the loop metrics of the stick
+// cycles and the displacement features.
+//
+// Whole-decay metrics (README "Comparing loops"):
+//   energy dissipated in slipping half cycle j:  W_j = k (x_{j-1}^2 - x_j^2) / 2, x_j the
+//     turning points in element coordinates. A slipping half cycle ends when the slider stops
+//     (v = 0, f = +-T0), and the pulled-out release has f = +-T0 too, so the stored energy
+//     k x^2 / 2 + T0^2 / (2 k1) at both ends differs by the k x^2 / 2 terms only: W_j is exact
+//     for the element (slider and damper together) with k the fitted slip stiffness;
+//   energy dissipated from the release to the end of slipping: the sum of the W_j;
+//   first cycle's peak force: max |F| from the release to the end of the second half cycle;
+//   stick stiffness (final oscillation): m (omega^2 + delta^2) of the final stick oscillation
+//     x = centre + e^{-delta t} (a cos omega t + b sin omega t), which is k + k1;
+//   slip stiffness and breakout force (first swing): the line F = k_s x + b over 40-90 % of the
+//     travel from the release to the first turning point (the slider slipping), k_s and
+//     |b| = T0 + c |v| there.
 struct DecayPipeline {
   const fit::FitSeries& s;
   size_t first = 0;   // first released sample
   double hyst = 0;    // m, cycle detection
   size_t n_amp = 0;   // half-cycle amplitudes judged
+  size_t n_energy = 0;  // slipping half cycles whose energy is judged
   double t_ref = 0;   // s, where the final oscillation's centre and amplitude are read
 
   std::vector<MetricDef> defs() const {
-    std::vector<MetricDef> d = loop_defs();
+    std::vector<MetricDef> d = {{"energy dissipated, release to the end of slipping", "J"}};
+    for (size_t i = 0; i < n_energy; ++i) d.push_back({"energy dissipated, slipping half cycle " + std::to_string(i + 1), "J"});
+    for (const MetricDef& m : std::vector<MetricDef>{{"first cycle's peak force", "N"},
+                                                     {"stick stiffness (final oscillation)", "N/m"},
+                                                     {"slip stiffness (first swing)", "N/m"},
+                                                     {"breakout force (first swing, T0 + c |v|)", "N"},
+                                                     {"dissipated energy, stick cycles (loop areas)", "J"},
+                                                     {"equivalent viscous damping, stick cycles", "N s/m"}})
+      d.push_back(m);
     for (size_t i = 0; i < n_amp; ++i) d.push_back({"half-cycle " + std::to_string(i + 1) + " amplitude", "m"});
     for (const MetricDef& m : std::vector<MetricDef>{{"drop over the first slipping half cycle", "m"},
                                                      {"slip frequency", "Hz"},
@@ -90,19 +132,45 @@ struct DecayPipeline {
     }
   }
 
+  std::vector<double> restoring_force(std::span<const double> x) const {
+    const auto a = fit::savitzky_golay_split(x, s.release_index, s.sg_half, s.sg_order, 2, s.step);
+    std::vector<double> F(a.size());
+    for (size_t i = 0; i < a.size(); ++i) F[i] = -s.mass * a[i];
+    return F;
+  }
+
+  // The whole-decay rows (defs' first block) of one record.
+  void whole_decay(const fit::DecayFeatures& f, std::span<const double> xe, std::span<const double> F, Values& v) const {
+    auto when = [](bool defined, auto value) { return defined ? std::optional<double>(value()) : std::nullopt; };
+    const double k = s.link.k;
+    const size_t ns = f.slipping;
+    v.push_back(when(ns >= 1, [&] { return 0.5 * k * (sq(f.half[0].x0) - sq(f.half[ns - 1].x1)); }));
+    for (size_t j = 0; j < n_energy; ++j) v.push_back(when(j < ns, [&] { return 0.5 * k * (sq(f.half[j].x0) - sq(f.half[j].x1)); }));
+    const std::span<const double> t(s.t);
+    v.push_back(when(f.half.size() >= 2, [&] {
+      double peak = 0;
+      for (size_t i = s.release_index, e = sample_at(t, f.half[1].t1); i <= e && i < F.size(); ++i) peak = std::max(peak, std::abs(F[i]));
+      return peak;
+    }));
+    v.push_back(when(f.has_final && f.final.oscillates, [&] { return s.mass * (sq(f.final.omega) + sq(f.final.decay)); }));
+    std::optional<Line> swing;
+    if (ns >= 1) swing = line_in(xe, F, s.release_index, sample_at(t, f.half[0].t1), 0.40, 0.90);
+    v.push_back(swing ? std::optional<double>(swing->slope) : std::nullopt);
+    v.push_back(swing ? std::optional<double>(std::abs(swing->intercept)) : std::nullopt);
+  }
+
   Values run(std::span<const double> x, const fit::DecayFeatures* guess, std::vector<double>* F_out, LoopMetrics* L_out) const {
-    const size_t N = x.size();
     const std::vector<double> xe = element(x);
-    std::vector<double> F(N);
-    const auto a = fit::savitzky_golay(x, s.sg_half, s.sg_order, 2, s.step);
-    for (size_t i = 0; i < N; ++i) F[i] = -s.mass * a[i];
+    std::vector<double> F = restoring_force(x);
     const std::span<const double> t(s.t);
     const LoopMetrics L = loop_metrics(t.subspan(first), std::span<const double>(xe).subspan(first),
                                        std::span<const double>(F).subspan(first), hyst);
-    Values v;
-    append_loop(L, v);
     // The final oscillation may fail to fit: its metrics are then missing.
     const fit::DecayFeatures f = features(xe, guess).value_or(fit::DecayFeatures{});
+    Values v;
+    whole_decay(f, xe, F, v);
+    v.push_back(opt_if(!L.cycles.empty(), L.energy));
+    v.push_back(L.c_eq);
     auto when = [](bool defined, auto value) { return defined ? std::optional<double>(value()) : std::nullopt; };
     for (size_t i = 0; i < n_amp; ++i) v.push_back(when(i < f.half.size(), [&] { return f.half[i].amplitude(); }));
     const size_t ns = f.slipping;
@@ -124,7 +192,37 @@ struct DecayPipeline {
     if (L_out) *L_out = L;
     return v;
   }
+
+  static double sq(double a) { return a * a; }
 };
+
+// With a force channel: the energy dissipated from the release to the end of slipping from the
+// recorded force at the turning points (E = k x^2 / 2 + (F - k x)^2 / (2 k1), fitted k and k1),
+// against the same from the fitted element's own force; and the first cycle's peak of the channel
+// against the fitted element's. Compared, not judged: the noise bands are the displacement's.
+void force_channel_rows(const fit::FitSeries& s, const DecayPipeline& P, const fit::DecayFeatures& fm,
+                        const fit::DecayFeatures& ff, std::vector<MetricRow>& rows) {
+  if (s.F_channel.empty()) return;
+  const std::span<const double> t(s.t);
+  auto energy = [&](const fit::DecayFeatures& f, std::span<const double> xe, std::span<const double> F) -> std::optional<double> {
+    if (f.slipping < 1) return std::nullopt;
+    const size_t a = sample_at(t, f.half[0].t0 + 0.5 * s.step), b = sample_at(t, f.half[f.slipping - 1].t1);
+    return stored_energy(s.link, xe[a], F[a]) - stored_energy(s.link, xe[b], F[b]);
+  };
+  auto peak = [&](const fit::DecayFeatures& f, std::span<const double> F) -> std::optional<double> {
+    if (f.half.size() < 2) return std::nullopt;
+    double p = 0;
+    for (size_t i = s.release_index, e = sample_at(t, f.half[1].t1); i <= e; ++i) p = std::max(p, std::abs(F[i]));
+    return p;
+  };
+  const std::vector<double> xe = P.element(s.x_meas);
+  const std::string note = "from the record's force channel; compared, not judged (the noise bands are the displacement's)";
+  MetricRow e{"energy dissipated, release to the end of slipping (force channel)", "J", energy(fm, xe, s.F_channel),
+              energy(ff, s.x_elem_fit, s.F_fit)};
+  MetricRow p{"first cycle's peak force (force channel)", "N", peak(fm, s.F_channel), peak(ff, s.F_fit)};
+  e.note = p.note = note;
+  rows.push_back(e), rows.push_back(p);
+}
 
 double quantile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -224,6 +322,8 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
   std::vector<std::vector<double>> Fr;
   const int keep_F = std::min(opt.realisations, 100);
   size_t env_first = 0;
+  std::optional<DecayPipeline> pipeline;
+  fit::DecayFeatures fm_features, ff_features;
   if (s.kind == "decay") {
     DecayPipeline P{s};
     // Only the released part: the held segment is no loop.
@@ -235,6 +335,7 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
     const fit::DecayFeatures ff = P.features(P.element(s.x_fit), nullptr).value_or(fit::DecayFeatures{});
     P.t_ref = ff.has_final ? ff.final.t_start : s.release_time;
     while (P.n_amp < std::min<size_t>(ff.half.size(), 8) && ff.half[P.n_amp].amplitude() >= 20 * s.noise_sigma) ++P.n_amp;
+    P.n_energy = std::min<size_t>(ff.slipping, 4);
     fitted = P.run(s.x_fit, nullptr, nullptr, &c.fitted);
     measured = P.run(s.x_meas, &ff, nullptr, &c.measured);
     defs = P.defs();
@@ -254,6 +355,9 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
     env_first = P.first;
     c.env_x.assign(s.x_elem_fit.begin() + static_cast<long>(P.first), s.x_elem_fit.end());
     c.force_note += "; the fitted loop's metrics use -m a of the fitted trajectory through the same differentiator";
+    fm_features = P.features(P.element(s.x_meas), &ff).value_or(fit::DecayFeatures{});
+    ff_features = ff;
+    pipeline.emplace(P);
   } else {
     defs = loop_defs();
     c.measured = loop_metrics(s.t, s.x_elem, s.F_meas, 1e-4);
@@ -279,6 +383,7 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
     judge(c.rows, real, c);
     envelope(Fr, env_first, c);
   }
+  if (pipeline) force_channel_rows(s, *pipeline, fm_features, ff_features, c.rows);
   return c;
 }
 
@@ -329,25 +434,39 @@ std::string verdict_line(const TestComparison& c) {
   return o.str();
 }
 
+RowText row_text(const MetricRow& r, bool bands) {
+  const num::DisplayUnit u = num::display_unit(r.unit);
+  auto v = [&](const std::optional<double>& x) { return x ? num::shown_value(*x, r.unit) : std::string("-"); };
+  RowText o;
+  o.name = r.name, o.unit = std::string(u.unit), o.measured = v(r.measured), o.verdict = bands ? verdict_word(r) : "", o.note = r.note;
+  if (!bands || !r.median) {
+    o.fitted = v(r.fitted);
+    if (bands && r.fitted) o.fitted += " (noise-free)";
+  } else {
+    o.fitted = v(r.median);
+    // The noise-free value where it sits apart from the noisy median (more than a quarter of
+    // the band): the differentiator's noise bias, or a threshold that noise crosses.
+    if (r.fitted && std::abs(*r.fitted - *r.median) > 0.25 * (*r.hi - *r.lo)) o.noise_free = v(r.fitted);
+  }
+  o.band = r.lo ? v(r.lo) + " ... " + v(r.hi) : "-";
+  return o;
+}
+
 std::string format_table(const TestComparison& c) {
   std::ostringstream o;
-  o << c.test << ": measured against fitted (" << c.measured.cycles.size() << " loop cycles)\n";
-  char b[400];
-  std::snprintf(b, sizeof b, "  %-40s %-6s %12s %12s %27s  %s\n", "metric", "unit", "measured", "fitted", "noise band 2.5-97.5 %",
-                "verdict");
-  o << b;
-  auto s = [](const std::optional<double>& v) {
-    char x[32] = "-";
-    if (v) std::snprintf(x, sizeof x, "%.5g", *v);
-    return std::string(x);
+  const bool bands = c.realisations > 0;
+  o << c.test << ": measured against fitted (" << c.measured.cycles.size() << " stick-cycle loops)"
+    << (bands ? "; fitted = the median of the fitted model with this record's noise" : "") << "\n";
+  auto line = [&](const std::string& a, const std::string& b, const std::string& m, const std::string& f, const std::string& band,
+                  const std::string& v) {
+    o << fmt::format("  {:<50} {:<6} {:>12} {:>30} {:>26}  {}\n", a, b, m, f, band, v);
   };
+  line("metric", "unit", "measured", bands ? "fitted (with noise)" : "fitted", bands ? "noise band 2.5-97.5 %" : "", bands ? "verdict" : "");
   for (const auto& r : c.rows) {
-    const std::string band = r.lo ? "[" + s(r.lo) + ", " + s(r.hi) + "]" : "-";
-    std::snprintf(b, sizeof b, "  %-40s %-6s %12s %12s %27s  %s\n", r.name.c_str(), r.unit.c_str(), s(r.measured).c_str(),
-                  s(r.fitted).c_str(), band.c_str(), c.realisations > 0 ? verdict_word(r).c_str() : "");
-    o << b;
+    const RowText t = row_text(r, bands);
+    line(t.name, t.unit, t.measured, t.fitted + (t.noise_free.empty() ? "" : " [noise-free " + t.noise_free + "]"), t.band, t.verdict);
   }
-  if (c.realisations > 0) o << "  verdict: " << verdict_line(c) << "\n  (" << c.noise_note << ")\n";
+  if (bands) o << "  verdict: " << verdict_line(c) << "\n  (" << c.noise_note << ")\n";
   o << "  (" << c.force_note << ")\n";
   return o.str();
 }

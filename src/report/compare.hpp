@@ -46,6 +46,14 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt = {}
 nlohmann::json to_json(const TestComparison& c);
 std::string format_table(const TestComparison& c);
 
+// A row as printed (CLI table and pages alike): values in the display units (mm, kN), "fitted"
+// the median of the fitted model with this record's noise when there are bands (noise_free the
+// noise-free value where it differs from that median by more than a quarter of the band).
+struct RowText {
+  std::string name, unit, measured, fitted, noise_free, band, verdict, note;
+};
+RowText row_text(const MetricRow& r, bool bands);
+
 // "within noise", "OUTSIDE", "FAR OUTSIDE" or "not judged"; and the comparison's one line.
 std::string verdict_word(const MetricRow& r);
 std::string verdict_line(const TestComparison& c);

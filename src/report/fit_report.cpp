@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "common/format.hpp"
 #include "common/param_spec.hpp"
 #include "fit/result_json.hpp"
 #include "io/measurement.hpp"
@@ -39,22 +40,55 @@ std::string html_page(const std::string& title, const std::string& body) {
          "table{border-collapse:collapse;margin:0.8em 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
          "th{background:#eee}td.l,th.l{text-align:left}.warn{color:#a40}.bad{color:#b00;font-weight:bold}"
          ".ok{color:#070}img{max-width:100%;border:1px solid #ddd}code{background:#f4f4f4}"
-         "figure{margin:1em 0}figcaption{font-size:90%;color:#555}</style></head>\n<body>\n" +
+         "figure{margin:1em 0}figcaption{font-size:90%;color:#555}pre{white-space:pre-wrap;overflow-wrap:anywhere}"
+         "table{max-width:100%}td{overflow-wrap:anywhere}</style></head>\n<body>\n" +
          body + "\n<hr><p style=\"font-size:80%;color:#777\">uicfit " + kVersion + " (" + kGitCommit +
          ")</p></body></html>\n";
 }
 
-std::string html_number(double v, int prec) {
-  if (!std::isfinite(v)) return "&ndash;";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*g", prec, v);
-  return b;
-}
+std::string html_number(double v, int prec) { return std::isfinite(v) ? num::plain(v, prec) : "&ndash;"; }
 
-namespace {
-std::string fmt(double v, int prec = 4) { return html_number(v, prec); }
-std::string fmt_opt(const std::optional<double>& v, int prec = 4) { return v ? fmt(*v, prec) : "&ndash;"; }
-}  // namespace
+// The loop: the fitted element's force against the measured one, from the release on (the held
+// part is no loop) and without the differentiator's last half window (its one-sided end
+// weights are noisy); a decay's own force channel, when it has one, beside -m a.
+FigureRef loop_figure(const fit::FitSeries& s, const fs::path& dir, const TestComparison* c) {
+  Figure lp{s.test + "-loop", s.test + ": hysteresis loop, restoring force against displacement", {}, 960, 600};
+  Panel p{"", "displacement (element coordinates) [mm]", "restoring force [kN]", "", {}, false, 1.0};
+  const bool decay = s.kind == "decay";
+  Series meas{decay ? "measured (-m a)" : "measured", {}, {}, {}, decay ? "lines lw 0.8" : "points pt 7 ps 0.3", 0};
+  Series fitted{"fitted", {}, {}, {}, "lines lw 1.5", 1};
+  Series channel{"measured (force channel)", {}, {}, {}, "lines lw 0.8", 4};
+  const size_t from = decay ? std::min(s.release_index, s.t.size()) : 0;
+  const size_t to = decay ? s.t.size() - std::min<size_t>(s.t.size(), static_cast<size_t>(s.sg_half)) : s.t.size();
+  for (size_t i = from; i < to; ++i) {
+    meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
+    if (!s.F_channel.empty()) channel.x.push_back(s.x_elem[i] * 1e3), channel.y.push_back(s.F_channel[i] * 1e-3);
+  }
+  for (size_t i = from; i < s.t.size(); ++i) fitted.x.push_back(s.x_elem_fit[i] * 1e3), fitted.y.push_back(s.F_fit[i] * 1e-3);
+  std::string caption = "Hysteresis loop overlay. " + s.note + ".";
+  if (c && !c->env_lo.empty()) {
+    // Noise envelope first, the measured loop drawn last, on top.
+    Series lo{"noise band 2.5-97.5 %", {}, {}, {}, "lines lw 1", 7}, hi{"", {}, {}, {}, "lines lw 1", 7};
+    const size_t env_first = s.t.size() - c->env_x.size();  // the sample of the envelope's first point
+    for (size_t i = 0; i < c->env_lo.size() && i < c->env_x.size(); ++i) {
+      if (env_first + i < from) continue;
+      if (env_first + i >= to) break;
+      lo.x.push_back(c->env_x[i] * 1e3), lo.y.push_back(c->env_lo[i] * 1e-3);
+      hi.x.push_back(c->env_x[i] * 1e3), hi.y.push_back(c->env_hi[i] * 1e-3);
+    }
+    p.series = {lo, hi, fitted, meas};
+    caption += " The grey lines bound the force of " + std::to_string(std::min(c->realisations, 100)) +
+               " noise realisations of the fitted test through the measured pipeline (2.5 and 97.5 % at each sample).";
+  } else {
+    p.series = {meas, fitted};
+  }
+  if (!channel.x.empty()) {
+    p.series.push_back(channel);
+    caption += " The record's own force channel is drawn beside -m a: it shows the release peak that the differentiator rounds.";
+  }
+  lp.panels = {p};
+  return {caption, render(lp, dir)};
+}
 
 std::vector<FigureRef> test_figures(const fit::FitSeries& s, const fs::path& dir, const TestComparison* c) {
   std::vector<FigureRef> out;
@@ -72,32 +106,7 @@ std::vector<FigureRef> test_figures(const fit::FitSeries& s, const fs::path& dir
     th.panels = {p, r};
     out.push_back({"Time history, measured against fitted, with the residual below.", render(th, dir)});
   }
-  {
-    Figure lp{stem + "-loop", s.test + ": hysteresis loop, restoring force against displacement", {}, 960, 600};
-    Panel p{"", "displacement (element coordinates) [mm]", "restoring force [kN]", "", {}, false, 1.0};
-    Series meas{"measured", {}, {}, {}, s.kind == "decay" ? "lines lw 0.8" : "points pt 7 ps 0.3", 0};
-    Series fitted{"fitted", {}, {}, {}, "lines lw 1.5", 1};
-    for (size_t i = 0; i < s.t.size(); ++i) {
-      meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
-      fitted.x.push_back(s.x_elem_fit[i] * 1e3), fitted.y.push_back(s.F_fit[i] * 1e-3);
-    }
-    std::string caption = "Hysteresis loop overlay. " + s.note + ".";
-    if (c && !c->env_lo.empty()) {
-      // Noise envelope first, the measured loop drawn last, on top.
-      Series lo{"noise band 2.5-97.5 %", {}, {}, {}, "lines lw 1", 7}, hi{"", {}, {}, {}, "lines lw 1", 7};
-      for (size_t i = 0; i < c->env_lo.size(); ++i) {
-        lo.x.push_back(c->env_x[i] * 1e3), lo.y.push_back(c->env_lo[i] * 1e-3);
-        hi.x.push_back(c->env_x[i] * 1e3), hi.y.push_back(c->env_hi[i] * 1e-3);
-      }
-      p.series = {lo, hi, fitted, meas};
-      caption += " The grey lines bound the force of " + std::to_string(std::min(c->realisations, 100)) +
-                 " noise realisations of the fitted test through the measured pipeline (2.5 and 97.5 % at each sample).";
-    } else {
-      p.series = {meas, fitted};
-    }
-    lp.panels = {p};
-    out.push_back({caption, render(lp, dir)});
-  }
+  out.push_back(loop_figure(s, dir, c));
   if (s.kind == "decay") {
     // Zoom on the final stick cycles: the last fifth of the record, off-centre oscillation.
     const size_t from = s.t.size() * 4 / 5;
@@ -149,40 +158,40 @@ std::vector<Measurement> load_fit_measurements(const fit::FitResult& r, const fs
 
 namespace {
 
+// Values to their standard error's two digits, each with its unit; the combination T0 / k1 and
+// T0 / k (lengths) in mm.
 std::string param_table(const fit::FitResult& r) {
   std::ostringstream o;
   const bool profiled = std::any_of(r.params.begin(), r.params.end(), [](const fit::ParamEstimate& p) { return p.profiled; });
-  o << "<table><tr><th class=l>parameter</th><th>value</th><th>std. error</th><th>95 % interval (Wald)</th>"
-    << (profiled ? "<th>95 % interval (profile)</th>" : "") << "<th class=l>unit</th><th class=l>status</th></tr>\n";
+  o << "<table id=parameters><tr><th class=l>parameter</th><th>value &plusmn; std. error</th><th>95 % interval (Wald)</th>"
+    << (profiled ? "<th>95 % interval (profile)</th>" : "") << "<th class=l>status</th></tr>\n";
   for (const auto& p : r.params) {
     std::string status = p.fixed ? "fixed" : (p.identifiable ? "identified" : "<span class=bad>not identifiable</span>");
     if (p.at_bound) status += " <span class=warn>(at bound)</span>";
-    std::string value = p.identifiable || p.fixed ? fmt(p.value, 6) : "<span class=bad>n.i.</span>";
-    if (!p.identifiable && p.lower_bound) value = "&ge; " + fmt(*p.lower_bound, 4);
-    o << "<tr><td class=l><b>" << p.name << "</b></td><td>" << value << "</td><td>" << fmt_opt(p.std_error, 3)
-      << "</td><td>" << (p.ci95 ? fmt((*p.ci95)[0], 6) + " &hellip; " + fmt((*p.ci95)[1], 6) : "&ndash;") << "</td>";
+    const double se = p.std_error.value_or(NAN);
+    std::string value = p.identifiable || p.fixed ? num::pm(p.value, se, p.unit) : "<span class=bad>n.i.</span>";
+    if (!p.identifiable && p.lower_bound) value = "&ge; " + num::with_unit(*p.lower_bound, p.unit);
+    auto interval = [&](const std::string& lo, const std::string& hi) { return lo + " &hellip; " + hi + " " + p.unit; };
+    o << "<tr><td class=l><b>" << p.name << "</b></td><td>" << value << "</td><td>"
+      << (p.ci95 ? interval(num::rounded_like((*p.ci95)[0], se), num::rounded_like((*p.ci95)[1], se)) : "&ndash;") << "</td>";
     if (profiled) {
-      auto side = [](const std::optional<double>& v, const char* inf) { return v ? fmt(*v, 6) : std::string(inf); };
-      o << "<td>" << (p.profiled ? side(p.profile_lo, "&minus;&infin;") + " &hellip; " + side(p.profile_hi, "+&infin;") : "&ndash;") << "</td>";
+      auto side = [&](const std::optional<double>& v, const char* inf) { return v ? num::rounded_like(*v, se) : std::string(inf); };
+      o << "<td>" << (p.profiled ? interval(side(p.profile_lo, "&minus;&infin;"), side(p.profile_hi, "+&infin;")) : "&ndash;") << "</td>";
     }
-    o << "<td class=l>" << p.unit << "</td><td class=l>" << status << (p.note.empty() ? "" : "<br><small>" + html_escape(p.note) + "</small>")
-      << "</td></tr>\n";
+    o << "<td class=l>" << status << (p.note.empty() ? "" : "<br><small>" + html_escape(p.note) + "</small>") << "</td></tr>\n";
   }
   o << "</table>\n";
   if (!r.combinations.empty()) {
-    o << "<p>Identifiable combinations:</p><table><tr><th class=l>combination</th><th>value</th><th>std. error</th>"
-         "<th class=l>unit</th></tr>\n";
-    for (const auto& c : r.combinations)
-      o << "<tr><td class=l>" << c.name << "</td><td>" << fmt(c.value, 6) << "</td><td>" << fmt(c.std_error, 3)
-        << "</td><td class=l>" << c.unit << "</td></tr>\n";
+    o << "<p>Identifiable combinations:</p><table id=combinations><tr><th class=l>combination</th><th>value &plusmn; std. error</th></tr>\n";
+    for (const auto& c : r.combinations) o << "<tr><td class=l>" << c.name << "</td><td>" << num::shown_pm(c.value, c.std_error, c.unit) << "</td></tr>\n";
     o << "</table>\n";
   }
-  o << "<p>Correlation matrix (identified parameters):</p><table><tr><th></th>";
+  o << "<p>Correlation matrix (identified parameters):</p><table id=correlation><tr><th>[-]</th>";
   for (const auto& n : r.corr_names) o << "<th>" << n << "</th>";
   o << "</tr>\n";
   for (size_t i = 0; i < r.correlation.size(); ++i) {
     o << "<tr><th>" << r.corr_names[i] << "</th>";
-    for (double v : r.correlation[i]) o << "<td>" << fmt(v, 3) << "</td>";
+    for (double v : r.correlation[i]) o << "<td>" << num::plain(v, 3) << "</td>";
     o << "</tr>\n";
   }
   o << "</table>\n";
@@ -209,24 +218,26 @@ std::string starts_summary(const fit::FitResult& r) {
 
 std::string diagnostics_html(const fit::FitResult& r) {
   std::ostringstream o;
-  o << "<table><tr><td class=l>converged</td><td class=l>"
+  o << "<table id=diagnostics><tr><td class=l>converged</td><td class=l>"
     << (r.converged ? "<span class=ok>yes</span>" : "<span class=bad>NO</span>") << "</td></tr>"
     << "<tr><td class=l>termination</td><td class=l>" << html_escape(r.termination) << "</td></tr>"
     << "<tr><td class=l>iterations (best start)</td><td class=l>" << r.iterations << "</td></tr>"
     << "<tr><td class=l>starts</td><td class=l>" << starts_summary(r) << "</td></tr>"
-    << "<tr><td class=l>final gradient norm (max, scaled)</td><td class=l>" << fmt(r.gradient_norm, 3) << "</td></tr>"
+    << "<tr><td class=l>final gradient norm (max, scaled)</td><td class=l>" << num::plain(r.gradient_norm, 3) << " [-]</td></tr>"
     << "<tr><td class=l>active bounds</td><td class=l>" << (r.active_bounds.empty() ? "none" : "") ;
   for (const auto& b : r.active_bounds) o << b << " ";
-  o << "</td></tr><tr><td class=l>residual RMS / noise</td><td class=l>" << fmt(r.residual_rms / r.noise_sigma, 3) << " ("
-    << fmt(r.residual_rms * (r.data_unit == "m" ? 1e6 : 1.0), 3) << " / " << fmt(r.noise_sigma * (r.data_unit == "m" ? 1e6 : 1.0), 3)
-    << (r.data_unit == "m" ? " µm" : " N") << ")</td></tr>"
+  const double to_display = r.data_unit == "m" ? 1e6 : 1.0;
+  const char* data_unit = r.data_unit == "m" ? "µm" : "N";
+  o << "</td></tr><tr><td class=l>residual RMS / noise</td><td class=l>" << num::plain(r.residual_rms / r.noise_sigma, 3) << " ("
+    << num::with_unit(r.residual_rms * to_display, data_unit, 3) << " / " << num::with_unit(r.noise_sigma * to_display, data_unit, 3)
+    << ")</td></tr>"
     << "<tr><td class=l>zero shift</td><td class=l>" << r.zero_shift << "</td></tr>"
     << "<tr><td class=l>loss</td><td class=l>" << r.loss << "</td></tr></table>\n";
-  o << "<table><tr><th class=l>test</th><th>RMS / noise</th><th>runs z</th><th>lag-1 autocorr.</th>"
-       "<th>low-freq. z (active window)</th><th class=l>systematic misfit</th></tr>\n";
+  o << "<table id=residual-tests><tr><th class=l>test</th><th>RMS / noise [-]</th><th>runs z [-]</th><th>lag-1 autocorr. [-]</th>"
+       "<th>low-freq. z (active window) [-]</th><th class=l>systematic misfit</th></tr>\n";
   for (const auto& d : r.diagnostics)
-    o << "<tr><td class=l>" << d.test << "</td><td>" << fmt(d.residual_rms / d.noise_sigma, 3) << "</td><td>" << fmt(d.runs_z, 3)
-      << "</td><td>" << fmt(d.lag1_autocorr, 3) << "</td><td>" << fmt(d.lowfreq_z, 3) << "</td><td class=l>"
+    o << "<tr><td class=l>" << d.test << "</td><td>" << num::plain(d.residual_rms / d.noise_sigma, 3) << "</td><td>" << num::plain(d.runs_z, 3)
+      << "</td><td>" << num::plain(d.lag1_autocorr, 3) << "</td><td>" << num::plain(d.lowfreq_z, 3) << "</td><td class=l>"
       << (d.systematic_misfit ? "<span class=bad>yes</span>" : "no") << "</td></tr>\n";
   o << "</table>\n";
   if (!r.warnings.empty()) {
@@ -237,26 +248,34 @@ std::string diagnostics_html(const fit::FitResult& r) {
   return o.str();
 }
 
+}  // namespace
+
 std::string metrics_html(const TestComparison& c) {
   std::ostringstream o;
-  if (c.realisations > 0)
-    o << "<p class=" << (c.consistent ? "ok" : "bad") << "><b>" << html_escape(verdict_line(c)) << "</b></p>\n";
-  o << "<table><tr><th class=l>metric</th><th class=l>unit</th><th>measured</th><th>fitted</th><th>noise band 2.5&ndash;97.5 %</th>"
-       "<th class=l>verdict</th></tr>\n";
+  const bool bands = c.realisations > 0;
+  if (bands) o << "<p class=" << (c.consistent ? "ok" : "bad") << "><b>" << html_escape(verdict_line(c)) << "</b></p>\n";
+  o << "<table id=\"compare-" << html_escape(c.test) << "\" class=compare><tr><th class=l>metric</th><th class=l>unit</th><th>measured</th><th>"
+    << (bands ? "fitted, with this record's noise (median)" : "fitted") << "</th>"
+    << (bands ? "<th>noise band 2.5&ndash;97.5 %</th><th class=l>verdict</th>" : "") << "</tr>\n";
   for (const auto& r : c.rows) {
-    const std::string v = verdict_word(r);
-    const char* cls = v == "within noise" ? "ok" : (v == "not judged" ? "warn" : "bad");
-    o << "<tr><td class=l>" << html_escape(r.name) << "</td><td class=l>" << r.unit << "</td><td>" << fmt_opt(r.measured, 5)
-      << "</td><td>" << fmt_opt(r.fitted, 5) << "</td><td>" << (r.lo ? "[" + fmt(*r.lo, 4) + ", " + fmt(*r.hi, 4) + "]" : "&ndash;")
-      << "</td><td class=l><span class=" << cls << ">" << v << "</span>"
-      << (r.note.empty() ? "" : "<br><small>" + html_escape(r.note) + "</small>") << "</td></tr>\n";
+    const RowText t = row_text(r, bands);
+    const char* cls = t.verdict == "within noise" ? "ok" : (t.verdict == "not judged" ? "warn" : "bad");
+    o << "<tr><td class=l>" << html_escape(t.name) << "</td><td class=l>" << html_escape(t.unit) << "</td><td>" << t.measured << "</td><td>"
+      << t.fitted << (t.noise_free.empty() ? "" : "<br><small>noise-free " + t.noise_free + "</small>") << "</td>";
+    if (bands)
+      o << "<td>" << t.band << "</td><td class=l><span class=" << cls << ">" << t.verdict << "</span>"
+        << (t.note.empty() ? "" : "<br><small>" + html_escape(t.note) + "</small>") << "</td>";
+    o << "</tr>\n";
   }
   o << "</table><p><small>" << html_escape(c.noise_note) << ". " << html_escape(c.force_note) << ". " << c.measured.cycles.size()
-    << " loop cycles (maximum to maximum). A metric is judged when its band is narrower than its value; the test is "
+    << " stick-cycle loops (maximum to maximum). The whole-decay energies are W = k (x_a^2 - x_b^2) / 2 between the turning "
+       "points of the slipping half cycles (README, Comparing loops). A metric is judged when its band is narrower than its value; the test is "
        "consistent when no more judged metrics fall outside than noise alone would put there (binomial, 5 %) and none "
        "falls beyond twice its band. Per-cycle values are in summary.json.</small></p>\n";
   return o.str();
 }
+
+namespace {
 
 // The profiles N ln(C / C_min) of the four parameters (and of T0 / k1 when a record never slipped,
 // in mm) with the 95 % threshold and both intervals.
@@ -274,14 +293,17 @@ FigureRef profile_figure(const fit::FitResult& r, const fs::path& dir) {
     Series thr{"95 % threshold", {x0, x1}, {fit::kProfileThreshold, fit::kProfileThreshold}, {}, "lines dt 2 lw 1", 3};
     q.series = {prof, thr};
     const double top = 2.5 * fit::kProfileThreshold;
-    auto marks = [&](const std::string& title, std::optional<double> a, std::optional<double> b, int color) {
-      Series m{title, {}, {}, {}, "impulses lw 2", color};
+    // Both kinds visible where they coincide: the Wald bars wide and to the top, the profile
+    // bars narrow, drawn over them, to 80 % of the height.
+    auto marks = [&](const std::string& title, std::optional<double> a, std::optional<double> b, int color, const char* style,
+                     double height) {
+      Series m{title, {}, {}, {}, style, color};
       for (const auto& v : {a, b})
-        if (v) m.x.push_back(*v * factor), m.y.push_back(top);
+        if (v) m.x.push_back(*v * factor), m.y.push_back(height);
       if (!m.x.empty()) q.series.push_back(m);
     };
-    marks("profile interval", lo, hi, 1);
-    if (wald) marks("Wald interval", (*wald)[0], (*wald)[1], 2);
+    if (wald) marks("Wald interval", (*wald)[0], (*wald)[1], 2, "impulses lw 7", top);
+    marks("profile interval", lo, hi, 1, "impulses lw 2", 0.8 * top);
     q.yrange = std::pair{0.0, top};
     q.key = "outside right top box";
     f.panels.push_back(q);
@@ -294,6 +316,8 @@ FigureRef profile_figure(const fit::FitResult& r, const fs::path& dir) {
           render(f, dir)};
 }
 
+}  // namespace
+
 std::string figure_html(const FigureRef& f, const fs::path& page_dir) {
   if (!f.files.ok)
     return "<p class=bad>Figure not made: " + html_escape(f.files.error) + "</p>\n";
@@ -302,7 +326,6 @@ std::string figure_html(const FigureRef& f, const fs::path& page_dir) {
          " (<a href=\"" + png + "\">PNG</a>)</figcaption></figure>\n";
 }
 
-}  // namespace
 
 fs::path write_fit_report(const fit::FitResult& r, const fs::path& fit_json, const fs::path& reports_dir) {
   const fs::path dir = reports_dir / r.name;
@@ -364,8 +387,8 @@ void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::s
   std::ostringstream o;
   o << "<h1>uicfit: fitted UIC link parameters</h1>\n<p>" << rows.size()
     << " fit(s). Values in SI; &plusmn; one standard error; n.i.: not identifiable from that test.</p>\n"
-    << "<table><tr><th class=l>fit</th><th class=l>kind</th><th class=l>direction</th><th>k [N/m]</th><th>k1 [N/m]</th>"
-       "<th>T0 [N]</th><th>c [N s/m]</th><th>RMS / noise</th><th class=l>status</th><th class=l>loops</th>"
+    << "<table id=fits><tr><th class=l>fit</th><th class=l>kind</th><th class=l>direction</th><th>k [N/m]</th><th>k1 [N/m]</th>"
+       "<th>T0 [N]</th><th>c [N s/m]</th><th>RMS / noise [-]</th><th class=l>status</th><th class=l>loops</th>"
        "<th class=l>warnings</th></tr>\n";
   for (const auto& j : rows) {
     const auto& f = j["fit"];
@@ -374,14 +397,14 @@ void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::s
     for (const char* n : {"k", "k1", "T0", "c"}) {
       const auto& p = f["parameters"][n];
       std::string cell;
-      if (p["fixed"].get<bool>()) cell = fmt(p["value"].get<double>(), 5) + " (fixed)";
+      if (p["fixed"].get<bool>()) cell = num::plain(p["value"].get<double>()) + " (fixed)";
       else if (!p["identifiable"].get<bool>())
-        cell = p.contains("lower_bound") ? "&ge; " + fmt(p["lower_bound"].get<double>(), 4) + " (n.i.)" : "<span class=bad>n.i.</span>";
-      else cell = fmt(p["value"].get<double>(), 5) + " &plusmn; " + fmt(p["std_error"].get<double>(), 2);
+        cell = p.contains("lower_bound") ? "&ge; " + num::plain(p["lower_bound"].get<double>()) + " (n.i.)" : "<span class=bad>n.i.</span>";
+      else cell = num::pm(p["value"].get<double>(), p["std_error"].get<double>(), "");
       o << "<td>" << cell << "</td>";
     }
     const double ratio = f["residual_rms"].get<double>() / f["noise_sigma"].get<double>();
-    o << "<td>" << fmt(ratio, 3) << "</td><td class=l>"
+    o << "<td>" << num::plain(ratio, 3) << "</td><td class=l>"
       << (f["converged"].get<bool>() ? "<span class=ok>converged</span>" : "<span class=bad>NOT converged</span>")
       << (f.value("model_mismatch", false) ? " <span class=bad>model mismatch</span>" : "") << "</td><td class=l>";
     for (const auto& cmp : j.value("comparisons", nlohmann::json::array()))

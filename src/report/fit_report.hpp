@@ -23,6 +23,11 @@ struct FigureRef {
 std::vector<FigureRef> test_figures(const fit::FitSeries& s, const std::filesystem::path& dir,
                                     const TestComparison* c = nullptr);
 
+// A figure on a page (SVG, with a link to its PNG), relative to the page's folder.
+std::string figure_html(const FigureRef& f, const std::filesystem::path& page_dir);
+// The hysteresis loop alone (fit and verify pages).
+FigureRef loop_figure(const fit::FitSeries& s, const std::filesystem::path& dir, const TestComparison* c = nullptr);
+
 // Re-reads the fit's measurements (paths as recorded, else relative to `fit_dir`'s parent),
 // checks their SHA-256 against the fit, and returns them with a note per changed file.
 std::vector<Measurement> load_fit_measurements(const fit::FitResult& r, const std::filesystem::path& fit_dir,
@@ -38,6 +43,8 @@ void write_index(const std::filesystem::path& reports_dir,
                  const std::vector<std::pair<std::string, std::string>>& extra_pages = {});
 
 std::string html_escape(const std::string& s);
+// The comparison's verdict and table (id "compare-<test>"), for the fit and verify pages.
+std::string metrics_html(const TestComparison& c);
 // A number for a page: %.PRECg, an en dash for NaN or infinity.
 std::string html_number(double v, int prec = 4);
 std::string html_page(const std::string& title, const std::string& body);

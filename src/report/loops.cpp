@@ -18,12 +18,7 @@ double loop_work(std::span<const double> x, std::span<const double> F, size_t a,
   return w + 0.5 * (F[a] + F[b]) * (x[a] - x[b]);
 }
 
-namespace {
-
-// Least-squares slope of F against x over samples whose travel fraction from x_from towards
-// x_to lies in [lo, hi].
-std::optional<double> slope_in(std::span<const double> x, std::span<const double> F, size_t a, size_t b,
-                               double lo, double hi) {
+std::optional<Line> line_in(std::span<const double> x, std::span<const double> F, size_t a, size_t b, double lo, double hi) {
   const double x_from = x[a], x_to = x[b], travel = x_to - x_from;
   if (travel == 0) return std::nullopt;
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -35,7 +30,15 @@ std::optional<double> slope_in(std::span<const double> x, std::span<const double
   }
   const double den = n * sxx - sx * sx;
   if (n < 3 || den <= 0) return std::nullopt;
-  return (n * sxy - sx * sy) / den;
+  const double slope = (n * sxy - sx * sy) / den;
+  return Line{slope, (sy - slope * sx) / n};
+}
+
+namespace {
+
+std::optional<double> slope_in(std::span<const double> x, std::span<const double> F, size_t a, size_t b, double lo, double hi) {
+  const auto l = line_in(x, F, a, b, lo, hi);
+  return l ? std::optional<double>(l->slope) : std::nullopt;
 }
 
 struct HalfCycle {
@@ -119,12 +122,12 @@ LoopMetrics loop_metrics(std::span<const double> t, std::span<const double> x, s
 
 std::vector<MetricRow> compare_metrics(const LoopMetrics& m, const LoopMetrics& f) {
   return {
-      {"dissipated energy (all cycles)", "J", m.energy, f.energy},
-      {"peak force", "N", m.peak_force, f.peak_force},
-      {"stick stiffness", "N/m", m.stick_stiffness, f.stick_stiffness},
-      {"slip stiffness", "N/m", m.slip_stiffness, f.slip_stiffness},
-      {"breakout force", "N", m.breakout_force, f.breakout_force},
-      {"equivalent viscous damping", "N s/m", m.c_eq, f.c_eq},
+      {"dissipated energy (all cycles)", "J", m.energy, f.energy, {}, {}, {}, 0, false, {}, false, {}},
+      {"peak force", "N", m.peak_force, f.peak_force, {}, {}, {}, 0, false, {}, false, {}},
+      {"stick stiffness", "N/m", m.stick_stiffness, f.stick_stiffness, {}, {}, {}, 0, false, {}, false, {}},
+      {"slip stiffness", "N/m", m.slip_stiffness, f.slip_stiffness, {}, {}, {}, 0, false, {}, false, {}},
+      {"breakout force", "N", m.breakout_force, f.breakout_force, {}, {}, {}, 0, false, {}, false, {}},
+      {"equivalent viscous damping", "N s/m", m.c_eq, f.c_eq, {}, {}, {}, 0, false, {}, false, {}},
   };
 }
 

@@ -41,6 +41,13 @@ struct LoopMetrics {
 LoopMetrics loop_metrics(std::span<const double> t, std::span<const double> x, std::span<const double> F,
                          double hysteresis);
 
+// Least-squares line F = slope x + intercept over samples [a, b] whose travel fraction from x[a]
+// towards x[b] lies in [lo, hi] (N/m, N); none with fewer than 3 samples.
+struct Line {
+  double slope, intercept;
+};
+std::optional<Line> line_in(std::span<const double> x, std::span<const double> F, size_t a, size_t b, double lo, double hi);
+
 // Integral of F dx over samples [a, b] (trapezoid), closed by the chord from b to a.
 double loop_work(std::span<const double> x, std::span<const double> F, size_t a, size_t b);
 

@@ -26,6 +26,12 @@ TEST(Format, ValueAndUncertaintyToTheUncertaintysTwoDigits) {
   EXPECT_EQ(num::pm(2050.64, 0.0, "N"), "2050.6 N");
 }
 
+TEST(Format, IntervalEndsToTheirEstimatesPrecision) {
+  EXPECT_EQ(num::rounded_like(207795.37, 76.6), "207" + S + "795");
+  EXPECT_EQ(num::rounded_like(2048.9012, 0.887), "2048.90");
+  EXPECT_EQ(num::rounded_like(2048.9012, NAN), "2048.9");
+}
+
 TEST(Format, PlainValuesKeepTheirIntegerDigitsAndGroupThem) {
   EXPECT_EQ(num::plain(4100.0), "4100");  // four digits: not grouped
   EXPECT_EQ(num::plain(207946.3), "207" + S + "946");

@@ -2,6 +2,7 @@
 // and the noise estimate behind the bands holds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -82,6 +83,53 @@ TEST(Compare, BruteForceRigReproducesThePlainElement) {
     worst = std::max(worst, std::abs(x - rig.x()));
   }
   EXPECT_LT(worst, 5e-6) << "m";  // 0.01 % of the pull-out
+}
+
+const report::MetricRow& row(const report::TestComparison& c, const std::string& name) {
+  for (const auto& r : c.rows)
+    if (r.name == name) return r;
+  throw std::runtime_error("no row " + name);
+}
+
+// The whole-decay energies against the second simulator's own bookkeeping of what its slider
+// and damper dissipated (|f| times the slip, c v^2 dt), read at its turning points: from the
+// displacement (W_j = k (x_{j-1}^2 - x_j^2) / 2) and from the force channel.
+TEST(Compare, WholeDecayEnergiesMatchTheSecondSimulatorsDissipation) {
+  const fs::path dir = test::scratch_dir("compare-energy");
+  const test::BruteDecay d{"brute-energy", 3391, 2e5, 800, {{1.5e6, 2000, 2000}}, 0.05};
+  test::BruteRig rig(d);
+  rig.pull_out();
+  std::vector<double> at_turn{0.0};  // J, dissipated at each turning point, the release first
+  double v_prev = 0;
+  for (int i = 0; i < 400000; ++i) {
+    rig.step(1e-5);
+    if (rig.v() * v_prev < 0) at_turn.push_back(rig.dissipated());
+    v_prev = rig.v();
+  }
+  const auto c = fit_and_compare(test::write_brute_decay(dir, d, 7, true));
+  std::cout << report::format_table(c);
+  int slipping = 0;
+  for (size_t j = 1; j <= 4; ++j) {
+    const std::string name = "energy dissipated, slipping half cycle " + std::to_string(j);
+    if (std::none_of(c.rows.begin(), c.rows.end(), [&](const auto& r) { return r.name == name; })) break;
+    const auto& r = row(c, name);
+    ASSERT_TRUE(r.measured) << name;
+    const double truth = at_turn.at(j) - at_turn.at(j - 1);
+    EXPECT_NEAR(*r.measured, truth, std::max(0.015 * truth, 1.0)) << name;
+    ++slipping;
+  }
+  ASSERT_GE(slipping, 2);  // a 50 mm pull-out with T0 / k = 10 mm slips for at least two half cycles
+  const double total = at_turn.at(static_cast<size_t>(slipping));
+  const auto& w = row(c, "energy dissipated, release to the end of slipping");
+  EXPECT_NEAR(*w.measured, total, 0.015 * total);
+  const auto& wf = row(c, "energy dissipated, release to the end of slipping (force channel)");
+  ASSERT_TRUE(wf.measured && wf.fitted);
+  EXPECT_NEAR(*wf.measured, total, 0.015 * total);
+  EXPECT_NEAR(*wf.fitted, total, 0.015 * total);
+  EXPECT_FALSE(wf.informative);  // compared, not judged
+  // The release peak k x0 + T0 from the channel; -m a's one-sided estimate within its band.
+  const auto& pf = row(c, "first cycle's peak force (force channel)");
+  EXPECT_NEAR(*pf.measured, 2e5 * 0.05 + 2000, 100.0);
 }
 
 TEST(Compare, RicherRigsFailAVerdict) {
