@@ -56,3 +56,20 @@ if(UICFIT_PYTHON)
   set_tests_properties(Python.module PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT} ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;UICFIT_SOURCE_DIR=${CMAKE_SOURCE_DIR};UICFIT_BINARY=$<TARGET_FILE:uicfit>;UICFIT_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
 endif()
+
+# The report pages in a real browser (headless Chromium driven by Selenium), when the browser,
+# its driver and python3-selenium are installed (scripts/setup installs them).
+find_program(UICFIT_CHROMIUM chromium)
+find_program(UICFIT_CHROMEDRIVER chromedriver)
+find_package(Python3 COMPONENTS Interpreter)
+if(UICFIT_CHROMIUM AND UICFIT_CHROMEDRIVER AND Python3_Interpreter_FOUND)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import selenium, pytest" RESULT_VARIABLE UICFIT_NO_SELENIUM OUTPUT_QUIET ERROR_QUIET)
+  if(UICFIT_NO_SELENIUM EQUAL 0)
+    add_test(NAME Browser.pages COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/browser)
+    set_tests_properties(Browser.pages PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT} ENVIRONMENT
+      "UICFIT_SOURCE_DIR=${CMAKE_SOURCE_DIR};UICFIT_BINARY=$<TARGET_FILE:uicfit>")
+  endif()
+endif()
+if(NOT TEST Browser.pages)
+  message(STATUS "uicfit: no chromium, chromedriver or python3-selenium: the browser test of the report pages is not run")
+endif()

@@ -218,7 +218,7 @@ std::string starts_summary(const fit::FitResult& r) {
 
 std::string diagnostics_html(const fit::FitResult& r) {
   std::ostringstream o;
-  o << "<table id=diagnostics><tr><td class=l>converged</td><td class=l>"
+  o << "<table id=diagnostics><tr><th class=l>quantity</th><th class=l>value</th></tr><tr><td class=l>converged</td><td class=l>"
     << (r.converged ? "<span class=ok>yes</span>" : "<span class=bad>NO</span>") << "</td></tr>"
     << "<tr><td class=l>termination</td><td class=l>" << html_escape(r.termination) << "</td></tr>"
     << "<tr><td class=l>iterations (best start)</td><td class=l>" << r.iterations << "</td></tr>"
@@ -352,7 +352,7 @@ fs::path write_fit_report(const fit::FitResult& r, const fs::path& fit_json, con
     for (const auto& f : test_figures(s, dir / "figures", &c)) body << figure_html(f, dir);
   }
   summary["comparisons"] = comparisons;
-  body << "<h2>Provenance</h2>\n<table><tr><th class=l>file</th><th class=l>SHA-256</th></tr>\n";
+  body << "<h2>Provenance</h2>\n<table id=provenance class=text><tr><th class=l>file</th><th class=l>SHA-256</th></tr>\n";
   for (const auto& s : r.sources)
     body << "<tr><td class=l>" << html_escape(s.csv) << "</td><td class=l><code>" << s.csv_sha256 << "</code></td></tr>"
          << "<tr><td class=l>" << html_escape(s.toml) << "</td><td class=l><code>" << s.toml_sha256 << "</code></td></tr>\n";

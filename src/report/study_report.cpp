@@ -1,5 +1,7 @@
 #include "report/study_report.hpp"
 
+#include "common/format.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -89,8 +91,8 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
     << summary["failed"].get<int>() << " failed, seed " << s.seed << ". Data: <a href=\"results.csv\">results.csv</a>, "
     << "<a href=\"summary.json\">summary.json</a>.</p>\n";
   if (summary.contains("probability_hunting_below_service") && summary["probability_hunting_below_service"].is_number())
-    o << "<p><b>Probability of hunting below the service speed (" << format_double(s.service_kmh)
-      << " km/h): " << format_double(std::round(1000 * summary["probability_hunting_below_service"].get<double>()) / 1000)
+    o << "<p><b>Probability of hunting below the service speed (" << num::with_unit(s.service_kmh, "km/h")
+      << "): " << num::plain(summary["probability_hunting_below_service"].get<double>(), 3)
       << "</b> (fraction of the finished samples whose critical speed lies below it).</p>\n";
   o << "<h2>Inputs</h2><ul>";
   for (const auto& i : s.inputs) {
@@ -103,14 +105,14 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
       o << "<li><code>" << html_escape(i.parameter) << "</code>: " << kinds[i.kind] << "</li>";
     }
   }
-  o << "</ul>\n<h2>Outputs</h2>\n<table><tr><th class=l>output</th><th>n</th><th>mean</th><th>sd</th><th>5 %</th><th>50 %</th><th>95 %</th>"
+  o << "</ul>\n<h2>Outputs</h2>\n<table id=study-outputs><tr><th class=l>output</th><th>n</th><th>mean</th><th>sd</th><th>5 %</th><th>50 %</th><th>95 %</th>"
        "<th class=l>strongest rank correlation</th></tr>\n";
   struct Pair {
     double rho;
     size_t in, out;
   };
   std::vector<Pair> pairs;
-  auto num = [](const nlohmann::json& v) { return v.is_number() ? format_double(std::round(v.get<double>() * 1e4) / 1e4) : std::string("&ndash;"); };
+  auto value = [](const nlohmann::json& v) { return v.is_number() ? num::plain(v.get<double>()) : std::string("&ndash;"); };
   for (size_t k = 0; k < outs.size(); ++k) {
     const auto& e = summary["outputs"][outs[k]];
     double best = 0;
@@ -119,10 +121,10 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
       const auto& r = e["rank_correlation"][in[j]];
       if (!r.is_number()) continue;
       pairs.push_back({r.get<double>(), j, k});
-      if (std::abs(r.get<double>()) > std::abs(best)) best = r.get<double>(), best_in = html_escape(in[j]) + " (" + num(r) + ")";
+      if (std::abs(r.get<double>()) > std::abs(best)) best = r.get<double>(), best_in = html_escape(in[j]) + " (" + value(r) + ")";
     }
-    o << "<tr><td class=l>" << html_escape(study::column_label(outs[k])) << "</td><td>" << e["n"].get<int>() << "</td><td>" << num(e["mean"]) << "</td><td>"
-      << num(e["sd"]) << "</td><td>" << num(e["q05"]) << "</td><td>" << num(e["q50"]) << "</td><td>" << num(e["q95"])
+    o << "<tr><td class=l>" << html_escape(study::column_label(outs[k])) << "</td><td>" << e["n"].get<int>() << "</td><td>" << value(e["mean"]) << "</td><td>"
+      << value(e["sd"]) << "</td><td>" << value(e["q05"]) << "</td><td>" << value(e["q50"]) << "</td><td>" << value(e["q95"])
       << "</td><td class=l>" << best_in << "</td></tr>\n";
   }
   o << "</table>\n";
