@@ -37,13 +37,13 @@ TEST(CliLoadLaw, TheBundledLateralDecaysAsOneLawToASixTonneSet) {
   EXPECT_EQ(rg.out.find("extrapolated"), std::string::npos) << rg.out;  // 48 kN: inside the tested 33 to 82 kN
   const std::string written = test::slurp(set);
   EXPECT_NE(written.find("load law"), std::string::npos);
-  EXPECT_NE(written.find("at the static box load 47978.3 N: k1 = "), std::string::npos) << written;  // (13563 + 6000) / 4 x 9.81
+  EXPECT_NE(written.find("at the static box load 47" "\u202f" "978.3 N: k1 = "), std::string::npos) << written;  // (13563 + 6000) / 4 x 9.81
   EXPECT_NE(written.find("(1 sigma, the law's covariance)"), std::string::npos);
   // 30 t: 106.8 kN, 29.8 % above the highest tested load: said.
   const auto far = test::uicfit("regen --base " + src("params/hbbills311-empty.toml") + " --fit " + out + "/law-free.json" +
                                 " --freight-mass 30000 --out " + (dir / "law-30t.toml").string());
   ASSERT_EQ(far.status, 0) << far.out;
-  EXPECT_NE(far.out.find("extrapolated: the set's static box load 106838 N is 29.79"), std::string::npos) << far.out;
+  EXPECT_NE(far.out.find("extrapolated: the set's static box load 106" "\u202f" "838 N is 29.79"), std::string::npos) << far.out;
   EXPECT_EQ(test::uicfit("wagon static --params " + set).status, 0);
   const auto cs = test::uicfit("wagon critical-speed --params " + set + " --from 120 --to 60 --step 30 --out " + (dir / "cs").string());
   EXPECT_EQ(cs.status, 0) << cs.out;
@@ -69,7 +69,7 @@ TEST(CliLoadLaw, ARecordAtAnotherLoadNamesBothWaysOn) {
   const std::string fit = out + "/lat-loaded-decay-01.json";
   const auto bad = test::uicfit("regen --base " + src("params/hbbills311-empty.toml") + " --fit " + fit + " --out " + (dir / "x.toml").string());
   EXPECT_EQ(bad.status, 1);
-  EXPECT_NE(bad.out.find("load state mismatch: the fit's record was tested at a vertical load of 82315.7 N"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("load state mismatch: the fit's record was tested at a vertical load of 82" "\u202f" "315.7 N"), std::string::npos) << bad.out;
   EXPECT_NE(bad.out.find("uicfit fit --load-law"), std::string::npos) << bad.out;
   EXPECT_NE(bad.out.find("--at-record-load"), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(dir / "x.toml"));
@@ -77,7 +77,7 @@ TEST(CliLoadLaw, ARecordAtAnotherLoadNamesBothWaysOn) {
                                (dir / "x.toml").string());
   ASSERT_EQ(at.status, 0) << at.out;
   // 8391 kg of rig mass is a quarter of the 13563 kg body and 20001 kg of freight.
-  EXPECT_NE(at.out.find("freight set to 20001 kg"), std::string::npos) << at.out;
+  EXPECT_NE(at.out.find("freight set to 20" "\u202f" "001 kg"), std::string::npos) << at.out;
   fs::remove_all(dir);
 }
 

@@ -159,13 +159,13 @@ def test_fit_arrays_takes_the_cli_options():
     # The bounds, start, fix and iteration options of the CLI reach the fit of arrays.
     m = uicfit.read_measurement(str(SRC / "measurements" / "lat-empty-decay-02.csv"))
     free = uicfit.fit_arrays(m["t"], m["x"], m["mass"], starts=2)
-    k = next(p for p in free["parameters"] if p["name"] == "k")["value"]
+    k = free["parameters"]["k"]["value"]
     hi = 0.98 * k
     b = uicfit.fit_arrays(m["t"], m["x"], m["mass"], starts=2, bound=[f"k=1e5:{hi}"])
-    kb = next(p for p in b["parameters"] if p["name"] == "k")
+    kb = b["parameters"]["k"]
     assert kb["value"] <= hi * (1 + 1e-9) and "k" in b["active_bounds"], b["active_bounds"]
     f = uicfit.fit_arrays(m["t"], m["x"], m["mass"], starts=1, fix=["c=0"], max_iterations=1)
-    assert next(p for p in f["parameters"] if p["name"] == "c")["fixed"]
+    assert f["parameters"]["c"]["fixed"]
     assert not f["converged"]  # one iteration is not convergence
     with pytest.raises(uicfit.Error):
         uicfit.fit_arrays(m["t"], m["x"], m["mass"], start=["q=1"])

@@ -104,7 +104,8 @@ TEST(Report, PagesFiguresAndLinks) {
         EXPECT_TRUE(xml_well_formed(e.path())) << e.path();
         const std::string svg = test::slurp(e.path());
         if (e.path().string().find("trace3d") == std::string::npos) {
-          EXPECT_NE(svg.find(">measured<"), std::string::npos) << e.path();
+          // "measured", or "measured (-m a)" where a decay's force is the differentiated displacement.
+          EXPECT_TRUE(svg.find(">measured<") != std::string::npos || svg.find(">measured (-m a)<") != std::string::npos) << e.path();
           EXPECT_NE(svg.find(">fitted<"), std::string::npos) << e.path();
         }
         EXPECT_NE(svg.find("<path"), std::string::npos) << e.path();
