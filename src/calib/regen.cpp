@@ -165,7 +165,7 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
       R.changes.push_back({key, old, p.value, p.unit});
     }
     fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + fit_sha + " (residual/noise " +
-                 num(f.residual_rms / f.noise_sigma) + ", " + std::to_string(f.iterations) + " iterations)";
+                 num::ratio(f.residual_rms / f.noise_sigma) + ", " + std::to_string(f.iterations) + " iterations)";
   }
   // The base's description updated in place: its "links not yet fitted" becomes what now holds.
   std::string& desc = R.file.meta["description"];
@@ -188,7 +188,7 @@ std::string format_changes(const RegenResult& r) {
   for (const auto& c : r.changes) {
     const double rel = c.old_value != 0 ? (c.new_value - c.old_value) / std::abs(c.old_value) : NAN;
     s += "  " + c.key + ": " + num::with_unit(c.old_value, c.unit, 6) + " -> " + num::with_unit(c.new_value, c.unit, 6) +
-         (std::isfinite(rel) ? " (" + std::string(rel >= 0 ? "+" : "") + num::plain(100 * rel, 2) + " %)" : "") + "\n";
+         (std::isfinite(rel) ? " (" + num::signed_percent(rel) + ")" : "") + "\n";
   }
   for (const auto& n : r.notes) s += "  note: " + n + "\n";
   return s;
@@ -199,7 +199,7 @@ std::string changes_html(const RegenResult& r) {
   for (const auto& c : r.changes) {
     const double rel = c.old_value != 0 ? (c.new_value - c.old_value) / std::abs(c.old_value) : NAN;
     s += "<tr><td class=l>" + report::html_escape(c.key) + "</td><td class=l>" + c.unit + "</td><td>" + num::plain(c.old_value, 6) + "</td><td>" +
-         num::plain(c.new_value, 6) + "</td><td>" + (std::isfinite(rel) ? (rel >= 0 ? "+" : "") + num::plain(100 * rel, 2) + " %" : "&ndash;") +
+         num::plain(c.new_value, 6) + "</td><td>" + (std::isfinite(rel) ? num::signed_percent(rel) : "&ndash;") +
          "</td></tr>\n";
   }
   s += "</table>\n";

@@ -101,7 +101,7 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
   for (double r : s.residual) ss += r * r;
   R.residual_rms = std::sqrt(ss / static_cast<double>(s.residual.size()));
   R.consistent = R.residual_rms <= 1.5 * R.noise_sigma;
-  R.verdict = m.name + ": residual RMS / noise = " + num::plain(R.residual_rms / R.noise_sigma, 3) + " (at most 1.5 is consistent): " +
+  R.verdict = m.name + ": residual RMS / noise = " + num::ratio(R.residual_rms / R.noise_sigma) + " (at most 1.5 is consistent): " +
               (R.consistent ? "consistent, the wagon with this parameter set reproduces the rig test"
                             : "INCONSISTENT, the wagon with this parameter set does not reproduce the rig test");
   R.series = s;

@@ -1,5 +1,7 @@
 #include "calib/verify_running.hpp"
 
+#include "common/format.hpp"
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -37,7 +39,7 @@ RunningCheck check(const fs::path& params, const RunningVerifyOptions& o, const 
   rs.speed = wagon::SpeedProfile::constant(c.nominal_kmh / 3.6);
   rs.duration = o.nominal_duration_s;
   rs.y0 = {0.006, 0.0};
-  if (say) say(params.string() + ": " + format_double(c.nominal_kmh) + " km/h for " + format_double(rs.duration) + " s ...");
+  if (say) say(params.string() + ": " + num::with_unit(c.nominal_kmh, "km/h") + " for " + num::with_unit(rs.duration, "s") + " ...");
   c.nominal_trace = w.run(rs);
   c.nominal = wagon::summarise(c.nominal_trace, wagon::static_axle_load(w), o.critical.threshold);
   if (say) say(params.string() + ": critical speed ...");
@@ -49,8 +51,8 @@ RunningCheck check(const fs::path& params, const RunningVerifyOptions& o, const 
 
 std::string bracket(const RunningCheck& c) {
   if (!c.critical.bracket_kmh) return c.critical.verdict;
-  return "the hunting branch ends between " + format_double((*c.critical.bracket_kmh)[0]) + " and " +
-         format_double((*c.critical.bracket_kmh)[1]) + " km/h";
+  return "the hunting branch ends between " + num::plain((*c.critical.bracket_kmh)[0]) + " and " +
+         num::with_unit((*c.critical.bracket_kmh)[1], "km/h");
 }
 
 double round2(double v) { return std::round(v * 100) / 100; }
@@ -110,22 +112,22 @@ fs::path write_running_report(const RunningVerifyResult& r, const fs::path& dir)
        << "<p>Nominal-speed run: ideal tangent track, the leading wheelset displaced by 6 mm at the start. Critical speed: "
           "speed ramp and speed steps (see <code>uicfit wagon critical-speed --help</code>). A limit cycle counts as "
           "hunting from a wheelset amplitude of "
-       << format_double(r.threshold_mm) << " mm.</p>\n<table><tr><th></th><th>fitted</th><th>base</th></tr>\n";
-  auto num = [](double v) { return format_double(round2(v)); };
+       << num::with_unit(r.threshold_mm, "mm") << ".</p>\n<table id=running><tr><th class=l>quantity [unit]</th><th>fitted</th><th>base</th></tr>\n";
+  auto val = [](double v) { return num::plain(v, 4); };
   body << row("parameter set", r.fitted.params.string(), cell(b, [](const RunningCheck& c) { return c.params.string(); }))
-       << row("nominal speed [km/h]", num(r.fitted.nominal_kmh), cell(b, [&](const RunningCheck& c) { return num(c.nominal_kmh); }))
-       << row("wheelset amplitude, last quarter [mm]", num(r.fitted.nominal.amplitude_mm[0]) + ", " + num(r.fitted.nominal.amplitude_mm[1]),
-              cell(b, [&](const RunningCheck& c) { return num(c.nominal.amplitude_mm[0]) + ", " + num(c.nominal.amplitude_mm[1]); }))
-       << row("dominant frequency [Hz]", num(r.fitted.nominal.frequency_hz), cell(b, [&](const RunningCheck& c) { return num(c.nominal.frequency_hz); }))
+       << row("nominal speed [km/h]", val(r.fitted.nominal_kmh), cell(b, [&](const RunningCheck& c) { return val(c.nominal_kmh); }))
+       << row("wheelset amplitude, last quarter [mm]", val(r.fitted.nominal.amplitude_mm[0]) + ", " + val(r.fitted.nominal.amplitude_mm[1]),
+              cell(b, [&](const RunningCheck& c) { return val(c.nominal.amplitude_mm[0]) + ", " + val(c.nominal.amplitude_mm[1]); }))
+       << row("dominant frequency [Hz]", val(r.fitted.nominal.frequency_hz), cell(b, [&](const RunningCheck& c) { return val(c.nominal.frequency_hz); }))
        << row("hunting at nominal speed", r.fitted.nominal.hunting ? "yes" : "no",
               cell(b, [](const RunningCheck& c) { return std::string(c.nominal.hunting ? "yes" : "no"); }))
-       << row("sum Y, 100 m RMS max / limit [kN]", num(r.fitted.nominal.sumY_rms_max_kN) + " / " + num(r.fitted.nominal.sumY_rms_limit_kN),
-              cell(b, [&](const RunningCheck& c) { return num(c.nominal.sumY_rms_max_kN) + " / " + num(c.nominal.sumY_rms_limit_kN); }))
-       << row("Y/Q max [-]", num(r.fitted.nominal.YQ_max), cell(b, [&](const RunningCheck& c) { return num(c.nominal.YQ_max); }))
+       << row("sum Y, 100 m RMS max / limit [kN]", val(r.fitted.nominal.sumY_rms_max_kN) + " / " + val(r.fitted.nominal.sumY_rms_limit_kN),
+              cell(b, [&](const RunningCheck& c) { return val(c.nominal.sumY_rms_max_kN) + " / " + val(c.nominal.sumY_rms_limit_kN); }))
+       << row("Y/Q max [-]", val(r.fitted.nominal.YQ_max), cell(b, [&](const RunningCheck& c) { return val(c.nominal.YQ_max); }))
        << row("hunting branch ends (speed steps)", bracket(r.fitted), cell(b, [](const RunningCheck& c) { return bracket(c); }))
        << row("speed ramp: hunting dies out at [km/h]",
-              r.fitted.critical.ramp_critical_kmh ? num(*r.fitted.critical.ramp_critical_kmh) : "not found",
-              cell(b, [&](const RunningCheck& c) { return c.critical.ramp_critical_kmh ? num(*c.critical.ramp_critical_kmh) : std::string("not found"); }))
+              r.fitted.critical.ramp_critical_kmh ? val(*r.fitted.critical.ramp_critical_kmh) : "not found",
+              cell(b, [&](const RunningCheck& c) { return c.critical.ramp_critical_kmh ? val(*c.critical.ramp_critical_kmh) : std::string("not found"); }))
        << "</table>\n";
   report::Panel bif = report::bifurcation_panel();
   bif.series = report::bifurcation_series(r.fitted.critical, "fitted", 0);

@@ -6,6 +6,7 @@
 
 #include "contact/profile_files.hpp"
 #include "cli/common.hpp"
+#include "common/format.hpp"
 #include "common/param_spec.hpp"
 #include "contact/geometry.hpp"
 #include "io/text_file.hpp"
@@ -30,7 +31,7 @@ int run_table(const ContactOptions& o) {
   if (!o.wheel_csv.empty()) wheel = std::make_shared<contact::TableProfile>(contact::read_profile_file(o.wheel_csv, contact::ProfileRole::wheel));
   if (!o.rail_csv.empty()) rail = std::make_shared<contact::TableProfile>(contact::read_profile_file(o.rail_csv, contact::ProfileRole::rail));
   std::cerr << "contact geometry of " << wheel->name() << " on " << rail->name() << ", |y| <= " << o.y_max * 1e3
-            << " mm, rigid and elastic at " << format_double(std::round(Q) * 1e-3) << " kN per wheel ...\n";
+            << " mm, rigid and elastic at " << num::shown(Q, "N") << " per wheel ...\n";
   const contact::ContactGeometry g(wheel, rail, s);
   std::string csv = "y,roll,yc_right,yc_left,r_right,r_left,angle_right,angle_left,A_right,B_right,A_left,B_left,elastic_roll";
   for (const char* w : {"right", "left"})
@@ -69,11 +70,11 @@ int run_table(const ContactOptions& o) {
   }
   io::write_file_atomic(o.out, csv);
   std::cout << "equivalent conicity (harmonic linearisation):\n  amplitude [mm]   tan(gamma_e) [-]\n";
-  for (double A : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) std::printf("  %6.1f           %.4f\n", A, g.equivalent_conicity(A * 1e-3));
+  for (double A : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) std::printf("  %14s   %s\n", num::plain(A).c_str(), num::plain(g.equivalent_conicity(A * 1e-3), 4).c_str());
   std::cout << "table: " << o.out << " (SI: m, rad)\n";
   const report::Panel p1{"wheelset roll and rolling-radius difference", "", "roll [mrad], dr [mm]", "", {roll, dr, eroll, edr}};
   const report::Panel p2{"contact points on the rails", "", "from the gauge point [mm] (+ field side)", "", {ycr, ycl, epts[0], epts[1]}};
-  report::Panel p3{"two-point contact: load sharing at the static wheel load " + format_double(std::round(Q / 100) / 10) + " kN",
+  report::Panel p3{"two-point contact: load sharing at the static wheel load " + num::shown(Q, "N", 3),
                    "lateral wheelset displacement y [mm] (+ towards the right rail)", "share [-]", "", {share}, false, 0.6};
   p3.yrange = std::pair{-0.05, 1.05};
   const auto out = std::filesystem::path(o.out);

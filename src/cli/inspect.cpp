@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/common.hpp"
+#include "common/format.hpp"
 #include "common/error.hpp"
 #include "fit/plausibility.hpp"
 #include "io/measurement.hpp"
@@ -59,15 +60,14 @@ nlohmann::json summary(const Measurement& m) {
 }
 
 void print_text(const nlohmann::json& j) {
-  std::cout << std::left << std::setw(24) << j["name"].get<std::string>() << " " << std::setw(6)
-            << j["kind"].get<std::string>() << " " << std::setw(12) << j["direction"].get<std::string>()
-            << std::right << std::fixed << std::setprecision(1) << std::setw(8) << j["mass_kg"].get<double>()
-            << " kg " << std::setw(6) << j["samples"].get<size_t>() << " samples " << std::setw(7)
-            << j["rate_hz"].get<double>() << " Hz " << std::setprecision(2) << std::setw(7)
-            << j["duration_s"].get<double>() << " s  x " << std::setprecision(3)
-            << j["displacement_mm"][0].get<double>() << " .. " << j["displacement_mm"][1].get<double>() << " mm";
-  if (j.contains("force_kn"))
-    std::cout << "  F " << j["force_kn"][0].get<double>() << " .. " << j["force_kn"][1].get<double>() << " kN";
+  auto range = [](const nlohmann::json& r, const char* unit) {
+    return num::plain(r[0].get<double>(), 4) + " .. " + num::with_unit(r[1].get<double>(), unit, 4);
+  };
+  std::cout << std::left << std::setw(24) << j["name"].get<std::string>() << " " << std::setw(6) << j["kind"].get<std::string>() << " "
+            << std::setw(12) << j["direction"].get<std::string>() << std::right << std::setw(10) << num::with_unit(j["mass_kg"].get<double>(), "kg")
+            << " " << std::setw(6) << j["samples"].get<size_t>() << " samples " << std::setw(8) << num::with_unit(j["rate_hz"].get<double>(), "Hz")
+            << " " << std::setw(8) << num::with_unit(j["duration_s"].get<double>(), "s", 4) << "  x " << range(j["displacement_mm"], "mm");
+  if (j.contains("force_kn")) std::cout << "  F " << range(j["force_kn"], "kN");
   std::cout << "\n";
   for (const auto& f : j["format"]) std::cout << "  read: " << f.get<std::string>() << "\n";
   for (const auto& w : j["warnings"]) std::cout << "  warning: " << w.get<std::string>() << "\n";

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/common.hpp"
+#include "common/format.hpp"
 #include "common/error.hpp"
 #include "common/param_spec.hpp"
 #include "io/text_file.hpp"
@@ -151,15 +152,21 @@ int run_run(const RunOptions& o) {
   io::write_file_atomic(o.out, tr.csv());
   const auto js = o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary);
   io::write_file_atomic(js, summary_json(S, o, P.values()).dump(2) + "\n");
-  std::printf("speed %.1f km/h, %.1f s, %.0f m\n", S.speed_kmh, S.duration_s, S.distance_m);
-  std::printf("  wheelset lateral max [mm]          %8.3f %8.3f\n", S.u_max_mm[0], S.u_max_mm[1]);
-  std::printf("  amplitude, last quarter [mm]       %8.3f %8.3f\n", S.amplitude_mm[0], S.amplitude_mm[1]);
-  std::printf("  body lateral to the chord max [mm] %8.3f\n", S.body_y_max_mm);
-  std::printf("  Y/Q max [-]                        %8.3f (wheel %s, t = %.2f s)\n", S.YQ_max, S.YQ_max_wheel.c_str(), S.YQ_max_t);
-  std::printf("  Q min / max [kN]                   %8.2f %8.2f\n", S.Q_min_kN, S.Q_max_kN);
-  std::printf("  sum Y max, 100 m RMS max [kN]      %8.2f %8.2f (EN 14363 RMS limit %.2f)\n", S.sumY_max_kN, S.sumY_rms_max_kN,
-              S.sumY_rms_limit_kN);
-  std::printf("  dominant frequency [Hz]            %8.3f\n", S.frequency_hz);
+  // Values by the project's rules (common/format.hpp), the unit in each label.
+  auto v = [](double x) { return num::plain(x, 4); };
+  auto line = [](const char* label, const std::string& a, const std::string& b = "") {
+    std::printf("  %-36s %10s %10s\n", label, a.c_str(), b.c_str());
+  };
+  std::printf("speed %s, %s, %s\n", num::with_unit(S.speed_kmh, "km/h").c_str(), num::with_unit(S.duration_s, "s").c_str(),
+              num::with_unit(S.distance_m, "m").c_str());
+  line("wheelset lateral max [mm]", v(S.u_max_mm[0]), v(S.u_max_mm[1]));
+  line("amplitude, last quarter [mm]", v(S.amplitude_mm[0]), v(S.amplitude_mm[1]));
+  line("body lateral to the chord max [mm]", v(S.body_y_max_mm));
+  std::printf("  %-36s %10s (wheel %s, t = %s)\n", "Y/Q max [-]", v(S.YQ_max).c_str(), S.YQ_max_wheel.c_str(), num::with_unit(S.YQ_max_t, "s", 4).c_str());
+  line("Q min / max [kN]", v(S.Q_min_kN), v(S.Q_max_kN));
+  std::printf("  %-36s %10s %10s (EN 14363 RMS limit %s)\n", "sum Y max, 100 m RMS max [kN]", v(S.sumY_max_kN).c_str(), v(S.sumY_rms_max_kN).c_str(),
+              num::with_unit(S.sumY_rms_limit_kN, "kN", 4).c_str());
+  line("dominant frequency [Hz]", v(S.frequency_hz));
   std::printf("  %s\n", S.verdict.c_str());
   std::printf("  integrator: %ld steps, %ld right-hand sides (+%ld for %ld Jacobians), %ld LU setups, %ld restarts at\n"
               "  %ld roots (%ld stick/slip switches, %ld stop contacts)\n",
@@ -219,16 +226,15 @@ int run_critical(RunOptions o) {
   io::write_file_atomic(dir / "critical-speed-steps.csv", steps);
   io::write_file_atomic(dir / "critical-speed-ramp.csv", ramp);
   io::write_file_atomic(dir / "critical-speed.json", js.dump(2) + "\n");
-  char line[160];
+  char line[200];
   std::string table = "speed [km/h]  amplitude from above [mm]  from small [mm]  f [Hz]\n";
   for (const auto& b : R.steps) {
-    std::snprintf(line, sizeof line, "%8.1f      %10.3f                %10.3f      %6.2f\n", b.speed_kmh, b.amplitude_from_above_mm,
-                  b.amplitude_from_small_mm, b.frequency_hz);
+    std::snprintf(line, sizeof line, "%12s  %24s  %15s  %6s\n", num::plain(b.speed_kmh, 4).c_str(), num::plain(b.amplitude_from_above_mm, 4).c_str(),
+                  num::plain(b.amplitude_from_small_mm, 4).c_str(), num::plain(b.frequency_hz, 3).c_str());
     table += line;
   }
-  if (R.ramp_critical_kmh) std::snprintf(line, sizeof line, "speed ramp: hunting dies out at %.1f km/h\n", *R.ramp_critical_kmh);
-  else std::snprintf(line, sizeof line, "speed ramp: %s\n", R.ramp_hunting_at_start ? "hunting persists to the end of the ramp" : "no hunting at the start speed");
-  table += line;
+  table += R.ramp_critical_kmh ? "speed ramp: hunting dies out at " + num::with_unit(*R.ramp_critical_kmh, "km/h", 4) + "\n"
+                               : std::string("speed ramp: ") + (R.ramp_hunting_at_start ? "hunting persists to the end of the ramp" : "no hunting at the start speed") + "\n";
   critical_speed_page(R, table, o.params, dir);
   std::printf("critical speed of %s\n", o.params.c_str());
   std::istringstream ts(table);
@@ -283,14 +289,13 @@ void eigen_page(const wagon::EigenResult& R, const std::string& params, const st
     body += "<figure><img src=\"" + f.svg.filename().string() + "\"><figcaption>root locus and damping ratios (<a href=\"" +
             f.png.filename().string() + "\">PNG</a>; data: <a href=\"eigen-modes.csv\">modes</a>, <a href=\"eigen.json\">JSON</a>)</figcaption></figure>\n";
   else body += "<p class=bad>Figure not made: " + report::html_escape(f.error) + "</p>\n";
-  body += "<table><tr><th>speed [km/h]</th><th>least damped mode</th><th>f [Hz]</th><th>sigma [1/s]</th><th>zeta [-]</th></tr>\n";
+  body += "<table id=eigen><tr><th>speed [km/h]</th><th class=l>least damped mode</th><th>f [Hz]</th><th>sigma [1/s]</th><th>zeta [-]</th></tr>\n";
   for (const auto& P : R.points) {
     const wagon::Mode* best = wagon::least_damped(P);
     if (!best) continue;
-    char row[320];
-    std::snprintf(row, sizeof row, "<tr><td>%.1f</td><td>%s</td><td>%.3f</td><td>%.4f</td><td>%.4f</td></tr>\n", P.speed_kmh,
-                  report::html_escape(best->name).c_str(), best->frequency_hz, best->lambda.real(), best->damping_ratio);
-    body += row;
+    body += "<tr><td>" + num::plain(P.speed_kmh, 4) + "</td><td class=l>" + report::html_escape(best->name) + "</td><td>" +
+            num::plain(best->frequency_hz, 4) + "</td><td>" + num::plain(best->lambda.real(), 4) + "</td><td>" + num::plain(best->damping_ratio, 4) +
+            "</td></tr>\n";
   }
   body += "</table>\n";
   io::write_file_atomic(dir / "index.html", report::html_page("uicfit linear stability: " + name, body));

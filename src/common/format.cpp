@@ -75,6 +75,10 @@ std::string pm(double v, double u, std::string_view unit) {
          group(fmt::format("{:.{}f}", ur, decimals)) + tail;
 }
 
+std::string ratio(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", v) : special(v); }
+
+std::string signed_percent(double f) { return std::isfinite(f) ? fmt::format("{:+.1f} %", 100 * f) : special(f); }
+
 std::string rounded_like(double v, double u) {
   if (!std::isfinite(v)) return special(v);
   if (!(u > 0) || !std::isfinite(u)) return plain(v);

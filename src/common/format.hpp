@@ -23,6 +23,10 @@ std::string plain(double v, int significant = 5);
 std::string with_unit(double v, std::string_view unit, int significant = 5);
 // "value ± uncertainty unit"; a non-finite or non-positive uncertainty prints the value alone.
 std::string pm(double v, double uncertainty, std::string_view unit);
+// A dimensionless ratio near 1 (residual RMS / noise): two decimals, kept ("1.00", not "1").
+std::string ratio(double v);
+// A relative change as a signed percentage with one decimal: 0.04 -> "+4.0 %".
+std::string signed_percent(double fraction);
 // A value to the decimal place of an uncertainty's second significant digit (interval ends
 // beside their estimate), no unit; plain() when the uncertainty is not positive.
 std::string rounded_like(double v, double uncertainty);

@@ -168,7 +168,7 @@ std::string one_line_summary(const FitResult& r) {
     else if (!p.identifiable) line += "not identifiable";
     else line += num::pm(p.value, p.std_error.value_or(NAN), p.unit);
   }
-  line += "  rms/noise " + (r.noise_sigma > 0 ? num::plain(r.residual_rms / r.noise_sigma, 3) : std::string("-")) + "  ";
+  line += "  rms/noise " + (r.noise_sigma > 0 ? num::ratio(r.residual_rms / r.noise_sigma) : std::string("-")) + "  ";
   line += r.converged ? "converged" : !r.implausible.empty() ? "IMPLAUSIBLE (not converged)" : "NOT CONVERGED";
   if (!r.warnings.empty()) line += "  (" + std::to_string(r.warnings.size()) + " warning(s))";
   return line;

@@ -41,7 +41,7 @@ std::string html_page(const std::string& title, const std::string& body) {
          "th{background:#eee}td.l,th.l{text-align:left}.warn{color:#a40}.bad{color:#b00;font-weight:bold}"
          ".ok{color:#070}img{max-width:100%;border:1px solid #ddd}code{background:#f4f4f4}"
          "figure{margin:1em 0}figcaption{font-size:90%;color:#555}pre{white-space:pre-wrap;overflow-wrap:anywhere}"
-         "table{max-width:100%}td{overflow-wrap:anywhere}</style></head>\n<body>\n" +
+         "td:not(.l){white-space:nowrap}td.l{overflow-wrap:break-word}</style></head>\n<body>\n" +
          body + "\n<hr><p style=\"font-size:80%;color:#777\">uicfit " + kVersion + " (" + kGitCommit +
          ")</p></body></html>\n";
 }
@@ -211,7 +211,7 @@ std::string starts_summary(const fit::FitResult& r) {
   if (r.start_outcomes.empty()) return out;
   out += ": " + std::to_string(reached) + " reached the best cost";
   if (abandoned)
-    out += ", " + std::to_string(abandoned) + " abandoned as dominated (above " + format_double(fit::kDominatedFactor) +
+    out += ", " + std::to_string(abandoned) + " abandoned as dominated (above " + num::plain(fit::kDominatedFactor) +
            " x the physics start's optimum after " + std::to_string(fit::kDominatedAfter) + " iterations)";
   return out;
 }
@@ -228,7 +228,7 @@ std::string diagnostics_html(const fit::FitResult& r) {
   for (const auto& b : r.active_bounds) o << b << " ";
   const double to_display = r.data_unit == "m" ? 1e6 : 1.0;
   const char* data_unit = r.data_unit == "m" ? "µm" : "N";
-  o << "</td></tr><tr><td class=l>residual RMS / noise</td><td class=l>" << num::plain(r.residual_rms / r.noise_sigma, 3) << " ("
+  o << "</td></tr><tr><td class=l>residual RMS / noise</td><td class=l>" << num::ratio(r.residual_rms / r.noise_sigma) << " ("
     << num::with_unit(r.residual_rms * to_display, data_unit, 3) << " / " << num::with_unit(r.noise_sigma * to_display, data_unit, 3)
     << ")</td></tr>"
     << "<tr><td class=l>zero shift</td><td class=l>" << r.zero_shift << "</td></tr>"
@@ -236,7 +236,7 @@ std::string diagnostics_html(const fit::FitResult& r) {
   o << "<table id=residual-tests><tr><th class=l>test</th><th>RMS / noise [-]</th><th>runs z [-]</th><th>lag-1 autocorr. [-]</th>"
        "<th>low-freq. z (active window) [-]</th><th class=l>systematic misfit</th></tr>\n";
   for (const auto& d : r.diagnostics)
-    o << "<tr><td class=l>" << d.test << "</td><td>" << num::plain(d.residual_rms / d.noise_sigma, 3) << "</td><td>" << num::plain(d.runs_z, 3)
+    o << "<tr><td class=l>" << d.test << "</td><td>" << num::ratio(d.residual_rms / d.noise_sigma) << "</td><td>" << num::plain(d.runs_z, 3)
       << "</td><td>" << num::plain(d.lag1_autocorr, 3) << "</td><td>" << num::plain(d.lowfreq_z, 3) << "</td><td class=l>"
       << (d.systematic_misfit ? "<span class=bad>yes</span>" : "no") << "</td></tr>\n";
   o << "</table>\n";
@@ -404,7 +404,7 @@ void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::s
       o << "<td>" << cell << "</td>";
     }
     const double ratio = f["residual_rms"].get<double>() / f["noise_sigma"].get<double>();
-    o << "<td>" << num::plain(ratio, 3) << "</td><td class=l>"
+    o << "<td>" << num::ratio(ratio) << "</td><td class=l>"
       << (f["converged"].get<bool>() ? "<span class=ok>converged</span>" : "<span class=bad>NOT converged</span>")
       << (f.value("model_mismatch", false) ? " <span class=bad>model mismatch</span>" : "") << "</td><td class=l>";
     for (const auto& cmp : j.value("comparisons", nlohmann::json::array()))

@@ -151,7 +151,7 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
       if (r.ok && r.outputs.count(outs[P.out])) sc.x.push_back(r.inputs[P.in]), sc.y.push_back(r.outputs.at(outs[P.out]));
     const std::string yl = study::column_label(outs[P.out]), xl = study::column_label(in[P.in]);
     Figure f{"study-scatter-" + std::to_string(p), yl + " against " + xl, {}, 900, 560};
-    f.panels = {Panel{"Spearman rank correlation " + format_double(std::round(P.rho * 1000) / 1000), xl, yl, "", {sc}, false, 1.0}};
+    f.panels = {Panel{"Spearman rank correlation " + num::plain(P.rho, 3), xl, yl, "", {sc}, false, 1.0}};
     o << fig_html(render(f, figs), yl + " against " + xl + " (one of the strongest input-output pairs)");
   }
   nlohmann::json js = summary;

@@ -26,6 +26,13 @@ TEST(Format, ValueAndUncertaintyToTheUncertaintysTwoDigits) {
   EXPECT_EQ(num::pm(2050.64, 0.0, "N"), "2050.6 N");
 }
 
+TEST(Format, RatiosKeepTwoDecimals) {
+  EXPECT_EQ(num::ratio(1.0028), "1.00");
+  EXPECT_EQ(num::ratio(1.41), "1.41");
+  EXPECT_EQ(num::signed_percent(0.04), "+4.0 %");
+  EXPECT_EQ(num::signed_percent(-0.0333), "-3.3 %");
+}
+
 TEST(Format, IntervalEndsToTheirEstimatesPrecision) {
   EXPECT_EQ(num::rounded_like(207795.37, 76.6), "207" + S + "795");
   EXPECT_EQ(num::rounded_like(2048.9012, 0.887), "2048.90");
