@@ -1,5 +1,7 @@
 #include "fit/fit.hpp"
 
+#include "common/format.hpp"
+
 #include <ceres/ceres.h>
 
 #include <Eigen/Dense>
@@ -746,8 +748,8 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
     T0.ci95.reset();
     const double A = max_branch_excursion(P, values);
     T0.lower_bound = values[1] * A;
-    T0.note = "the slider never slipped: T0 >= k1 * max|x - s| = " + std::to_string(T0.lower_bound.value()) +
-              " N at the fitted k1; T0/k1 >= " + std::to_string(A * 1e3) + " mm";
+    T0.note = "the slider never slipped: T0 >= k1 * max|x - s| = " + num::with_unit(T0.lower_bound.value(), "N") +
+              " at the fitted k1; T0/k1 >= " + num::shown(A, "m");
     R.warnings.push_back("T0 not identifiable: the slider never slipped in the record(s); only a lower bound is reported");
   }
   for (int i = 0; i < 4; ++i)
@@ -803,11 +805,10 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
     ssn += Bk.sigma * Bk.sigma * static_cast<double>(r.size());
     ntot += r.size();
     if (d.systematic_misfit)
-      R.warnings.push_back(Bk.name + ": model mismatch: residuals are systematic (runs test z = " +
-                           std::to_string(d.runs_z) + ", low-frequency excess z = " + std::to_string(d.lowfreq_z) +
-                           " over " + std::to_string(d.window_lo) + ".." + std::to_string(d.window_hi) +
-                           " s, lag-1 autocorrelation " + std::to_string(d.lag1_autocorr) +
-                           ", residual RMS " + std::to_string(d.residual_rms / Bk.sigma) + " x noise)");
+      R.warnings.push_back(Bk.name + ": model mismatch: residuals are systematic (runs test z = " + num::plain(d.runs_z, 3) +
+                           ", low-frequency excess z = " + num::plain(d.lowfreq_z, 3) + " over " + num::plain(d.window_lo, 3) + " to " +
+                           num::with_unit(d.window_hi, "s", 3) + ", lag-1 autocorrelation " + num::plain(d.lag1_autocorr, 3) +
+                           ", residual RMS / noise " + num::ratio(d.residual_rms / Bk.sigma) + ")");
     R.diagnostics.push_back(d);
   }
   for (const auto& d : R.diagnostics) R.model_mismatch = R.model_mismatch || d.systematic_misfit;

@@ -1,5 +1,7 @@
 #include "fit/load_law.hpp"
 
+#include "common/format.hpp"
+
 #include <ceres/ceres.h>
 
 #include <boost/math/distributions/chi_squared.hpp>
@@ -312,29 +314,23 @@ LoadLawResult read_load_law(const fs::path& file) {
 }
 
 std::string load_law_summary(const LoadLawResult& r) {
-  std::string s;
-  char b[320];
   const auto [lo, hi] = r.records.empty() ? std::pair{0.0, 0.0} : loads_covered(r);
-  std::snprintf(b, sizeof b, "%-22s load law of %zu %s %s records, N_ref = %.5g N, loads %.5g to %.5g N  %s\n", r.name.c_str(),
-                r.records.size(), r.direction.c_str(), r.kind.c_str(), r.N_ref, lo, hi,
-                r.converged ? "converged" : r.rejected ? "LAW REJECTED" : "NOT CONVERGED");
-  s += b;
+  std::string s = r.name + "  load law of " + std::to_string(r.records.size()) + " " + r.direction + " " + r.kind + " records, N_ref = " +
+                  num::shown(r.N_ref, "N") + ", loads " + num::plain(lo * 1e-3) + " to " + num::shown(hi, "N") + "  " +
+                  (r.converged ? "converged" : r.rejected ? "LAW REJECTED" : "NOT CONVERGED") + "\n";
   for (const auto& p : r.params) {
-    if (p.exponent_fixed)
-      std::snprintf(b, sizeof b, "    %-3s = %.5g +- %.2g %s x (N / N_ref)^%g (fixed)\n", p.name.c_str(), p.ref, p.ref_se, p.unit.c_str(), p.exponent);
-    else
-      std::snprintf(b, sizeof b, "    %-3s = %.5g +- %.2g %s x (N / N_ref)^(%.4f +- %.4f)%s\n", p.name.c_str(), p.ref, p.ref_se, p.unit.c_str(),
-                    p.exponent, p.exponent_se,
-                    p.exponent_ci95 ? (", 95 % [" + std::to_string((*p.exponent_ci95)[0]).substr(0, 6) + ", " +
-                                       std::to_string((*p.exponent_ci95)[1]).substr(0, 6) + "]").c_str() : "");
-    s += b;
+    s += "    " + p.name + " = " + num::pm(p.ref, p.ref_se, p.unit) + " x (N / N_ref)^";
+    if (p.exponent_fixed) s += num::plain(p.exponent) + " (fixed)";
+    else s += "(" + num::pm(p.exponent, p.exponent_se, "") + ")";
+    if (!p.exponent_fixed && p.exponent_ci95)
+      s += ", 95 % [" + num::rounded_like((*p.exponent_ci95)[0], p.exponent_se) + ", " + num::rounded_like((*p.exponent_ci95)[1], p.exponent_se) + "]";
+    s += "\n";
   }
-  if (r.mu) std::snprintf(b, sizeof b, "    mu = T0 / N = %.5g +- %.2g\n", *r.mu, *r.mu_se), s += b;
-  if (r.pendulum_length)
-    std::snprintf(b, sizeof b, "    pendulum length = N / k = %.5g +- %.2g m\n", *r.pendulum_length, *r.pendulum_length_se), s += b;
+  if (r.mu) s += "    mu = T0 / N = " + num::pm(*r.mu, *r.mu_se, "") + "\n";
+  if (r.pendulum_length) s += "    pendulum length = N / k = " + num::shown_pm(*r.pendulum_length, *r.pendulum_length_se, "m") + "\n";
   if (r.lr_df > 0)
-    std::snprintf(b, sizeof b, "    likelihood ratio against the records' own fits: %.4g on %d degrees of freedom, p = %.3g%s\n", r.lr, r.lr_df,
-                  r.p_value, r.rejected ? ": the records violate the law" : ""), s += b;
+    s += "    likelihood ratio against the records' own fits: " + num::plain(r.lr, 4) + " on " + std::to_string(r.lr_df) +
+         " degrees of freedom, p = " + num::plain(r.p_value, 3) + (r.rejected ? ": the records violate the law" : "") + "\n";
   for (const auto& w : r.warnings) s += "    warning: " + w + "\n";
   if (!r.converged) s += "    " + r.termination + "\n";
   return s;

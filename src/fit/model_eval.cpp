@@ -1,5 +1,7 @@
 #include "fit/model_eval.hpp"
 
+#include "common/format.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -157,7 +159,7 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
       const bool slip = std::abs(s.f_fit[n]) >= L.T0 * (1 - 1e-12);
       s.phase_fit.push_back(!slip ? Phase::stick : (s.f_fit[n] > 0 ? Phase::slip_pos : Phase::slip_neg));
     }
-    s.note = "measured force from the load cell (force offset " + std::to_string(F_off) + " N removed from the fit)";
+    s.note = "measured force from the load cell (force offset " + num::with_unit(F_off, "N", 4) + " removed from the fit)";
   }
   return s;
 }

@@ -400,7 +400,12 @@ void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::s
       if (p["fixed"].get<bool>()) cell = num::plain(p["value"].get<double>()) + " (fixed)";
       else if (!p["identifiable"].get<bool>())
         cell = p.contains("lower_bound") ? "&ge; " + num::plain(p["lower_bound"].get<double>()) + " (n.i.)" : "<span class=bad>n.i.</span>";
-      else cell = num::pm(p["value"].get<double>(), p["std_error"].get<double>(), "");
+      else {
+        // The value and its uncertainty on two lines: ten fits' columns stay inside 1280 px.
+        const std::string v = num::pm(p["value"].get<double>(), p["std_error"].get<double>(), "");
+        const size_t at = v.find(" \u00b1 ");
+        cell = at == std::string::npos ? v : v.substr(0, at) + "<br>" + v.substr(at + 1);
+      }
       o << "<td>" << cell << "</td>";
     }
     const double ratio = f["residual_rms"].get<double>() / f["noise_sigma"].get<double>();
