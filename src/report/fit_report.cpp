@@ -267,9 +267,12 @@ std::string metrics_html(const TestComparison& c) {
         << (t.note.empty() ? "" : "<br><small>" + html_escape(t.note) + "</small>") << "</td>";
     o << "</tr>\n";
   }
+  const bool decay = std::any_of(c.rows.begin(), c.rows.end(), [](const MetricRow& r) { return r.name.rfind("energy dissipated, slipping", 0) == 0; });
   o << "</table><p><small>" << html_escape(c.noise_note) << ". " << html_escape(c.force_note) << ". " << c.measured.cycles.size()
-    << " stick-cycle loops (maximum to maximum). The whole-decay energies are W = k (x_a^2 - x_b^2) / 2 between the turning "
-       "points of the slipping half cycles (README, Comparing loops). A metric is judged when its band is narrower than its value; the test is "
+    << (decay ? " stick-cycle loops (maximum to maximum). The whole-decay energies are W = k (x_a^2 - x_b^2) / 2 between the turning "
+                "points of the slipping half cycles (README, Loops and reports). "
+              : " loop cycles (maximum to maximum). ")
+    << "A metric is judged when its band is narrower than its value; the test is "
        "consistent when no more judged metrics fall outside than noise alone would put there (binomial, 5 %) and none "
        "falls beyond twice its band. Per-cycle values are in summary.json.</small></p>\n";
   return o.str();

@@ -124,7 +124,10 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
       if (std::abs(r.get<double>()) > std::abs(best)) best = r.get<double>(), best_in = html_escape(in[j]) + " (" + value(r) + ")";
     }
     o << "<tr><td class=l>" << html_escape(study::column_label(outs[k])) << "</td><td>" << e["n"].get<int>() << "</td><td>" << value(e["mean"]) << "</td><td>"
-      << value(e["sd"]) << "</td><td>" << value(e["q05"]) << "</td><td>" << value(e["q50"]) << "</td><td>" << value(e["q95"])
+      << (e["sd"].is_number() && e["mean"].is_number() && std::abs(e["sd"].get<double>()) <= 1e-9 * std::abs(e["mean"].get<double>())
+              ? std::string("0")  // rounding noise of a constant output
+              : value(e["sd"]))
+      << "</td><td>" << value(e["q05"]) << "</td><td>" << value(e["q50"]) << "</td><td>" << value(e["q95"])
       << "</td><td class=l>" << best_in << "</td></tr>\n";
   }
   o << "</table>\n";
