@@ -116,12 +116,19 @@ std::vector<FigureRef> test_figures(const fit::FitSeries& s, const fs::path& dir
     Series meas{"measured", {}, {}, {}, "lines lw 0.8", 0}, fitted{"fitted", {}, {}, {}, "lines lw 1.5", 1};
     Series origin{"element origin", {0.0, 0.0}, {}, {}, "lines dt 2 lw 1", 6};
     double fmin = 1e300, fmax = -1e300;
+    // As in the loop figure: without the differentiator's last half window (one-sided weights).
+    const size_t to = s.t.size() - std::min<size_t>(s.t.size(), static_cast<size_t>(s.sg_half));
     for (size_t i = from; i < s.t.size(); ++i) {
-      meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
+      if (i < to) meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
       fitted.x.push_back(s.x_elem_fit[i] * 1e3), fitted.y.push_back(s.F_fit[i] * 1e-3);
       fmin = std::min(fmin, s.F_fit[i] * 1e-3), fmax = std::max(fmax, s.F_fit[i] * 1e-3);
     }
     origin.y = {fmin, fmax};
+    // The origin inside the frame, not on its edge where the axis hides it.
+    double xlo = 0, xhi = 0;
+    for (double x : fitted.x) xlo = std::min(xlo, x), xhi = std::max(xhi, x);
+    const double pad = 0.05 * std::max(xhi - xlo, 1e-3);
+    p.xrange = std::pair{xlo - pad, xhi + pad};
     p.series = {meas, fitted, origin};
     z.panels = {p};
     out.push_back({"Zoom of the final stick cycles: harmonic motion about a shifted centre (seed, ch. 8).", render(z, dir)});
