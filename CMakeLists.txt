@@ -57,6 +57,17 @@ file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
      src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp src/study/*.cpp)
 add_library(uicfit_core STATIC ${UICFIT_LIB_SOURCES})
 add_library(uicfit::uicfit ALIAS uicfit_core)
+# The contact table's cache key carries the SHA-256 of the code that makes a table (src/contact),
+# regenerated whenever one of those files changes: a stale cached table cannot pass for a new one.
+file(GLOB UICFIT_CONTACT_SOURCES CONFIGURE_DEPENDS src/contact/*.cpp src/contact/*.hpp)
+list(SORT UICFIT_CONTACT_SOURCES)
+string(REPLACE ";" "|" UICFIT_CONTACT_SOURCE_LIST "${UICFIT_CONTACT_SOURCES}")
+set(UICFIT_CONTACT_HASH ${CMAKE_BINARY_DIR}/generated/uicfit/contact_code_hash.hpp)
+add_custom_command(OUTPUT ${UICFIT_CONTACT_HASH}
+  COMMAND ${CMAKE_COMMAND} "-DSOURCES=${UICFIT_CONTACT_SOURCE_LIST}" -DOUT=${UICFIT_CONTACT_HASH} -P ${CMAKE_SOURCE_DIR}/cmake/contact_hash.cmake
+  DEPENDS ${UICFIT_CONTACT_SOURCES} ${CMAKE_SOURCE_DIR}/cmake/contact_hash.cmake
+  COMMENT "hashing the contact table's sources" VERBATIM)
+target_sources(uicfit_core PRIVATE ${UICFIT_CONTACT_HASH})
 set_target_properties(uicfit_core PROPERTIES EXPORT_NAME uicfit OUTPUT_NAME uicfit)
 # Installed, the headers sit under include/uicfit/<folder>/ (one public root: #include
 # <uicfit/fit/fit.hpp>); include/uicfit is on the path too, for the headers' own includes.

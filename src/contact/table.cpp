@@ -1,5 +1,7 @@
 #include "contact/table.hpp"
 
+#include "uicfit/contact_code_hash.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -247,11 +249,13 @@ ContactTable ContactTable::parse(const std::string& text, const std::string& key
   return t;
 }
 
+std::string contact_code_version() { return kContactCodeHash; }
+
 std::string contact_table_key(const Profile& wheel, const Profile& rail, const TrackSettings& s, const Material& m,
                               double y_max, double step, double wheel_load) {
-  // The version names the algorithm: bump it with every change of the geometry or of what a row
-  // holds, or a cache filled by the older code is read as if it were current.
-  std::string d = "uicfit contact table v6\n";
+  // The code version: the SHA-256 of src/contact (generated at build time), so that a change of
+  // the geometry or of what a row holds can never be tested on a table the older code cached.
+  std::string d = "uicfit contact table " + contact_code_version() + "\n";
   for (const Profile* p : {&wheel, &rail}) {
     d += p->name() + "\n";
     for (double y = p->y_min(); y <= p->y_max(); y += 0.1) d += format_double(p->z(y)) + ",";

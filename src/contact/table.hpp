@@ -92,6 +92,9 @@ class ContactTable {
   static WheelsetContact unpack(const Row& r);
 };
 
+// The SHA-256 over the SHA-256s of src/contact's files (sorted by path, one hex digest and a
+// newline each), made at build time: the code's part of the cache key.
+std::string contact_code_version();
 // Everything a table depends on, as text: its SHA-256 is the cache key.
 std::string contact_table_key(const Profile& wheel, const Profile& rail, const TrackSettings& s, const Material& m,
                               double y_max, double step, double wheel_load = 0.0);

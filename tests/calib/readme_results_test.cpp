@@ -171,7 +171,7 @@ TEST(ReadmeResults, LinearCriticalSpeeds) {
   size_t i = 0;
   while (i < lines.size() && lines[i].rfind("| set | linear critical speed", 0) != 0) ++i;
   ASSERT_LT(i, lines.size());
-  int rows = 0;
+  int rows = 0, slipping_rows = 0;
   for (i += 2; i < lines.size() && lines[i].rfind("|", 0) == 0; ++i, ++rows) {
     const auto c = cells(lines[i]);
     std::string set = c[0];
@@ -189,8 +189,21 @@ TEST(ReadmeResults, LinearCriticalSpeeds) {
     const size_t from = mode.find_last_of(' ', hz - 1) + 1;
     ASSERT_TRUE(R.critical_mode.has_value()) << set;
     expect_printed(mode.substr(from, hz - from), R.critical_mode->frequency_hz, set + " crossing mode");
+    // "links slipping": "29.4 km/h (body lateral + yaw, 0.91 Hz)", where the README gives one.
+    std::smatch m;
+    const std::string slipping = c.size() > 3 ? c[3] : "";
+    if (std::regex_search(slipping, m, std::regex(R"(^([0-9.]+) km/h \(.*, ([0-9.]+) Hz\))"))) {
+      wagon::EigenSettings es;
+      es.links = wagon::LinkLinearisation::slipping;
+      const auto S = wagon::eigen_study(w, rs, es);
+      ASSERT_TRUE(S.critical_kmh && S.critical_mode) << set << ", links slipping";
+      expect_printed(m[1], *S.critical_kmh, set + " linear critical speed, links slipping");
+      expect_printed(m[2], S.critical_mode->frequency_hz, set + " crossing mode, links slipping");
+      ++slipping_rows;
+    }
   }
   EXPECT_EQ(rows, 4);
+  EXPECT_EQ(slipping_rows, 1);  // the empty set's
 }
 
 const wagon::BifurcationPoint& step_at(const wagon::CriticalSpeedResult& R, double kmh) {

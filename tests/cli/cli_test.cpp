@@ -151,6 +151,35 @@ TEST(Cli, CompareJsonHasBandsAndVerdicts) {
   EXPECT_EQ(nlohmann::json::parse(b.out.substr(b.out.find("[\n")))[0]["metrics"], j[0]["metrics"]);
   EXPECT_NE(test::uicfit("compare --realisations -1 " + fit).status, 0);
 }
+
+// The bundled records' loop verdicts as the README states them: every decay and forced test
+// consistent except the worn link's decay (7 of 20 judged metrics outside, 3 far outside), and
+// lat-empty-decay-01 with 1 of 20 outside.
+TEST(Cli, BundledLoopVerdictsAreTheReadmes) {
+  const fs::path out = test::scratch_dir("cli-verdicts");
+  ASSERT_EQ(test::uicfit("fit --quiet --out " + out.string() + " " + kMeas + "/*.csv").status, 0);
+  const std::string readme = test::slurp(test::source_dir() / "README.md");
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (e.path().extension() != ".json") continue;
+    const auto r = test::uicfit("compare --json --out " + (out / "fig").string() + " " + e.path().string());
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto c = nlohmann::json::parse(r.out.substr(r.out.find("[\n")))[0];
+    const std::string name = c["test"];
+    int far = 0;
+    for (const auto& m : c["metrics"]) far += m["far_outside"].get<bool>() ? 1 : 0;
+    if (name == "lat-empty-decay-worn") {
+      EXPECT_FALSE(c["consistent"].get<bool>());
+      EXPECT_EQ(c["outside"], 7);
+      EXPECT_EQ(c["judged"], 20);
+      EXPECT_EQ(far, 3);
+      EXPECT_NE(readme.find("is not (7 of 20 outside, three far outside"), std::string::npos);
+    } else {
+      EXPECT_TRUE(c["consistent"].get<bool>()) << name;
+      EXPECT_EQ(c["outside"], name == "lat-empty-decay-01" ? 1 : 0) << name;
+    }
+  }
+  EXPECT_NE(readme.find("1 of 20\nfor lat-empty-decay-01"), std::string::npos);
+}
 }  // namespace
 }  // namespace uicfit
 

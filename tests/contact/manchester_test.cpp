@@ -28,8 +28,10 @@ std::vector<RollRow> manchester_a22() {
   return rows;
 }
 
-// with the benchmark's yaw angle at each shift: within 5 % in flange contact (6.5 to 10 mm),
-// 10 % on the tread (1 to 5 mm), and the flange is met in the same 0.5 mm interval.
+// with the benchmark's yaw angle at each shift, at the README's stated precision: within
+// 2.3 % in flange contact (6.5 to 10 mm), 5.6 % on the tread (1 to 5 mm), and the flange is met in
+// the same 0.5 mm interval. The rows at 0.5, 5.5 and 6.0 mm (the smallest roll, and the flange's
+// approach) are printed with their deviation and held to what they show, 15 %.
 TEST(Manchester, A22RollAngleAndFlangeOnset) {
   const auto rows = manchester_a22();
   ASSERT_EQ(rows.size(), 21u);
@@ -41,8 +43,9 @@ TEST(Manchester, A22RollAngleAndFlangeOnset) {
     if (r.y_mm == 0) continue;
     const double ref = -r.roll;  // the benchmark's roll is negative for positive y
     std::printf("y %5.2f mm  benchmark %.5e  uicfit %.5e  %+6.2f %%\n", r.y_mm, ref, c.roll, 100 * (c.roll / ref - 1));
-    if (r.y_mm >= 6.5) EXPECT_NEAR(c.roll / ref, 1.0, 0.05) << r.y_mm;
-    else if (r.y_mm >= 1.0 && r.y_mm <= 5.0) EXPECT_NEAR(c.roll / ref, 1.0, 0.10) << r.y_mm;
+    if (r.y_mm >= 6.5) EXPECT_NEAR(c.roll / ref, 1.0, 0.0235) << r.y_mm;
+    else if (r.y_mm >= 1.0 && r.y_mm <= 5.0) EXPECT_NEAR(c.roll / ref, 1.0, 0.0565) << r.y_mm;
+    else EXPECT_NEAR(c.roll / ref, 1.0, 0.15) << r.y_mm;
   }
   // Flange onset: the step over which the roll jumps most (by more than 3x).
   auto onset = [&](auto roll_at) {
@@ -132,10 +135,11 @@ TEST(ContactGeometryCheck, BruteForceAgreesInFlangeContactOnAnotherTrack) {
   const TrackSettings s{1.435, 1.358, 1.0 / 20.0, 0.45};
   const ContactGeometry g(std::make_shared<S1002Wheel>(), std::make_shared<Uic60Rail>(), s);
   const BruteForceWheelset bf(1435.0, 1358.0, 1.0 / 20.0, 450.0);
+  // The README: "agrees within 0.8 % in flange contact" (8 to 10 mm); on the tread (2 mm) 5 %.
   for (double y : {2.0, 8.0, 9.0, 10.0}) {
     const double ours = g.solve(y * 1e-3).roll, ref = bf.roll(y);
     std::printf("y %4.1f mm: uicfit roll %.5e, brute force %.5e (%+.2f %%)\n", y, ours, ref, 100 * (ours / ref - 1));
-    EXPECT_NEAR(ours / ref, 1.0, 0.05) << y;
+    EXPECT_NEAR(ours / ref, 1.0, y >= 8.0 ? 0.0085 : 0.05) << y;
   }
 }
 

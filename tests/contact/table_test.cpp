@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "common/error.hpp"
+#include "io/text_file.hpp"
 #include "test_util.hpp"
 
 namespace uicfit::contact {
@@ -172,6 +173,20 @@ TEST(ContactTable, CacheStoresReadsAndRebuildsADamagedEntry) {
   EXPECT_EQ(c.table.rows().back(), a.table.rows().back());
   EXPECT_THROW(ContactTable::parse(text, std::string(64, '0')), Error);
   std::filesystem::remove_all(dir);
+}
+
+// The cache key's code part is the digest of the code in src/contact as it is now, recomputed
+// here from the files: an edit of the geometry (or of anything in src/contact) changes the key,
+// so no test runs on a table the older code cached.
+TEST(ContactTable, TheKeysCodeVersionIsTheDigestOfTheContactSources) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(test::source_dir() / "src/contact"))
+    if (e.path().extension() == ".cpp" || e.path().extension() == ".hpp") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 10u);
+  std::string all;
+  for (const auto& f : files) all += io::sha256_file(f) + "\n";
+  EXPECT_EQ(contact_code_version(), io::sha256_hex(all)) << "the build's contact_code_hash.hpp is not of these sources";
 }
 
 }  // namespace

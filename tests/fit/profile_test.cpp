@@ -57,8 +57,9 @@ void coverage(bool forced) {
 TEST(Profile, CoversTheTruthOnDecays) { coverage(false); }
 TEST(Profile, CoversTheTruthOnForcedTests) { coverage(true); }
 
-// A well-determined fit (a bundled decay): profile and Wald intervals agree within 10 % of their
-// width at both ends, and the profile is 0 at the estimate and rises on both sides.
+// A well-determined fit (a bundled decay): profile and Wald intervals agree to a few per cent of
+// their width at both ends (the README's claim; 3 % here), and the profile is 0 at the estimate
+// and rises on both sides.
 TEST(Profile, AgreesWithWaldOnAWellDeterminedFit) {
   fit::FitOptions o;
   o.profile = true;
@@ -66,8 +67,8 @@ TEST(Profile, AgreesWithWaldOnAWellDeterminedFit) {
   for (const auto& p : r.params) {
     ASSERT_TRUE(p.ci95 && p.profile_lo && p.profile_hi) << p.name;
     const double w = (*p.ci95)[1] - (*p.ci95)[0];
-    EXPECT_NEAR(*p.profile_lo, (*p.ci95)[0], 0.1 * w) << p.name;
-    EXPECT_NEAR(*p.profile_hi, (*p.ci95)[1], 0.1 * w) << p.name;
+    EXPECT_NEAR(*p.profile_lo, (*p.ci95)[0], 0.03 * w) << p.name;
+    EXPECT_NEAR(*p.profile_hi, (*p.ci95)[1], 0.03 * w) << p.name;
     EXPECT_GT(p.profile.front().lr, fit::kProfileThreshold) << p.name;
     EXPECT_GT(p.profile.back().lr, fit::kProfileThreshold) << p.name;
   }
@@ -95,6 +96,9 @@ TEST(Profile, ARecordThatNeverSlipsBoundsOnlyWhatItCan) {
   }
   EXPECT_FALSE(T0.profile_lo.has_value());
   EXPECT_FALSE(T0.profile_hi.has_value());
+  // T0 was profiled (a path over at least a factor of two), and stays below the threshold on it.
+  ASSERT_GE(T0.profile.size(), 5u);
+  EXPECT_GT(T0.profile.back().value / T0.profile.front().value, 2.0);
   for (const auto& q : T0.profile) EXPECT_LT(q.lr, fit::kProfileThreshold);
   // What the data do bound: T0 / k1, from below only.
   ASSERT_EQ(r.profiled_combinations.size(), 1u);
@@ -102,6 +106,7 @@ TEST(Profile, ARecordThatNeverSlipsBoundsOnlyWhatItCan) {
   EXPECT_EQ(q.name, "T0 / k1");
   ASSERT_TRUE(q.lo.has_value());
   EXPECT_FALSE(q.hi.has_value());
+  EXPECT_NEAR(*q.lo * 1e3, 1.15, 0.005) << "the README's 'here >= 1.15 mm'";
 }
 
 // The one-sided bound moves with the release amplitude as the physics says: a slider that never

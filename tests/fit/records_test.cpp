@@ -15,7 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Outcome {
-  int ok = 0, refused = 0, warned = 0, wrong = 0;
+  int ok = 0, refused = 0, warned = 0, wrong = 0, numerical = 0;
+  int refused_outliers = 0, refused_residual = 0, refused_iterations = 0, refused_other = 0;
 };
 
 bool within_truth(const fit::FitResult& r, const LinkParams<double>& L, std::string& why) {
@@ -75,6 +76,13 @@ TEST(Records, EveryRecordIsFittedOrRefusedWithAReason) {
       std::string why;
       if (!r.converged) {
         ++o.refused;
+        // Which reason: the outliers move the estimate (the remedy named), the residuals stay
+        // above the noise, or saturation that a recorder step hides.
+        const std::string& why_not = r.termination;
+        if (why_not.find("x the noise level") != std::string::npos) ++o.refused_residual;
+        else if (why_not.find("the outlier bursts move the estimate") != std::string::npos) ++o.refused_outliers;
+        else if (why_not.find("Maximum number of iterations") != std::string::npos) ++o.refused_iterations;
+        else ++o.refused_other;
         std::cout << "refused  " << desc << ": " << r.termination << "\n";
       } else if (within_truth(r, c.link, why)) {
         ++o.ok;
@@ -89,16 +97,32 @@ TEST(Records, EveryRecordIsFittedOrRefusedWithAReason) {
         std::cout << "WRONG    " << desc << ":" << why << " (" << r.warnings.size() << " warnings)\n";
         for (const auto& w : r.warnings) std::cout << "           " << w << "\n";
       }
+    } catch (const NumericalError& e) {
+      // A solver failure is no reasoned refusal: counted apart, and there must be none.
+      ++o.numerical;
+      std::cout << "NUMERICAL " << desc << ": " << e.what() << "\n";
     } catch (const Error& e) {
       ++o.refused;
+      ++o.refused_other;
       std::cout << "refused  " << desc << ": " << e.what() << "\n";
     }
   }
   std::cout << "records: " << o.ok << " fitted within 2 % (k, k1, T0) and 10 % (c), " << o.refused << " refused with a reason, "
             << o.warned << " off the truth with an outlier warning, " << o.wrong << " wrong without a warning\n";
+  std::cout << "refusals: " << o.refused_outliers << " outliers moving the estimate, " << o.refused_residual
+            << " residuals above the noise, " << o.refused_iterations << " at the iteration limit, " << o.refused_other << " other; "
+            << o.numerical << " numerical failures\n";
   EXPECT_EQ(o.wrong, 0);
   EXPECT_EQ(o.warned, 0);  // outliers that move the estimate are refused, not reported
-  EXPECT_GE(o.ok, 45);     // 50 on this seed; refusals are the honest answer for the rest
+  EXPECT_EQ(o.numerical, 0);
+  // The README's breakdown: 50 fitted, 10 refused: 8 whose outliers move the estimate, 1 with
+  // residuals above the noise, 1 saturated behind a recorder step (which stops at the iteration
+  // limit: not converged).
+  EXPECT_EQ(o.ok, 50);
+  EXPECT_EQ(o.refused_outliers, 8);
+  EXPECT_EQ(o.refused_residual, 1);
+  EXPECT_EQ(o.refused_iterations, 1);
+  EXPECT_EQ(o.refused_other, 0);
 }
 
 }  // namespace
@@ -140,15 +164,17 @@ TEST(Records, RobustLossRecoversTheCleanFit) {
   fit::FitOptions o;
   o.loss = "huber:3";
   const fit::FitResult rob = fit::fit_tests({spiky}, o);
-  bool named = false;
+  bool named = false, timed = false;
+  char t[16];
+  std::snprintf(t, sizeof t, "%.3f", when.front());
   for (const auto& w : plain.warnings) {
     if (w.find("outlier burst") == std::string::npos) continue;
     named = true;
-    char t[16];
-    std::snprintf(t, sizeof t, "%.3f", when.front());
+    timed = timed || w.find(t) != std::string::npos;
     EXPECT_NE(w.find("huber"), std::string::npos) << w;
   }
   EXPECT_TRUE(named);
+  EXPECT_TRUE(timed) << "no warning names the first spike's time, " << t << " s";
   // The spikes move the plain estimate (T0 by about 10 standard errors): not reported as fitted.
   EXPECT_FALSE(plain.converged);
   EXPECT_NE(plain.termination.find("--loss huber:3"), std::string::npos) << plain.termination;

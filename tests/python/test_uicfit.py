@@ -8,6 +8,7 @@ import sys
 import subprocess
 import tempfile
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -57,19 +58,36 @@ def test_bad_input_raises_an_error_naming_file_and_line(tmp_path):
 
 
 def test_the_gil_is_released_during_a_fit():
+    # Ticks counted only between the fit's call and its return: with the GIL held in C++ the
+    # counting thread could not run then (it would get at most the switch interval's worth
+    # before the call), so a few ticks would be all; released, it counts all through the fit.
     ticks = []
+    started = threading.Event()
     done = threading.Event()
 
     def count():
+        started.set()
         while not done.is_set():
             ticks.append(1)
 
     t = threading.Thread(target=count)
     t.start()
-    uicfit.fit([str(p) for p in BUNDLED[:3]], threads=1)
+    started.wait()
+    # The counter's own rate, the main thread asleep (GIL free): ticks per second.
+    n0 = len(ticks)
+    time.sleep(0.1)
+    rate = (len(ticks) - n0) / 0.1
+    before = len(ticks)
+    t0 = time.perf_counter()
+    uicfit.fit([str(p) for p in BUNDLED[:3]], threads=1, intervals="profile")  # one call of about 0.4 s
+    seconds = time.perf_counter() - t0
+    during = len(ticks) - before
     done.set()
     t.join()
-    assert len(ticks) > 1000  # the counting thread ran while C++ fitted
+    assert seconds > 0.1, seconds  # long enough to tell
+    # Released, the counter runs through the fit at about its rate; held, it gets at most one
+    # switch interval (5 ms) of the fit's seconds.
+    assert during > 0.25 * rate * seconds, (during, rate, seconds)
 
 
 def test_the_readme_python_example_runs(tmp_path):

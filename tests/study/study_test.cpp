@@ -109,6 +109,44 @@ fs::path write_study(const fs::path& dir, int samples = 8) {
   return dir / "study.toml";
 }
 
+// The path from a fit JSON to the study's draws, held to the JSON's own numbers: 4000 draws of
+// the [[input]] fit = "...json" have the JSON's values as means and, as covariance, the matrix the
+// test builds itself from the JSON's standard errors and correlation matrix
+// (C_ab = se_a se_b rho_ab), within their sampling errors.
+TEST(Study, DrawsFromAFitJsonHaveItsCovariance) {
+  const fs::path dir = test::scratch_dir("study-json-draws");
+  const study::Study s = study::read_study(write_study(dir));
+  const auto j = nlohmann::json::parse(test::slurp(dir / "fits/lat-empty-decay-joint.json"));
+  const auto& names = j["correlation"]["names"];
+  const size_t n = names.size();
+  ASSERT_EQ(n, 4u);
+  std::vector<double> mean(n), se(n);
+  for (size_t a = 0; a < n; ++a) {
+    const auto& p = j["parameters"][names[a].get<std::string>()];
+    mean[a] = p["value"].get<double>(), se[a] = p["std_error"].get<double>();
+  }
+  const int N = 4000;
+  std::vector<std::vector<double>> x(n);
+  for (int i = 0; i < N; ++i) {
+    const auto v = study::draw_inputs(s, i);
+    for (size_t a = 0; a < n; ++a) x[a].push_back(v[a]);  // the fit's input comes first
+  }
+  std::vector<double> m(n, 0.0);
+  for (size_t a = 0; a < n; ++a) {
+    for (double v : x[a]) m[a] += v / N;
+    EXPECT_NEAR(m[a], mean[a], 4 * se[a] / std::sqrt(N)) << names[a];
+  }
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = 0; b <= a; ++b) {
+      double c = 0;
+      for (int i = 0; i < N; ++i) c += (x[a][i] - m[a]) * (x[b][i] - m[b]) / (N - 1);
+      const double rho = j["correlation"]["matrix"][a][b].get<double>();
+      const double want = se[a] * se[b] * rho;
+      // The sample covariance's standard error: se_a se_b sqrt((1 + rho^2) / N).
+      EXPECT_NEAR(c, want, 4 * se[a] * se[b] * std::sqrt((1 + rho * rho) / N)) << names[a] << ", " << names[b];
+    }
+}
+
 std::string cache_arg() { return " --cache " + std::string(UICFIT_BUILD_DIR) + "/cache"; }
 
 TEST(Study, ThreadsAndRanksGiveIdenticalResults) {

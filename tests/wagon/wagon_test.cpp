@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "friction/rig.hpp"
 #include "test_util.hpp"
@@ -27,11 +29,34 @@ TEST(Freight, CarBodyMassIsTheSumOfTable71) {
 // Seed table 7.3 from the table 7.1/7.2 inputs: centre of mass to its three decimals, yaw
 // inertia to its unit. The roll inertias of the table do not follow from Steiner's theorem with
 // these floor dimensions; computed correctly they differ by up to 2 % (documented).
+// The loaded body's roll inertia by quadrature, independent of loaded_inertia's closed form: the
+// empty body as a point mass at its centre of mass with its own roll inertia, the freight as a
+// uniform block on the floor (width d9, height M / (rho d8 d9), from d3 up) cut into n x n cells,
+// each a point mass; I_roll = sum m (y^2 + z^2) about the combined centre of mass (Steiner's theorem
+// done by summation), plus each cell's own (dy^2 + dz^2) / 12.
+double roll_inertia_by_quadrature(const WagonParams& v, int n = 200) {
+  const double M = v.freight_mass, h = M / (v.freight_density * v.floor_length * v.floor_width);
+  const double m = M / (n * n), dy = v.floor_width / n, dz = h / n;
+  double Mt = v.body_mass, My = v.body_mass * v.com_y, Mz = v.body_mass * v.com_z;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double y = v.com_y + (i + 0.5) * dy - 0.5 * v.floor_width, z = v.floor_height + (j + 0.5) * dz;
+      Mt += m, My += m * y, Mz += m * z;
+    }
+  const double yc = My / Mt, zc = Mz / Mt;
+  double I = v.I_roll + v.body_mass * ((v.com_y - yc) * (v.com_y - yc) + (v.com_z - zc) * (v.com_z - zc));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double y = v.com_y + (i + 0.5) * dy - 0.5 * v.floor_width, z = v.floor_height + (j + 0.5) * dz;
+      I += m * ((y - yc) * (y - yc) + (z - zc) * (z - zc) + (dy * dy + dz * dz) / 12);
+    }
+  return I;
+}
+
 TEST(Freight, Table73CentreOfMassAndYawInertia) {
-  // I_roll_own: uicfit's Steiner values as the README states them (47 837, 48 927, 59 186 kg m^2).
-  struct Row { const char* file; double z, I_roll, I_yaw, I_roll_own; };
-  for (const Row& r : {Row{"h2o", 0.610, 48428, 854314, 47837}, Row{"au", 0.489, 49893, 854314, 48927},
-                       Row{"packed", 1.182, 58014, 854314, 59186}}) {
+  const std::string readme = test::slurp(test::source_dir() / "README.md");
+  struct Row { const char* file; double z, I_roll, I_yaw; };
+  for (const Row& r : {Row{"h2o", 0.610, 48428, 854314}, Row{"au", 0.489, 49893, 854314}, Row{"packed", 1.182, 58014, 854314}}) {
     const Parameters P = params(r.file);
     const auto& v = P.values();
     const Inertia I = loaded_inertia(v, v.freight_mass, v.freight_density);
@@ -41,8 +66,14 @@ TEST(Freight, Table73CentreOfMassAndYawInertia) {
     EXPECT_NEAR(I.I_yaw, r.I_yaw, 0.5) << r.file;
     EXPECT_NEAR(I.I_roll / r.I_roll, 1.0, 0.025) << r.file;
     EXPECT_GT(std::abs(I.I_roll / r.I_roll - 1.0), 0.005) << r.file << ": the table's roll inertia is not Steiner's";
-    EXPECT_NEAR(I.I_roll, r.I_roll_own, 0.5) << r.file << ": the README's value";
+    const double own = roll_inertia_by_quadrature(v);
+    EXPECT_NEAR(I.I_roll, own, 0.5) << r.file << ": the closed form against the quadrature";
     EXPECT_NEAR(I.mass, 33563.0, 1e-9);
+    // The README prints the quadrature's value to the kg m^2 ("47 837").
+    const long k = std::lround(own);
+    char printed[32];
+    std::snprintf(printed, sizeof printed, "%ld %03ld", k / 1000, k % 1000);
+    EXPECT_NE(readme.find(printed), std::string::npos) << r.file << ": README lacks " << printed;
   }
 }
 
