@@ -29,9 +29,8 @@ std::vector<RollRow> manchester_a22() {
 }
 
 // with the benchmark's yaw angle at each shift, at the README's stated precision: within
-// 2.3 % in flange contact (6.5 to 10 mm), 5.6 % on the tread (1 to 5 mm), and the flange is met in
-// the same 0.5 mm interval. The rows at 0.5, 5.5 and 6.0 mm (the smallest roll, and the flange's
-// approach) are printed with their deviation and held to what they show, 15 %.
+// 2.3 % in flange contact (6.5 to 10 mm), 5.6 % on the tread (every row from 0.5 to 6.0 mm), and
+// the flange is met in the same 0.5 mm interval.
 TEST(Manchester, A22RollAngleAndFlangeOnset) {
   const auto rows = manchester_a22();
   ASSERT_EQ(rows.size(), 21u);
@@ -44,8 +43,7 @@ TEST(Manchester, A22RollAngleAndFlangeOnset) {
     const double ref = -r.roll;  // the benchmark's roll is negative for positive y
     std::printf("y %5.2f mm  benchmark %.5e  uicfit %.5e  %+6.2f %%\n", r.y_mm, ref, c.roll, 100 * (c.roll / ref - 1));
     if (r.y_mm >= 6.5) EXPECT_NEAR(c.roll / ref, 1.0, 0.0235) << r.y_mm;
-    else if (r.y_mm >= 1.0 && r.y_mm <= 5.0) EXPECT_NEAR(c.roll / ref, 1.0, 0.0565) << r.y_mm;
-    else EXPECT_NEAR(c.roll / ref, 1.0, 0.15) << r.y_mm;
+    else EXPECT_NEAR(c.roll / ref, 1.0, 0.0565) << r.y_mm;
   }
   // Flange onset: the step over which the roll jumps most (by more than 3x).
   auto onset = [&](auto roll_at) {
