@@ -52,7 +52,7 @@ void append_loop(const LoopMetrics& L, Values& v) {
   v.push_back(L.stick_stiffness), v.push_back(L.slip_stiffness), v.push_back(L.breakout_force), v.push_back(L.c_eq);
 }
 
-// The turning point of `half` cycle j nearest a time (index into the record).
+// The index of the sample nearest a time (t sorted).
 size_t sample_at(std::span<const double> t, double when) {
   const auto it = std::lower_bound(t.begin(), t.end(), when);
   if (it == t.end()) return t.size() - 1;
