@@ -52,16 +52,6 @@ configure_file(src/common/version.hpp.in ${CMAKE_BINARY_DIR}/generated/uicfit/ve
 add_library(uicfit_warnings INTERFACE)
 target_compile_options(uicfit_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-if(UICFIT_FUZZ)
-  add_subdirectory(tests/fuzz)
-  return()
-endif()
-
-file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
-     src/common/*.cpp src/friction/*.cpp src/solve/*.cpp src/io/*.cpp
-     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp src/study/*.cpp)
-add_library(uicfit_core STATIC ${UICFIT_LIB_SOURCES})
-add_library(uicfit::uicfit ALIAS uicfit_core)
 # The contact table's cache key carries the SHA-256 of the code that makes a table (src/contact),
 # regenerated whenever one of those files changes: a stale cached table cannot pass for a new one.
 file(GLOB UICFIT_CONTACT_SOURCES CONFIGURE_DEPENDS src/contact/*.cpp src/contact/*.hpp)
@@ -72,6 +62,17 @@ add_custom_command(OUTPUT ${UICFIT_CONTACT_HASH}
   COMMAND ${CMAKE_COMMAND} "-DSOURCES=${UICFIT_CONTACT_SOURCE_LIST}" -DOUT=${UICFIT_CONTACT_HASH} -P ${CMAKE_SOURCE_DIR}/cmake/contact_hash.cmake
   DEPENDS ${UICFIT_CONTACT_SOURCES} ${CMAKE_SOURCE_DIR}/cmake/contact_hash.cmake
   COMMENT "hashing the contact table's sources" VERBATIM)
+add_custom_target(uicfit_contact_hash DEPENDS ${UICFIT_CONTACT_HASH})  # for targets in other folders
+if(UICFIT_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
+file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
+     src/common/*.cpp src/friction/*.cpp src/solve/*.cpp src/io/*.cpp
+     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp src/study/*.cpp)
+add_library(uicfit_core STATIC ${UICFIT_LIB_SOURCES})
+add_library(uicfit::uicfit ALIAS uicfit_core)
 target_sources(uicfit_core PRIVATE ${UICFIT_CONTACT_HASH})
 set_target_properties(uicfit_core PROPERTIES EXPORT_NAME uicfit OUTPUT_NAME uicfit)
 # Installed, the headers sit under include/uicfit/<folder>/ (one public root: #include

@@ -157,9 +157,9 @@ WheelsetForcesT<T> WheelRailContact::forces(const WheelsetKinematicsT<T>& k) con
 }
 
 using Jet1 = ceres::Jet<double, 1>;
-template WheelsetPoseT<double> WheelRailContact::pose(const double&) const;
-template WheelsetPoseT<Jet1> WheelRailContact::pose(const Jet1&) const;
-template WheelsetForcesT<double> WheelRailContact::forces(const WheelsetKinematicsT<double>&) const;
-template WheelsetForcesT<Jet1> WheelRailContact::forces(const WheelsetKinematicsT<Jet1>&) const;
+template WheelsetPoseT<double> WheelRailContact::pose<double>(const double&) const;
+template WheelsetPoseT<Jet1> WheelRailContact::pose<Jet1>(const Jet1&) const;
+template WheelsetForcesT<double> WheelRailContact::forces<double>(const WheelsetKinematicsT<double>&) const;
+template WheelsetForcesT<Jet1> WheelRailContact::forces<Jet1>(const WheelsetKinematicsT<Jet1>&) const;
 
 }  // namespace uicfit::wagon
