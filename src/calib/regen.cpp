@@ -183,10 +183,17 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
   return R;
 }
 
+namespace {
+// (new - old) / |old|, NaN where the old value is 0.
+double relative_change(const Change& c) {
+  return c.old_value != 0 ? (c.new_value - c.old_value) / std::abs(c.old_value) : NAN;
+}
+}  // namespace
+
 std::string format_changes(const RegenResult& r) {
   std::string s;
   for (const auto& c : r.changes) {
-    const double rel = c.old_value != 0 ? (c.new_value - c.old_value) / std::abs(c.old_value) : NAN;
+    const double rel = relative_change(c);
     s += "  " + c.key + ": " + num::with_unit(c.old_value, c.unit, 6) + " -> " + num::with_unit(c.new_value, c.unit, 6) +
          (std::isfinite(rel) ? " (" + num::signed_percent(rel) + ")" : "") + "\n";
   }
@@ -197,7 +204,7 @@ std::string format_changes(const RegenResult& r) {
 std::string changes_html(const RegenResult& r) {
   std::string s = "<table id=changes><tr><th class=l>key</th><th class=l>unit</th><th>base</th><th>regenerated</th><th>change</th></tr>\n";
   for (const auto& c : r.changes) {
-    const double rel = c.old_value != 0 ? (c.new_value - c.old_value) / std::abs(c.old_value) : NAN;
+    const double rel = relative_change(c);
     s += "<tr><td class=l>" + report::html_escape(c.key) + "</td><td class=l>" + c.unit + "</td><td>" + num::plain(c.old_value, 6) + "</td><td>" +
          num::plain(c.new_value, 6) + "</td><td>" + (std::isfinite(rel) ? num::signed_percent(rel) : "&ndash;") +
          "</td></tr>\n";

@@ -32,8 +32,11 @@ void add_spec_options(CLI::App* sub, std::span<const ParamSpec> specs, RigOption
 double pick(const RigOptions& o, const io::ParamFile& f, const io::ParamSchema& sch,
             const std::string& section, const ParamSpec& spec) {
   const std::string name(spec.name);
-  double v = o.given.count(name) ? o.given.at(name) : f.get_or_default(sch, section, name);
-  validate(spec, v, Location{o.given.count(name) ? "command line" : o.params, std::nullopt, "--" + name, std::nullopt, o.given.count(name) ? Named::option : Named::key});
+  // Named as the user wrote it: the option on the command line, the key in the parameter file.
+  const bool given = o.given.count(name) > 0;
+  const double v = given ? o.given.at(name) : f.get_or_default(sch, section, name);
+  validate(spec, v, given ? Location{"command line", std::nullopt, "--" + name, std::nullopt, Named::option}
+                          : Location{o.params, std::nullopt, section + "." + name});
   return v;
 }
 

@@ -40,6 +40,15 @@ std::string strip_zeros(std::string s) {
   return mant + exp;
 }
 
+// The place of an uncertainty's second significant digit (u > 0): 10^q.
+int second_digit_place(double u) { return exponent10(u) - 1; }
+
+// v rounded to 10^q, in fixed notation with the decimals that place needs, grouped.
+std::string fixed_at(double v, int q) {
+  const double step = std::pow(10.0, q);
+  return group(fmt::format("{:.{}f}", std::round(v / step) * step, std::max(0, -q)));
+}
+
 }  // namespace
 
 std::string plain(double v, int significant) {
@@ -59,7 +68,7 @@ std::string pm(double v, double u, std::string_view unit) {
   const std::string tail = unit.empty() || unit == "-" ? "" : " " + std::string(unit);
   if (!std::isfinite(v)) return special(v) + tail;
   if (!(u > 0) || !std::isfinite(u)) return with_unit(v, unit);
-  const int q = exponent10(u) - 1;  // the place of the uncertainty's second significant digit
+  const int q = second_digit_place(u);
   const double step = std::pow(10.0, q);
   const double ur = std::round(u / step) * step, vr = std::round(v / step) * step;
   const double a = std::max(std::abs(vr), ur);
@@ -70,9 +79,7 @@ std::string pm(double v, double u, std::string_view unit) {
     const double s = std::pow(10.0, e);
     return fmt::format("({:.{}f} {} {:.{}f})e{:+03d}", vr / s, decimals, kPlusMinus, ur / s, decimals, e) + tail;
   }
-  const int decimals = std::max(0, -q);
-  return group(fmt::format("{:.{}f}", vr, decimals)) + " " + std::string(kPlusMinus) + " " +
-         group(fmt::format("{:.{}f}", ur, decimals)) + tail;
+  return fixed_at(v, q) + " " + std::string(kPlusMinus) + " " + fixed_at(u, q) + tail;
 }
 
 std::string ratio(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", v) : special(v); }
@@ -82,10 +89,9 @@ std::string signed_percent(double f) { return std::isfinite(f) ? fmt::format("{:
 std::string rounded_like(double v, double u) {
   if (!std::isfinite(v)) return special(v);
   if (!(u > 0) || !std::isfinite(u)) return plain(v);
-  const int q = exponent10(u) - 1;
+  const int q = second_digit_place(u);
   const double step = std::pow(10.0, q), vr = std::round(v / step) * step;
-  if (scientific(std::abs(vr))) return plain(vr);
-  return group(fmt::format("{:.{}f}", vr, std::max(0, -q)));
+  return scientific(std::abs(vr)) ? plain(vr) : fixed_at(v, q);
 }
 
 DisplayUnit display_unit(std::string_view u) {

@@ -34,6 +34,4 @@ void set_verbosity(int level) {
   apply(level);
 }
 
-int verbosity() { return g_level.load(); }
-
 }  // namespace uicfit::fit

@@ -10,7 +10,6 @@ namespace uicfit::fit {
 // 0: uicfit's messages only (default); 1: the solvers' warnings and errors too; 2: also their
 // informational lines.
 void set_verbosity(int level);
-int verbosity();
 
 // Initialises glog once (to standard error, never to log files) at the current level; every
 // entry point that runs a Ceres solve calls it first.

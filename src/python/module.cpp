@@ -88,7 +88,8 @@ PYBIND11_MODULE(_uicfit, m) {
   m.doc() = "uicfit: UIC double-link suspension identification and the Hbbills 311 wagon simulator (SI units)";
   // uicfit.Error (a RuntimeError) is the base of every uicfit failure; uicfit.InputError (also a
   // ValueError) is bad input with its place as attributes file, line, column (1-based numbers)
-  // and key (the key path, column header, dataset or option by name; None where unknown); uicfit.NumericalError a solver or optimiser failure.
+  // and key (the key path, column header, dataset or option by name; None where unknown);
+  // uicfit.NumericalError a solver or optimiser failure.
   static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
   static py::object input_error = [&] {
     py::object t = py::module_::import("builtins").attr("type")(

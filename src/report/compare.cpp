@@ -8,10 +8,10 @@
 #include <random>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "common/error.hpp"
 #include "common/format.hpp"
-
-#include <fmt/format.h>
 #include "fit/decay_features.hpp"
 #include "fit/signal.hpp"
 
@@ -58,6 +58,21 @@ size_t sample_at(std::span<const double> t, double when) {
   if (it == t.end()) return t.size() - 1;
   const size_t i = static_cast<size_t>(it - t.begin());
   return i > 0 && when - t[i - 1] < t[i] - when ? i - 1 : i;
+}
+
+// A metric that a record may not show: its value where it is defined.
+template <class F>
+std::optional<double> when(bool defined, F value) {
+  return defined ? std::optional<double>(value()) : std::nullopt;
+}
+
+// The first cycle's peak force: max |F| from the release to the end of the second half cycle.
+std::optional<double> first_cycle_peak(const fit::FitSeries& s, const fit::DecayFeatures& f, std::span<const double> F) {
+  return when(f.half.size() >= 2, [&] {
+    double peak = 0;
+    for (size_t i = s.release_index, e = sample_at(s.t, f.half[1].t1); i <= e && i < F.size(); ++i) peak = std::max(peak, std::abs(F[i]));
+    return peak;
+  });
 }
 
 // Stored energy of the element at rest (v = 0): E = k x^2 / 2 + f^2 / (2 k1), f = F - k x the
@@ -141,25 +156,22 @@ struct DecayPipeline {
 
   // The whole-decay rows (defs' first block) of one record.
   void whole_decay(const fit::DecayFeatures& f, std::span<const double> xe, std::span<const double> F, Values& v) const {
-    auto when = [](bool defined, auto value) { return defined ? std::optional<double>(value()) : std::nullopt; };
     const double k = s.link.k;
     const size_t ns = f.slipping;
     v.push_back(when(ns >= 1, [&] { return 0.5 * k * (sq(f.half[0].x0) - sq(f.half[ns - 1].x1)); }));
     for (size_t j = 0; j < n_energy; ++j) v.push_back(when(j < ns, [&] { return 0.5 * k * (sq(f.half[j].x0) - sq(f.half[j].x1)); }));
-    const std::span<const double> t(s.t);
-    v.push_back(when(f.half.size() >= 2, [&] {
-      double peak = 0;
-      for (size_t i = s.release_index, e = sample_at(t, f.half[1].t1); i <= e && i < F.size(); ++i) peak = std::max(peak, std::abs(F[i]));
-      return peak;
-    }));
+    v.push_back(first_cycle_peak(s, f, F));
     v.push_back(when(f.has_final && f.final.oscillates, [&] { return s.mass * (sq(f.final.omega) + sq(f.final.decay)); }));
     std::optional<Line> swing;
-    if (ns >= 1) swing = line_in(xe, F, s.release_index, sample_at(t, f.half[0].t1), 0.40, 0.90);
+    if (ns >= 1) swing = line_in(xe, F, s.release_index, sample_at(s.t, f.half[0].t1), 0.40, 0.90);
     v.push_back(swing ? std::optional<double>(swing->slope) : std::nullopt);
     v.push_back(swing ? std::optional<double>(std::abs(swing->intercept)) : std::nullopt);
   }
 
-  Values run(std::span<const double> x, const fit::DecayFeatures* guess, std::vector<double>* F_out, LoopMetrics* L_out) const {
+  // The metrics of one record (sensor coordinates); its -m a, loop metrics and displacement
+  // features go to the outputs given.
+  Values run(std::span<const double> x, const fit::DecayFeatures* guess, std::vector<double>* F_out, LoopMetrics* L_out,
+             fit::DecayFeatures* features_out = nullptr) const {
     const std::vector<double> xe = element(x);
     std::vector<double> F = restoring_force(x);
     const std::span<const double> t(s.t);
@@ -171,7 +183,6 @@ struct DecayPipeline {
     whole_decay(f, xe, F, v);
     v.push_back(opt_if(!L.cycles.empty(), L.energy));
     v.push_back(L.c_eq);
-    auto when = [](bool defined, auto value) { return defined ? std::optional<double>(value()) : std::nullopt; };
     for (size_t i = 0; i < n_amp; ++i) v.push_back(when(i < f.half.size(), [&] { return f.half[i].amplitude(); }));
     const size_t ns = f.slipping;
     double slip_time = 0;
@@ -190,6 +201,7 @@ struct DecayPipeline {
     v.push_back(when(f.has_final && f.final.oscillates, [&] { return f.final.amplitude() * std::exp(-f.final.decay * dt); }));
     if (F_out) *F_out = std::move(F);
     if (L_out) *L_out = L;
+    if (features_out) *features_out = f;
     return v;
   }
 
@@ -200,28 +212,23 @@ struct DecayPipeline {
 // recorded force at the turning points (E = k x^2 / 2 + (F - k x)^2 / (2 k1), fitted k and k1),
 // against the same from the fitted element's own force; and the first cycle's peak of the channel
 // against the fitted element's. Compared, not judged: the noise bands are the displacement's.
-void force_channel_rows(const fit::FitSeries& s, const DecayPipeline& P, const fit::DecayFeatures& fm,
-                        const fit::DecayFeatures& ff, std::vector<MetricRow>& rows) {
+void force_channel_rows(const fit::FitSeries& s, const fit::DecayFeatures& fm, const fit::DecayFeatures& ff, std::vector<MetricRow>& rows) {
   if (s.F_channel.empty()) return;
-  const std::span<const double> t(s.t);
-  auto energy = [&](const fit::DecayFeatures& f, std::span<const double> xe, std::span<const double> F) -> std::optional<double> {
-    if (f.slipping < 1) return std::nullopt;
-    const size_t a = sample_at(t, f.half[0].t0 + 0.5 * s.step), b = sample_at(t, f.half[f.slipping - 1].t1);
-    return stored_energy(s.link, xe[a], F[a]) - stored_energy(s.link, xe[b], F[b]);
+  auto energy = [&](const fit::DecayFeatures& f, std::span<const double> xe, std::span<const double> F) {
+    return when(f.slipping >= 1, [&] {
+      const size_t a = sample_at(s.t, f.half[0].t0 + 0.5 * s.step), b = sample_at(s.t, f.half[f.slipping - 1].t1);
+      return stored_energy(s.link, xe[a], F[a]) - stored_energy(s.link, xe[b], F[b]);
+    });
   };
-  auto peak = [&](const fit::DecayFeatures& f, std::span<const double> F) -> std::optional<double> {
-    if (f.half.size() < 2) return std::nullopt;
-    double p = 0;
-    for (size_t i = s.release_index, e = sample_at(t, f.half[1].t1); i <= e; ++i) p = std::max(p, std::abs(F[i]));
-    return p;
+  auto row = [&](const char* name, const char* unit, std::optional<double> measured, std::optional<double> fitted) {
+    MetricRow r;
+    r.name = name, r.unit = unit, r.measured = measured, r.fitted = fitted;
+    r.note = "from the record's force channel; compared, not judged (the noise bands are the displacement's)";
+    rows.push_back(std::move(r));
   };
-  const std::vector<double> xe = P.element(s.x_meas);
-  const std::string note = "from the record's force channel; compared, not judged (the noise bands are the displacement's)";
-  MetricRow e{"energy dissipated, release to the end of slipping (force channel)", "J", energy(fm, xe, s.F_channel),
-              energy(ff, s.x_elem_fit, s.F_fit)};
-  MetricRow p{"first cycle's peak force (force channel)", "N", peak(fm, s.F_channel), peak(ff, s.F_fit)};
-  e.note = p.note = note;
-  rows.push_back(e), rows.push_back(p);
+  row("energy dissipated, release to the end of slipping (force channel)", "J", energy(fm, s.x_elem, s.F_channel),
+      energy(ff, s.x_elem_fit, s.F_fit));
+  row("first cycle's peak force (force channel)", "N", first_cycle_peak(s, fm, s.F_channel), first_cycle_peak(s, ff, s.F_fit));
 }
 
 double quantile(std::vector<double> v, double p) {
@@ -322,9 +329,9 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
   std::vector<std::vector<double>> Fr;
   const int keep_F = std::min(opt.realisations, 100);
   size_t env_first = 0;
-  std::optional<DecayPipeline> pipeline;
-  fit::DecayFeatures fm_features, ff_features;
-  if (s.kind == "decay") {
+  fit::DecayFeatures fm_features, ff_features;  // decay: of the measured record and the fitted trajectory
+  c.decay = s.kind == "decay";
+  if (c.decay) {
     DecayPipeline P{s};
     // Only the released part: the held segment is no loop.
     while (P.first < s.t.size() && s.v_fit[P.first] == 0 && P.first + 1 < s.t.size()) ++P.first;
@@ -337,7 +344,7 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
     while (P.n_amp < std::min<size_t>(ff.half.size(), 8) && ff.half[P.n_amp].amplitude() >= 20 * s.noise_sigma) ++P.n_amp;
     P.n_energy = std::min<size_t>(ff.slipping, 4);
     fitted = P.run(s.x_fit, nullptr, nullptr, &c.fitted);
-    measured = P.run(s.x_meas, &ff, nullptr, &c.measured);
+    measured = P.run(s.x_meas, &ff, nullptr, &c.measured, &fm_features);
     defs = P.defs();
     for (int r = 0; r < opt.realisations; ++r) {
       std::vector<double> F;
@@ -355,9 +362,7 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
     env_first = P.first;
     c.env_x.assign(s.x_elem_fit.begin() + static_cast<long>(P.first), s.x_elem_fit.end());
     c.force_note += "; the fitted loop's metrics use -m a of the fitted trajectory through the same differentiator";
-    fm_features = P.features(P.element(s.x_meas), &ff).value_or(fit::DecayFeatures{});
     ff_features = ff;
-    pipeline.emplace(P);
   } else {
     defs = loop_defs();
     c.measured = loop_metrics(s.t, s.x_elem, s.F_meas, 1e-4);
@@ -383,7 +388,7 @@ TestComparison compare_test(const fit::FitSeries& s, const BandOptions& opt) {
     judge(c.rows, real, c);
     envelope(Fr, env_first, c);
   }
-  if (pipeline) force_channel_rows(s, *pipeline, fm_features, ff_features, c.rows);
+  if (c.decay) force_channel_rows(s, fm_features, ff_features, c.rows);
   return c;
 }
 

@@ -30,6 +30,7 @@ struct BandOptions {
 
 struct TestComparison {
   std::string test;
+  bool decay = false;  // a free decay (whole-decay metrics), else a forced test
   std::vector<MetricRow> rows;
   LoopMetrics measured, fitted;
   std::string force_note, noise_note;

@@ -48,6 +48,12 @@ std::string html_page(const std::string& title, const std::string& body) {
 
 std::string html_number(double v, int prec) { return std::isfinite(v) ? num::plain(v, prec) : "&ndash;"; }
 
+namespace {
+// End (exclusive) of a decay's -m a samples worth drawing: the differentiator's last half
+// window has one-sided weights, whose noise gain draws a spike at the record's end.
+size_t differentiated_end(const fit::FitSeries& s) { return s.t.size() - std::min<size_t>(s.t.size(), static_cast<size_t>(s.sg_half)); }
+}  // namespace
+
 // The loop: the fitted element's force against the measured one, from the release on (the held
 // part is no loop) and without the differentiator's last half window (its one-sided end
 // weights are noisy); a decay's own force channel, when it has one, beside -m a.
@@ -59,7 +65,7 @@ FigureRef loop_figure(const fit::FitSeries& s, const fs::path& dir, const TestCo
   Series fitted{"fitted", {}, {}, {}, "lines lw 1.5", 1};
   Series channel{"measured (force channel)", {}, {}, {}, "lines lw 0.8", 4};
   const size_t from = decay ? std::min(s.release_index, s.t.size()) : 0;
-  const size_t to = decay ? s.t.size() - std::min<size_t>(s.t.size(), static_cast<size_t>(s.sg_half)) : s.t.size();
+  const size_t to = decay ? differentiated_end(s) : s.t.size();
   for (size_t i = from; i < to; ++i) {
     meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
     if (!s.F_channel.empty()) channel.x.push_back(s.x_elem[i] * 1e3), channel.y.push_back(s.F_channel[i] * 1e-3);
@@ -116,8 +122,7 @@ std::vector<FigureRef> test_figures(const fit::FitSeries& s, const fs::path& dir
     Series meas{"measured", {}, {}, {}, "lines lw 0.8", 0}, fitted{"fitted", {}, {}, {}, "lines lw 1.5", 1};
     Series origin{"element origin", {0.0, 0.0}, {}, {}, "lines dt 2 lw 1", 6};
     double fmin = 1e300, fmax = -1e300;
-    // As in the loop figure: without the differentiator's last half window (one-sided weights).
-    const size_t to = s.t.size() - std::min<size_t>(s.t.size(), static_cast<size_t>(s.sg_half));
+    const size_t to = differentiated_end(s);
     for (size_t i = from; i < s.t.size(); ++i) {
       if (i < to) meas.x.push_back(s.x_elem[i] * 1e3), meas.y.push_back(s.F_meas[i] * 1e-3);
       fitted.x.push_back(s.x_elem_fit[i] * 1e3), fitted.y.push_back(s.F_fit[i] * 1e-3);
@@ -274,9 +279,8 @@ std::string metrics_html(const TestComparison& c) {
         << (t.note.empty() ? "" : "<br><small>" + html_escape(t.note) + "</small>") << "</td>";
     o << "</tr>\n";
   }
-  const bool decay = std::any_of(c.rows.begin(), c.rows.end(), [](const MetricRow& r) { return r.name.rfind("energy dissipated, slipping", 0) == 0; });
   o << "</table><p><small>" << html_escape(c.noise_note) << ". " << html_escape(c.force_note) << ". " << c.measured.cycles.size()
-    << (decay ? " stick-cycle loops (maximum to maximum). The whole-decay energies are W = k (x_a^2 - x_b^2) / 2 between the turning "
+    << (c.decay ? " stick-cycle loops (maximum to maximum). The whole-decay energies are W = k (x_a^2 - x_b^2) / 2 between the turning "
                 "points of the slipping half cycles (README, Loops and reports). "
               : " loop cycles (maximum to maximum). ")
     << "A metric is judged when its band is narrower than its value; the test is "

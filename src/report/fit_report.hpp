@@ -45,7 +45,7 @@ void write_index(const std::filesystem::path& reports_dir,
 std::string html_escape(const std::string& s);
 // The comparison's verdict and table (id "compare-<test>"), for the fit and verify pages.
 std::string metrics_html(const TestComparison& c);
-// A number for a page: %.PRECg, an en dash for NaN or infinity.
+// A number for a page: num::plain with PREC significant digits, an en dash for NaN or infinity.
 std::string html_number(double v, int prec = 4);
 std::string html_page(const std::string& title, const std::string& body);
 

@@ -120,15 +120,4 @@ LoopMetrics loop_metrics(std::span<const double> t, std::span<const double> x, s
   return L;
 }
 
-std::vector<MetricRow> compare_metrics(const LoopMetrics& m, const LoopMetrics& f) {
-  return {
-      {"dissipated energy (all cycles)", "J", m.energy, f.energy, {}, {}, {}, 0, false, {}, false, {}},
-      {"peak force", "N", m.peak_force, f.peak_force, {}, {}, {}, 0, false, {}, false, {}},
-      {"stick stiffness", "N/m", m.stick_stiffness, f.stick_stiffness, {}, {}, {}, 0, false, {}, false, {}},
-      {"slip stiffness", "N/m", m.slip_stiffness, f.slip_stiffness, {}, {}, {}, 0, false, {}, false, {}},
-      {"breakout force", "N", m.breakout_force, f.breakout_force, {}, {}, {}, 0, false, {}, false, {}},
-      {"equivalent viscous damping", "N s/m", m.c_eq, f.c_eq, {}, {}, {}, 0, false, {}, false, {}},
-  };
-}
-
 }  // namespace uicfit::report

@@ -66,6 +66,5 @@ struct MetricRow {
     return (*fitted - *measured) / std::abs(*measured);
   }
 };
-std::vector<MetricRow> compare_metrics(const LoopMetrics& measured, const LoopMetrics& fitted);
 
 }  // namespace uicfit::report

@@ -108,6 +108,7 @@ TEST(Cli, RigSimulateAndWagonInertia) {
   const auto bad = uicfit("rig simulate --k -5 --out " + (d / "b.csv").string());
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.out.find("out of range"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("command line: option '--k'"), std::string::npos) << bad.out;  // named as typed
   EXPECT_FALSE(fs::exists(d / "b.csv"));
   const auto w = uicfit("wagon inertia --params " + (test::source_dir() / "params/hbbills311-au.toml").string());
   ASSERT_EQ(w.status, 0) << w.out;
