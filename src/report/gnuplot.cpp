@@ -53,7 +53,7 @@ std::string plot_commands(const Figure& fig, const std::string& data_file) {
   std::ostringstream g;
   double total = 0;
   for (const auto& p : fig.panels) total += p.height;
-  g << "set multiplot" << (fig.title.empty() ? "" : " title " + quote(fig.title) + " font ',13'") << "\n";
+  g << "set multiplot" << (fig.title.empty() ? "" : " title " + quote(fig.title) + " noenhanced font ',13'") << "\n";
   double top = fig.title.empty() ? 0.98 : 0.93;
   const double avail = top - 0.02;
   int block = 0;

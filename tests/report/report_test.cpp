@@ -137,6 +137,18 @@ TEST(Report, LongSeriesAreThinnedInTheFigureData) {
   fs::remove_all(dir);
 }
 
+// A figure's title is a name (a profile file's, a test's), not gnuplot markup: an underscore
+// stays an underscore in the SVG instead of turning the next character into a subscript.
+TEST(Report, FigureTitlesAreShownAsWritten) {
+  const auto dir = test::scratch_dir("title");
+  report::Series s{"s", {0, 1}, {0, 1}, {}, "lines", 0};
+  const auto out = report::render(report::Figure{"t", "Car7216_0001r.whl on MBench_UIC60_v3.ban", {report::Panel{"", "x", "y", "", {s}}}}, dir);
+  ASSERT_TRUE(out.ok) << out.error;
+  const std::string svg = test::slurp(out.svg);
+  EXPECT_NE(svg.find("Car7216_0001r.whl on MBench_UIC60_v3.ban"), std::string::npos) << "the title is not in the SVG as written";
+  fs::remove_all(dir);
+}
+
 TEST(Report, AFigureThatCannotBeMadeIsSaid) {
   const auto dir = test::scratch_dir("nofig");
   report::Figure f{"bad", "", {report::Panel{"", "x", "y", "", {{"s", {0, 1}, {0, 1}, {}, "nonsense-style", 0}}}}};
