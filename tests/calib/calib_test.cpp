@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+
+#include <sstream>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -50,6 +52,24 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
   EXPECT_EQ(r.changes.size(), 4u);
   EXPECT_NE(r.file.sources.at("suspension.lateral.T0").find("rt-lat.json"), std::string::npos);
   EXPECT_NE(r.file.meta.at("base").find(io::sha256_file(kEmpty)), std::string::npos);
+  // Updated in place: the base's description no longer says the links are unfitted, and the
+  // [sources] keys stand in the base file's order (read from both files' text), so that the
+  // regenerated set diffs against its base line for line.
+  EXPECT_EQ(r.file.meta.at("description").find("links not yet fitted"), std::string::npos) << r.file.meta.at("description");
+  EXPECT_NE(r.file.meta.at("description").find("links regenerated from fits"), std::string::npos);
+  auto source_keys = [](const fs::path& file) {
+    std::vector<std::string> keys;
+    std::istringstream in(test::slurp(file));
+    bool inside = false;
+    for (std::string l; std::getline(in, l);) {
+      if (!l.empty() && l[0] == '[') inside = l.rfind("[sources]", 0) == 0;
+      else if (inside && !l.empty() && l[0] == '"') keys.push_back(l.substr(1, l.find('"', 1) - 1));
+    }
+    return keys;
+  };
+  const auto base_keys = source_keys(kEmpty), new_keys = source_keys(dir / "fitted.toml");
+  ASSERT_GT(base_keys.size(), 40u);
+  EXPECT_EQ(new_keys, base_keys);
   const auto v = verify_rig(dir / "fitted.toml", dir / "meas/rt-lat.csv");
   EXPECT_TRUE(v.consistent) << v.verdict;
   EXPECT_LT(v.residual_rms / v.noise_sigma, 1.2) << v.verdict;
