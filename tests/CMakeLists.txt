@@ -2,18 +2,44 @@ find_package(GTest REQUIRED)
 set(UICFIT_TEST_TIMEOUT 300 CACHE STRING "per-test timeout in seconds (the sanitizer build needs more)")
 include(GoogleTest)
 
-# One test program per source folder keeps the build short on two cores.
-function(uicfit_test name)
-  add_executable(${name} ${ARGN})
+# Every test program is compiled with the same settings, so that one precompiled header (GoogleTest
+# and the library's heavy headers) serves them all.
+# Test code is compiled at -O1 in the optimised builds: the work it drives runs in the library
+# (-O2), and -O1 compiles the test programs' templates about a quarter faster.
+function(uicfit_test_settings name)
   target_link_libraries(${name} PRIVATE uicfit_core GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     UICFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     UICFIT_BINARY="$<TARGET_FILE:uicfit>"
     UICFIT_BUILD_DIR="${CMAKE_BINARY_DIR}"
     UICFIT_CMAKE="${CMAKE_COMMAND}")
+endfunction()
+if(UICFIT_PCH)
+  add_library(uicfit_test_pch OBJECT pch.cpp)
+  uicfit_test_settings(uicfit_test_pch)
+  target_precompile_headers(uicfit_test_pch PRIVATE <gtest/gtest.h> ${UICFIT_PCH_HEADERS})
+endif()
+
+# One test program per source folder keeps the build short on two cores. Its tests carry the
+# folder's name as their label (ctest -L fit); a program of long statistical studies is labelled
+# FOLDER-slow (SLOW), so that ctest -L fit still takes it and -LE slow leaves it out. (One label a
+# test: gtest_discover_tests cannot pass a list as a property.)
+function(uicfit_test name)
+  cmake_parse_arguments(T "SLOW" "" "" ${ARGN})
+  string(REGEX REPLACE "^test_([a-z]+).*$" "\\1" label ${name})
+  if(T_SLOW)
+    string(APPEND label "-slow")
+  endif()
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  uicfit_test_settings(${name})
+  if(UICFIT_PCH)
+    target_precompile_headers(${name} REUSE_FROM uicfit_test_pch)
+  endif()
   # Contact tables are cached in the build tree, so that test programs share them.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT}
+                       LABELS ${label}
                        ENVIRONMENT "UICFIT_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
 endfunction()
 
@@ -27,9 +53,9 @@ if(WAGON_TESTS)
 endif()
 uicfit_test(test_friction ${FRICTION_TESTS})
 file(GLOB FIT_TESTS CONFIGURE_DEPENDS fit/*.cpp)
-if(FIT_TESTS)
-  uicfit_test(test_fit ${FIT_TESTS})
-endif()
+list(FILTER FIT_TESTS EXCLUDE REGEX "coverage_test\\.cpp$")
+uicfit_test(test_fit ${FIT_TESTS})
+uicfit_test(test_fit_coverage fit/coverage_test.cpp SLOW)
 file(GLOB REPORT_TESTS CONFIGURE_DEPENDS report/*.cpp)
 if(REPORT_TESTS)
   uicfit_test(test_report ${REPORT_TESTS})

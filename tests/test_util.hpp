@@ -1,9 +1,11 @@
 #pragma once
 // Shared helpers for the test programs: scratch folders and small files.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace uicfit::test {
 
@@ -40,5 +42,23 @@ inline std::string slurp(const std::filesystem::path& p) {
 }
 
 inline std::filesystem::path source_dir() { return UICFIT_SOURCE_DIR; }
+
+// The manual: README.md and the guide's pages (docs/*.md, by name), one text. The tests that hold
+// published numbers search it, so that a number may sit on any page but nowhere unchecked.
+// CHANGELOG.md, which keeps the old values, is not part of it.
+inline std::vector<std::filesystem::path> manual_pages() {
+  std::vector<std::filesystem::path> pages{source_dir() / "README.md"};
+  std::vector<std::filesystem::path> docs;
+  for (const auto& e : std::filesystem::directory_iterator(source_dir() / "docs"))
+    if (e.path().extension() == ".md") docs.push_back(e.path());
+  std::sort(docs.begin(), docs.end());
+  pages.insert(pages.end(), docs.begin(), docs.end());
+  return pages;
+}
+inline std::string manual_text() {
+  std::string text;
+  for (const auto& p : manual_pages()) text += slurp(p) + "\n";
+  return text;
+}
 
 }  // namespace uicfit::test

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calib/parameter_reference.hpp"
 #include "calib/regen.hpp"
 #include "calib/verify.hpp"
 #include "calib/verify_running.hpp"
@@ -163,6 +164,18 @@ void add_calib(CLI::App& app, Action& run) {
   vf->add_option("--report", v->report_dir, "write a verification page per test under this reports folder");
   vf->add_flag("--json", v->json, "print JSON");
   vf->callback([v, &run] { run = [v] { return run_verify(*v); }; });
+
+  auto* pr = app.add_subcommand(
+      "params",
+      "Print every key of the parameter files (wagon sets and rig setups) as Markdown: section,\n"
+      "unit, default, admitted range and meaning, from the declarations the readers use. The guide's\n"
+      "docs/parameters.md is this output.");
+  pr->callback([&run] {
+    run = [] {
+      std::cout << calib::parameter_reference_markdown();
+      return kExitOk;
+    };
+  });
 }
 
 }  // namespace uicfit::cli

@@ -237,3 +237,39 @@ void write_param_file(const std::filesystem::path& path, const ParamFile& file,
 }
 
 }  // namespace uicfit::io
+
+namespace uicfit::io {
+
+namespace {
+// A table cell: '|' would end the cell.
+std::string cell(std::string_view s) {
+  std::string out;
+  for (char ch : s) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
+  return out;
+}
+}  // namespace
+
+std::string schema_markdown(const ParamSchema& schema) {
+  std::string md;
+  for (const auto& sec : schema.sections) {
+    md += "### `[" + sec.path + "]`" + (sec.required ? "" : " (optional)") + "\n\n" + cell(sec.doc) + ".\n\n";
+    md += "| key | unit | default | admitted | meaning |\n|---|---|---|---|---|\n";
+    for (const auto& p : sec.params)
+      md += "| `" + std::string(p.name) + "` | " + cell(p.unit) + " | " + format_double(p.default_value) + " | " +
+            cell(p.range_text()) + " | " + cell(p.doc) + " |\n";
+    for (const auto& c : sec.choices)
+      md += "| `" + std::string(c.name) + "` | choice | \"" + std::string(c.default_value) + "\" | " +
+            cell(c.allowed_text()) + " | " + cell(c.doc) + " |\n";
+    md += "\n";
+  }
+  if (!schema.meta_keys.empty()) {
+    md += "### `[meta]` (optional)\n\nText keys: ";
+    for (size_t i = 0; i < schema.meta_keys.size(); ++i) md += (i ? ", `" : "`") + schema.meta_keys[i] + "`";
+    md += ".\n\n";
+  }
+  if (schema.allow_sources)
+    md += "### `[sources]` (optional)\n\n`\"section.key\" = \"where the value comes from\"`, one line per value.\n\n";
+  return md;
+}
+
+}  // namespace uicfit::io

@@ -57,3 +57,13 @@ void write_param_file(const std::filesystem::path& path, const ParamFile& file,
                       const ParamSchema& schema);
 
 }  // namespace uicfit::io
+
+namespace uicfit::io {
+
+// The schema as a Markdown reference: one table per section with every key's unit, default,
+// admitted range and meaning (numbers as the files write them), the choices with their allowed
+// values, and the [meta] keys. Generated from the declarations, so that a guide page built from
+// it cannot drift from what the reader accepts.
+std::string schema_markdown(const ParamSchema& schema);
+
+}  // namespace uicfit::io

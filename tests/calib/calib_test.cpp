@@ -97,7 +97,7 @@ TEST(Verify, ForcedTestAgainstADecayFittedSet) {
 }
 
 // verify must also say no: the worn link (it slips at about 1930 N) against the set regenerated
-// from a healthy decay (T0 = 2050 N) is not reproduced at the noise level (the README reports
+// from a healthy decay (T0 = 2050 N) is not reproduced at the noise level (the manual reports
 // 8.0 x the noise with the joint fit's set), while that same set reproduces the healthy decay.
 TEST(Verify, TheWornLinkIsInconsistentWithTheHealthySet) {
   const auto dir = test::scratch_dir("vworn");

@@ -1,9 +1,9 @@
-// The README's result tables recomputed: the bundled fits, the rigid geometry's equivalent
+// The result tables of the manual (README.md and docs/*.md) recomputed: the bundled fits, the rigid geometry's equivalent
 // conicity and the linear critical speeds of the four sets, each compared within the rounding it
-// is printed with (half a unit of its last non-zero digit), so that the README cannot drift from
+// is printed with (half a unit of its last non-zero digit), so that the manual cannot drift from
 // the code; the critical-speed table of the four base sets with the default settings, and the
 // main job's chain (bundled fits -> regenerated sets -> verify on the wagon, at rest and at speed)
-// with the verify ratios and track shift forces the README quotes.
+// with the verify ratios and track shift forces the manual quotes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,7 +28,7 @@ namespace uicfit {
 namespace {
 
 std::vector<std::string> readme_lines() {
-  std::istringstream in(test::slurp(test::source_dir() / "README.md"));
+  std::istringstream in(test::manual_text());
   std::vector<std::string> out;
   for (std::string l; std::getline(in, l);) out.push_back(l);
   return out;
@@ -61,7 +61,7 @@ double rounding(const std::string& printed) {
 }
 
 void expect_printed(const std::string& printed, double value, const std::string& what) {
-  EXPECT_NEAR(value, std::stod(printed), rounding(printed) * (1 + 1e-9)) << what << ": README says " << printed;
+  EXPECT_NEAR(value, std::stod(printed), rounding(printed) * (1 + 1e-9)) << what << ": the manual says " << printed;
 }
 
 fit::FitResult fit_bundled(const std::string& name) {
@@ -84,12 +84,12 @@ std::string readme_text() {
   return text;
 }
 
-// The numbers a pattern captures in the README (one match required).
+// The numbers a pattern captures in the manual (README and docs/) (one match required).
 std::vector<std::string> captured(const std::string& pattern) {
   std::smatch m;
   const std::string text = readme_text();
   if (!std::regex_search(text, m, std::regex(pattern))) {
-    ADD_FAILURE() << "the README no longer says: " << pattern;
+    ADD_FAILURE() << "the manual no longer says: " << pattern;
     return {};
   }
   std::vector<std::string> out;
@@ -102,7 +102,7 @@ TEST(ReadmeResults, BundledFitTable) {
   const auto lines = readme_lines();
   size_t i = 0;
   while (i < lines.size() && lines[i].rfind("| test | k [N/m]", 0) != 0) ++i;
-  ASSERT_LT(i, lines.size()) << "the bundled-fit table is missing from the README";
+  ASSERT_LT(i, lines.size()) << "the bundled-fit table is missing from the manual";
   int rows = 0;
   for (i += 2; i < lines.size() && lines[i].rfind("|", 0) == 0; ++i, ++rows) {
     const auto c = cells(lines[i]);
@@ -189,7 +189,7 @@ TEST(ReadmeResults, LinearCriticalSpeeds) {
     const size_t from = mode.find_last_of(' ', hz - 1) + 1;
     ASSERT_TRUE(R.critical_mode.has_value()) << set;
     expect_printed(mode.substr(from, hz - from), R.critical_mode->frequency_hz, set + " crossing mode");
-    // "links slipping": "29.4 km/h (body lateral + yaw, 0.91 Hz)", where the README gives one.
+    // "links slipping": "29.4 km/h (body lateral + yaw, 0.91 Hz)", where the manual gives one.
     std::smatch m;
     const std::string slipping = c.size() > 3 ? c[3] : "";
     if (std::regex_search(slipping, m, std::regex(R"(^([0-9.]+) km/h \(.*, ([0-9.]+) Hz\))"))) {
@@ -232,7 +232,7 @@ TEST(ReadmeResults, CriticalSpeedTable) {
   const auto lines = readme_lines();
   size_t i = 0;
   while (i < lines.size() && lines[i].rfind("| set | hunting branch ends (steps)", 0) != 0) ++i;
-  ASSERT_LT(i, lines.size()) << "the critical-speed table is missing from the README";
+  ASSERT_LT(i, lines.size()) << "the critical-speed table is missing from the manual";
   int rows = 0;
   for (i += 2; i < lines.size() && lines[i].rfind("|", 0) == 0; ++i, ++rows) {
     const auto c = cells(lines[i]);
@@ -290,7 +290,7 @@ std::array<fs::path, 2> main_job_sets(const fs::path& dir) {
 }
 
 // "reproduce every lateral and longitudinal decay and both forced tests at the noise level (0.99
-// to 1.1 x; ...) only the worn link's decay is not reproduced (8.0 x ...: the set carries the
+// to 1.1 x) only the worn link's decay is not reproduced (8.0 x ...: the set carries the
 // joint fit's T0 = 2050 N": verify on the wagon as the main job runs it.
 TEST(ReadmeResults, VerifyRatiosOfTheMainJob) {
   const auto dir = test::scratch_dir("readme-verify");
@@ -305,11 +305,11 @@ TEST(ReadmeResults, VerifyRatiosOfTheMainJob) {
     EXPECT_TRUE(v.consistent) << v.verdict;
     lo = std::min(lo, ratio(v)), hi = std::max(hi, ratio(v));
   }
-  const auto r = captured(R"(at the noise level \(([0-9.]+) to ([0-9.]+) x;)");
+  const auto r = captured(R"(at the noise level \(([0-9.]+) to ([0-9.]+) x\))");
   if (r.size() == 2) expect_printed(r[0], lo, "smallest verify ratio"), expect_printed(r[1], hi, "largest verify ratio");
   const auto worn = calib::verify_rig(sets[0], test::source_dir() / "measurements/lat-empty-decay-worn.csv");
   EXPECT_FALSE(worn.consistent) << worn.verdict;
-  const auto w = captured(R"(only the worn link's decay is not reproduced \(([0-9.]+) x(?:, was [0-9.]+ x)?: the set carries the joint fit's T0 = ([0-9]+) N)");
+  const auto w = captured(R"(only the worn link's decay is not reproduced \(([0-9.]+) x: the set carries the joint fit's T0 = ([0-9]+) N)");
   if (w.size() == 2) {
     expect_printed(w[0], ratio(worn), "worn link's verify ratio");
     expect_printed(w[1], wagon::Parameters::read(sets[0]).values().lateral.main.T0, "empty fitted set's lateral T0");

@@ -153,13 +153,13 @@ TEST(Cli, CompareJsonHasBandsAndVerdicts) {
   EXPECT_NE(test::uicfit("compare --realisations -1 " + fit).status, 0);
 }
 
-// The bundled records' loop verdicts as the README states them: every decay and forced test
+// The bundled records' loop verdicts as the manual (docs/loops.md) states them: every decay and forced test
 // consistent except the worn link's decay (7 of 20 judged metrics outside, 3 far outside), and
 // lat-empty-decay-01 with 1 of 20 outside.
 TEST(Cli, BundledLoopVerdictsAreTheReadmes) {
   const fs::path out = test::scratch_dir("cli-verdicts");
   ASSERT_EQ(test::uicfit("fit --quiet --out " + out.string() + " " + kMeas + "/*.csv").status, 0);
-  const std::string readme = test::slurp(test::source_dir() / "README.md");
+  const std::string readme = test::manual_text();
   for (const auto& e : fs::directory_iterator(out)) {
     if (e.path().extension() != ".json") continue;
     const auto r = test::uicfit("compare --json --out " + (out / "fig").string() + " " + e.path().string());

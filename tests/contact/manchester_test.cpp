@@ -28,7 +28,7 @@ std::vector<RollRow> manchester_a22() {
   return rows;
 }
 
-// with the benchmark's yaw angle at each shift, at the README's stated precision: within
+// with the benchmark's yaw angle at each shift, at the manual's stated precision: within
 // 2.3 % in flange contact (6.5 to 10 mm), 5.6 % on the tread (every row from 0.5 to 6.0 mm), and
 // the flange is met in the same 0.5 mm interval.
 TEST(Manchester, A22RollAngleAndFlangeOnset) {
@@ -133,7 +133,7 @@ TEST(ContactGeometryCheck, BruteForceAgreesInFlangeContactOnAnotherTrack) {
   const TrackSettings s{1.435, 1.358, 1.0 / 20.0, 0.45};
   const ContactGeometry g(std::make_shared<S1002Wheel>(), std::make_shared<Uic60Rail>(), s);
   const BruteForceWheelset bf(1435.0, 1358.0, 1.0 / 20.0, 450.0);
-  // The README: "agrees within 0.8 % in flange contact" (8 to 10 mm); on the tread (2 mm) 5 %.
+  // The manual (docs/wagon.md): "agrees within 0.8 % in flange contact" (8 to 10 mm); on the tread (2 mm) 5 %.
   for (double y : {2.0, 8.0, 9.0, 10.0}) {
     const double ours = g.solve(y * 1e-3).roll, ref = bf.roll(y);
     std::printf("y %4.1f mm: uicfit roll %.5e, brute force %.5e (%+.2f %%)\n", y, ours, ref, 100 * (ours / ref - 1));

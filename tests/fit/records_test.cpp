@@ -115,7 +115,7 @@ TEST(Records, EveryRecordIsFittedOrRefusedWithAReason) {
   EXPECT_EQ(o.wrong, 0);
   EXPECT_EQ(o.warned, 0);  // outliers that move the estimate are refused, not reported
   EXPECT_EQ(o.numerical, 0);
-  // The README's breakdown: 50 fitted, 10 refused: 8 whose outliers move the estimate, 1 with
+  // The manual's breakdown (docs/fitting.md): 50 fitted, 10 refused: 8 whose outliers move the estimate, 1 with
   // residuals above the noise, 1 saturated behind a recorder step (which stops at the iteration
   // limit: not converged).
   EXPECT_EQ(o.ok, 50);

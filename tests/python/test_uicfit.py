@@ -1,5 +1,5 @@
 """The Python module against the CLI: the same fits to the bit, the same rig traces, errors that
-name file and line, the GIL released during long calls, and the README's example."""
+name file and line, the GIL released during long calls, and the guide's example (docs/libraries.md)."""
 import json
 import os
 import pathlib
@@ -91,7 +91,7 @@ def test_the_gil_is_released_during_a_fit():
 
 
 def test_the_readme_python_example_runs(tmp_path):
-    text = (SRC / "README.md").read_text()
+    text = (SRC / "docs" / "libraries.md").read_text()
     code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
     (tmp_path / "measurements").symlink_to(SRC / "measurements")
     env = dict(os.environ, MPLBACKEND="Agg")

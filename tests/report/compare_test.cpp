@@ -61,12 +61,12 @@ TEST(Compare, CorrectFitsOfPlainDecaysAreWithinNoise) {
     if (!c.consistent) std::cout << report::format_table(c);
   }
   std::cout << within << " of " << judged << " verdicts within noise, " << consistent << " of 20 consistent\n";
-  // The README's numbers ("421 of 437 verdicts within noise ... and 20 of 20 consistent"), which a
+  // The manual's numbers (docs/loops.md) ("421 of 437 verdicts within noise ... and 20 of 20 consistent"), which a
   // correct fit should give: at the 5 % per-metric level about 415 of 437 are expected.
   EXPECT_EQ(judged, 437);
   EXPECT_EQ(within, 421);
   EXPECT_EQ(consistent, 20);
-  const std::string readme = test::slurp(test::source_dir() / "README.md");
+  const std::string readme = test::manual_text();
   EXPECT_NE(readme.find("give " + std::to_string(within) + " of " + std::to_string(judged) + " verdicts within noise"), std::string::npos);
   // Displacement metrics are judged on every record (they need no second derivative).
   EXPECT_GE(judged, 20 * 8);

@@ -97,7 +97,7 @@ TEST(Running, FreeWheelsetHasKlingelsWavelength) {
     ASSERT_GE(zeros.size(), 5u) << gamma;
     const double wavelength = w.V * (zeros[4] - zeros[2]);
     std::printf("gamma %.2f: wavelength %.4f m, Klingel %.4f m\n", gamma, wavelength, klingel);
-    // The README states 1e-4 (the creep forces dwarf inertia at 2 m/s).
+    // The manual states 1e-4 (the creep forces dwarf inertia at 2 m/s).
     EXPECT_NEAR(wavelength / klingel, 1.0, 1e-4) << "gamma " << gamma << ": " << wavelength << " m vs " << klingel << " m";
   }
 }

@@ -54,7 +54,7 @@ double roll_inertia_by_quadrature(const WagonParams& v, int n = 200) {
 }
 
 TEST(Freight, Table73CentreOfMassAndYawInertia) {
-  const std::string readme = test::slurp(test::source_dir() / "README.md");
+  const std::string readme = test::manual_text();
   struct Row { const char* file; double z, I_roll, I_yaw; };
   for (const Row& r : {Row{"h2o", 0.610, 48428, 854314}, Row{"au", 0.489, 49893, 854314}, Row{"packed", 1.182, 58014, 854314}}) {
     const Parameters P = params(r.file);
@@ -69,11 +69,11 @@ TEST(Freight, Table73CentreOfMassAndYawInertia) {
     const double own = roll_inertia_by_quadrature(v);
     EXPECT_NEAR(I.I_roll, own, 0.5) << r.file << ": the closed form against the quadrature";
     EXPECT_NEAR(I.mass, 33563.0, 1e-9);
-    // The README prints the quadrature's value to the kg m^2 ("47 837").
+    // The manual (docs/wagon.md) prints the quadrature's value to the kg m^2 ("47 837").
     const long k = std::lround(own);
     char printed[32];
     std::snprintf(printed, sizeof printed, "%ld %03ld", k / 1000, k % 1000);
-    EXPECT_NE(readme.find(printed), std::string::npos) << r.file << ": README lacks " << printed;
+    EXPECT_NE(readme.find(printed), std::string::npos) << r.file << ": the manual lacks " << printed;
   }
 }
 
@@ -175,7 +175,7 @@ TEST(WagonRig, QuarterMassSingleElementInvariant) {
     }
     std::printf("%s: max deviation from the quarter-mass single element %.3g m over %zu samples, %ld events\n",
                 dir == RigDirection::lateral ? "lateral" : "longitudinal", worst, tr.rows.size(), tr.events);
-    // The README states 7.5e-10 m laterally and 6.4e-10 m longitudinally: held to 1e-9 m.
+    // The manual states 7.5e-10 m laterally and 6.4e-10 m longitudinally: held to 1e-9 m.
     EXPECT_LE(worst, 1e-9) << (dir == RigDirection::lateral ? "lateral" : "longitudinal");
     EXPECT_GT(tr.events, 2);
   }

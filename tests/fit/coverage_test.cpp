@@ -1,0 +1,61 @@
+// Coverage of the profile-likelihood and Wald intervals on fresh noise realisations: 2000 fits,
+// the longest tests of the suite, built as their own program (test_fit_coverage, label "slow") so
+// that the fit folder's edit-compile-test loop can leave them out (ctest -L fit -LE slow).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "fit/fit.hpp"
+#include "synth.hpp"
+#include "test_util.hpp"
+
+namespace uicfit {
+namespace {
+
+namespace fs = std::filesystem;
+using test::SynthCase;
+
+bool covers(const std::optional<double>& lo, const std::optional<double>& hi, double truth) {
+  return (!lo || *lo <= truth) && (!hi || truth <= *hi);
+}
+
+// 1000 realisations each of a decay and of a forced test: the profile intervals of k, k1 and T0
+// cover the truth in 93 % to 97 % of them (the Wald intervals' coverage is printed beside). For
+// an exact 95 % interval the count is binomial, 950 +- 6.9: each bound is 2.9 standard
+// deviations away, so the test fails for an interval too narrow or too wide by 2 points and not
+// for sampling luck (with 100 realisations an exact interval falls below 93 one time in eight;
+// these seeds gave 92 for k1 at 100 and 94.6 to 95.9 % at 1000).
+void coverage(bool forced) {
+  const auto dir = test::scratch_dir(forced ? "profile-forced" : "profile-decay");
+  const SynthCase c = forced ? SynthCase{"pf", 3391, {2.0e5, 1.5e6, 2000, 500}, 0.0, 30.0, 0, 0, 0, 100, 12.0}
+                             : SynthCase{"pd", 3391, {2.0e5, 1.5e6, 2000, 800}, 0.05, 50e-6, 2e-3, 0.0, 0.5, 200, 6.0};
+  const double truth[3] = {c.link.k, c.link.k1, c.link.T0};
+  int prof[3] = {0, 0, 0}, wald[3] = {0, 0, 0};
+  const int runs = 1000;
+  fit::FitOptions o;
+  o.starts = 2;
+  o.profile = true;
+  for (int i = 0; i < runs; ++i) {
+    const auto path = forced ? test::write_forced(dir, c, 0.025, 0.25, 7000 + i) : test::write_decay(dir, c, 5000 + i);
+    const fit::FitResult r = fit::fit_tests({read_measurement(path)}, o);
+    for (int j = 0; j < 3; ++j) {
+      const auto& p = r.params[static_cast<size_t>(j)];
+      ASSERT_TRUE(p.profiled);
+      prof[j] += covers(p.profile_lo, p.profile_hi, truth[j]);
+      wald[j] += p.ci95 && (*p.ci95)[0] <= truth[j] && truth[j] <= (*p.ci95)[1];
+    }
+  }
+  std::printf("%s, 95 %% intervals covering the truth in %d realisations: profile k %d, k1 %d, T0 %d; Wald k %d, k1 %d, T0 %d\n",
+              forced ? "forced" : "decay", runs, prof[0], prof[1], prof[2], wald[0], wald[1], wald[2]);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_GE(prof[j], 930) << "parameter " << j << ": intervals too narrow";
+    EXPECT_LE(prof[j], 970) << "parameter " << j << ": intervals too wide";
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Profile, CoversTheTruthOnDecays) { coverage(false); }
+TEST(Profile, CoversTheTruthOnForcedTests) { coverage(true); }
+
+}  // namespace
+}  // namespace uicfit
