@@ -85,18 +85,11 @@ double own_sum_of_squares(const Problem& P, const Block& B, const FitResult& R) 
 
 }  // namespace
 
-LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (tests.size() < 2) throw Error("--load-law needs records of one link at two or more vertical loads");
-  if (opt.fit.loss != "none") throw Error("--load-law fits plain least squares: its likelihood-ratio test needs it (no --loss)");
-  const Setup S = setup_problem(tests, opt.fit);
-  const Problem& P = S.P;
-  LoadLawResult L;
-  L.direction = to_string(tests[0].direction);
-  L.kind = to_string(tests[0].kind);
-  // Each record's own fit: the law's start and the alternative of its likelihood-ratio test.
+namespace {
+
+// Each record's own fit: the law's start and the alternative of its likelihood-ratio test.
+std::vector<FitResult> own_fits(const std::vector<Measurement>& tests, const LawOptions& opt, LoadLawResult& L) {
   std::vector<FitResult> own;
-  double lg = 0;
   for (const auto& m : tests) {
     FitOptions o = opt.fit;
     o.profile = false;
@@ -110,21 +103,22 @@ LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptio
     rec.load = record_load(m, &rec.load_from);
     for (int j = 0; j < 4; ++j) rec.value[j] = R.params[j].value, rec.se[j] = R.params[j].std_error.value_or(0.0);
     L.records.push_back(rec);
-    lg += std::log(rec.load);
   }
-  if (const auto [lo, hi] = loads_covered(L); hi < 1.05 * lo) throw Error("--load-law: every record was tested at about the same load (" + std::to_string(lo) + " N): nothing to fit a law to");
-  L.N_ref = std::exp(lg / static_cast<double>(tests.size()));
-  size_t distinct = 1;
-  {
-    std::vector<double> loads;
-    for (const auto& r : L.records) loads.push_back(r.load);
-    std::sort(loads.begin(), loads.end());
-    for (size_t i = 1; i < loads.size(); ++i) distinct += loads[i] > 1.01 * loads[i - 1];
-  }
+  return own;
+}
 
-  // Start: per parameter, log p_i = a + alpha (ln N_i - ln N_ref) by least squares over the own
-  // fits (alpha = 1 where fixed).
-  std::array<bool, 4> fixed_alpha{!opt.free_exponents, false, !opt.free_exponents, false};
+size_t distinct_loads(const LoadLawResult& L) {
+  size_t distinct = 1;
+  std::vector<double> loads;
+  for (const auto& r : L.records) loads.push_back(r.load);
+  std::sort(loads.begin(), loads.end());
+  for (size_t i = 1; i < loads.size(); ++i) distinct += loads[i] > 1.01 * loads[i - 1];
+  return distinct;
+}
+
+// Start: per parameter, log p_i = a + alpha (ln N_i - ln N_ref) by least squares over the own
+// fits (alpha = 1 where fixed). beta = (log p_ref of k, k1, T0, c; their exponents).
+std::array<double, 8> law_start(const LoadLawResult& L, const Problem& P, const std::array<bool, 4>& fixed_alpha) {
   std::array<double, 8> beta{};
   for (int j = 0; j < 4; ++j) {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -137,6 +131,93 @@ LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptio
     beta[4 + j] = alpha;
     beta[j] = (sy - alpha * sx) / n;
   }
+  return beta;
+}
+
+// Covariance of beta, the residuals in noise sigmas scaled by their reduced chi-square when
+// above 1; the residual over the noise.
+void law_covariance(LoadLawResult& L, const Problem& P, ceres::Problem& pb, std::array<double, 8>& beta, double ss_law,
+                    size_t held) {
+  size_t n_res = 0;
+  for (const auto& B : P.blocks) n_res += B.n();
+  int n_free = 8 - static_cast<int>(held);
+  for (const auto& B : P.blocks)
+    for (bool f : B.nuis_fixed) n_free += f ? 0 : 1;
+  const double chi2_red = ss_law / static_cast<double>(n_res - static_cast<size_t>(n_free));
+  L.residual_over_noise = std::sqrt(ss_law / static_cast<double>(n_res));
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = -1;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> want{{beta.data(), beta.data()}};
+  if (!cov.Compute(want, &pb)) throw NumericalError(Location{L.records[0].csv}, "the load law's covariance could not be computed");
+  double C[64];
+  cov.GetCovarianceBlock(beta.data(), beta.data(), C);
+  for (int a = 0; a < 8; ++a)
+    for (int b = 0; b < 8; ++b) L.cov[a][b] = C[a * 8 + b] * std::max(chi2_red, 1.0);
+}
+
+// The law's parameters from beta and its covariance; mu and the pendulum length where the
+// exponents of T0 and k are held at 1; exponent intervals from three distinct loads on.
+void law_parameters(LoadLawResult& L, const std::array<double, 8>& beta, const std::array<bool, 4>& fixed_alpha, bool ci,
+                    bool free_exponents) {
+  for (int j = 0; j < 4; ++j) {
+    LawParam& p = L.params[j];
+    p.name = kLinkNames[j], p.unit = kUnits[j];
+    p.ref = std::exp(beta[j]);
+    p.ref_se = p.ref * std::sqrt(std::max(L.cov[j][j], 0.0));
+    p.exponent = beta[4 + j];
+    p.exponent_fixed = fixed_alpha[j];
+    p.exponent_se = fixed_alpha[j] ? 0.0 : std::sqrt(std::max(L.cov[4 + j][4 + j], 0.0));
+    if (ci && !fixed_alpha[j]) p.exponent_ci95 = std::array<double, 2>{p.exponent - 1.959964 * p.exponent_se, p.exponent + 1.959964 * p.exponent_se};
+  }
+  if (fixed_alpha[2]) L.mu = L.params[2].ref / L.N_ref, L.mu_se = L.params[2].ref_se / L.N_ref;
+  if (fixed_alpha[0]) L.pendulum_length = L.N_ref / L.params[0].ref, L.pendulum_length_se = *L.pendulum_length * L.params[0].ref_se / L.params[0].ref;
+  if (!ci && free_exponents)
+    L.warnings.push_back("two distinct loads: no 95 % interval for the exponents (three or more loads test a power law; two only fit one)");
+}
+
+// The likelihood-ratio test against the records' own fits; a violated law is not converged.
+void likelihood_ratio_test(LoadLawResult& L, const Problem& P, const std::vector<FitResult>& own, double ss_law, size_t held,
+                           bool free_exponents) {
+  double ss_own = 0;
+  for (size_t b = 0; b < P.blocks.size(); ++b) ss_own += own_sum_of_squares(P, P.blocks[b], own[b]);
+  L.lr = std::max(0.0, ss_law - ss_own);
+  L.lr_df = 4 * static_cast<int>(own.size()) - (8 - static_cast<int>(held));
+  if (L.lr_df > 0) {
+    L.p_value = boost::math::cdf(boost::math::complement(boost::math::chi_squared(L.lr_df), L.lr));
+    L.rejected = L.p_value < 0.05;
+  } else {
+    L.warnings.push_back("as many law parameters as the records' own: no likelihood-ratio test");
+  }
+  if (L.rejected) {
+    char b[300];
+    std::snprintf(b, sizeof b, "the records violate the load law: likelihood ratio %.4g on %d degrees of freedom against their own fits, "
+                  "p = %.3g < 0.05%s", L.lr, L.lr_df, L.p_value, free_exponents ? "" : " (--free-exponents frees k's and T0's exponents)");
+    L.termination = b;
+    L.converged = false;
+  }
+}
+
+}  // namespace
+
+LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (tests.size() < 2) throw Error("--load-law needs records of one link at two or more vertical loads");
+  if (opt.fit.loss != "none") throw Error("--load-law fits plain least squares: its likelihood-ratio test needs it (no --loss)");
+  const Setup S = setup_problem(tests, opt.fit);
+  const Problem& P = S.P;
+  LoadLawResult L;
+  L.direction = to_string(tests[0].direction);
+  L.kind = to_string(tests[0].kind);
+  const std::vector<FitResult> own = own_fits(tests, opt, L);
+  double lg = 0;
+  for (const auto& r : L.records) lg += std::log(r.load);
+  if (const auto [lo, hi] = loads_covered(L); hi < 1.05 * lo) throw Error("--load-law: every record was tested at about the same load (" + std::to_string(lo) + " N): nothing to fit a law to");
+  L.N_ref = std::exp(lg / static_cast<double>(tests.size()));
+
+  const std::array<bool, 4> fixed_alpha{!opt.free_exponents, false, !opt.free_exponents, false};
+  std::array<double, 8> beta = law_start(L, P, fixed_alpha);
   std::vector<std::vector<double>> nuis;
   for (size_t b = 0; b < P.blocks.size(); ++b) nuis.push_back(own_nuisances(own[b], P.blocks[b]));
   ceres::Problem pb;
@@ -155,60 +236,10 @@ LoadLawResult fit_load_law(const std::vector<Measurement>& tests, const LawOptio
   L.converged = sum.termination_type == ceres::CONVERGENCE;
   L.termination = std::string(ceres::TerminationTypeToString(sum.termination_type)) + ": " + sum.message;
 
-  // Covariance of beta, the residuals in noise sigmas scaled by their reduced chi-square.
-  size_t n_res = 0;
-  for (const auto& B : P.blocks) n_res += B.n();
   const double ss_law = 2 * sum.final_cost;
-  int n_free = 8 - static_cast<int>(held.size());
-  for (const auto& B : P.blocks)
-    for (bool f : B.nuis_fixed) n_free += f ? 0 : 1;
-  const double chi2_red = ss_law / static_cast<double>(n_res - static_cast<size_t>(n_free));
-  L.residual_over_noise = std::sqrt(ss_law / static_cast<double>(n_res));
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.null_space_rank = -1;
-  ceres::Covariance cov(co);
-  std::vector<std::pair<const double*, const double*>> want{{beta.data(), beta.data()}};
-  if (!cov.Compute(want, &pb)) throw NumericalError(Location{L.records[0].csv}, "the load law's covariance could not be computed");
-  double C[64];
-  cov.GetCovarianceBlock(beta.data(), beta.data(), C);
-  for (int a = 0; a < 8; ++a)
-    for (int b = 0; b < 8; ++b) L.cov[a][b] = C[a * 8 + b] * std::max(chi2_red, 1.0);
-
-  const bool ci = distinct >= 3;
-  for (int j = 0; j < 4; ++j) {
-    LawParam& p = L.params[j];
-    p.name = kLinkNames[j], p.unit = kUnits[j];
-    p.ref = std::exp(beta[j]);
-    p.ref_se = p.ref * std::sqrt(std::max(L.cov[j][j], 0.0));
-    p.exponent = beta[4 + j];
-    p.exponent_fixed = fixed_alpha[j];
-    p.exponent_se = fixed_alpha[j] ? 0.0 : std::sqrt(std::max(L.cov[4 + j][4 + j], 0.0));
-    if (ci && !fixed_alpha[j]) p.exponent_ci95 = std::array<double, 2>{p.exponent - 1.959964 * p.exponent_se, p.exponent + 1.959964 * p.exponent_se};
-  }
-  if (fixed_alpha[2]) L.mu = L.params[2].ref / L.N_ref, L.mu_se = L.params[2].ref_se / L.N_ref;
-  if (fixed_alpha[0]) L.pendulum_length = L.N_ref / L.params[0].ref, L.pendulum_length_se = *L.pendulum_length * L.params[0].ref_se / L.params[0].ref;
-  if (!ci && opt.free_exponents)
-    L.warnings.push_back("two distinct loads: no 95 % interval for the exponents (three or more loads test a power law; two only fit one)");
-
-  // The likelihood-ratio test against the records' own fits.
-  double ss_own = 0;
-  for (size_t b = 0; b < P.blocks.size(); ++b) ss_own += own_sum_of_squares(P, P.blocks[b], own[b]);
-  L.lr = std::max(0.0, ss_law - ss_own);
-  L.lr_df = 4 * static_cast<int>(tests.size()) - (8 - static_cast<int>(held.size()));
-  if (L.lr_df > 0) {
-    L.p_value = boost::math::cdf(boost::math::complement(boost::math::chi_squared(L.lr_df), L.lr));
-    L.rejected = L.p_value < 0.05;
-  } else {
-    L.warnings.push_back("as many law parameters as the records' own: no likelihood-ratio test");
-  }
-  if (L.rejected) {
-    char b[300];
-    std::snprintf(b, sizeof b, "the records violate the load law: likelihood ratio %.4g on %d degrees of freedom against their own fits, "
-                  "p = %.3g < 0.05%s", L.lr, L.lr_df, L.p_value, opt.free_exponents ? "" : " (--free-exponents frees k's and T0's exponents)");
-    L.termination = b;
-    L.converged = false;
-  }
+  law_covariance(L, P, pb, beta, ss_law, held.size());
+  law_parameters(L, beta, fixed_alpha, distinct_loads(L) >= 3, opt.free_exponents);
+  likelihood_ratio_test(L, P, own, ss_law, held.size(), opt.free_exponents);
   L.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return L;
 }

@@ -74,6 +74,62 @@ LinkParams<double> ParameterDraws::operator()(std::mt19937_64& rng) const {
   return {v[0], v[1], v[2], v[3]};
 }
 
+namespace {
+
+// Restoring force from the measured motion, F = -m a, with a Savitzky-Golay (quartic) second
+// derivative. The window is the shortest (from 7 samples) whose noise in F,
+// m sigma_x gain / h^2, stays below 2 % of the peak model force, and at most a third of the
+// stick period (a quartic follows a third of a period of a sinusoid to about 0.3 % in its
+// second derivative). Short windows keep the kinks of the loop at stick-slip events sharp;
+// noisy records need longer ones.
+void decay_forces(FitSeries& s, const Measurement& m) {
+  s.sg_order = 4;
+  double peak = 0;
+  for (double F : s.F_fit) peak = std::max(peak, std::abs(F));
+  const double h = s.step, sigma = s.noise_sigma;
+  const int half_max = std::max(3, static_cast<int>(std::lround(s.stick_period * m.sample_rate / 6.0)));
+  s.sg_half = 3;
+  while (s.sg_half < half_max && m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h) > 0.02 * peak)
+    ++s.sg_half;
+  const double F_noise = m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h);
+  const auto a = savitzky_golay_split(m.x, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
+  for (double an : a) s.F_meas.push_back(-m.mass * an);
+  const auto af = savitzky_golay_split(s.x_fit, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
+  for (double an : af) s.F_fit_filtered.push_back(-m.mass * an);
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "measured restoring force -m a, a from a Savitzky-Golay differentiator of order 4 over %d samples "
+                "(%.0f ms; the fitted stick period is %.0f ms): the shortest window that brings the force noise "
+                "(%.0f N from %.0f um sensor noise) under 2 %% of the peak force, capped at a third of the stick period; "
+                "held and released parts filtered apart, so that no window straddles the release",
+                2 * s.sg_half + 1, (2 * s.sg_half + 1) * h * 1e3, s.stick_period * 1e3, F_noise, sigma * 1e6);
+  s.note = buf;
+}
+
+// A forced test: the fitted element driven along the smoothed measured displacement.
+void forced_series(FitSeries& s, const FitResult& fit, size_t i, const Measurement& m, const UicLink<double>& el) {
+  const LinkParams<double>& L = s.link;
+  const size_t N = m.t.size();
+  const double F_off = fit.nuisance.at(i).get("force_offset"), phi = fit.nuisance.at(i).get("f_init_fraction");
+  const ForcedInput in = prepare_forced(m);
+  el.branch_forces(in.x, phi * L.T0, [&](size_t n, double f) {
+    s.f_fit.push_back(f);
+    s.F_fit.push_back(el.force(in.x[n], in.v[n], f) + F_off);
+  });
+  for (size_t n = 0; n < N; ++n) {
+    s.x_elem.push_back(m.x[n]);
+    s.x_elem_fit.push_back(in.x[n]);
+    s.v_fit.push_back(in.v[n]);
+    s.F_meas.push_back(m.force[n]);
+    s.residual.push_back(m.force[n] - s.F_fit[n]);
+    const bool slip = std::abs(s.f_fit[n]) >= L.T0 * (1 - 1e-12);
+    s.phase_fit.push_back(!slip ? Phase::stick : (s.f_fit[n] > 0 ? Phase::slip_pos : Phase::slip_neg));
+  }
+  s.note = "measured force from the load cell (force offset " + num::with_unit(F_off, "N", 4) + " removed from the fit)";
+}
+
+}  // namespace
+
 FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   const LinkParams<double> L{fit.params[0].value, fit.params[1].value, fit.params[2].value, fit.params[3].value};
   UicLink<double> el{L};
@@ -116,50 +172,9 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
       s.phase_fit.push_back(ph);
       s.residual.push_back(m.x[n] - s.x_fit.back());
     }
-    // Restoring force from the measured motion, F = -m a, with a Savitzky-Golay (quartic) second
-    // derivative. The window is the shortest (from 7 samples) whose noise in F,
-    // m sigma_x gain / h^2, stays below 2 % of the peak model force, and at most a third of the
-    // stick period (a quartic follows a third of a period of a sinusoid to about 0.3 % in its
-    // second derivative). Short windows keep the kinks of the loop at stick-slip events sharp;
-    // noisy records need longer ones.
-    s.sg_order = 4;
-    double peak = 0;
-    for (double F : s.F_fit) peak = std::max(peak, std::abs(F));
-    const double h = s.step, sigma = s.noise_sigma;
-    const int half_max = std::max(3, static_cast<int>(std::lround(s.stick_period * m.sample_rate / 6.0)));
-    s.sg_half = 3;
-    while (s.sg_half < half_max && m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h) > 0.02 * peak)
-      ++s.sg_half;
-    const double F_noise = m.mass * sigma * savitzky_golay_noise_gain(s.sg_half, 4, 2) / (h * h);
-    const auto a = savitzky_golay_split(m.x, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
-    for (double an : a) s.F_meas.push_back(-m.mass * an);
-    const auto af = savitzky_golay_split(s.x_fit, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
-    for (double an : af) s.F_fit_filtered.push_back(-m.mass * an);
-    char buf[400];
-    std::snprintf(buf, sizeof buf,
-                  "measured restoring force -m a, a from a Savitzky-Golay differentiator of order 4 over %d samples "
-                  "(%.0f ms; the fitted stick period is %.0f ms): the shortest window that brings the force noise "
-                  "(%.0f N from %.0f um sensor noise) under 2 %% of the peak force, capped at a third of the stick period; "
-                  "held and released parts filtered apart, so that no window straddles the release",
-                  2 * s.sg_half + 1, (2 * s.sg_half + 1) * h * 1e3, s.stick_period * 1e3, F_noise, sigma * 1e6);
-    s.note = buf;
+    decay_forces(s, m);
   } else {
-    const double F_off = fit.nuisance.at(i).get("force_offset"), phi = fit.nuisance.at(i).get("f_init_fraction");
-    const ForcedInput in = prepare_forced(m);
-    el.branch_forces(in.x, phi * L.T0, [&](size_t n, double f) {
-      s.f_fit.push_back(f);
-      s.F_fit.push_back(el.force(in.x[n], in.v[n], f) + F_off);
-    });
-    for (size_t n = 0; n < N; ++n) {
-      s.x_elem.push_back(m.x[n]);
-      s.x_elem_fit.push_back(in.x[n]);
-      s.v_fit.push_back(in.v[n]);
-      s.F_meas.push_back(m.force[n]);
-      s.residual.push_back(m.force[n] - s.F_fit[n]);
-      const bool slip = std::abs(s.f_fit[n]) >= L.T0 * (1 - 1e-12);
-      s.phase_fit.push_back(!slip ? Phase::stick : (s.f_fit[n] > 0 ? Phase::slip_pos : Phase::slip_neg));
-    }
-    s.note = "measured force from the load cell (force offset " + num::with_unit(F_off, "N", 4) + " removed from the fit)";
+    forced_series(s, fit, i, m, el);
   }
   return s;
 }

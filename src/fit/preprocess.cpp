@@ -49,15 +49,12 @@ std::vector<bool> saturated_samples(std::span<const double> x, double noise, dou
   return out;
 }
 
-PreparedDecay prepare_decay(const Measurement& m) {
-  if (m.kind != TestKind::decay) throw Error(Location{m.csv_path.string()}, "not a decay test");
-  PreparedDecay p;
-  p.name = m.name;
-  p.mass = m.mass;
+namespace {
+
+// Samples at the record's extreme where the recorder saturated (left out of the residuals and
+// of the hold), with a warning naming them; more than half the record saturated is an error.
+std::vector<bool> mark_saturation(const Measurement& m, double sigma_all, double quantum, PreparedDecay& p) {
   const size_t N = m.x.size();
-  const double sigma_all = noise_sigma_second_differences(m.x);
-  const double quantum = detect_quantum(m.x);
-  // Saturation first: a clipped hold carries neither the hold level nor the noise.
   std::vector<bool> clip = saturated_samples(m.x, std::max(sigma_all, sigma_second_differences(m.x).sigma), quantum);
   for (bool c : clip) p.clipped_samples += c ? 1 : 0;
   if (p.clipped_samples > 0) {
@@ -73,6 +70,43 @@ PreparedDecay prepare_decay(const Measurement& m) {
       throw Error(Location{m.csv_path.string()}, "sensor saturated on " + std::to_string(p.clipped_samples) + " of " +
                                                      std::to_string(N) + " samples: too little of the decay is left to fit");
   }
+  return clip;
+}
+
+// The release instant from a parabola x - hold = -a/2 (t - tr)^2 through the departure, where
+// sqrt|x - hold| is linear in t; the samples span the departure up to 30 noise sigma (at least 6),
+// so that the fit sees the curve whatever the sample rate. `fallback` (the last held sample)
+// stands when the line does not cross before the departure.
+double refined_release(const Measurement& m, size_t dep, double fallback, double hold_level, double noise_sigma) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (size_t i = dep; i < m.x.size() && (n < 6 || std::abs(m.x[i] - hold_level) < 30 * noise_sigma) && n < 5000; ++i) {
+    const double y = std::sqrt(std::abs(m.x[i] - hold_level));
+    sx += m.t[i], sy += y, sxx += m.t[i] * m.t[i], sxy += m.t[i] * y, ++n;
+  }
+  const double den = n * sxx - sx * sx;
+  if (n >= 3 && den > 0) {
+    const double b = (n * sxy - sx * sy) / den, a = (sy - b * sx) / n;
+    if (b > 0) {
+      const double cand = -a / b;
+      if (cand > m.t[first_index_before(m.t, m.t[dep] - 0.2)] && cand < m.t[dep]) return cand;
+    }
+  }
+  return fallback;
+}
+
+}  // namespace
+
+PreparedDecay prepare_decay(const Measurement& m) {
+  if (m.kind != TestKind::decay) throw Error(Location{m.csv_path.string()}, "not a decay test");
+  PreparedDecay p;
+  p.name = m.name;
+  p.mass = m.mass;
+  const size_t N = m.x.size();
+  const double sigma_all = noise_sigma_second_differences(m.x);
+  const double quantum = detect_quantum(m.x);
+  // Saturation first: a clipped hold carries neither the hold level nor the noise.
+  const std::vector<bool> clip = mark_saturation(m, sigma_all, quantum, p);
   // Hold level from the first samples, robustly.
   const size_t n0 = std::min<size_t>(N, 20);
   std::vector<double> head(m.x.begin(), m.x.begin() + n0);
@@ -114,26 +148,8 @@ PreparedDecay prepare_decay(const Measurement& m) {
   p.noise_sigma = hold.size() >= 20 && s_hold.sigma > 0 ? s_hold.sigma : sigma_all;
   if (p.held_samples < 20) p.warnings.push_back("held segment shorter than 20 samples: the hold gives no noise estimate");
   if (!(p.noise_sigma > 0)) p.noise_sigma = 1e-9;  // quantised noiseless data
-  // Parabola x - hold = -a/2 (t - tr)^2 through the departure: sqrt|x - hold| is linear in t.
-  // The samples used span the departure up to 30 noise sigma (at least 6), so that the fit sees
-  // the curve whatever the sample rate.
-  double tr = m.t[last_hold];
-  {
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    int n = 0;
-    for (size_t i = dep; i < N && (n < 6 || std::abs(m.x[i] - p.hold_level) < 30 * p.noise_sigma) && n < 5000; ++i) {
-      const double y = std::sqrt(std::abs(m.x[i] - p.hold_level));
-      sx += m.t[i], sy += y, sxx += m.t[i] * m.t[i], sxy += m.t[i] * y, ++n;
-    }
-    const double den = n * sxx - sx * sx;
-    if (n >= 3 && den > 0) {
-      const double b = (n * sxy - sx * sy) / den, a = (sy - b * sx) / n;
-      if (b > 0) {
-        const double cand = -a / b;
-        if (cand > m.t[first_index_before(m.t, m.t[dep] - 0.2)] && cand < m.t[dep]) tr = cand;
-      }
-    }
-  }
+  // The release instant from a parabola through the departure.
+  const double tr = refined_release(m, dep, m.t[last_hold], p.hold_level, p.noise_sigma);
   p.release_time = tr;
   DecayFeatures& features = p.features;
   try {

@@ -21,14 +21,11 @@ nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlo
 
 }  // namespace
 
-nlohmann::json to_json(const FitResult& r) {
-  using nlohmann::json;
-  json j;
-  j["tests"] = r.tests;
-  j["kind"] = r.kind;
-  j["direction"] = r.direction;
-  j["masses"] = r.masses;
-  j["vertical_loads_n"] = r.loads;
+namespace {
+using nlohmann::json;
+
+// Each link parameter: value, unit, standard error, interval, bound and note, its profile.
+json parameters_json(const FitResult& r) {
   json params = json::object();
   for (const auto& p : r.params) {
     json e = {{"value", p.value}, {"unit", p.unit}, {"fixed", p.fixed}, {"identifiable", p.identifiable},
@@ -48,7 +45,11 @@ nlohmann::json to_json(const FitResult& r) {
     }
     params[p.name] = e;
   }
-  j["parameters"] = params;
+  return params;
+}
+
+// The identifiable combinations, and the profiled ones (null bounds: unbounded).
+void combinations_json(const FitResult& r, json& j) {
   json comb = json::array();
   for (const auto& c : r.combinations)
     comb.push_back({{"name", c.name}, {"unit", c.unit}, {"value", c.value}, {"std_error", num(c.std_error)}});
@@ -62,6 +63,46 @@ nlohmann::json to_json(const FitResult& r) {
                    {"threshold", kProfileThreshold}, {"points", pts}});
   }
   if (!pcs.empty()) j["profiled_combinations"] = pcs;
+}
+
+// Per test: residual against noise, the residual tests, the active window, the noise's sources.
+json diagnostics_json(const FitResult& r) {
+  json diags = json::array();
+  for (const auto& d : r.diagnostics) {
+    diags.push_back({{"test", d.test}, {"residual_rms", d.residual_rms}, {"noise_sigma", d.noise_sigma},
+                     {"runs_z", d.runs_z}, {"lag1_autocorr", d.lag1_autocorr}, {"lowfreq_z", d.lowfreq_z},
+                     {"active_window", {d.window_lo, d.window_hi}}, {"block_samples", d.block},
+                     {"systematic_misfit", d.systematic_misfit}});
+    if (!d.noise_source.empty()) {
+      auto& e = diags.back();
+      e["noise_source"] = d.noise_source, e["noise_white"] = d.noise_white, e["quantum"] = d.quantum;
+      e["noise_hold"] = num(d.noise_hold), e["noise_final_oscillation"] = num(d.noise_final);
+    }
+  }
+  return diags;
+}
+
+json start_outcomes_json(const FitResult& r) {
+  json so = json::array();
+  for (const auto& s : r.start_outcomes)
+    so.push_back({{"start", {{"k", s.start[0]}, {"k1", s.start[1]}, {"T0", s.start[2]}, {"c", s.start[3]}}},
+                  {"cost", num(s.cost)}, {"iterations", s.iterations}, {"converged", s.converged},
+                  {"abandoned", s.abandoned}, {"termination", s.termination}});
+  return so;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const FitResult& r) {
+  using nlohmann::json;
+  json j;
+  j["tests"] = r.tests;
+  j["kind"] = r.kind;
+  j["direction"] = r.direction;
+  j["masses"] = r.masses;
+  j["vertical_loads_n"] = r.loads;
+  j["parameters"] = parameters_json(r);
+  combinations_json(r, j);
   json nuis = json::object();
   for (const auto& n : r.nuisance) {
     json e = json::object();
@@ -86,19 +127,7 @@ nlohmann::json to_json(const FitResult& r) {
   j["seconds"] = r.seconds;
   j["gradient_norm"] = r.gradient_norm;
   j["active_bounds"] = r.active_bounds;
-  json diags = json::array();
-  for (const auto& d : r.diagnostics) {
-    diags.push_back({{"test", d.test}, {"residual_rms", d.residual_rms}, {"noise_sigma", d.noise_sigma},
-                     {"runs_z", d.runs_z}, {"lag1_autocorr", d.lag1_autocorr}, {"lowfreq_z", d.lowfreq_z},
-                     {"active_window", {d.window_lo, d.window_hi}}, {"block_samples", d.block},
-                     {"systematic_misfit", d.systematic_misfit}});
-    if (!d.noise_source.empty()) {
-      auto& e = diags.back();
-      e["noise_source"] = d.noise_source, e["noise_white"] = d.noise_white, e["quantum"] = d.quantum;
-      e["noise_hold"] = num(d.noise_hold), e["noise_final_oscillation"] = num(d.noise_final);
-    }
-  }
-  j["diagnostics"] = diags;
+  j["diagnostics"] = diagnostics_json(r);
   j["model_mismatch"] = r.model_mismatch;
   {
     json fc = json::array();
@@ -107,12 +136,7 @@ nlohmann::json to_json(const FitResult& r) {
     j["plausibility"] = {{"plausible", r.implausible.empty()}, {"problems", r.implausible}, {"force_checks", fc},
                          {"optimizer_converged", r.optimizer_converged}};
   }
-  json so = json::array();
-  for (const auto& s : r.start_outcomes)
-    so.push_back({{"start", {{"k", s.start[0]}, {"k1", s.start[1]}, {"T0", s.start[2]}, {"c", s.start[3]}}},
-                  {"cost", num(s.cost)}, {"iterations", s.iterations}, {"converged", s.converged},
-                  {"abandoned", s.abandoned}, {"termination", s.termination}});
-  j["start_outcomes"] = so;
+  j["start_outcomes"] = start_outcomes_json(r);
   j["warnings"] = r.warnings;
   json src = json::array();
   for (const auto& s : r.sources)

@@ -35,6 +35,73 @@ void read_profile(const json& pr, std::optional<double>& lo, std::optional<doubl
       if (q.is_array() && q.size() == 2 && q[0].is_number() && q[1].is_number()) pts.push_back({q[0].get<double>(), q[1].get<double>()});
 }
 
+// The four link parameters, each with its interval, bound, note and profile.
+void read_parameters(const json& j, const std::string& file, FitResult& r) {
+  const json& P = need(j, "parameters", file, "");
+  for (const char* n : {"k", "k1", "T0", "c"}) {
+    const json& e = need(P, n, file, "parameters.");
+    ParamEstimate p;
+    p.name = n;
+    p.unit = need(e, "unit", file, std::string("parameters.") + n + ".").get<std::string>();
+    p.value = num(need(e, "value", file, std::string("parameters.") + n + "."), file, std::string("parameters.") + n);
+    p.fixed = e.value("fixed", false);
+    p.identifiable = e.value("identifiable", true);
+    p.at_bound = e.value("at_bound", false);
+    if (e.contains("std_error") && !e["std_error"].is_null()) p.std_error = e["std_error"].get<double>();
+    if (e.contains("ci95") && e["ci95"].is_array() && !e["ci95"][0].is_null())
+      p.ci95 = std::array<double, 2>{e["ci95"][0].get<double>(), e["ci95"][1].get<double>()};
+    if (e.contains("lower_bound")) p.lower_bound = e["lower_bound"].get<double>();
+    p.note = e.value("note", "");
+    if (e.contains("profile") && e["profile"].is_object()) {
+      const json& pr = e["profile"];
+      p.profiled = true;
+      read_profile(pr, p.profile_lo, p.profile_hi, p.profile);
+    }
+    r.params.push_back(p);
+  }
+}
+
+// Every start's outcome (a null cost: no usable solution).
+void read_start_outcomes(const json& j, FitResult& r) {
+  if (j.contains("start_outcomes") && j["start_outcomes"].is_array())
+    for (const auto& so : j["start_outcomes"]) {
+      StartOutcome out;
+      if (so.contains("cost") && so["cost"].is_number()) out.cost = so["cost"].get<double>();
+      else out.cost = std::numeric_limits<double>::infinity();  // null: no usable solution
+      out.iterations = so.value("iterations", 0);
+      out.converged = so.value("converged", false);
+      out.abandoned = so.value("abandoned", false);
+      out.termination = so.value("termination", "");
+      if (so.contains("start") && so["start"].is_object()) {
+        const char* names[4] = {"k", "k1", "T0", "c"};
+        for (int i = 0; i < 4; ++i) out.start[static_cast<size_t>(i)] = so["start"].value(names[i], 0.0);
+      }
+      r.start_outcomes.push_back(std::move(out));
+    }
+}
+
+// Per-test diagnostics; keys added later read with their defaults.
+void read_diagnostics(const json& j, FitResult& r) {
+  if (j.contains("diagnostics"))
+    for (const auto& d : j["diagnostics"]) {
+      TestDiagnostics td;
+      td.test = d["test"];
+      td.residual_rms = d["residual_rms"];
+      td.noise_sigma = d["noise_sigma"];
+      td.runs_z = d["runs_z"];
+      td.lag1_autocorr = d["lag1_autocorr"];
+      td.lowfreq_z = d.value("lowfreq_z", 0.0);
+      td.systematic_misfit = d["systematic_misfit"];
+      td.noise_source = d.value("noise_source", "");
+      td.noise_white = d.value("noise_white", td.noise_sigma);
+      td.quantum = d.value("quantum", 0.0);
+      if (d.contains("noise_hold") && d["noise_hold"].is_number()) td.noise_hold = d["noise_hold"];
+      if (d.contains("noise_final_oscillation") && d["noise_final_oscillation"].is_number())
+        td.noise_final = d["noise_final_oscillation"];
+      r.diagnostics.push_back(td);
+    }
+}
+
 }  // namespace
 
 FitResult read_fit(const std::filesystem::path& path) {
@@ -57,28 +124,7 @@ FitResult read_fit(const std::filesystem::path& path) {
       r.loads.clear();
       for (double mass : r.masses) r.loads.push_back(mass * kGravity);
     }
-    const json& P = need(j, "parameters", file, "");
-    for (const char* n : {"k", "k1", "T0", "c"}) {
-      const json& e = need(P, n, file, "parameters.");
-      ParamEstimate p;
-      p.name = n;
-      p.unit = need(e, "unit", file, std::string("parameters.") + n + ".").get<std::string>();
-      p.value = num(need(e, "value", file, std::string("parameters.") + n + "."), file, std::string("parameters.") + n);
-      p.fixed = e.value("fixed", false);
-      p.identifiable = e.value("identifiable", true);
-      p.at_bound = e.value("at_bound", false);
-      if (e.contains("std_error") && !e["std_error"].is_null()) p.std_error = e["std_error"].get<double>();
-      if (e.contains("ci95") && e["ci95"].is_array() && !e["ci95"][0].is_null())
-        p.ci95 = std::array<double, 2>{e["ci95"][0].get<double>(), e["ci95"][1].get<double>()};
-      if (e.contains("lower_bound")) p.lower_bound = e["lower_bound"].get<double>();
-      p.note = e.value("note", "");
-      if (e.contains("profile") && e["profile"].is_object()) {
-        const json& pr = e["profile"];
-        p.profiled = true;
-        read_profile(pr, p.profile_lo, p.profile_hi, p.profile);
-      }
-      r.params.push_back(p);
-    }
+    read_parameters(j, file, r);
     if (j.contains("profiled_combinations") && j["profiled_combinations"].is_array())
       for (const auto& c : j["profiled_combinations"]) {
         ProfiledCombination pc;
@@ -112,21 +158,7 @@ FitResult read_fit(const std::filesystem::path& path) {
     r.termination = need(j, "termination", file, "").get<std::string>();
     r.iterations = j.value("iterations", 0);
     r.starts = j.value("starts", 0);
-    if (j.contains("start_outcomes") && j["start_outcomes"].is_array())
-      for (const auto& so : j["start_outcomes"]) {
-        StartOutcome out;
-        if (so.contains("cost") && so["cost"].is_number()) out.cost = so["cost"].get<double>();
-        else out.cost = std::numeric_limits<double>::infinity();  // null: no usable solution
-        out.iterations = so.value("iterations", 0);
-        out.converged = so.value("converged", false);
-        out.abandoned = so.value("abandoned", false);
-        out.termination = so.value("termination", "");
-        if (so.contains("start") && so["start"].is_object()) {
-          const char* names[4] = {"k", "k1", "T0", "c"};
-          for (int i = 0; i < 4; ++i) out.start[static_cast<size_t>(i)] = so["start"].value(names[i], 0.0);
-        }
-        r.start_outcomes.push_back(std::move(out));
-      }
+    read_start_outcomes(j, r);
     r.seconds = j.value("seconds", 0.0);
     r.gradient_norm = j.value("gradient_norm", 0.0);
     r.active_bounds = j.value("active_bounds", std::vector<std::string>{});
@@ -144,24 +176,7 @@ FitResult read_fit(const std::filesystem::path& path) {
     }
     r.zero_shift = j.value("zero_shift", "");
     r.loss = j.value("loss", "none");
-    if (j.contains("diagnostics"))
-      for (const auto& d : j["diagnostics"]) {
-        TestDiagnostics td;
-        td.test = d["test"];
-        td.residual_rms = d["residual_rms"];
-        td.noise_sigma = d["noise_sigma"];
-        td.runs_z = d["runs_z"];
-        td.lag1_autocorr = d["lag1_autocorr"];
-        td.lowfreq_z = d.value("lowfreq_z", 0.0);
-        td.systematic_misfit = d["systematic_misfit"];
-        td.noise_source = d.value("noise_source", "");
-        td.noise_white = d.value("noise_white", td.noise_sigma);
-        td.quantum = d.value("quantum", 0.0);
-        if (d.contains("noise_hold") && d["noise_hold"].is_number()) td.noise_hold = d["noise_hold"];
-        if (d.contains("noise_final_oscillation") && d["noise_final_oscillation"].is_number())
-          td.noise_final = d["noise_final_oscillation"];
-        r.diagnostics.push_back(td);
-      }
+    read_diagnostics(j, r);
     for (const auto& s : need(j, "sources", file, ""))
       r.sources.push_back({s["csv"], s["toml"], s["csv_sha256"], s["toml_sha256"]});
     if (r.sources.size() != r.tests.size())

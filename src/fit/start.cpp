@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "fit/fit.hpp"
+#include "fit/problem.hpp"
 #include "fit/signal.hpp"
 
 namespace uicfit::fit {
@@ -81,6 +82,39 @@ DecayStart decay_start(const PreparedDecay& p) {
   // The slider must be able to stick at the final amplitude: T0 / k1 >= final swing / 2.
   s.T0 = std::max(s.T0, 0.5 * s.k1 * 0.5 * P.back());
   return s;
+}
+
+std::vector<std::array<double, 4>> start_design(const std::array<double, 4>& s, int n) {
+  // Deterministic perturbations around the physics start (k, k1, T0, c factors).
+  static const double f[][4] = {{1, 1, 1, 1},     {1, 0.5, 1, 1}, {1, 2, 1, 1},     {1, 1, 0.7, 1},
+                                {1, 1, 1.4, 1},   {1, 1, 1, 0.2}, {1, 1, 1, 5},     {0.8, 1, 1.2, 1},
+                                {1.25, 0.7, 0.8, 1}, {1, 1.5, 1.2, 0.5}, {0.9, 3, 1, 1}, {1.1, 0.35, 1, 2}};
+  std::vector<std::array<double, 4>> out;
+  const int m = std::min<int>(n, static_cast<int>(std::size(f)));
+  for (int i = 0; i < m; ++i) out.push_back({s[0] * f[i][0], s[1] * f[i][1], s[2] * f[i][2], s[3] * f[i][3]});
+  return out;
+}
+
+// Radical inverse of i in `base`: the Halton sequence, a deterministic space-filling design.
+double halton(int i, int base) {
+  double f = 1, r = 0;
+  for (; i > 0; i /= base) f /= base, r += f * (i % base);
+  return r;
+}
+
+// A coarse global design over the physical ranges, for when the physics start's basin is the
+// wrong one: with K = k + k1 from the start (the stick frequency, which the final oscillation
+// fixes well), k / K log-uniform in [0.03, 0.7], the breakout displacement T0 / k1 in
+// [0.1, 10] mm and the damping ratio c / (2 sqrt(K m)) in [0.003, 0.3], on Halton points.
+std::vector<std::array<double, 4>> global_design(const std::array<double, 4>& s, double mass, int n) {
+  const double K = s[0] + s[1], c_crit = 2 * std::sqrt(K * mass);
+  auto logu = [](double u, double lo, double hi) { return lo * std::pow(hi / lo, u); };
+  std::vector<std::array<double, 4>> out;
+  for (int i = 1; i <= n; ++i) {
+    const double k = K * logu(halton(i, 2), 0.03, 0.7), k1 = K - k;
+    out.push_back({k, k1, k1 * logu(halton(i, 3), 1e-4, 1e-2), c_crit * logu(halton(i, 5), 0.003, 0.3)});
+  }
+  return out;
 }
 
 }  // namespace uicfit::fit

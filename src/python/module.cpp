@@ -82,14 +82,37 @@ py::dict trace_dict(RigTrace tr) {
   return d;
 }
 
-}  // namespace
+// A record given as arrays, checked as the readers check a file (lengths, increasing time, mass).
+Measurement measurement_from_arrays(const InArray& t, const InArray& x, double mass, const std::string& kind,
+                                    const std::string& direction, const std::string& name, const std::optional<InArray>& force) {
+  Measurement me;
+  me.name = name, me.mass = mass;
+  if (kind != "decay" && kind != "forced") throw Error("kind: expected decay or forced, got '" + kind + "'");
+  if (direction != "lateral" && direction != "longitudinal")
+    throw Error("direction: expected lateral or longitudinal, got '" + direction + "'");
+  me.kind = kind == "decay" ? TestKind::decay : TestKind::forced;
+  me.direction = direction == "lateral" ? Direction::lateral : Direction::longitudinal;
+  me.t = to_vector(t), me.x = to_vector(x);
+  if (force) me.force = to_vector(*force);
+  if (me.t.size() != me.x.size() || (me.kind == TestKind::forced && me.force.size() != me.t.size()))
+    throw Error("t, x (and force) must have the same length");
+  if (me.t.size() < kMinSamples) throw Error("expected at least " + std::to_string(kMinSamples) + " samples");
+  if (!(mass > 0)) throw Error("mass must be > 0 kg");
+  std::vector<double> dt;
+  for (size_t i = 1; i < me.t.size(); ++i) {
+    if (!(me.t[i] > me.t[i - 1])) throw Error("t must increase (sample " + std::to_string(i) + ")");
+    dt.push_back(me.t[i] - me.t[i - 1]);
+  }
+  std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+  me.sample_rate = 1.0 / dt[dt.size() / 2];
+  return me;
+}
 
-PYBIND11_MODULE(_uicfit, m) {
-  m.doc() = "uicfit: UIC double-link suspension identification and the Hbbills 311 wagon simulator (SI units)";
-  // uicfit.Error (a RuntimeError) is the base of every uicfit failure; uicfit.InputError (also a
-  // ValueError) is bad input with its place as attributes file, line, column (1-based numbers)
-  // and key (the key path, column header, dataset or option by name; None where unknown);
-  // uicfit.NumericalError a solver or optimiser failure.
+// uicfit.Error (a RuntimeError) is the base of every uicfit failure; uicfit.InputError (also a
+// ValueError) is bad input with its place as attributes file, line, column (1-based numbers)
+// and key (the key path, column header, dataset or option by name; None where unknown);
+// uicfit.NumericalError a solver or optimiser failure.
+void bind_errors(py::module_& m) {
   static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
   static py::object input_error = [&] {
     py::object t = py::module_::import("builtins").attr("type")(
@@ -118,7 +141,10 @@ PYBIND11_MODULE(_uicfit, m) {
       PyErr_SetObject(input_error.ptr(), inst.ptr());
     }
   });
+}
 
+// Recordings and profiles as the readers see them; the numerical libraries' verbosity.
+void bind_io(py::module_& m) {
   m.def("set_verbosity", &fit::set_verbosity, py::arg("level"),
         "What the numerical libraries may print on stderr: 0 nothing (default; their messages that matter come as "
         "uicfit's own, in results and exceptions), 1 their warnings and errors, 2 also their informational lines.");
@@ -127,6 +153,25 @@ PYBIND11_MODULE(_uicfit, m) {
   m.def("read_measurement", [](const std::string& path) { return measurement_dict(read_measurement(path)); }, py::arg("path"),
         "A rig recording (CSV or its TOML sidecar): name, kind, direction, mass [kg], t [s], x [m], force [N] as numpy arrays.");
 
+  m.def(
+      "read_profile",
+      [](const std::string& path, const std::string& role) {
+        if (role != "wheel" && role != "rail") throw Error("role: expected wheel or rail, got '" + role + "'");
+        std::vector<std::string> notes;
+        const auto p = contact::read_profile_file(path, role == "wheel" ? contact::ProfileRole::wheel : contact::ProfileRole::rail, &notes);
+        py::dict d;
+        d["y_mm"] = array(std::vector<double>(p.ys())), d["z_mm"] = array(std::vector<double>(p.zs()));
+        d["notes"] = notes;
+        return d;
+      },
+      py::arg("path"), py::arg("role"),
+      "A wheel or rail profile (MiniProf .whl/.ban, SIMPACK .prw/.prr or CSV, the format from the content) in uicfit's convention: "
+      "y_mm, z_mm (wheel: flange at +y, z the radius increase, tape circle at 0; rail: uncanted, z down, gauge side at -y) and the "
+      "notes of what was found and done.");
+}
+
+// Fits of files and of arrays, with the CLI's options.
+void bind_fitting(py::module_& m) {
   m.def(
       "fit",
       [](const std::vector<std::string>& paths, bool joint, const std::string& name, const std::string& zero_shift, bool drift,
@@ -164,26 +209,7 @@ PYBIND11_MODULE(_uicfit, m) {
          const std::string& name, std::optional<InArray> force, const std::string& zero_shift, bool drift, const std::string& loss,
          const std::vector<std::string>& fix, const std::vector<std::string>& bound, const std::vector<std::string>& start,
          int threads, int starts, int max_iterations, const std::string& intervals) {
-        Measurement me;
-        me.name = name, me.mass = mass;
-        if (kind != "decay" && kind != "forced") throw Error("kind: expected decay or forced, got '" + kind + "'");
-        if (direction != "lateral" && direction != "longitudinal")
-          throw Error("direction: expected lateral or longitudinal, got '" + direction + "'");
-        me.kind = kind == "decay" ? TestKind::decay : TestKind::forced;
-        me.direction = direction == "lateral" ? Direction::lateral : Direction::longitudinal;
-        me.t = to_vector(t), me.x = to_vector(x);
-        if (force) me.force = to_vector(*force);
-        if (me.t.size() != me.x.size() || (me.kind == TestKind::forced && me.force.size() != me.t.size()))
-          throw Error("t, x (and force) must have the same length");
-        if (me.t.size() < kMinSamples) throw Error("expected at least " + std::to_string(kMinSamples) + " samples");
-        if (!(mass > 0)) throw Error("mass must be > 0 kg");
-        std::vector<double> dt;
-        for (size_t i = 1; i < me.t.size(); ++i) {
-          if (!(me.t[i] > me.t[i - 1])) throw Error("t must increase (sample " + std::to_string(i) + ")");
-          dt.push_back(me.t[i] - me.t[i - 1]);
-        }
-        std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
-        me.sample_rate = 1.0 / dt[dt.size() / 2];
+        const Measurement me = measurement_from_arrays(t, x, mass, kind, direction, name, force);
         const auto o = fit_options(zero_shift, drift, loss, fix, bound, start, threads, starts, max_iterations, intervals);
         nlohmann::json out;
         {
@@ -199,7 +225,10 @@ PYBIND11_MODULE(_uicfit, m) {
       py::arg("intervals") = "wald",
       "Fit a record given as arrays (t [s], x [m], force [N] for forced tests, mass [kg]) with the CLI's options: one "
       "result with the fit JSON's fields (sources empty: there is no file).");
+}
 
+// The rig decay, exact or by CVODE.
+void bind_rig(py::module_& m) {
   m.def(
       "simulate_rig",
       [](double mass, double k, double k1, double T0, double c, double x0, double duration, double rate, const std::string& solver) {
@@ -223,6 +252,10 @@ PYBIND11_MODULE(_uicfit, m) {
       py::arg("rate"), py::arg("solver") = "exact",
       "A rig decay (kg, N/m, N/m, N, N s/m, m, s, Hz): t, x, v, F, f, phase (0 stick, +/-1 slip) as numpy arrays.");
 
+}
+
+// The wagon at speed and its critical speed, with the CLI's defaults.
+void bind_running(py::module_& m) {
   m.def(
       "wagon_run",
       [](const std::string& params, double speed_kmh, double duration, double y0_mm) {
@@ -274,6 +307,10 @@ PYBIND11_MODULE(_uicfit, m) {
       "The critical speed on ideal tangent track as `uicfit wagon critical-speed` finds it (same defaults): the speed ramp "
       "(arrays), the speed steps (list), the bracket [km/h] and the verdict.");
 
+}
+
+// A parameter set's wheel-rail contact table.
+void bind_contact(py::module_& m) {
   m.def(
       "contact_table",
       [](const std::string& params, const std::string& wheel_profile, const std::string& rail_profile) {
@@ -304,20 +341,16 @@ PYBIND11_MODULE(_uicfit, m) {
       "The parameter set's contact table (geometry frame, y to the right, SI): y, roll, z, and per wheel and point the position, "
       "radius, contact angle, Hertz semi-axes at 1 N, Kalker's coefficients and the load share. wheel_profile / rail_profile: "
       "a MiniProf, SIMPACK or CSV profile file instead of the built-in S1002 / UIC60.");
+}
 
-  m.def(
-      "read_profile",
-      [](const std::string& path, const std::string& role) {
-        if (role != "wheel" && role != "rail") throw Error("role: expected wheel or rail, got '" + role + "'");
-        std::vector<std::string> notes;
-        const auto p = contact::read_profile_file(path, role == "wheel" ? contact::ProfileRole::wheel : contact::ProfileRole::rail, &notes);
-        py::dict d;
-        d["y_mm"] = array(std::vector<double>(p.ys())), d["z_mm"] = array(std::vector<double>(p.zs()));
-        d["notes"] = notes;
-        return d;
-      },
-      py::arg("path"), py::arg("role"),
-      "A wheel or rail profile (MiniProf .whl/.ban, SIMPACK .prw/.prr or CSV, the format from the content) in uicfit's convention: "
-      "y_mm, z_mm (wheel: flange at +y, z the radius increase, tape circle at 0; rail: uncanted, z down, gauge side at -y) and the "
-      "notes of what was found and done.");
+}  // namespace
+
+PYBIND11_MODULE(_uicfit, m) {
+  m.doc() = "uicfit: UIC double-link suspension identification and the Hbbills 311 wagon simulator (SI units)";
+  bind_errors(m);
+  bind_io(m);
+  bind_fitting(m);
+  bind_rig(m);
+  bind_running(m);
+  bind_contact(m);
 }

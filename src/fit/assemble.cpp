@@ -1,0 +1,268 @@
+// The result of a fit at its best start: estimates, uncertainty and identifiability from the
+// Jacobian, the bound of a slider that never slipped, nuisances and per-test diagnostics.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <Eigen/Dense>
+#include <ceres/ceres.h>
+
+#include "common/error.hpp"
+#include "common/format.hpp"
+#include "fit/problem.hpp"
+#include "fit/signal.hpp"
+#include "fit/uncertainty.hpp"
+#include "friction/uic_link.hpp"
+#include "io/text_file.hpp"
+
+namespace uicfit::fit {
+
+namespace {
+
+// Samples whose residual exceeds 6 noise sigmas (p ~ 2e-9 each for Gaussian noise): isolated
+// outliers or bursts (flagged samples at most 2 apart), named with their times.
+std::optional<std::string> outlier_warning(const Block& B, const std::vector<double>& r, const std::string& loss, size_t& count) {
+  std::vector<std::pair<size_t, size_t>> bursts;  // first, last sample
+  for (size_t i = 0; i < r.size(); ++i) {
+    if (!(std::abs(r[i]) > 6 * B.sigma)) continue;
+    if (!bursts.empty() && i <= bursts.back().second + 2) bursts.back().second = i;
+    else bursts.push_back({i, i});
+  }
+  if (bursts.empty()) return std::nullopt;
+  count += bursts.size();
+  size_t samples = 0;
+  std::string times;
+  for (size_t k = 0; k < bursts.size(); ++k) {
+    samples += bursts[k].second - bursts[k].first + 1;
+    if (k < 12) {
+      char b[48];
+      std::snprintf(b, sizeof b, "%s%.3f", k ? ", " : "", B.kind == TestKind::decay ? B.t[bursts[k].first] : static_cast<double>(bursts[k].first));
+      times += b;
+    }
+  }
+  if (bursts.size() > 12) times += ", ...";
+  std::string msg = std::to_string(bursts.size()) + " outlier burst(s) (" + std::to_string(samples) +
+                    " samples beyond 6 noise sigma) at " + (B.kind == TestKind::decay ? "t = " + times + " s" : "samples " + times);
+  msg += loss == "none" ? ": they pull the estimate and inflate the standard errors; refit with --loss huber:3"
+                        : ": down-weighted by the robust loss (" + loss + ")";
+  return msg;
+}
+
+// The tests, their files and warnings, the options and every start's outcome.
+void describe_run(FitResult& R, const Problem& P, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs,
+                  size_t best, const FitOptions& opt) {
+  for (const auto& t : tests) {
+    R.tests.push_back(t.name);
+    R.masses.push_back(t.mass);
+    // A record given as arrays (the library, the Python module) has no file behind it.
+    Source src{t.csv_path.string(), t.toml_path.string(), t.csv_path.empty() ? "" : io::sha256_file(t.csv_path),
+               t.toml_path.empty() ? "" : io::sha256_file(t.toml_path)};
+    R.sources.push_back(src);
+    for (const auto& w : t.warnings) R.warnings.push_back(w);
+  }
+  for (const auto& B : P.blocks)
+    for (const auto& w : B.warnings) R.warnings.push_back(B.name + ": " + w);
+  R.name = opt.name.empty() ? tests[0].name : opt.name;
+  R.kind = to_string(tests[0].kind);
+  R.direction = to_string(tests[0].direction);
+  R.data_unit = tests[0].kind == TestKind::decay ? "m" : "N";
+  R.zero_shift = tests[0].kind == TestKind::decay ? to_string(opt.zero_shift) : "n/a";
+  R.loss = opt.loss;
+  R.starts = static_cast<int>(runs.size());
+  for (const auto& r : runs) R.start_outcomes.push_back(r.outcome);
+  const RunOutput& B = runs[best];
+  R.converged = B.outcome.converged;
+  R.termination = B.outcome.termination;
+  R.iterations = B.outcome.iterations;
+  if (!R.converged) R.warnings.push_back("not converged: " + B.outcome.termination);
+}
+
+// Residuals, gradient and Jacobian at the optimum with every parameter free; columns: the 4
+// physical parameters, then each block's nuisances, with their scales, names and values (SI).
+struct AtOptimum {
+  Eigen::MatrixXd J;
+  std::vector<double> res, grad, scales, values;
+  std::vector<bool> fixed;
+  std::vector<std::string> names;
+};
+
+AtOptimum evaluate_at(const Problem& P, const RunOutput& B) {
+  AtOptimum A;
+  std::array<double, 4> theta = B.theta;
+  std::vector<std::vector<double>> nuis = B.nuis;
+  ceres::Problem pb;
+  add_residuals(pb, P, theta.data(), nuis);
+  std::vector<double*> blocks{theta.data()};
+  for (auto& n : nuis) blocks.push_back(n.data());
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  double cost = 0;
+  ceres::CRSMatrix crs;
+  if (!pb.Evaluate(eo, &cost, &A.res, &A.grad, &crs))
+    throw NumericalError("fit: evaluating the Jacobian at the optimum failed");
+  A.J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) A.J(r, crs.cols[k]) = crs.values[k];
+  A.scales.assign(P.scale.begin(), P.scale.end());
+  A.fixed.assign(P.fixed.begin(), P.fixed.end());
+  A.names.assign(kLinkNames.begin(), kLinkNames.end());
+  for (const auto& Bk : P.blocks)
+    for (size_t j = 0; j < Bk.nuis_names.size(); ++j) {
+      A.scales.push_back(Bk.nuis_scale[j]);
+      A.fixed.push_back(Bk.nuis_fixed[j]);
+      A.names.push_back(Bk.name + "." + Bk.nuis_names[j]);
+    }
+  for (int i = 0; i < 4; ++i) A.values.push_back(theta[i] * P.scale[i]);
+  for (size_t b = 0; b < P.blocks.size(); ++b)
+    for (size_t j = 0; j < nuis[b].size(); ++j) A.values.push_back(nuis[b][j] * P.blocks[b].nuis_scale[j]);
+  return A;
+}
+
+// With a robust loss the covariance is Huber's sandwich A^+ B A^+ (A = sum psi'(r) J^T J,
+// B = sum psi(r)^2 J^T J, r in noise sigmas): the outliers' rows count with their weight.
+Uncertainty uncertainty_at(const AtOptimum& A, const FitOptions& opt) {
+  std::vector<double> dpsi, psi2;
+  if (const RobustLoss L = parse_loss(opt.loss); L.kind != RobustLoss::none)
+    for (double r : A.res) dpsi.push_back(L.psi_prime(r)), psi2.push_back(L.psi(r) * L.psi(r));
+  return analyse_uncertainty(A.J, Eigen::Map<const Eigen::VectorXd>(A.res.data(), static_cast<long>(A.res.size())), A.scales,
+                             A.fixed, A.values, dpsi.empty() ? nullptr : &dpsi, psi2.empty() ? nullptr : &psi2);
+}
+
+// The four link parameters: value, standard error and 95 % interval where identifiable, active
+// bounds, and T0's lower bound when the slider never slipped; the combinations and correlations.
+void link_estimates(FitResult& R, const Problem& P, const AtOptimum& A, const Uncertainty& U) {
+  const auto& values = A.values;
+  const auto& fixed = A.fixed;
+  static const char* units[4] = {"N/m", "N/m", "N", "N s/m"};
+  for (int i = 0; i < 4; ++i) {
+    ParamEstimate e;
+    e.name = kLinkNames[i];
+    e.unit = units[i];
+    e.value = values[i];
+    e.fixed = fixed[i];
+    e.identifiable = !fixed[i] && U.identifiable[i];
+    if (e.identifiable) {
+      e.std_error = U.std_error[i];
+      e.ci95 = std::array<double, 2>{e.value - 1.959964 * U.std_error[i], e.value + 1.959964 * U.std_error[i]};
+    }
+    const double lo = P.bounds[i].first, hi = P.bounds[i].second;
+    if (!fixed[i] && (std::abs(e.value - lo) <= 1e-6 * P.scale[i] + 1e-12 ||
+                      (std::isfinite(hi) && std::abs(e.value - hi) <= 1e-6 * P.scale[i]))) {
+      e.at_bound = true;
+      R.active_bounds.push_back(e.name);
+    }
+    if (fixed[i]) e.note = "fixed by the user";
+    R.params.push_back(e);
+  }
+  // A slider that never slipped: T0 is only bounded below by the largest branch force seen.
+  const bool any_slip = std::any_of(P.blocks.begin(), P.blocks.end(), [](const Block& b) { return b.kind == TestKind::forced; }) ||
+                        decay_slips(P, values);
+  if (!any_slip && !fixed[2]) {
+    ParamEstimate& T0 = R.params[2];
+    T0.identifiable = false;
+    T0.std_error.reset();
+    T0.ci95.reset();
+    const double Amax = max_branch_excursion(P, values);
+    T0.lower_bound = values[1] * Amax;
+    T0.note = "the slider never slipped: T0 >= k1 * max|x - s| = " + num::with_unit(T0.lower_bound.value(), "N") +
+              " at the fitted k1; T0/k1 >= " + num::shown(Amax, "m");
+    R.warnings.push_back("T0 not identifiable: the slider never slipped in the record(s); only a lower bound is reported");
+  }
+  for (int i = 0; i < 4; ++i)
+    if (!R.params[i].identifiable && !R.params[i].fixed && i != 2)
+      R.warnings.push_back(R.params[i].name + " not identifiable from these data (see the identifiable combinations)");
+  R.combinations = U.combinations;
+  if (!any_slip) {
+    std::erase_if(R.combinations, [](const Combination& c) { return c.name != "k + k1"; });
+  }
+  R.corr_names = {"k", "k1", "T0", "c"};
+  R.correlation.assign(4, std::vector<double>(4, std::numeric_limits<double>::quiet_NaN()));
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (R.params[i].identifiable && R.params[j].identifiable) R.correlation[i][j] = U.correlation(i, j);
+}
+
+// One test's residual diagnostics (its residuals in the data unit, saturated samples out), with
+// the noise estimate's sources and the model-mismatch warning.
+TestDiagnostics test_diagnostics(FitResult& R, const Problem& P, const AtOptimum& A, size_t b, std::vector<double> r) {
+  const Block& Bk = P.blocks[b];
+  std::vector<double> t_used = Bk.kind == TestKind::decay ? Bk.t : std::vector<double>{};
+  if (!Bk.w.empty()) {
+    // Saturated samples are no residuals: out of the RMS, the counts and the tests.
+    std::vector<double> rk, tk;
+    for (size_t i = 0; i < r.size(); ++i)
+      if (Bk.w[i] > 0) rk.push_back(r[i]), tk.push_back(t_used.empty() ? 0.0 : t_used[i]);
+    r = std::move(rk);
+    if (!t_used.empty()) t_used = std::move(tk);
+  }
+  const ActiveWindow aw = active_window(P, A.values, b);
+  TestDiagnostics d = residual_diagnostics(r, t_used, Bk.sigma, aw.lo, aw.hi, aw.block);
+  d.test = Bk.name;
+  if (Bk.kind == TestKind::decay) {
+    d.noise_source = Bk.noise.source;
+    d.noise_white = Bk.noise.white, d.quantum = Bk.noise.quantum;
+    if (Bk.noise.hold) d.noise_hold = Bk.noise.hold->sigma;
+    if (Bk.noise.final_oscillation) d.noise_final = Bk.noise.final_oscillation->sigma;
+    if (Bk.noise.sigma == Bk.sigma)  // not re-estimated on block means
+      if (auto w = check_against_residual(Bk.noise, d.residual_rms, r.size())) R.warnings.push_back(Bk.name + ": " + *w);
+  }
+  if (d.systematic_misfit)
+    R.warnings.push_back(Bk.name + ": model mismatch: residuals are systematic (runs test z = " + num::plain(d.runs_z, 3) +
+                         ", low-frequency excess z = " + num::plain(d.lowfreq_z, 3) + " over " + num::plain(d.window_lo, 3) + " to " +
+                         num::with_unit(d.window_hi, "s", 3) + ", lag-1 autocorrelation " + num::plain(d.lag1_autocorr, 3) +
+                         ", residual RMS / noise " + num::ratio(d.residual_rms / Bk.sigma) + ")");
+  return d;
+}
+
+// Nuisance values per test, outlier warnings, each test's diagnostics, and the residual RMS
+// against the noise over all tests.
+void per_test_results(FitResult& R, const Problem& P, const AtOptimum& A, const FitOptions& opt) {
+  size_t col = 4, row = 0;
+  double ss = 0, ssn = 0;
+  size_t ntot = 0;
+  for (size_t b = 0; b < P.blocks.size(); ++b) {
+    const Block& Bk = P.blocks[b];
+    NuisanceEstimate ne;
+    ne.test = Bk.name;
+    for (size_t j = 0; j < Bk.nuis_names.size(); ++j) ne.values.push_back({Bk.nuis_names[j], A.values[col + j]});
+    col += Bk.nuis_names.size();
+    R.nuisance.push_back(ne);
+    const size_t n = Bk.n();
+    std::vector<double> r(A.res.begin() + static_cast<long>(row), A.res.begin() + static_cast<long>(row + n));
+    row += n;
+    for (double& v : r) v *= Bk.sigma;  // back to the data unit
+    if (auto w = outlier_warning(Bk, r, opt.loss, R.outlier_bursts)) R.warnings.push_back(Bk.name + ": " + *w);
+    std::vector<double> used;
+    for (size_t i = 0; i < r.size(); ++i)
+      if (Bk.w.empty() || Bk.w[i] > 0) used.push_back(r[i]);
+    R.diagnostics.push_back(test_diagnostics(R, P, A, b, std::move(r)));
+    for (double v : used) ss += v * v;
+    ssn += Bk.sigma * Bk.sigma * static_cast<double>(used.size());
+    ntot += used.size();
+  }
+  for (const auto& d : R.diagnostics) R.model_mismatch = R.model_mismatch || d.systematic_misfit;
+  R.residual_rms = std::sqrt(ss / static_cast<double>(ntot));
+  R.noise_sigma = std::sqrt(ssn / static_cast<double>(ntot));
+  R.residual_count = ntot;
+}
+
+}  // namespace
+
+// The result at the best start: estimates, uncertainty and identifiability from the Jacobian,
+// nuisances and per-test diagnostics.
+FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
+                   const FitOptions& opt) {
+  FitResult R;
+  describe_run(R, P, tests, runs, best, opt);
+  const AtOptimum A = evaluate_at(P, runs[best]);
+  const Uncertainty U = uncertainty_at(A, opt);
+  R.gradient_norm = 0;
+  for (size_t i = 0; i < A.grad.size(); ++i)
+    if (!A.fixed[i]) R.gradient_norm = std::max(R.gradient_norm, std::abs(A.grad[i]));
+  link_estimates(R, P, A, U);
+  per_test_results(R, P, A, opt);
+  return R;
+}
+
+}  // namespace uicfit::fit
