@@ -97,6 +97,11 @@ target_link_libraries(uicfit_core PUBLIC
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
 target_link_libraries(uicfit_core PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO fmt::fmt)
 target_compile_options(uicfit_core PRIVATE -Wall -Wextra -Wpedantic)
+if(UICFIT_SANITIZE)
+  # An instrumented library needs the sanitizer runtime in whatever links it, the installed
+  # package's consumers too.
+  target_link_options(uicfit_core INTERFACE -fsanitize=address,undefined)
+endif()
 set_target_properties(uicfit_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 set(UICFIT_PCH_HEADERS <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <cmath> <filesystem> <functional> <map>
     <optional> <span> <sstream> <string> <vector>)

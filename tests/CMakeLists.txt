@@ -9,6 +9,10 @@ include(GoogleTest)
 function(uicfit_test_settings name)
   target_link_libraries(${name} PRIVATE uicfit_core GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
+  if(UICFIT_SANITIZE)
+    # The statistical studies take a smaller sample in the sanitizer build (about 30 times slower).
+    target_compile_definitions(${name} PRIVATE UICFIT_SANITIZER_BUILD=1)
+  endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     UICFIT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -79,8 +83,15 @@ endif()
 # The Python module through pytest, against the CLI built beside it.
 if(UICFIT_PYTHON)
   add_test(NAME Python.module COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(Python.module PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT} ENVIRONMENT
-    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;UICFIT_SOURCE_DIR=${CMAKE_SOURCE_DIR};UICFIT_BINARY=$<TARGET_FILE:uicfit>;UICFIT_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+  set(UICFIT_PYTHON_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python;UICFIT_SOURCE_DIR=${CMAKE_SOURCE_DIR};UICFIT_BINARY=$<TARGET_FILE:uicfit>;UICFIT_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+  if(UICFIT_SANITIZE)
+    # The interpreter is not instrumented: the ASan runtime must be loaded first, before the
+    # module. Leak checking is off for this process (CPython keeps its objects until exit by
+    # design); the module's C++ code is leak-checked through the C++ tests.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE UICFIT_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND UICFIT_PYTHON_ENV "LD_PRELOAD=${UICFIT_LIBASAN}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
+  set_tests_properties(Python.module PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT} ENVIRONMENT "${UICFIT_PYTHON_ENV}")
 endif()
 
 # The report pages in a real browser (headless Chromium driven by Selenium), when the browser,

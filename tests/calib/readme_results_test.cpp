@@ -16,10 +16,12 @@
 #include "calib/verify.hpp"
 #include "calib/verify_running.hpp"
 #include "contact/geometry.hpp"
+#include "contact/table.hpp"
 #include "fit/result_json.hpp"
 #include "io/param_file.hpp"
 #include "fit/fit.hpp"
 #include "base_sets.hpp"
+#include "study/study.hpp"
 #include "test_util.hpp"
 #include "wagon/eigen.hpp"
 #include "wagon/running.hpp"
@@ -359,6 +361,63 @@ TEST(ReadmeResults, VerifyAtSpeedOfTheMainJob) {
     EXPECT_EQ((*R[1].base->critical.bracket_kmh)[1], std::stod(l[3]));
   }
   fs::remove_all(dir);
+}
+
+// docs/studies.md: "the ramp's critical speed is 90.5 km/h in 22 of 24 samples and 91.0 in 2
+// (mean 90.5, sd 0.14, 5-95 % 90.5-90.9 km/h, most rank-correlated with the lateral k1, 0.44; ...)
+// Every sample hunts below the 120 km/h service speed (probability 1.0) ... sum Y RMS is 4.026 +-
+// 0.001 kN against the 15.6 kN limit, most strongly rank-correlated with the lateral T0 (0.95)":
+// the main job's own study file on the main job's fitted set, its samples counted here.
+TEST(ReadmeResults, TheEmptyFittedSetsUncertaintyStudy) {
+  const auto dir = test::scratch_dir("readme-study");
+  main_job_sets(dir);
+  std::string text = test::slurp(test::source_dir() / "studies" / "empty-fitted-uncertainty.toml");
+  for (auto at = text.find("../fits/"); at != std::string::npos; at = text.find("../fits/")) text.erase(at, 8);
+  test::write(dir / "study.toml", text);
+  const study::Study st = study::read_study(dir / "study.toml");
+  study::run_threads(st, dir / "out", 2, false, contact::contact_cache_dir(), [](int, int, int) {});
+  const auto samples = study::read_samples(st, dir / "out");
+  ASSERT_EQ(samples.size(), static_cast<size_t>(st.samples));
+  const nlohmann::json j = study::summarise(st, samples);
+
+  const auto c = captured(R"(the ramp's critical speed is ([0-9.]+) km/h in ([0-9]+) of ([0-9]+) samples and ([0-9.]+) in ([0-9]+) \(mean ([0-9.]+), sd ([0-9.]+), 5-95 % ([0-9.]+)-([0-9.]+) km/h, most rank-correlated with the lateral k1, ([0-9.]+);)");
+  ASSERT_EQ(c.size(), 10u);
+  int at_first = 0, at_second = 0;
+  for (const auto& r : samples) {
+    ASSERT_TRUE(r.ok) << r.message;
+    const double v = r.outputs.at("ramp_critical_kmh");
+    at_first += std::abs(v - std::stod(c[0])) < 1e-6;
+    at_second += std::abs(v - std::stod(c[3])) < 1e-6;
+  }
+  EXPECT_EQ(at_first, std::stoi(c[1]));
+  EXPECT_EQ(std::stoi(c[2]), st.samples);
+  EXPECT_EQ(at_second, std::stoi(c[4]));
+  const auto& ramp = j["outputs"]["ramp_critical_kmh"];
+  expect_printed(c[5], ramp["mean"], "study ramp mean");
+  expect_printed(c[6], ramp["sd"], "study ramp sd");
+  expect_printed(c[7], ramp["q05"], "study ramp 5 %");
+  expect_printed(c[8], ramp["q95"], "study ramp 95 %");
+  // "most rank-correlated with": the largest |rho| of all inputs, printed to its rounding.
+  const auto strongest = [](const nlohmann::json& rho) {
+    std::string best;
+    for (auto it = rho.begin(); it != rho.end(); ++it)
+      if (best.empty() || std::abs(it.value().get<double>()) > std::abs(rho[best].get<double>())) best = it.key();
+    return best;
+  };
+  EXPECT_EQ(strongest(ramp["rank_correlation"]), "suspension.lateral.k1");
+  expect_printed(c[9], ramp["rank_correlation"]["suspension.lateral.k1"], "study ramp rank correlation with lateral k1");
+
+  const auto h = captured(R"(hunts below the 120 km/h service speed \(probability ([0-9.]+)\))");
+  if (h.size() == 1) expect_printed(h[0], j["probability_hunting_below_service"], "probability of hunting below service");
+  const auto y = captured(R"(sum Y RMS is ([0-9.]+) \+- ([0-9.]+) kN against the ([0-9.]+) kN limit, most strongly rank-correlated with the lateral T0 \(([0-9.]+)\))");
+  ASSERT_EQ(y.size(), 4u);
+  const auto& sy = j["outputs"]["nominal_sumY_rms_kN"];
+  expect_printed(y[0], sy["mean"], "study sum Y RMS mean");
+  expect_printed(y[1], sy["sd"], "study sum Y RMS sd");
+  expect_printed(y[2], j["outputs"]["nominal_sumY_limit_kN"]["mean"], "study sum Y limit");
+  EXPECT_EQ(strongest(sy["rank_correlation"]), "suspension.lateral.T0");
+  expect_printed(y[3], sy["rank_correlation"]["suspension.lateral.T0"], "study sum Y rank correlation with lateral T0");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // that the fit folder's edit-compile-test loop can leave them out (ctest -L fit -LE slow).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "fit/fit.hpp"
@@ -19,7 +20,7 @@ bool covers(const std::optional<double>& lo, const std::optional<double>& hi, do
   return (!lo || *lo <= truth) && (!hi || truth <= *hi);
 }
 
-// 1000 realisations each of a decay and of a forced test: the profile intervals of k, k1 and T0
+// 1000 realisations (200 in the sanitizer build) each of a decay and of a forced test: the profile intervals of k, k1 and T0
 // cover the truth in 93 % to 97 % of them (the Wald intervals' coverage is printed beside). For
 // an exact 95 % interval the count is binomial, 950 +- 6.9: each bound is 2.9 standard
 // deviations away, so the test fails for an interval too narrow or too wide by 2 points and not
@@ -31,7 +32,11 @@ void coverage(bool forced) {
                              : SynthCase{"pd", 3391, {2.0e5, 1.5e6, 2000, 800}, 0.05, 50e-6, 2e-3, 0.0, 0.5, 200, 6.0};
   const double truth[3] = {c.link.k, c.link.k1, c.link.T0};
   int prof[3] = {0, 0, 0}, wald[3] = {0, 0, 0};
+#ifdef UICFIT_SANITIZER_BUILD
+  const int runs = 200;  // the sanitizer build: a fifth of the sample, the bounds at the same 2.9 sd
+#else
   const int runs = 1000;
+#endif
   fit::FitOptions o;
   o.starts = 2;
   o.profile = true;
@@ -47,9 +52,12 @@ void coverage(bool forced) {
   }
   std::printf("%s, 95 %% intervals covering the truth in %d realisations: profile k %d, k1 %d, T0 %d; Wald k %d, k1 %d, T0 %d\n",
               forced ? "forced" : "decay", runs, prof[0], prof[1], prof[2], wald[0], wald[1], wald[2]);
+  // 95 % of the runs within 2.9 binomial standard deviations: 930 to 970 of 1000, 181 to 199 of 200.
+  const double sd = std::sqrt(runs * 0.95 * 0.05);
+  const int lo = static_cast<int>(std::lround(0.95 * runs - 2.9 * sd)), hi = static_cast<int>(std::lround(0.95 * runs + 2.9 * sd));
   for (int j = 0; j < 3; ++j) {
-    EXPECT_GE(prof[j], 930) << "parameter " << j << ": intervals too narrow";
-    EXPECT_LE(prof[j], 970) << "parameter " << j << ": intervals too wide";
+    EXPECT_GE(prof[j], lo) << "parameter " << j << ": intervals too narrow";
+    EXPECT_LE(prof[j], hi) << "parameter " << j << ": intervals too wide";
   }
   fs::remove_all(dir);
 }
