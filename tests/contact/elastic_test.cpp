@@ -4,10 +4,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <regex>
+#include <string>
 #include <vector>
 
 #include "contact/geometry.hpp"
 #include "contact/table.hpp"
+#include "test_util.hpp"
+#include "wagon/parameters.hpp"
+#include "wagon/running.hpp"
 
 namespace uicfit::contact {
 namespace {
@@ -107,6 +113,46 @@ TEST(ElasticContact, TreadOnlyGivesTheOnePointResult) {
   // then measures heights from the centred wheelset).
   EXPECT_GT(e.z - r.z, -0.2e-3);
   EXPECT_LT(e.z - r.z, -0.05e-3);
+}
+
+// docs/wagon.md: "at the empty wagon's 40 kN the tread and the flange zone each carry at least 1 %
+// of the wheel's load between y = A and B mm ... the flange point moves from the root to the flank
+// between y = C and D mm", at the empty set's own static wheel load, to the printed rounding (and
+// the 0.01 mm grid): the first and last displacement with both points of the flanging wheel at 1 %
+// or more, the last with the flange point below 45 degrees (the root), the first above 60 (the
+// flank). (The text said "share the load between 4.6 and 5.4 mm": with any load at all it is 4.48
+// to 5.38 mm.)
+TEST(ElasticContact, TheManualsLoadSharingAtTheEmptyWagonsWheelLoad) {
+  const auto P = wagon::Parameters::read(test::source_dir() / "params" / "hbbills311-empty.toml");
+  const double Q = wagon::static_wheel_load(P.values());
+  std::smatch m;
+  std::string text = test::manual_text();
+  for (auto& ch : text)
+    if (ch == '\n') ch = ' ';
+  ASSERT_TRUE(std::regex_search(text, m, std::regex(
+      R"(at the empty wagon's ([0-9]+) kN the tread and the flange zone each carry at least 1 % of the wheel's load between y = ([0-9.]+) and ([0-9.]+) mm .*? the flange point moves from the root to the flank between y = ([0-9.]+) and ([0-9.]+) mm)")));
+  EXPECT_NEAR(Q * 1e-3, std::stod(m[1]), 0.5);
+  double first_shared = NAN, last_shared = NAN, root_end = NAN, flank_start = NAN;
+  std::vector<double> ys;  // in 0.01 mm through both transitions
+  for (int k = 0; k <= 130; ++k) ys.push_back(4.4e-3 + k * 1e-5);
+  for (int k = 0; k <= 60; ++k) ys.push_back(6.0e-3 + k * 1e-5);
+  for (double y : ys) {
+    const ContactPoint c = s1002().solve_elastic(y, Q, kE, kNu);
+    const auto& w = c.right;  // the wheel moving towards its flange
+    const bool both = w.p[0].share >= 0.01 && w.p[1].share >= 0.01;
+    if (both && std::isnan(first_shared)) first_shared = y;
+    if (both) last_shared = y;
+    const double deg = w.p[1].angle * 180 / std::acos(-1.0);
+    if (w.p[1].share > 1e-6 && deg < 45) root_end = y;
+    if (w.p[1].share > 1e-6 && deg > 60 && std::isnan(flank_start)) flank_start = y;
+  }
+  ASSERT_FALSE(std::isnan(first_shared) || std::isnan(flank_start) || std::isnan(root_end));
+  EXPECT_NEAR(first_shared * 1e3, std::stod(m[2]), 0.005 + 0.01);
+  EXPECT_NEAR(last_shared * 1e3, std::stod(m[3]), 0.005 + 0.01);
+  std::printf("both points loaded %.2f to %.2f mm; flange point from the root to the flank %.2f to %.2f mm\n", first_shared * 1e3,
+              last_shared * 1e3, root_end * 1e3, flank_start * 1e3);
+  EXPECT_NEAR(root_end * 1e3, std::stod(m[4]), 0.005 + 0.01);
+  EXPECT_NEAR(flank_start * 1e3, std::stod(m[5]), 0.005 + 0.01);
 }
 
 }  // namespace
