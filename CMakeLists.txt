@@ -32,6 +32,11 @@ endif()
 if(UICFIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen stops trusting glibc's 16-byte malloc alignment and allocates with its own
+  # offset scheme, while Debian's libceres (not instrumented) frees the same Eigen objects with
+  # plain free(): ASan reported that bad-free in ceres::Covariance's dense SVD. Eigen is told
+  # that malloc is aligned, as in every other build; its debug assert checks each allocation.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

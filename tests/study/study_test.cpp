@@ -156,7 +156,16 @@ TEST(Study, ThreadsAndRanksGiveIdenticalResults) {
   ASSERT_EQ(one.status, 0) << one.out;
   const auto two = test::uicfit("study " + st.string() + " --threads 2 --out " + (dir / "two").string() + cache_arg());
   ASSERT_EQ(two.status, 0) << two.out;
-  const auto mpi = test::uicfit_cmd("mpirun --allow-run-as-root --oversubscribe -np 2 " + std::string(UICFIT_BINARY) + " study " +
+#ifdef UICFIT_SANITIZER_BUILD
+  // Open MPI 4.1 unloads its plugin modules before LeakSanitizer's exit-time scan, so the leaks it
+  // keeps in them (about 116 kB in 3,340 allocations per rank) have no module names a
+  // suppression could match: the ranks run without leak detection. The same study code is
+  // leak-checked in the two thread-engine runs above; ASan and UBSan stay on in the ranks.
+  const std::string ranks_env = "-x ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 ";
+#else
+  const std::string ranks_env;
+#endif
+  const auto mpi = test::uicfit_cmd("mpirun --allow-run-as-root --oversubscribe " + ranks_env + "-np 2 " + std::string(UICFIT_BINARY) + " study " +
                                     st.string() + " --out " + (dir / "mpi").string() + cache_arg());
   ASSERT_EQ(mpi.status, 0) << mpi.out;
   const std::string a = test::slurp(dir / "one" / "results.csv");
