@@ -88,8 +88,11 @@ if(UICFIT_PYTHON)
     # The interpreter is not instrumented: the ASan runtime must be loaded first, before the
     # module. Leak checking is off for this process (CPython keeps its objects until exit by
     # design); the module's C++ code is leak-checked through the C++ tests.
+    # libstdc++ is preloaded too: ASan resolves its __cxa_throw interceptor when it starts, and the
+    # interpreter does not link libstdc++ (without it the first C++ exception aborts).
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE UICFIT_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND UICFIT_PYTHON_ENV "LD_PRELOAD=${UICFIT_LIBASAN}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so OUTPUT_VARIABLE UICFIT_LIBSTDCXX OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND UICFIT_PYTHON_ENV "LD_PRELOAD=${UICFIT_LIBASAN}:${UICFIT_LIBSTDCXX}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endif()
   set_tests_properties(Python.module PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT} ENVIRONMENT "${UICFIT_PYTHON_ENV}")
 endif()
