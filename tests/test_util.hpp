@@ -60,5 +60,11 @@ inline std::string manual_text() {
   for (const auto& p : manual_pages()) text += slurp(p) + "\n";
   return text;
 }
+// The manual as one line (line ends as spaces), for patterns that a sentence's line breaks would cut.
+inline std::string manual_one_line() {
+  std::string text = manual_text();
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  return text;
+}
 
 }  // namespace uicfit::test

@@ -183,21 +183,28 @@ void link_estimates(FitResult& R, const Problem& P, const AtOptimum& A, const Un
       if (R.params[i].identifiable && R.params[j].identifiable) R.correlation[i][j] = U.correlation(i, j);
 }
 
-// One test's residual diagnostics (its residuals in the data unit, saturated samples out), with
-// the noise estimate's sources and the model-mismatch warning.
-TestDiagnostics test_diagnostics(FitResult& R, const Problem& P, const AtOptimum& A, size_t b, std::vector<double> r) {
+// A test's residuals in the data unit without its saturated samples, with their times (decays):
+// saturated samples are no residuals, out of the RMS, the counts and the tests.
+struct UsedResiduals {
+  std::vector<double> r, t;
+};
+UsedResiduals used_residuals(const Block& Bk, const std::vector<double>& r) {
+  UsedResiduals u;
+  for (size_t i = 0; i < r.size(); ++i)
+    if (Bk.w.empty() || Bk.w[i] > 0) {
+      u.r.push_back(r[i]);
+      if (Bk.kind == TestKind::decay) u.t.push_back(Bk.t[i]);
+    }
+  return u;
+}
+
+// One test's residual diagnostics, with the noise estimate's sources and the model-mismatch
+// warning.
+TestDiagnostics test_diagnostics(FitResult& R, const Problem& P, const AtOptimum& A, size_t b, const UsedResiduals& u) {
   const Block& Bk = P.blocks[b];
-  std::vector<double> t_used = Bk.kind == TestKind::decay ? Bk.t : std::vector<double>{};
-  if (!Bk.w.empty()) {
-    // Saturated samples are no residuals: out of the RMS, the counts and the tests.
-    std::vector<double> rk, tk;
-    for (size_t i = 0; i < r.size(); ++i)
-      if (Bk.w[i] > 0) rk.push_back(r[i]), tk.push_back(t_used.empty() ? 0.0 : t_used[i]);
-    r = std::move(rk);
-    if (!t_used.empty()) t_used = std::move(tk);
-  }
+  const std::vector<double>& r = u.r;
   const ActiveWindow aw = active_window(P, A.values, b);
-  TestDiagnostics d = residual_diagnostics(r, t_used, Bk.sigma, aw.lo, aw.hi, aw.block);
+  TestDiagnostics d = residual_diagnostics(r, u.t, Bk.sigma, aw.lo, aw.hi, aw.block);
   d.test = Bk.name;
   if (Bk.kind == TestKind::decay) {
     d.noise_source = Bk.noise.source;
@@ -233,13 +240,11 @@ void per_test_results(FitResult& R, const Problem& P, const AtOptimum& A, const 
     row += n;
     for (double& v : r) v *= Bk.sigma;  // back to the data unit
     if (auto w = outlier_warning(Bk, r, opt.loss, R.outlier_bursts)) R.warnings.push_back(Bk.name + ": " + *w);
-    std::vector<double> used;
-    for (size_t i = 0; i < r.size(); ++i)
-      if (Bk.w.empty() || Bk.w[i] > 0) used.push_back(r[i]);
-    R.diagnostics.push_back(test_diagnostics(R, P, A, b, std::move(r)));
-    for (double v : used) ss += v * v;
-    ssn += Bk.sigma * Bk.sigma * static_cast<double>(used.size());
-    ntot += used.size();
+    const UsedResiduals used = used_residuals(Bk, r);
+    R.diagnostics.push_back(test_diagnostics(R, P, A, b, used));
+    for (double v : used.r) ss += v * v;
+    ssn += Bk.sigma * Bk.sigma * static_cast<double>(used.r.size());
+    ntot += used.r.size();
   }
   for (const auto& d : R.diagnostics) R.model_mismatch = R.model_mismatch || d.systematic_misfit;
   R.residual_rms = std::sqrt(ss / static_cast<double>(ntot));

@@ -87,7 +87,7 @@ double stored_energy(const LinkParams<double>& L, double x, double F) {
 // (held and released parts apart), to the whole-decay metrics, the loop metrics of the stick
 // cycles and the displacement features.
 //
-// Whole-decay metrics (README "Comparing loops"):
+// Whole-decay metrics (docs/loops.md):
 //   energy dissipated in slipping half cycle j:  W_j = k (x_{j-1}^2 - x_j^2) / 2, x_j the
 //     turning points in element coordinates. A slipping half cycle ends when the slider stops
 //     (v = 0, f = +-T0), and the pulled-out release has f = +-T0 too, so the stored energy

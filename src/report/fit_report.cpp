@@ -281,7 +281,7 @@ std::string metrics_html(const TestComparison& c) {
   }
   o << "</table><p><small>" << html_escape(c.noise_note) << ". " << html_escape(c.force_note) << ". " << c.measured.cycles.size()
     << (c.decay ? " stick-cycle loops (maximum to maximum). The whole-decay energies are W = k (x_a^2 - x_b^2) / 2 between the turning "
-                "points of the slipping half cycles (README, Loops and reports). "
+                "points of the slipping half cycles (docs/loops.md). "
               : " loop cycles (maximum to maximum). ")
     << "A metric is judged when its band is narrower than its value; the test is "
        "consistent when no more judged metrics fall outside than noise alone would put there (binomial, 5 %) and none "

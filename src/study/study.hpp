@@ -66,7 +66,7 @@ struct Study {
   int samples = 0;
   std::uint64_t seed = 1;
   double service_kmh = 0;                // hunting below this counts (120 empty, 100 loaded, or given)
-  double rtol = 1e-6;                    // -, CVODE relative tolerance of every run (README: 1e-5 keeps every verdict)
+  double rtol = 1e-6;                    // -, CVODE relative tolerance of every run (docs/running.md: 1e-5 keeps every verdict)
   // 1/s, the velocities' absolute tolerance per the positions' (RunSettings::velocity_atol_rate;
   // 0: one atol for both, as before issue #17)
   double velocity_atol_rate = wagon::RunSettings{}.velocity_atol_rate;

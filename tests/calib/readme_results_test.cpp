@@ -80,11 +80,7 @@ TEST(ReadmeResults, RoundingOfAPrintedNumber) {
   EXPECT_NEAR(rounding("8.0"), 0.05, 1e-15);
 }
 
-std::string readme_text() {
-  std::string text;
-  for (const auto& l : readme_lines()) text += l + " ";
-  return text;
-}
+std::string readme_text() { return test::manual_one_line(); }
 
 // The numbers a pattern captures in the manual (README and docs/) (one match required).
 std::vector<std::string> captured(const std::string& pattern) {
@@ -148,8 +144,7 @@ TEST(ReadmeResults, BundledFitTable) {
 
 // "equivalent conicity at 1 to 6 mm is unchanged, 0.360, 0.224, ...": the rigid geometry's.
 TEST(ReadmeResults, EquivalentConicity) {
-  std::string text;
-  for (const auto& l : readme_lines()) text += l + " ";
+  const std::string text = readme_text();
   std::smatch m;
   ASSERT_TRUE(std::regex_search(text, m, std::regex(R"(conicity at 1 to 6 mm is unchanged, ([0-9., ]+) \()")));
   std::vector<std::string> values;

@@ -126,9 +126,7 @@ TEST(ElasticContact, TheManualsLoadSharingAtTheEmptyWagonsWheelLoad) {
   const auto P = wagon::Parameters::read(test::source_dir() / "params" / "hbbills311-empty.toml");
   const double Q = wagon::static_wheel_load(P.values());
   std::smatch m;
-  std::string text = test::manual_text();
-  for (auto& ch : text)
-    if (ch == '\n') ch = ' ';
+  const std::string text = test::manual_one_line();
   ASSERT_TRUE(std::regex_search(text, m, std::regex(
       R"(at the empty wagon's ([0-9]+) kN the tread and the flange zone each carry at least 1 % of the wheel's load between y = ([0-9.]+) and ([0-9.]+) mm .*? the flange point moves from the root to the flank between y = ([0-9.]+) and ([0-9.]+) mm)")));
   EXPECT_NEAR(Q * 1e-3, std::stod(m[1]), 0.5);
