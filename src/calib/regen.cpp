@@ -1,5 +1,6 @@
 #include "calib/regen.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -10,6 +11,7 @@
 #include "common/error.hpp"
 #include "common/format.hpp"
 #include "fit/load_law.hpp"
+#include "friction/element.hpp"
 #include "fit/result_read.hpp"
 #include "io/text_file.hpp"
 #include "report/fit_report.hpp"
@@ -83,6 +85,32 @@ void apply_law(RegenResult& R, const io::ParamSchema& schema, const fit::LoadLaw
   fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + sha + " (load law, likelihood-ratio p = " + num(L.p_value) + ")";
 }
 
+// The fit's link element in the slot: its name, and the branches it does not have cleared (a
+// coulomb fit over a set with a second branch would otherwise keep it). The wagon carries
+// coulomb and sliders:2 and 3 (wagon/parameters.hpp).
+void set_element(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const std::string& where) {
+  const Element e = Element::parse(f.element);
+  const int branches = e.kind == ElementKind::sliders ? e.branches : 1;
+  if (std::find(std::begin(wagon::kWagonElements), std::end(wagon::kWagonElements), f.element) == std::end(wagon::kWagonElements))
+    throw Error(Location{where}, "the fit's link element is " + f.element + "; the wagon's Suspension carries coulomb, sliders:2 and sliders:3 "
+                                 "only (issue #30): not used (fit again with --element coulomb, sliders:2 or sliders:3)");
+  for (int b = branches + 1; b <= 3; ++b) {
+    const std::string T0 = "T0_" + std::to_string(b);
+    if (const double old = R.file.get_or_default(schema, slot, T0); old != 0) {
+      R.file.set(slot, T0, 0.0);
+      R.file.sources[slot + "." + T0] = "cleared: the fit " + where + " is " + f.element + " (" + std::to_string(branches) + " branch(es))";
+      R.changes.push_back({slot + "." + T0, old, 0.0, "N"});
+    }
+  }
+  if (e.kind == ElementKind::coulomb) {  // the default: a set of a coulomb fit reads as before
+    if (auto c = R.file.choices.find(slot); c != R.file.choices.end()) c->second.erase("element");
+    R.file.sources.erase(slot + ".element");
+    return;
+  }
+  R.file.choices[slot]["element"] = f.element;
+  R.file.sources[slot + ".element"] = "the element of the fit " + where;
+}
+
 }  // namespace
 
 RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, const RegenOptions& opt) {
@@ -146,6 +174,7 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
         throw Error(Location{where}, "parameter " + p.name + " is not identifiable from this fit: not used (--allow-weak "
                                      "keeps the base value for it and takes the others)");
     if (f.model_mismatch) R.notes.push_back(where + ": the fit carries a model-mismatch warning; its values are approximate");
+    set_element(R, schema, slot, f, where);
     const std::string fit_sha = io::sha256_file(in.path);
     for (const auto& p : f.params) {
       const std::string key = slot + "." + p.name;

@@ -7,6 +7,7 @@
 #include "common/format.hpp"
 #include "fit/batch.hpp"
 #include "fit/fit.hpp"
+#include "friction/element.hpp"
 #include "fit/load_law.hpp"
 #include "fit/result_json.hpp"
 
@@ -15,7 +16,7 @@ namespace uicfit::cli {
 namespace {
 struct FitCli {
   std::vector<std::string> paths, fix, bound, start;
-  std::string out = "fits", zero_shift = "fit", loss = "none", name, intervals = "wald";
+  std::string out = "fits", zero_shift = "fit", loss = "none", name, intervals = "wald", element = "coulomb";
   bool joint = false, no_drift = false, quiet = false, load_law = false, free_exponents = false, compare_elements = false;
   int threads = 0, starts = 8, max_iterations = 200;
 };
@@ -34,6 +35,8 @@ int run_fit(const FitCli& c) {
   o.max_iterations = c.max_iterations;
   o.profile = c.intervals == "profile";
   o.compare_elements = c.compare_elements;
+  if (c.element != "auto") Element::parse(c.element);  // a misspelt element is refused before any record is read
+  o.element = c.element;
   int rc = kExitOk;
   std::vector<Measurement> ms;
   for (const auto& p : c.paths) {
@@ -147,7 +150,12 @@ void add_fit(CLI::App& app, Action& run) {
   sub->add_flag("--compare-elements", c->compare_elements,
                 "decays: refit the records with the richer link elements (sliders:2, two-level) and choose by BIC, with the\n"
                 "likelihood ratio against coulomb (model_selection in the JSON; a warning when one beats coulomb's BIC by\n"
-                "more than 10); the result stays coulomb's (issue #30: fitting with another element is not written yet)");
+                "more than 10); the result stays coulomb's");
+  sub->add_option("--element", c->element,
+                  "link element to fit: " + element_names() + " | auto [default: coulomb]. auto fits coulomb, sliders:2 and\n"
+                  "two-level and keeps the smallest BIC among the converged (likelihood ratio against coulomb; model_selection\n"
+                  "in the JSON). Decays only; progressive's solution is not written yet; --fix, --bound, --start and profiles\n"
+                  "act on coulomb fits only. The wagon carries coulomb, sliders:2 and sliders:3 (regen refuses the others)");
   sub->callback([c, &run] { run = [c] { return run_fit(*c); }; });
 }
 

@@ -10,6 +10,7 @@
 
 #include "common/error.hpp"
 #include "common/format.hpp"
+#include "fit/element_fit.hpp"
 #include "fit/problem.hpp"
 #include "fit/signal.hpp"
 #include "fit/uncertainty.hpp"
@@ -78,23 +79,18 @@ void describe_run(FitResult& R, const Problem& P, const std::vector<Measurement>
   if (!R.converged) R.warnings.push_back("not converged: " + B.outcome.termination);
 }
 
-// Residuals, gradient and Jacobian at the optimum with every parameter free; columns: the 4
-// physical parameters, then each block's nuisances, with their scales, names and values (SI).
+// Residuals, gradient and Jacobian at the optimum with every parameter free; columns: the
+// n_phys physical parameters, then each block's nuisances, with their scales, names and values (SI).
 struct AtOptimum {
   Eigen::MatrixXd J;
   std::vector<double> res, grad, scales, values;
   std::vector<bool> fixed;
   std::vector<std::string> names;
+  size_t n_phys = 4;
 };
 
-AtOptimum evaluate_at(const Problem& P, const RunOutput& B) {
-  AtOptimum A;
-  std::array<double, 4> theta = B.theta;
-  std::vector<std::vector<double>> nuis = B.nuis;
-  ceres::Problem pb;
-  add_residuals(pb, P, theta.data(), nuis);
-  std::vector<double*> blocks{theta.data()};
-  for (auto& n : nuis) blocks.push_back(n.data());
+// pb's residuals, gradient and Jacobian over `blocks` (the physical block first) into A.
+void evaluate_jacobian(ceres::Problem& pb, const std::vector<double*>& blocks, AtOptimum& A) {
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
   double cost = 0;
@@ -104,18 +100,54 @@ AtOptimum evaluate_at(const Problem& P, const RunOutput& B) {
   A.J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int r = 0; r < crs.num_rows; ++r)
     for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) A.J(r, crs.cols[k]) = crs.values[k];
-  A.scales.assign(P.scale.begin(), P.scale.end());
-  A.fixed.assign(P.fixed.begin(), P.fixed.end());
-  A.names.assign(kLinkNames.begin(), kLinkNames.end());
+}
+
+// The nuisances' columns after the physical ones: scales, fixed, names and values (SI).
+void append_nuisances(AtOptimum& A, const Problem& P, const std::vector<std::vector<double>>& nuis) {
   for (const auto& Bk : P.blocks)
     for (size_t j = 0; j < Bk.nuis_names.size(); ++j) {
       A.scales.push_back(Bk.nuis_scale[j]);
       A.fixed.push_back(Bk.nuis_fixed[j]);
       A.names.push_back(Bk.name + "." + Bk.nuis_names[j]);
     }
-  for (int i = 0; i < 4; ++i) A.values.push_back(theta[i] * P.scale[i]);
   for (size_t b = 0; b < P.blocks.size(); ++b)
     for (size_t j = 0; j < nuis[b].size(); ++j) A.values.push_back(nuis[b][j] * P.blocks[b].nuis_scale[j]);
+}
+
+std::vector<double*> block_pointers(double* phys, std::vector<std::vector<double>>& nuis) {
+  std::vector<double*> blocks{phys};
+  for (auto& n : nuis) blocks.push_back(n.data());
+  return blocks;
+}
+
+AtOptimum evaluate_at(const Problem& P, const RunOutput& B) {
+  AtOptimum A;
+  std::array<double, 4> theta = B.theta;
+  std::vector<std::vector<double>> nuis = B.nuis;
+  ceres::Problem pb;
+  add_residuals(pb, P, theta.data(), nuis);
+  evaluate_jacobian(pb, block_pointers(theta.data(), nuis), A);
+  A.scales.assign(P.scale.begin(), P.scale.end());
+  A.fixed.assign(P.fixed.begin(), P.fixed.end());
+  A.names.assign(kLinkNames.begin(), kLinkNames.end());
+  for (int i = 0; i < 4; ++i) A.values.push_back(theta[i] * P.scale[i]);
+  append_nuisances(A, P, nuis);
+  return A;
+}
+
+// The same for an element's fit (element_fit.hpp), in the element's own parameters.
+AtOptimum evaluate_element_at(const Problem& P, const ElementFit& f) {
+  AtOptimum A;
+  std::vector<double> theta;
+  std::vector<std::vector<double>> nuis;
+  ceres::Problem pb;
+  A.scales = add_element_residuals(pb, P, f, theta, nuis);
+  evaluate_jacobian(pb, block_pointers(theta.data(), nuis), A);
+  A.n_phys = f.params.size();
+  A.fixed.assign(A.n_phys, false);
+  for (const auto& s : f.element.specs()) A.names.emplace_back(s.name);
+  A.values = f.params;
+  append_nuisances(A, P, nuis);
   return A;
 }
 
@@ -183,6 +215,58 @@ void link_estimates(FitResult& R, const Problem& P, const AtOptimum& A, const Un
       if (R.params[i].identifiable && R.params[j].identifiable) R.correlation[i][j] = U.correlation(i, j);
 }
 
+// An element's parameters (element_fit.hpp): value, standard error and 95 % interval where
+// identifiable, a parameter at its lower bound 0; the stuck stiffness k + sum k1 and, with
+// several branches, the full slip force sum T0 as combinations; the correlations.
+void element_estimates(FitResult& R, const Element& e, const AtOptimum& A, const Uncertainty& U) {
+  const auto specs = e.specs();
+  const size_t n = specs.size();
+  for (size_t i = 0; i < n; ++i) {
+    ParamEstimate p;
+    p.name = specs[i].name, p.unit = specs[i].unit, p.value = A.values[i];
+    p.identifiable = U.identifiable[i];
+    if (p.identifiable) {
+      p.std_error = U.std_error[i];
+      p.ci95 = std::array<double, 2>{p.value - 1.959964 * U.std_error[i], p.value + 1.959964 * U.std_error[i]};
+    } else {
+      R.warnings.push_back(p.name + " not identifiable from these data with element " + e.name());
+    }
+    if (std::abs(p.value) <= 1e-9 * A.scales[i]) p.at_bound = true, R.active_bounds.push_back(p.name);
+    R.params.push_back(p);
+  }
+  // Gradients of the combinations over the element's parameters (SI).
+  auto combine = [&](const std::string& name, const std::string& unit, const std::vector<double>& g) {
+    double value = 0, var = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (g[i] != 0 && !U.identifiable[i]) return;
+      value += g[i] * A.values[i];
+      for (size_t j = 0; j < n; ++j) var += g[i] * g[j] * U.covariance(static_cast<long>(i), static_cast<long>(j));
+    }
+    R.combinations.push_back({name, unit, value, std::sqrt(std::max(0.0, var))});
+  };
+  std::vector<double> stuck(n, 0.0), slip(n, 0.0);
+  std::string stuck_name = "k", slip_name;
+  stuck[0] = 1;
+  for (size_t i = 0; i < n; ++i)
+    if (specs[i].name.rfind("k1", 0) == 0) stuck[i] = 1, stuck_name += " + " + std::string(specs[i].name);
+    else if (e.kind == ElementKind::sliders && specs[i].name.rfind("T0", 0) == 0)
+      slip[i] = 1, slip_name += (slip_name.empty() ? "" : " + ") + std::string(specs[i].name);
+  combine(stuck_name, "N/m", stuck);
+  if (!slip_name.empty()) combine(slip_name, "N", slip);
+  for (size_t i = 0; i < n; ++i) R.corr_names.push_back(R.params[i].name);
+  R.correlation.assign(n, std::vector<double>(n, std::numeric_limits<double>::quiet_NaN()));
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < n; ++j)
+      if (U.identifiable[i] && U.identifiable[j]) R.correlation[i][j] = U.correlation(static_cast<long>(i), static_cast<long>(j));
+}
+
+// Each block's active window at the coulomb values `values` (problem.hpp's layout).
+std::vector<ActiveWindow> active_windows(const Problem& P, const std::vector<double>& values) {
+  std::vector<ActiveWindow> w;
+  for (size_t b = 0; b < P.blocks.size(); ++b) w.push_back(active_window(P, values, b));
+  return w;
+}
+
 // A test's residuals in the data unit without its saturated samples, with their times (decays):
 // saturated samples are no residuals, out of the RMS, the counts and the tests.
 struct UsedResiduals {
@@ -200,10 +284,8 @@ UsedResiduals used_residuals(const Block& Bk, const std::vector<double>& r) {
 
 // One test's residual diagnostics, with the noise estimate's sources and the model-mismatch
 // warning.
-TestDiagnostics test_diagnostics(FitResult& R, const Problem& P, const AtOptimum& A, size_t b, const UsedResiduals& u) {
-  const Block& Bk = P.blocks[b];
+TestDiagnostics test_diagnostics(FitResult& R, const Block& Bk, const ActiveWindow& aw, const UsedResiduals& u) {
   const std::vector<double>& r = u.r;
-  const ActiveWindow aw = active_window(P, A.values, b);
   TestDiagnostics d = residual_diagnostics(r, u.t, Bk.sigma, aw.lo, aw.hi, aw.block);
   d.test = Bk.name;
   if (Bk.kind == TestKind::decay) {
@@ -224,8 +306,9 @@ TestDiagnostics test_diagnostics(FitResult& R, const Problem& P, const AtOptimum
 
 // Nuisance values per test, outlier warnings, each test's diagnostics, and the residual RMS
 // against the noise over all tests.
-void per_test_results(FitResult& R, const Problem& P, const AtOptimum& A, const FitOptions& opt) {
-  size_t col = 4, row = 0;
+// `windows`: each block's active window.
+void per_test_results(FitResult& R, const Problem& P, const AtOptimum& A, const FitOptions& opt, const std::vector<ActiveWindow>& windows) {
+  size_t col = A.n_phys, row = 0;
   double ss = 0, ssn = 0;
   size_t ntot = 0;
   for (size_t b = 0; b < P.blocks.size(); ++b) {
@@ -241,7 +324,7 @@ void per_test_results(FitResult& R, const Problem& P, const AtOptimum& A, const 
     for (double& v : r) v *= Bk.sigma;  // back to the data unit
     if (auto w = outlier_warning(Bk, r, opt.loss, R.outlier_bursts)) R.warnings.push_back(Bk.name + ": " + *w);
     const UsedResiduals used = used_residuals(Bk, r);
-    R.diagnostics.push_back(test_diagnostics(R, P, A, b, used));
+    R.diagnostics.push_back(test_diagnostics(R, Bk, windows[b], used));
     for (double v : used.r) ss += v * v;
     ssn += Bk.sigma * Bk.sigma * static_cast<double>(used.r.size());
     ntot += used.r.size();
@@ -266,7 +349,26 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
   for (size_t i = 0; i < A.grad.size(); ++i)
     if (!A.fixed[i]) R.gradient_norm = std::max(R.gradient_norm, std::abs(A.grad[i]));
   link_estimates(R, P, A, U);
-  per_test_results(R, P, A, opt);
+  per_test_results(R, P, A, opt, active_windows(P, A.values));
+  return R;
+}
+
+FitResult assemble_element(const Problem& P, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
+                           const FitOptions& opt, const ElementFit& f) {
+  FitResult R;
+  describe_run(R, P, tests, runs, best, opt);
+  std::erase_if(R.warnings, [](const std::string& w) { return w.rfind("not converged: ", 0) == 0; });
+  R.element = f.element.name();
+  R.converged = f.candidate.converged;
+  R.termination = f.termination;
+  if (!R.converged) R.warnings.push_back("not converged: the " + R.element + " fit ended " + f.termination);
+  const AtOptimum A = evaluate_element_at(P, f);
+  const Uncertainty U = uncertainty_at(A, opt);
+  for (size_t i = 0; i < A.grad.size(); ++i) R.gradient_norm = std::max(R.gradient_norm, std::abs(A.grad[i]));
+  element_estimates(R, f.element, A, U);
+  // Where the friction is exercised is read from the coulomb fit (its release, its last slip).
+  AtOptimum C = evaluate_at(P, runs[best]);
+  per_test_results(R, P, A, opt, active_windows(P, C.values));
   return R;
 }
 

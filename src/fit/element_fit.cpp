@@ -26,6 +26,7 @@ struct ElementDecayResidual {
   Element element;
   const Block* block;
   std::vector<double> scale;  // the element's physical scales (SI)
+  bool optimised = true;      // the block in the optimised coordinates (two-level: T0s / T0k - 1)
 
   template <class T>
   bool operator()(T const* const* blocks, T* r) const {
@@ -35,7 +36,7 @@ struct ElementDecayResidual {
     std::vector<T> p(n);
     std::vector<double> pv(n);
     for (size_t i = 0; i < n; ++i) p[i] = phys[i] * scale[i];
-    from_optimised(element, p);
+    if (optimised) from_optimised(element, p);
     for (size_t i = 0; i < n; ++i) pv[i] = value_of(p[i]);
     try {
       element.check(pv);  // bounds and the labels' order: a step that breaks them is rejected
@@ -94,13 +95,16 @@ std::vector<double> start_from(const Element& e, const std::array<double, 4>& q,
     case ElementKind::two_level: return {k, k1, T0 * (v == 0 ? 1.05 : 1.3), T0, c};
     case ElementKind::sliders: {
       const int N = e.branches;
-      const double spread = v == 0 ? 0.5 : 0.8;  // radii from (1 - spread) to (1 + spread) of coulomb's
-      std::vector<double> p{k};
+      const double spread = v % 2 == 0 ? 0.5 : 0.8;  // radii from (1 - spread) to (1 + spread) of coulomb's
+      // Coulomb's slip stiffness lies between the element's k (every branch slipping) and k plus
+      // the later branches' k1 (the first slipping alone): the later starts take k lower.
+      const double k_start = v < 2 ? k : 0.6 * k;
+      std::vector<double> p{k_start};
       double wsum = 0;
       for (int b = 0; b < N; ++b) wsum += 1.0 / (1 + b);
       for (int b = 0; b < N; ++b) {
         const double share = (1.0 / (1 + b)) / wsum, r = (T0 / k1) * (1 - spread + 2 * spread * b / std::max(N - 1, 1));
-        p.push_back(share * k1), p.push_back(share * k1 * r);
+        p.push_back(share * (k1 + k - k_start)), p.push_back(share * (k1 + k - k_start) * r);
       }
       // The slip force at full slip is sum T0_b; rescale the limits to coulomb's T0.
       double t = 0;
@@ -121,7 +125,7 @@ ElementFit fit_one(const Problem& P, const RunOutput& coulomb, const Element& e,
   for (const auto& B : P.blocks) n += static_cast<long>(B.n());
   // Until a start gives a usable solution: not converged, at an infinite cost (never chosen).
   ElementFit best{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution"};
-  for (int v = 0; v < (e.kind == ElementKind::coulomb ? 1 : 2); ++v) {
+  for (int v = 0; v < (e.kind == ElementKind::coulomb ? 1 : e.kind == ElementKind::sliders ? 4 : 2); ++v) {
     std::vector<double> p = start_from(e, q, v);
     to_optimised(e, p);
     std::vector<double> scale(p.size());
@@ -136,7 +140,7 @@ ElementFit fit_one(const Problem& P, const RunOutput& coulomb, const Element& e,
       const Block& B = P.blocks[b];
       if (B.kind != TestKind::decay) throw Error("element choice: only decay records are compared (" + B.name + " is a forced test)");
       if (nuis[b].size() != 4) throw Error("element choice: a decay block without its four nuisances");
-      pb.AddResidualBlock(element_cost({e, &B, scale}, static_cast<int>(B.n())), nullptr, theta.data(), nuis[b].data());
+      pb.AddResidualBlock(element_cost({e, &B, scale, true}, static_cast<int>(B.n())), nullptr, theta.data(), nuis[b].data());
       configure_nuisances(pb, B, nuis[b].data());
       for (bool fx : B.nuis_fixed) free += fx ? 0 : 1;
     }
@@ -150,6 +154,7 @@ ElementFit fit_one(const Problem& P, const RunOutput& coulomb, const Element& e,
       best.params.resize(p.size());
       for (size_t i = 0; i < p.size(); ++i) best.params[i] = theta[i] * scale[i];
       from_optimised(e, best.params);
+      best.nuis = nuis;
       best.candidate = {e.name(), free, sum.final_cost, n, ok, e.nests_coulomb()};
       best.termination = ceres::TerminationTypeToString(sum.termination_type);
     }
@@ -158,6 +163,18 @@ ElementFit fit_one(const Problem& P, const RunOutput& coulomb, const Element& e,
 }
 
 }  // namespace
+
+std::vector<double> add_element_residuals(ceres::Problem& pb, const Problem& P, const ElementFit& f, std::vector<double>& theta,
+                                          std::vector<std::vector<double>>& nuis) {
+  std::vector<double> scale(f.params.size());
+  theta.resize(f.params.size());
+  for (size_t i = 0; i < scale.size(); ++i) scale[i] = std::abs(f.params[i]) > 0 ? std::abs(f.params[i]) : 1.0, theta[i] = f.params[i] / scale[i];
+  nuis = f.nuis;
+  for (size_t b = 0; b < P.blocks.size(); ++b)
+    pb.AddResidualBlock(element_cost({f.element, &P.blocks[b], scale, false}, static_cast<int>(P.blocks[b].n())), nullptr, theta.data(),
+                        nuis[b].data());
+  return scale;
+}
 
 std::vector<Element> default_candidates() { return {Element::parse("coulomb"), Element::parse("sliders:2"), Element::parse("two-level")}; }
 

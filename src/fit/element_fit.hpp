@@ -18,12 +18,25 @@ struct ElementFit {
   std::vector<double> params;  // SI, in element.specs() order
   Candidate candidate;
   std::string termination;
+  std::vector<std::vector<double>> nuis;  // each block's nuisances at the optimum (scaled as the blocks')
 };
+
+// f's residual blocks in pb (every block of P), on f's parameters in their own coordinates scaled
+// by their values (theta, out: ones) and its nuisances (nuis, out); returns the scales (SI). For
+// the Jacobian at the optimum (assemble.cpp).
+std::vector<double> add_element_residuals(ceres::Problem& pb, const Problem& P, const ElementFit& f, std::vector<double>& theta,
+                                          std::vector<std::vector<double>>& nuis);
 
 // P's blocks must all be decays; `coulomb` is the coulomb fit's run (its scaled values). Each
 // element is fitted from a few splits of the coulomb solution; the best converged start counts.
 std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulomb, const std::vector<Element>& elements,
                                        const FitOptions& opt);
+
+// The result of a fit whose element is f's (fit --element): the coulomb fit's records, runs and
+// options with f's estimates, uncertainty from the Jacobian at f's optimum, nuisances and residual
+// diagnostics (the active windows are the coulomb fit's). Defined in assemble.cpp.
+FitResult assemble_element(const Problem& P, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
+                           const FitOptions& opt, const ElementFit& f);
 
 // The candidates of the default comparison: coulomb, sliders:2, two-level.
 std::vector<Element> default_candidates();

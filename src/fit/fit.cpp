@@ -16,32 +16,81 @@
 namespace uicfit::fit {
 
 namespace {
-// The element choice on the fit's decays (element_fit.hpp), into R; its hint, when a richer element
-// explains the record much better, into the warnings.
-void compare_elements(const Problem& P, const RunOutput& best, const FitOptions& opt, bool decays, FitResult& R) {
-  if (!decays) {
-    R.warnings.push_back("--compare-elements: only decay records are compared so far; this fit's forced tests were not");
-    return;
-  }
-  const auto fits = refit_elements(P, best, default_candidates(), opt);
+// The candidates' fits and their scores (element_fit.hpp, model_selection.hpp), recorded in R.
+struct Choice {
+  std::vector<ElementFit> fits;
+  Selection selection;
+};
+Choice choose_element(const Problem& P, const RunOutput& best, const std::vector<Element>& candidates, const FitOptions& opt,
+                      FitResult& R) {
+  Choice C{refit_elements(P, best, candidates, opt), {}};
   std::vector<Candidate> c;
-  for (const auto& f : fits) c.push_back(f.candidate);
-  const Selection S = select_element(c);
-  for (size_t i = 0; i < fits.size(); ++i) {
-    FitResult::ElementCandidate e{fits[i].element.name(), {}, fits[i].candidate.parameters, fits[i].candidate.cost,
-                                  S.scores[i].aic, S.scores[i].bic, S.scores[i].lr, S.scores[i].p_value,
-                                  fits[i].candidate.converged, fits[i].termination};
-    const auto specs = fits[i].element.specs();
-    for (size_t j = 0; j < fits[i].params.size(); ++j) e.params.push_back({std::string(specs[j].name), fits[i].params[j]});
+  for (const auto& f : C.fits) c.push_back(f.candidate);
+  C.selection = select_element(c);
+  const Selection& S = C.selection;
+  for (size_t i = 0; i < C.fits.size(); ++i) {
+    const ElementFit& f = C.fits[i];
+    FitResult::ElementCandidate e{f.element.name(), {}, f.candidate.parameters, f.candidate.cost, S.scores[i].aic, S.scores[i].bic,
+                                  S.scores[i].lr, S.scores[i].p_value, f.candidate.converged, f.termination};
+    const auto specs = f.element.specs();
+    for (size_t j = 0; j < f.params.size(); ++j) e.params.push_back({std::string(specs[j].name), f.params[j]});
+    for (size_t b = 0; b < P.blocks.size() && b < f.nuis.size(); ++b) {
+      NuisanceEstimate ne{P.blocks[b].name, {}};
+      for (size_t k = 0; k < f.nuis[b].size(); ++k) ne.values.push_back({P.blocks[b].nuis_names[k], f.nuis[b][k] * P.blocks[b].nuis_scale[k]});
+      e.nuisance.push_back(std::move(ne));
+    }
     R.element_candidates.push_back(std::move(e));
   }
   R.element_chosen = S.chosen, R.element_delta_bic = S.delta_bic;
-  if (!S.hint.empty()) R.warnings.push_back(S.hint);
+  return C;
+}
+
+// The candidates of --element: auto, the family's; a named element, coulomb beside it (the
+// likelihood ratio's reference). Refused for what is not written yet.
+std::vector<Element> element_candidates(const FitOptions& opt, bool decays) {
+  if (opt.element == "auto") return default_candidates();
+  const Element e = Element::parse(opt.element);
+  if (e.kind == ElementKind::progressive)
+    throw Error("--element progressive: its decay solution is not written yet (issue #30); use coulomb, sliders:N, two-level or auto");
+  if (!decays) throw Error("--element " + opt.element + ": forced tests are fitted with coulomb only so far (issue #30)");
+  if (e.kind == ElementKind::coulomb) return {e};
+  return {Element::parse("coulomb"), e};
+}
+
+// A fit with another element than coulomb: the options it does not take yet.
+void check_element_options(const FitOptions& opt) {
+  if (!opt.fix.empty() || !opt.bounds.empty() || !opt.start.empty())
+    throw Error("--element " + opt.element + ": --fix, --bound and --start act on coulomb's parameters; with another element they are not "
+                "written yet (issue #30)");
+}
+
+// The fit of the element chosen by --element (auto: by BIC) as the result, the coulomb fit's
+// plausibility and profile-free checks carried over; coulomb chosen: R as it is.
+FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
+                           const FitOptions& opt, FitResult R) {
+  const bool decays = tests[0].kind == TestKind::decay;
+  const Choice C = choose_element(S.P, runs[best], element_candidates(opt, decays), opt, R);
+  const std::string wanted = opt.element == "auto" ? C.selection.chosen : Element::parse(opt.element).name();
+  if (wanted == "coulomb") return R;
+  const auto it = std::find_if(C.fits.begin(), C.fits.end(), [&](const ElementFit& f) { return f.element.name() == wanted; });
+  FitResult E = assemble_element(S.P, tests, runs, best, opt, *it);
+  E.element_candidates = R.element_candidates, E.element_chosen = R.element_chosen, E.element_delta_bic = R.element_delta_bic;
+  E.loads = R.loads, E.force_checks = R.force_checks, E.implausible = R.implausible;
+  E.optimizer_converged = E.converged;
+  if (!R.implausible.empty()) {
+    E.converged = false;
+    E.termination = R.termination;
+    E.warnings.insert(E.warnings.begin(), "not converged: " + R.termination);
+  }
+  if (const double q = robust_over_noise(S.P, runs[best]); q > kFarAboveNoise)
+    E.warnings.push_back("the coulomb fit it started from had residuals " + format_double(q) + " x the noise level");
+  return E;
 }
 }  // namespace
 
 FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt) {
   const auto t_begin = std::chrono::steady_clock::now();
+  if (opt.element != "coulomb") check_element_options(opt);
   const Setup S = setup_problem(tests, opt);
   std::vector<RunOutput> runs = run_starts(S.P, S.start, opt, start_design(S.start, std::max(opt.starts, 1)), true);
   size_t best = best_run(runs);
@@ -94,9 +143,28 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
       R.termination += "; the record has outlier bursts (see the warnings): --loss huber:3 may reach it";
     R.warnings.insert(R.warnings.begin(), std::string("not converged: ") + b);
   }
-  if (opt.compare_elements) compare_elements(S.P, runs[best], opt, decays, R);
   for (const auto& m : tests) R.loads.push_back(record_load(m));
   check_plausibility(R, tests);
+  if (opt.element != "coulomb") {
+    R = fit_with_element(S, tests, runs, best, opt, std::move(R));
+    if (R.element != "coulomb") {
+      if (opt.profile) R.warnings.push_back("--intervals profile: profiles are computed for coulomb fits only so far (issue #30)");
+      R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+      return R;
+    }
+  } else if (decays && (opt.compare_elements || R.model_mismatch)) {
+    // A plain fit whose residuals are systematic asks the family whether a richer element
+    // explains the record; with --compare-elements the choice is shown whatever the residuals.
+    try {
+      if (const Choice C = choose_element(S.P, runs[best], default_candidates(), opt, R); !C.selection.hint.empty())
+        R.warnings.push_back(C.selection.hint + ": refit with --element auto");
+    } catch (const Error& e) {
+      if (opt.compare_elements) throw;
+      R.warnings.push_back(std::string("the element choice on the mismatched record failed: ") + e.what());
+    }
+  } else if (opt.compare_elements) {
+    R.warnings.push_back("--compare-elements: only decay records are compared so far; this fit's forced tests were not");
+  }
   if (opt.profile) {
     profile_intervals(S.P, runs[best], opt, R);
     if (!R.params[2].identifiable) profile_ratio(S.P, runs[best], opt, R);

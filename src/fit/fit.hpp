@@ -29,7 +29,9 @@ struct FitOptions {
   int starts = 8;
   std::string name;      // joint fits: output stem
   bool profile = false;  // also profile-likelihood intervals (fit --intervals profile)
-  bool compare_elements = false;  // decays: refit with the richer link elements and choose by BIC (issue #30)
+  bool compare_elements = false;  // decays: refit with the richer link elements and choose by BIC, keep coulomb
+  // The link element to fit (friction/element.hpp): a name, or "auto" (the family's candidates, chosen by BIC).
+  std::string element = "coulomb";
 };
 
 // The 95 % threshold of the profile: the chi-square quantile with one degree of freedom.

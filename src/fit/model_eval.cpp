@@ -12,6 +12,7 @@
 #include "common/mvn.hpp"
 #include "fit/forced_input.hpp"
 #include "fit/signal.hpp"
+#include "friction/element.hpp"
 #include "friction/rig_exact.hpp"
 
 namespace uicfit::fit {
@@ -39,7 +40,7 @@ std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkP
 
 Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& which) {
   which.clear();
-  for (int j = 0; j < 4 && j < static_cast<int>(fit.params.size()); ++j)
+  for (int j = 0; j < static_cast<int>(fit.params.size()); ++j)
     if (fit.params[j].std_error && fit.params[j].identifiable && !fit.params[j].fixed && *fit.params[j].std_error > 0)
       which.push_back(j);
   const auto n = static_cast<Eigen::Index>(which.size());
@@ -57,6 +58,7 @@ Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& wh
 }
 
 ParameterDraws::ParameterDraws(const FitResult& fit) {
+  if (fit.element != "coulomb") return;  // draws of coulomb's four parameters only (issue #30)
   for (int j = 0; j < 4; ++j) value_[j] = fit.params[j].value;
   const Eigen::MatrixXd C = identified_covariance(fit, free_);
   if (!free_.empty()) chol_ = covariance_factor(C);
@@ -130,8 +132,26 @@ void forced_series(FitSeries& s, const FitResult& fit, size_t i, const Measureme
 
 }  // namespace
 
+namespace {
+// The fit's link as one branch: coulomb's own; for another element (friction/element.hpp) the
+// lumped branch with the stuck stiffness k + sum k1 and the full slip force (sliders: sum T0;
+// two-level: the kinetic limit), for the stick period and the loops' stored-energy check.
+LinkParams<double> lumped_link(const FitResult& fit, const Element& e) {
+  std::vector<double> p;
+  for (const auto& q : fit.params) p.push_back(q.value);
+  if (e.kind == ElementKind::coulomb) return {p[0], p[1], p[2], p[3]};
+  if (e.kind == ElementKind::two_level) return {p[0], p[1], p[3], p[4]};
+  LinkParams<double> L{p[0], 0, 0, p.back()};
+  for (int b = 0; b < e.branches; ++b) L.k1 += p[1 + 2 * b], L.T0 += p[2 + 2 * b];
+  return L;
+}
+}  // namespace
+
 FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
-  const LinkParams<double> L{fit.params[0].value, fit.params[1].value, fit.params[2].value, fit.params[3].value};
+  const Element element = Element::parse(fit.element);
+  if (element.kind != ElementKind::coulomb && m.kind != TestKind::decay)
+    throw Error("the fit's element is " + fit.element + ": its forced tests are not evaluated yet (issue #30)");
+  const LinkParams<double> L = lumped_link(fit, element);
   UicLink<double> el{L};
   FitSeries s;
   s.test = m.name;
@@ -157,21 +177,19 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
       s.draw_trajectory = [draws, fit, i, mass = m.mass, t = m.t](std::mt19937_64& rng) {
         return decay_trajectory(fit, i, draws(rng), mass, t);
       };
-    RigDecaySolution<double> sol(pulled_out_setup(m.mass, L, x0), std::max(m.t.back() - t_rel, 1e-9));
-    size_t hint = 0;
-    for (size_t n = 0; n < N; ++n) {
+    std::vector<double> p;
+    for (const auto& q : fit.params) p.push_back(q.value);
+    decay_states(element, p, m.mass, x0, t_rel, m.t, [&](size_t n, const ElementState& st) {
       const double tau = m.t[n] - t_rel;
-      double x, v, f;
-      const Phase ph = sol.eval(tau, x, v, f, &hint);
-      s.x_fit.push_back(off + drift * tau + x);
+      s.x_fit.push_back(off + drift * tau + st.x);
       s.x_elem.push_back(m.x[n] - off - drift * tau);
-      s.x_elem_fit.push_back(x);
-      s.v_fit.push_back(v);
-      s.f_fit.push_back(f);
-      s.F_fit.push_back(el.force(x, v, f));
-      s.phase_fit.push_back(ph);
+      s.x_elem_fit.push_back(st.x);
+      s.v_fit.push_back(st.v);
+      s.f_fit.push_back(st.f);
+      s.F_fit.push_back(el.force(st.x, st.v, st.f));  // k x + f + c v: k and c are every element's
+      s.phase_fit.push_back(st.phase);
       s.residual.push_back(m.x[n] - s.x_fit.back());
-    }
+    });
     decay_forces(s, m);
   } else {
     forced_series(s, fit, i, m, el);

@@ -54,12 +54,12 @@ std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkP
 
 // The covariance (SI) of the identifiable free link parameters with a standard error, from
 // their standard errors and correlations (an undefined correlation counts as 0); `which`
-// receives their indices (0 k, 1 k1, 2 T0, 3 c), in order.
+// receives their indices in fit.params (coulomb: 0 k, 1 k1, 2 T0, 3 c), in order.
 Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& which);
 
-// Link parameters drawn from N(estimate, covariance), the covariance from the standard errors
+// Coulomb's link parameters drawn from N(estimate, covariance), the covariance from the standard errors
 // and correlations of the identifiable free parameters (the others held at their values);
-// a draw outside the positive range is drawn again (common/mvn.hpp).
+// a draw outside the positive range is drawn again (common/mvn.hpp). Empty for another element.
 class ParameterDraws {
  public:
   explicit ParameterDraws(const FitResult& fit);

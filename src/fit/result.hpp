@@ -96,7 +96,10 @@ struct FitResult {
   std::vector<std::string> tests;
   std::string name;  // output file stem
   std::string kind, direction;
-  std::vector<ParamEstimate> params;  // k, k1, T0, c
+  // The link element (friction/element.hpp) and its parameters in its order: coulomb's k, k1, T0, c;
+  // sliders:N's k, k1, T0, k1_2, T0_2, ..., c; two-level's k, k1, T0s, T0k, c.
+  std::string element = "coulomb";
+  std::vector<ParamEstimate> params;
   std::vector<Combination> combinations;
   std::vector<ProfiledCombination> profiled_combinations;
   std::vector<NuisanceEstimate> nuisance;
@@ -127,9 +130,9 @@ struct FitResult {
   std::vector<ForceCheck> force_checks;
   bool optimizer_converged = false;
   size_t outlier_bursts = 0;  // residual bursts beyond 6 noise sigma (all tests)
-  // fit --compare-elements (issue #30): every candidate element refitted to the decays, with its
-  // parameters (name, SI value), cost, AIC, BIC, likelihood ratio against coulomb and the choice;
-  // the result above stays coulomb's.
+  // fit --element, --compare-elements (issue #30): every candidate element refitted to the decays,
+  // with its parameters (name, SI value), cost, AIC, BIC, likelihood ratio against coulomb and the
+  // choice; the result above is `element`'s.
   struct ElementCandidate {
     std::string element;
     std::vector<std::pair<std::string, double>> params;
@@ -138,6 +141,7 @@ struct FitResult {
     std::optional<double> lr, lr_p_value;
     bool converged = false;
     std::string termination;
+    std::vector<NuisanceEstimate> nuisance;  // per test, at the candidate's own optimum
   };
   std::vector<ElementCandidate> element_candidates;
   std::string element_chosen;           // empty: not compared

@@ -91,25 +91,32 @@ json start_outcomes_json(const FitResult& r) {
   return so;
 }
 
+// Each test's nuisance values by name (SI).
+nlohmann::json nuisance_json(const std::vector<NuisanceEstimate>& ns) {
+  using nlohmann::json;
+  json nuis = json::object();
+  for (const auto& n : ns) {
+    json e = json::object();
+    for (const auto& [k, v] : n.values) e[k] = v;
+    nuis[n.test] = e;
+  }
+  return nuis;
+}
+
 }  // namespace
 
 nlohmann::json to_json(const FitResult& r) {
   using nlohmann::json;
   json j;
   j["tests"] = r.tests;
+  j["element"] = r.element;
   j["kind"] = r.kind;
   j["direction"] = r.direction;
   j["masses"] = r.masses;
   j["vertical_loads_n"] = r.loads;
   j["parameters"] = parameters_json(r);
   combinations_json(r, j);
-  json nuis = json::object();
-  for (const auto& n : r.nuisance) {
-    json e = json::object();
-    for (const auto& [k, v] : n.values) e[k] = v;
-    nuis[n.test] = e;
-  }
-  j["nuisance"] = nuis;
+  j["nuisance"] = nuisance_json(r.nuisance);
   json mat = json::array();
   for (const auto& row : r.correlation) {
     json jr = json::array();
@@ -146,10 +153,11 @@ nlohmann::json to_json(const FitResult& r) {
       for (const auto& [n, v] : e.params) p[n] = v;
       c.push_back({{"element", e.element}, {"parameters", p}, {"free_parameters", e.free_parameters}, {"cost", e.cost},
                    {"aic", e.aic}, {"bic", e.bic}, {"lr", opt(e.lr)}, {"lr_p_value", opt(e.lr_p_value)},
-                   {"converged", e.converged}, {"termination", e.termination}});
+                   {"converged", e.converged}, {"termination", e.termination}, {"nuisance", nuisance_json(e.nuisance)}});
     }
     j["model_selection"] = {{"chosen", r.element_chosen}, {"delta_bic", opt(r.element_delta_bic)}, {"candidates", c},
-                            {"note", "the result above is coulomb's; fitting with the chosen element (--element) is not written yet"}};
+                            {"note", r.element == r.element_chosen ? "the result above is the chosen element's"
+                                                              : "the result above is " + r.element + "'s (fit --element auto fits the chosen one)"}};
   }
   json src = json::array();
   for (const auto& s : r.sources)
@@ -191,6 +199,7 @@ void write_fit(const FitResult& r, const std::filesystem::path& dir) {
   f.meta["uicfit_version"] = kVersion;
   f.meta["git_commit"] = kGitCommit;
   for (const auto& p : r.params) f.set("link." + r.direction, p.name, p.value);
+  if (r.element != "coulomb") f.choices["link." + r.direction]["element"] = r.element;
   io::write_param_file(dir / (r.name + ".toml"), f, sch);
 }
 

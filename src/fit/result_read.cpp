@@ -1,4 +1,5 @@
 #include "fit/result_read.hpp"
+#include "friction/element.hpp"
 
 #include <cmath>
 #include <limits>
@@ -38,8 +39,16 @@ void read_profile(const json& pr, std::optional<double>& lo, std::optional<doubl
 // The four link parameters, each with its interval, bound, note and profile.
 void read_parameters(const json& j, const std::string& file, FitResult& r) {
   const json& P = need(j, "parameters", file, "");
-  for (const char* n : {"k", "k1", "T0", "c"}) {
-    const json& e = need(P, n, file, "parameters.");
+  r.element = j.value("element", std::string("coulomb"));
+  Element el;
+  try {
+    el = Element::parse(r.element);
+  } catch (const Error& e) {
+    throw Error(Location{file, std::nullopt, "element"}, e.what());
+  }
+  for (const ParamSpec& spec : el.specs()) {
+    const std::string n(spec.name);
+    const json& e = need(P, n.c_str(), file, "parameters.");
     ParamEstimate p;
     p.name = n;
     p.unit = need(e, "unit", file, std::string("parameters.") + n + ".").get<std::string>();
@@ -58,6 +67,47 @@ void read_parameters(const json& j, const std::string& file, FitResult& r) {
       read_profile(pr, p.profile_lo, p.profile_hi, p.profile);
     }
     r.params.push_back(p);
+  }
+}
+
+// Each test's nuisance values (SI) from an object keyed by test name.
+std::vector<NuisanceEstimate> read_nuisance(const json& j, const std::vector<std::string>& tests, const std::string& file, const std::string& where) {
+  std::vector<NuisanceEstimate> out;
+  for (const auto& t : tests) {
+    const json& n = need(j, t.c_str(), file, where);
+    NuisanceEstimate ne;
+    ne.test = t;
+    for (auto it = n.begin(); it != n.end(); ++it) ne.values.push_back({it.key(), num(it.value(), file, where + t + "." + it.key())});
+    out.push_back(ne);
+  }
+  return out;
+}
+
+// The element choice's candidates (fit --element, --compare-elements), when the fit made one.
+void read_model_selection(const json& j, FitResult& r, const std::string& file) {
+  if (!j.contains("model_selection") || !j["model_selection"].is_object()) return;
+  const json& m = j["model_selection"];
+  r.element_chosen = need(m, "chosen", file, "model_selection.").get<std::string>();
+  if (m.contains("delta_bic") && m["delta_bic"].is_number()) r.element_delta_bic = m["delta_bic"].get<double>();
+  auto opt = [](const json& c, const char* k) { return c.contains(k) && c[k].is_number() ? std::optional<double>(c[k].get<double>()) : std::nullopt; };
+  for (const auto& c : need(m, "candidates", file, "model_selection.")) {
+    FitResult::ElementCandidate e;
+    e.element = need(c, "element", file, "model_selection.candidates.").get<std::string>();
+    // In the element's order (the JSON object's keys come sorted).
+    const std::string where = "model_selection.candidates." + e.element + ".parameters.";
+    for (const ParamSpec& spec : Element::parse(e.element).specs()) {
+      const std::string n(spec.name);
+      e.params.push_back({n, num(need(need(c, "parameters", file, "model_selection.candidates."), n.c_str(), file, where), file, where + n)});
+    }
+    e.free_parameters = c.value("free_parameters", 0);
+    e.cost = opt(c, "cost").value_or(std::numeric_limits<double>::infinity());
+    e.aic = opt(c, "aic").value_or(std::numeric_limits<double>::infinity());
+    e.bic = opt(c, "bic").value_or(std::numeric_limits<double>::infinity());
+    e.lr = opt(c, "lr"), e.lr_p_value = opt(c, "lr_p_value");
+    e.converged = c.value("converged", false);
+    e.termination = c.value("termination", "");
+    if (c.contains("nuisance")) e.nuisance = read_nuisance(c["nuisance"], r.tests, file, "model_selection.candidates.nuisance.");
+    r.element_candidates.push_back(std::move(e));
   }
 }
 
@@ -137,13 +187,8 @@ FitResult read_fit(const std::filesystem::path& path) {
     if (j.contains("identifiable_combinations"))
       for (const auto& c : j["identifiable_combinations"])
         r.combinations.push_back({c["name"], c["unit"], c["value"], num(c["std_error"], file, "combination")});
-    for (const auto& t : r.tests) {
-      const json& n = need(need(j, "nuisance", file, ""), t.c_str(), file, "nuisance.");
-      NuisanceEstimate ne;
-      ne.test = t;
-      for (auto it = n.begin(); it != n.end(); ++it) ne.values.push_back({it.key(), it.value().get<double>()});
-      r.nuisance.push_back(ne);
-    }
+    r.nuisance = read_nuisance(need(j, "nuisance", file, ""), r.tests, file, "nuisance.");
+    read_model_selection(j, r, file);
     const json& corr = need(j, "correlation", file, "");
     r.corr_names = corr["names"].get<std::vector<std::string>>();
     for (const auto& row : corr["matrix"]) {

@@ -8,8 +8,8 @@
 namespace uicfit {
 
 namespace {
-constexpr std::array<std::string_view, kMaxSliders> kK1Names = {"k1_1", "k1_2", "k1_3", "k1_4"};
-constexpr std::array<std::string_view, kMaxSliders> kT0Names = {"T0_1", "T0_2", "T0_3", "T0_4"};
+constexpr std::array<std::string_view, kMaxSliders> kK1Names = {"k1", "k1_2", "k1_3", "k1_4"};
+constexpr std::array<std::string_view, kMaxSliders> kT0Names = {"T0", "T0_2", "T0_3", "T0_4"};
 constexpr std::array<std::string_view, kMaxSliders> kK1Docs = {
     "series spring of branch 1, the branch that breaks away first (smallest T0 / k1)", "series spring of branch 2",
     "series spring of branch 3", "series spring of branch 4"};
@@ -51,7 +51,7 @@ std::vector<ParamSpec> Element::specs() const {
     case ElementKind::sliders: {
       std::vector<ParamSpec> s{k_spec()};
       for (int b = 0; b < branches; ++b) {
-        s.push_back({kK1Names[b], "N/m", kK1Docs[b], kLinkSpecs[1].default_value / (b + 1), 0.0, 1e10, true});
+        s.push_back({kK1Names[b], "N/m", kK1Docs[b], kLinkSpecs[1].default_value / (1 << b), 0.0, 1e10, true});
         s.push_back({kT0Names[b], "N", kT0Docs[b], kLinkSpecs[2].default_value * (b + 1), 0.0, 1e7, true});
       }
       s.push_back(c_spec());
@@ -66,6 +66,17 @@ std::vector<ParamSpec> Element::specs() const {
               {"x_p", "m", "progression length of the main spring k x (1 + (x / x_p)^2)", 0.02, 0.0, 10.0, true}};
   }
   return {};
+}
+
+std::span<const ParamSpec> element_family_specs() {
+  static const std::vector<ParamSpec> all = [] {
+    std::vector<ParamSpec> v;
+    for (const char* name : {"coulomb", "sliders:4", "two-level", "progressive"})
+      for (const ParamSpec& s : Element::parse(name).specs())
+        if (!find_spec(v, s.name)) v.push_back(s);
+    return v;
+  }();
+  return all;
 }
 
 void Element::check(std::span<const double> p) const {

@@ -4,8 +4,9 @@
 // make its parameters identifiable, and its exact decay solution.
 //
 //   coulomb       k, k1, T0, c                     the seed's element (uic_link.hpp)
-//   sliders:N     k, k1_1, T0_1, ..., k1_N, T0_N, c N = 2..4 spring-slider branches (iwan.hpp),
-//                                                  labelled by r_i = T0_i / k1_i increasing
+//   sliders:N     k, k1, T0, k1_2, T0_2, ..., c    N = 2..4 spring-slider branches (iwan.hpp),
+//                                                  labelled by r_i = T0_i / k1_i increasing; branch 1
+//                                                  keeps coulomb's names, as the wagon's files do
 //   two-level     k, k1, T0s, T0k, c               static breakout T0s >= kinetic limit T0k: a
 //                                                  sticking branch breaks away at T0s and slides
 //                                                  at T0k (rig_exact.hpp's breakaway ratio)
@@ -53,6 +54,14 @@ struct Element {
 // Every element's name, for help texts.
 std::string element_names();
 
+// The names a parameter file's `element` key takes, and that key's declaration.
+inline constexpr std::string_view kElementFileNames[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive"};
+inline constexpr ChoiceSpec kElementChoice = {"element", "link element whose parameters the section holds (friction/element.hpp)",
+                                              kElementFileNames, "coulomb"};
+// The union of every element's parameters (coulomb's first), each once: the keys of a fit's
+// parameter file.
+std::span<const ParamSpec> element_family_specs();
+
 // The decay test of element e with parameters p (in specs() order): mass m released at rest from
 // x0 with the branches pulled out at time t_rel; out(i, x) at each time t_i (s; before t_rel held
 // at x0). t_rel is a scalar of the model, so that its derivative flows too. Throws NumericalError
@@ -93,6 +102,45 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
     }
     case ElementKind::progressive:
       throw Error("element progressive: its decay solution is not written yet (issue #30)");
+  }
+}
+
+// The decay's state for loops and figures, as sample_decay's (double): x (m), v (m/s), the
+// branches' force sum f (N; the link force is k x + f + c v) and the phase (stick while every
+// branch sticks, else the sign of the slipping branches' force).
+struct ElementState {
+  double x, v, f;
+  Phase phase;
+};
+template <class Out>
+void decay_states(const Element& e, std::span<const double> p, double m, double x0, double t_rel, std::span<const double> t, Out&& out) {
+  const double t_end = t.empty() ? 1e-9 : std::max(*std::max_element(t.begin(), t.end()) - t_rel, 1e-9);
+  size_t hint = 0;
+  if (e.kind == ElementKind::sliders) {
+    IwanParams<double> ip{p[0], {}, p[1 + 2 * e.branches]};
+    for (int b = 0; b < e.branches; ++b) ip.branches.push_back({p[1 + 2 * b], p[2 + 2 * b]});
+    const IwanDecaySolution<double> sol(m, ip, x0, t_end);
+    for (size_t i = 0; i < t.size(); ++i) {
+      ElementState s{0, 0, 0, Phase::stick};
+      sol.eval(t[i] - t_rel, s.x, s.v, &hint);
+      const size_t piece = t[i] < t_rel ? 0 : hint;
+      for (int b = 0; b < e.branches; ++b) {
+        s.f += sol.branch_force(piece, static_cast<size_t>(b), s.x);
+        if (const int mode = sol.pieces()[piece].mode[static_cast<size_t>(b)]; mode != 0) s.phase = mode > 0 ? Phase::slip_pos : Phase::slip_neg;
+      }
+      out(i, s);
+    }
+    return;
+  }
+  if (e.kind == ElementKind::progressive) throw Error("element progressive: its decay solution is not written yet (issue #30)");
+  const bool two = e.kind == ElementKind::two_level;
+  const LinkParams<double> L{p[0], p[1], two ? p[3] : p[2], two ? p[4] : p[3]};
+  const double beta = two ? p[2] / p[3] : 1.0;
+  const RigDecaySolution<double> sol(pulled_out_setup(m, L, x0, beta, beta), t_end);
+  for (size_t i = 0; i < t.size(); ++i) {
+    ElementState s{};
+    s.phase = sol.eval(t[i] - t_rel, s.x, s.v, s.f, &hint);
+    out(i, s);
   }
 }
 

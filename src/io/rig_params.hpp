@@ -1,6 +1,7 @@
 #pragma once
 // Parameter-file schema of a rig setup: [rig] mass and release, [link] the element.
 #include "common/param_spec.hpp"
+#include "friction/element.hpp"
 #include "friction/uic_link.hpp"
 #include "io/param_file.hpp"
 
@@ -13,12 +14,16 @@ inline constexpr ParamSpec kRigSpecs[] = {
     {"rate", "Hz", "output sample rate", 200.0, 0.0, 1e7, true},
 };
 
+inline constexpr ChoiceSpec kRigLinkChoices[] = {kElementChoice};
+
+// The link sections take every element's keys (a fit of sliders:2 writes k1_2, T0_2); the rig
+// commands read coulomb's.
 inline io::ParamSchema rig_schema() {
   io::ParamSchema s;
   s.sections = {{"rig", "rig setup", kRigSpecs, false},
-                {"link", "UIC link element", kLinkSpecs, false},
-                {"link.lateral", "UIC link element, lateral", kLinkSpecs, false},
-                {"link.longitudinal", "UIC link element, longitudinal", kLinkSpecs, false}};
+                {"link", "UIC link element", element_family_specs(), false, kRigLinkChoices},
+                {"link.lateral", "UIC link element, lateral", element_family_specs(), false, kRigLinkChoices},
+                {"link.longitudinal", "UIC link element, longitudinal", element_family_specs(), false, kRigLinkChoices}};
   s.meta_keys = {"description", "source", "created", "uicfit_version", "git_commit"};
   return s;
 }

@@ -12,6 +12,7 @@
 #include "common/error.hpp"
 #include "common/format.hpp"
 #include "common/param_spec.hpp"
+#include "fit/model_selection.hpp"
 #include "fit/result_json.hpp"
 #include "io/measurement.hpp"
 #include "io/text_file.hpp"
@@ -332,6 +333,69 @@ FigureRef profile_figure(const fit::FitResult& r, const fs::path& dir) {
 
 }  // namespace
 
+namespace {
+
+// The candidates of the element choice (fit --element auto, --compare-elements): each one's
+// parameters, cost, AIC, BIC and likelihood ratio against coulomb, the chosen one marked; and
+// each decay's measured loop with every candidate's fitted loop over it.
+std::string element_html(const fit::FitResult& r, const std::vector<Measurement>& ms, const fs::path& dir) {
+  std::ostringstream o;
+  o << "<p>The result above is the element <b>" << r.element << "</b>'s. The data chose <b>" << r.element_chosen
+    << "</b>: the smallest BIC among the converged candidates";
+  if (r.element_delta_bic) o << " (BIC " << num::plain(*r.element_delta_bic, 3) << " below coulomb's; above " << num::plain(fit::kStrongEvidence)
+                             << " is very strong evidence)";
+  o << ". Every candidate is fitted to the same residuals from the coulomb solution; the likelihood ratio is against coulomb, "
+       "which each richer element nests.</p>\n<table id=elements><tr><th class=l>element</th><th class=l>parameters (SI)</th>"
+       "<th>free parameters [-]</th><th>cost [-]</th><th>AIC [-]</th><th>BIC [-]</th><th>LR [-]</th><th>LR p-value [-]</th>"
+       "<th class=l>converged</th></tr>\n";
+  for (const auto& c : r.element_candidates) {
+    std::string params;
+    for (const auto& [n, v] : c.params) params += (params.empty() ? "" : ", ") + n + " = " + num::plain(v, 4);
+    o << "<tr><td class=l>" << (c.element == r.element_chosen ? "<b>" + c.element + "</b> (chosen)" : c.element) << "</td><td class=l><small>"
+      << html_escape(params) << "</small></td><td>" << c.free_parameters << "</td><td>" << html_number(c.cost, 6) << "</td><td>"
+      << html_number(c.aic, 6) << "</td><td>" << html_number(c.bic, 6) << "</td><td>" << (c.lr ? html_number(*c.lr, 3) : "&ndash;")
+      << "</td><td>" << (c.lr_p_value ? html_number(*c.lr_p_value, 2) : "&ndash;") << "</td><td class=l>"
+      << (c.converged ? "yes" : "<span class=bad>no</span> <small>" + html_escape(c.termination) + "</small>") << "</td></tr>\n";
+  }
+  o << "</table>\n";
+  for (size_t i = 0; i < ms.size(); ++i) {
+    if (ms[i].kind != TestKind::decay) continue;
+    Figure f{r.tests[i] + "-elements", r.tests[i] + ": the candidates' loops over the measured one", {}, 960, 600};
+    Panel p{"", "displacement (element coordinates) [mm]", "restoring force [kN]", "", {}, false, 1.0};
+    int color = 1;
+    for (const auto& c : r.element_candidates) {
+      if (c.nuisance.size() != r.nuisance.size()) continue;
+      fit::FitResult alt = r;
+      alt.element = c.element, alt.nuisance = c.nuisance;
+      alt.params.clear();
+      for (const auto& [n, v] : c.params) {
+        fit::ParamEstimate e;
+        e.name = n, e.value = v;
+        alt.params.push_back(e);
+      }
+      const fit::FitSeries s = fit::evaluate_fit(alt, i, ms[i]);
+      if (p.series.empty()) {
+        Series meas{"measured (-m a)", {}, {}, {}, "lines lw 0.8", 0};
+        for (size_t n = std::min(s.release_index, s.t.size()); n < differentiated_end(s); ++n)
+          meas.x.push_back(s.x_elem[n] * 1e3), meas.y.push_back(s.F_meas[n] * 1e-3);
+        p.series.push_back(meas);
+      }
+      Series fitted{c.element + (c.element == r.element_chosen ? " (chosen)" : ""), {}, {}, {}, c.element == r.element_chosen ? "lines lw 2" : "lines lw 1.2", color++};
+      for (size_t n = std::min(s.release_index, s.t.size()); n < s.t.size(); ++n)
+        fitted.x.push_back(s.x_elem_fit[n] * 1e3), fitted.y.push_back(s.F_fit[n] * 1e-3);
+      p.series.push_back(fitted);
+    }
+    if (p.series.empty()) continue;
+    f.panels = {p};
+    o << figure_html({"Each candidate element's fitted loop (its own parameters and nuisances) over the measured -m a loop of " + r.tests[i] + ".",
+                      render(f, dir / "figures")},
+                     dir);
+  }
+  return o.str();
+}
+
+}  // namespace
+
 std::string figure_html(const FigureRef& f, const fs::path& page_dir) {
   if (!f.files.ok)
     return "<p class=bad>Figure not made: " + html_escape(f.files.error) + "</p>\n";
@@ -353,6 +417,7 @@ fs::path write_fit_report(const fit::FitResult& r, const fs::path& fit_json, con
   body << "</p>\n<h2>Parameters</h2>\n" << param_table(r);
   if (std::any_of(r.params.begin(), r.params.end(), [](const fit::ParamEstimate& p) { return p.profiled; }))
     body << "<h2>Profile likelihood</h2>\n" << figure_html(profile_figure(r, dir), dir);
+  if (!r.element_candidates.empty()) body << "<h2>Link element</h2>\n" << element_html(r, ms, dir);
   body << "<h2>Diagnostics</h2>\n" << diagnostics_html(r);
   nlohmann::json summary = {{"name", r.name}, {"tests", r.tests}, {"kind", r.kind}, {"direction", r.direction},
                             {"fit_json", fs::absolute(fit_json).string()}, {"page", "index.html"}};
@@ -408,8 +473,15 @@ void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::s
     const auto& f = j["fit"];
     o << "<tr><td class=l><a href=\"" << j["dir"].get<std::string>() << "/index.html\">" << html_escape(j["name"]) << "</a></td><td class=l>"
       << f["kind"].get<std::string>() << "</td><td class=l>" << f["direction"].get<std::string>() << "</td>";
+    const std::string element = f.value("element", std::string("coulomb"));
     for (const char* n : {"k", "k1", "T0", "c"}) {
-      const auto& p = f["parameters"][n];
+      // Another element's columns: its k and c, its first branch (sliders) or its kinetic limit (two-level); the rest on its page.
+      const std::string key = element == "two-level" && std::string(n) == "T0" ? "T0k" : n;
+      if (!f["parameters"].contains(key)) {
+        o << "<td>&ndash;</td>";
+        continue;
+      }
+      const auto& p = f["parameters"][key];
       std::string cell;
       if (p["fixed"].get<bool>()) cell = num::plain(p["value"].get<double>()) + " (fixed)";
       else if (!p["identifiable"].get<bool>())
@@ -420,10 +492,10 @@ void write_index(const fs::path& reports_dir, const std::vector<std::pair<std::s
         const size_t at = v.find(" \u00b1 ");
         cell = at == std::string::npos ? v : v.substr(0, at) + "<br>" + v.substr(at + 1);
       }
-      o << "<td>" << cell << "</td>";
+      o << "<td>" << cell << (key != n ? "<br><small>(" + key + ")</small>" : "") << "</td>";
     }
     const double ratio = f["residual_rms"].get<double>() / f["noise_sigma"].get<double>();
-    o << "<td>" << num::ratio(ratio) << "</td><td class=l>"
+    o << "<td>" << num::ratio(ratio) << "</td><td class=l>" << (element == "coulomb" ? "" : "element <b>" + element + "</b><br>")
       << (f["converged"].get<bool>() ? "<span class=ok>converged</span>" : "<span class=bad>NOT converged</span>")
       << (f.value("model_mismatch", false) ? " <span class=bad>model mismatch</span>" : "") << "</td><td class=l>";
     for (const auto& cmp : j.value("comparisons", nlohmann::json::array()))

@@ -19,6 +19,7 @@
 #include "fit/load_law.hpp"
 #include "fit/model_eval.hpp"
 #include "fit/result_read.hpp"
+#include "friction/element.hpp"
 #include "io/text_file.hpp"
 #include "io/toml_util.hpp"
 #include "wagon/freight_wagon.hpp"
@@ -49,12 +50,13 @@ Input fit_input(const io::TomlDoc& doc, const toml::table& t, const std::string&
   const std::string slot = "suspension." + doc.string_opt(t, where, "slot").value_or(r.direction);
   std::vector<int> idx;
   const Eigen::MatrixXd C = fit::identified_covariance(r, idx);
+  const std::vector<ParamSpec> specs = Element::parse(r.element).specs();  // the fit's element's bounds
   if (idx.empty())
     throw Error(doc.where(t.get("fit"), where + ".fit"), "the fit " + p.string() + " has no identified parameter with a standard error");
   for (int j : idx) {
     in.names.push_back(slot + "." + r.params[j].name);
     in.mean.push_back(r.params[j].value);
-    const ParamSpec& sp = kLinkSpecs[j];
+    const ParamSpec& sp = specs[static_cast<size_t>(j)];
     in.bounds.push_back({sp.min_exclusive ? std::nextafter(sp.min, sp.max) : sp.min, sp.max});
   }
   in.factor = covariance_factor(C);

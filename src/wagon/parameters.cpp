@@ -33,6 +33,14 @@ LinkSet link_set(const io::ParamFile& f, const io::ParamSchema& s, const std::st
   L.main = {get("k"), get("k1"), get("T0"), get("c")};
   for (auto [k1, T0] : {std::pair{"k1_2", "T0_2"}, std::pair{"k1_3", "T0_3"}})
     if (get(T0) > 0) L.extra_branches.push_back({get(k1), get(T0)});
+  // An element named in the file (regen writes it) must be the branches the section holds.
+  if (const auto c = f.choices.find(sec); c != f.choices.end() && c->second.count("element")) {
+    const std::string& e = c->second.at("element");
+    const size_t want = e == "coulomb" ? 0 : static_cast<size_t>(e.back() - '1');
+    if (L.extra_branches.size() != want)
+      throw Error("[" + sec + "] element = \"" + e + "\" needs " + std::to_string(want) + " further branch(es) with T0_i > 0, the section has " +
+                      std::to_string(L.extra_branches.size()));
+  }
   L.load_dependent = f.choice_or_default(s, sec, "load_dependent") == "yes";
   L.mu = get("mu");
   L.pendulum_length = get("pendulum_length");

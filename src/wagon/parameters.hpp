@@ -53,8 +53,13 @@ inline constexpr ParamSpec kVerticalSpecs[] = {
     {"beta", "m", "deflection over which the leaf force approaches its envelope (leaf, Fancher)", 0.003, 0.0, 1.0, true},
 };
 inline constexpr std::string_view kYesNo[] = {"no", "yes"};
+// The link elements the wagon's Suspension carries (friction/element.hpp's names): one slider, or
+// up to three branches (k1_2, T0_2, k1_3, T0_3). two-level and progressive are not carried yet.
+inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3"};
 inline constexpr ChoiceSpec kLinkChoices[] = {
     {"load_dependent", "T0 = mu N and k = N / pendulum_length from the actual vertical box load", kYesNo, "no"},
+    {"element", "link element of the fit the section holds: the number of slider branches with T0_i > 0 (when given, checked)",
+     kWagonElements, "coulomb"},
 };
 inline constexpr ParamSpec kLinkLoadSpecs[] = {
     kLinkSpecs[0], kLinkSpecs[1], kLinkSpecs[2], kLinkSpecs[3],

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <random>
 #include <sstream>
 #include <fcntl.h>
 #include <signal.h>
@@ -14,6 +15,7 @@
 #include "cli_util.hpp"
 #include "fit/fit.hpp"
 #include "fit/result_json.hpp"
+#include "fit/element_sim.hpp"
 #include "fit/synth.hpp"
 #include "io/text_file.hpp"
 #include "wagon/parameters.hpp"
@@ -23,6 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path kEmpty = test::source_dir() / "params/hbbills311-empty.toml";
+
+std::string fmt_g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
 
 // Rig data synthesised from a known link on the empty wagon's rig mass (a quarter of the body)
 // -> fit -> regen -> the regenerated set holds the known values within the fit's intervals ->
@@ -74,6 +82,59 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
   EXPECT_TRUE(v.consistent) << v.verdict;
   EXPECT_LT(v.residual_rms / v.noise_sigma, 1.2) << v.verdict;
   EXPECT_GT(v.events, 2);
+  fs::remove_all(dir);
+}
+
+// A two-slider link (the independent simulator of tests/fit/element_sim.hpp, not the solvers
+// under test) on the empty wagon's rig mass -> fit --element sliders:2 -> regen writes the
+// element and its second branch -> the whole wagon re-simulates the rig test to the noise.
+// A two-level fit is refused by regen (the wagon has no static breakout); a coulomb fit over the
+// two-branch set clears the second branch.
+TEST(RoundTrip, TwoSliderLinkFitRegenVerify) {
+  const auto dir = test::scratch_dir("roundtrip-sliders");
+  fs::create_directories(dir / "meas");
+  const double m = 13563.0 / 4, k = 2.3e5, c = 900, x0 = 0.012, rate = 200, t_rel = 0.5;
+  const std::vector<test::SimBranch> br{{1.1e6, 700, 700}, {6.0e5, 1500, 1500}};
+  std::vector<double> tau;
+  for (int i = 0; i <= 9 * 200; ++i) tau.push_back(i / rate - t_rel);
+  const auto x = test::simulate(m, k, c, br, x0, tau, 2e-6);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 20e-6);
+  std::ostringstream csv;
+  csv << "t,x\n";
+  for (size_t i = 0; i < x.size(); ++i) csv << fmt_g(tau[i] + t_rel) << "," << fmt_g((x[i] + 0.002 + noise(rng)) * 1e3) << "\n";
+  const auto rec = test::write_decay_recording(dir / "meas", "two-slider", m, csv.str());
+  fit::FitOptions o;
+  o.element = "sliders:2";
+  const auto f = fit::fit_tests({read_measurement(rec)}, o);
+  ASSERT_TRUE(f.converged) << f.termination;
+  ASSERT_EQ(f.element, "sliders:2");
+  fit::write_fit(f, dir);
+  const auto r = regenerate(kEmpty, {{dir / "two-slider.json", std::nullopt}}, false);
+  io::write_param_file(dir / "fitted.toml", r.file, wagon::wagon_schema());
+  EXPECT_NE(test::slurp(dir / "fitted.toml").find("element = \"sliders:2\""), std::string::npos);
+  const auto P = wagon::Parameters::read(dir / "fitted.toml");
+  ASSERT_EQ(P.values().lateral.extra_branches.size(), 1u);
+  EXPECT_EQ(P.values().lateral.extra_branches[0].second, f.params[4].value);  // T0_2
+  const auto v = verify_rig(dir / "fitted.toml", rec);
+  EXPECT_TRUE(v.consistent) << v.verdict;
+  EXPECT_LT(v.residual_rms / v.noise_sigma, 1.2) << v.verdict;
+  // A coulomb fit (the bundled healthy decay 02) regenerated over the two-branch set: one branch again.
+  fit::write_fit(fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-02.csv")}, {}), dir);
+  const auto r2 = regenerate(dir / "fitted.toml", {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
+  EXPECT_EQ(r2.file.values.at("suspension.lateral").at("T0_2"), 0.0);
+  EXPECT_FALSE(r2.file.choices.count("suspension.lateral") && r2.file.choices.at("suspension.lateral").count("element"));
+  // A two-level fit cannot be carried into the wagon: refused, naming the element.
+  o.element = "two-level";
+  fit::FitResult two = fit::fit_tests({read_measurement(rec)}, o);
+  two.name = "two-level";
+  fit::write_fit(two, dir);
+  try {
+    regenerate(kEmpty, {{dir / "two-level.json", std::nullopt}}, false);
+    ADD_FAILURE() << "a two-level fit was taken into the wagon's set";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("two-level"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }
 

@@ -1,4 +1,4 @@
-// fit --compare-elements on records made by a simulator written here (fixed time steps with
+// fit --element on records made by a simulator written here (fixed time steps with
 // explicit stick/slip states: no event location, not the solvers under test): plain links are
 // left as coulomb, two-slider and two-level links are recognised, over seeded noise.
 #include <gtest/gtest.h>
@@ -9,44 +9,15 @@
 #include <string>
 #include <vector>
 
+#include "fit/element_sim.hpp"
 #include "fit/fit.hpp"
+#include "friction/element.hpp"
 
 namespace uicfit::fit {
 namespace {
 
-// A link of main spring k, damper c and branches (k1, T0s, T0k): a stuck branch (f = k1 (x - s))
-// breaks away when |f| exceeds its static limit T0s and slides at its kinetic limit T0k; a sliding
-// branch sticks again when the velocity changes sign. Semi-implicit Euler at dt.
-struct SimBranch {
-  double k1, T0s, T0k;
-};
-std::vector<double> simulate(double m, double k, double c, std::vector<SimBranch> br, double x0, const std::vector<double>& tau, double dt) {
-  std::vector<double> f(br.size());
-  std::vector<int> slip(br.size(), 0);
-  for (size_t i = 0; i < br.size(); ++i) {  // pulled out quasi-statically: sliding at the kinetic limit where it broke
-    const double lin = br[i].k1 * x0;
-    f[i] = std::abs(lin) >= br[i].T0s ? std::copysign(br[i].T0k, x0) : lin;
-  }
-  std::vector<double> out(tau.size());
-  double x = x0, v = 0, t = 0;
-  size_t j = 0;
-  while (j < tau.size() && tau[j] < 0) out[j++] = x0;
-  while (j < tau.size()) {
-    double F = k * x + c * v;
-    for (double fi : f) F += fi;
-    const double v_new = v - F / m * dt, dx = v_new * dt;
-    for (size_t i = 0; i < br.size(); ++i) {
-      if (slip[i] != 0 && v_new * slip[i] <= 0) slip[i] = 0;  // the velocity reversed: stick
-      if (slip[i] == 0) {
-        f[i] += br[i].k1 * dx;
-        if (std::abs(f[i]) > br[i].T0s) slip[i] = f[i] > 0 ? 1 : -1, f[i] = slip[i] * br[i].T0k;
-      }
-    }
-    x += dx, v = v_new, t += dt;
-    while (j < tau.size() && tau[j] <= t) out[j++] = x;
-  }
-  return out;
-}
+using test::SimBranch;
+using test::simulate;
 
 Measurement record(const std::vector<SimBranch>& br, unsigned seed) {
   const double m = 3391, k = 2.08e5, c = 850, x0 = 0.012, rate = 200, duration = 9, t_rel = 0.5013, noise = 20e-6;
@@ -62,11 +33,37 @@ Measurement record(const std::vector<SimBranch>& br, unsigned seed) {
   return M;
 }
 
-std::string chosen(const std::vector<SimBranch>& br, unsigned seed) {
+// The truth of a link in an element's parameter order (friction/element.hpp): coulomb and
+// sliders:N from the branches, two-level from the one branch's two limits.
+std::vector<double> truth(const std::vector<SimBranch>& br, const std::string& element) {
+  const double k = 2.08e5, c = 850;
+  if (element == "two-level") return {k, br[0].k1, br[0].T0s, br[0].T0k, c};
+  std::vector<double> p{k};
+  for (const auto& b : br) p.push_back(b.k1), p.push_back(b.T0k);
+  p.push_back(c);
+  return p;
+}
+
+// Parameters of R within two standard errors of the truth, and how many were compared.
+std::pair<int, int> within_two_se(const FitResult& R, const std::vector<double>& t) {
+  int in = 0, n = 0;
+  for (size_t i = 0; i < R.params.size() && i < t.size(); ++i)
+    if (R.params[i].std_error) ++n, in += std::abs(R.params[i].value - t[i]) <= 2 * *R.params[i].std_error;
+  return {in, n};
+}
+
+// fit --element auto: the chosen element is the result's, its parameters compared with the truth.
+std::string chosen(const std::vector<SimBranch>& br, unsigned seed, std::pair<int, int>* near = nullptr) {
   FitOptions o;
-  o.compare_elements = true;
+  o.element = "auto";
   o.threads = 1;
   const FitResult R = fit_tests({record(br, seed)}, o);
+  EXPECT_EQ(R.element, R.element_chosen) << "the result is not the chosen element's";
+  EXPECT_EQ(R.params.size(), Element::parse(R.element).size());
+  if (near && R.element != "coulomb") {
+    const auto [in, n] = within_two_se(R, truth(br, R.element));
+    near->first += in, near->second += n;
+  }
   if (br.size() == 1 && br[0].T0s == br[0].T0k) EXPECT_TRUE(R.converged) << R.termination;  // a plain link: coulomb fits it
   if (std::getenv("UICFIT_ELEMENT_DEBUG"))
     for (const auto& c : R.element_candidates)
@@ -75,12 +72,12 @@ std::string chosen(const std::vector<SimBranch>& br, unsigned seed) {
 }
 
 // Plain links (k1 1.55e6 N/m, T0 2050 N, as the bundled empty lateral link) are left as coulomb in
-// at least 19 of 20 seeds: the choice does not cry wolf.
+// at least 38 of 40 seeds (95 %): the choice does not cry wolf.
 TEST(ElementFit, PlainLinksStayCoulomb) {
   int coulomb = 0;
-  for (unsigned s = 1; s <= 20; ++s) coulomb += chosen({{1.55e6, 2050, 2050}}, s) == "coulomb";
-  std::printf("plain links: coulomb chosen in %d of 20 seeds\n", coulomb);
-  EXPECT_GE(coulomb, 19);
+  for (unsigned s = 1; s <= 40; ++s) coulomb += chosen({{1.55e6, 2050, 2050}}, s) == "coulomb";
+  std::printf("plain links: coulomb chosen in %d of 40 seeds\n", coulomb);
+  EXPECT_GE(coulomb, 38);
 }
 
 // Two spring-slider branches (radii 0.65 and 2.6 mm) are recognised as sliders:2 in at least 9
@@ -88,13 +85,58 @@ TEST(ElementFit, PlainLinksStayCoulomb) {
 // 25 % is not seen in a free decay: the coulomb fit reaches the noise on it; 60 % is seen in 9 of 10).
 TEST(ElementFit, TwoSliderAndTwoLevelLinksAreRecognised) {
   int two_sliders = 0, two_level = 0;
+  std::pair<int, int> near{0, 0};
   for (unsigned s = 1; s <= 10; ++s) {
-    two_sliders += chosen({{1.0e6, 650, 650}, {5.0e5, 1300, 1300}}, 100 + s) == "sliders:2";
-    two_level += chosen({{1.55e6, 4100, 2050}}, 200 + s) == "two-level";
+    two_sliders += chosen({{1.0e6, 650, 650}, {5.0e5, 1300, 1300}}, 100 + s, &near) == "sliders:2";
+    two_level += chosen({{1.55e6, 4100, 2050}}, 200 + s, &near) == "two-level";
   }
-  std::printf("two-slider links: sliders:2 chosen in %d of 10 seeds; two-level links: two-level in %d of 10\n", two_sliders, two_level);
+  std::printf("two-slider links: sliders:2 chosen in %d of 10 seeds; two-level links: two-level in %d of 10; "
+              "parameters within 2 SE of the truth: %d of %d\n", two_sliders, two_level, near.first, near.second);
   EXPECT_GE(two_sliders, 9);
   EXPECT_GE(two_level, 9);
+  // Two standard errors hold 95.4 % of a Gaussian estimate: 90 % of the pairs at least (a bias
+  // of the chosen element's fit, or standard errors too small by a third, fall below it).
+  EXPECT_GE(near.first, 0.9 * near.second);
+}
+
+}  // namespace
+}  // namespace uicfit::fit
+
+namespace uicfit::fit {
+namespace {
+
+using test::SimBranch;
+
+// The Wald intervals of a sliders:2 fit over 200 noise realisations of one two-slider link: each
+// parameter's 95 % interval covers the truth in 181 to 199 of them (2.9 binomial standard
+// deviations about 190, as the coulomb coverage test).
+TEST(ElementFit, TwoSliderIntervalsCoverTheTruth) {
+  const std::vector<SimBranch> br{{1.0e6, 650, 650}, {5.0e5, 1300, 1300}};
+  const std::vector<double> t = truth(br, "sliders:2");
+  FitOptions o;
+  o.element = "sliders:2";
+  const int runs = std::getenv("UICFIT_COVERAGE_RUNS") ? std::atoi(std::getenv("UICFIT_COVERAGE_RUNS")) : 200;
+  std::vector<int> cover(t.size(), 0);
+  int fitted = 0;
+  for (int i = 0; i < runs; ++i) {
+    const FitResult R = fit_tests({record(br, 9000 + static_cast<unsigned>(i))}, o);
+    ASSERT_EQ(R.element, "sliders:2");
+    fitted += R.converged;
+    if (std::getenv("UICFIT_ELEMENT_DEBUG"))
+      for (size_t j = 0; j < t.size(); ++j)
+        std::printf("  run %d %s: %.6g +- %.3g (truth %.6g)\n", i, R.params[j].name.c_str(), R.params[j].value, R.params[j].std_error.value_or(NAN), t[j]);
+    for (size_t j = 0; j < t.size(); ++j) cover[j] += R.params[j].ci95 && (*R.params[j].ci95)[0] <= t[j] && t[j] <= (*R.params[j].ci95)[1];
+  }
+  std::printf("sliders:2, 95 %% Wald intervals covering the truth in %d realisations (%d converged):", runs, fitted);
+  for (size_t j = 0; j < t.size(); ++j) std::printf(" %s %d", std::string(Element::parse("sliders:2").specs()[j].name).c_str(), cover[j]);
+  std::printf("\n");
+  const double sd = std::sqrt(runs * 0.95 * 0.05);
+  const int lo = static_cast<int>(std::lround(0.95 * runs - 2.9 * sd)), hi = static_cast<int>(std::lround(0.95 * runs + 2.9 * sd));
+  EXPECT_EQ(fitted, runs);
+  for (size_t j = 0; j < t.size(); ++j) {
+    EXPECT_GE(cover[j], lo) << "parameter " << j << ": intervals too narrow";
+    EXPECT_LE(cover[j], hi) << "parameter " << j << ": intervals too wide";
+  }
 }
 
 }  // namespace

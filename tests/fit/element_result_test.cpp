@@ -1,0 +1,116 @@
+// The result of a fit with another element than coulomb (fit --element): what it writes and reads
+// back, the fitted series the loops and pages draw, and the plain fit's hint. Records from the
+// independent simulator of element_sim.hpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "fit/element_sim.hpp"
+#include "fit/fit.hpp"
+#include "fit/model_eval.hpp"
+#include "fit/result_json.hpp"
+#include "fit/result_read.hpp"
+#include "friction/element.hpp"
+#include "test_util.hpp"
+
+namespace uicfit::fit {
+namespace {
+
+Measurement record(const std::vector<test::SimBranch>& br, unsigned seed) {
+  const double m = 3391, k = 2.08e5, c = 850, x0 = 0.012, rate = 200, t_rel = 0.5013;
+  Measurement M;
+  M.name = "sim", M.kind = TestKind::decay, M.direction = Direction::lateral, M.mass = m, M.sample_rate = rate;
+  std::vector<double> tau;
+  for (int i = 0; i <= 9 * 200; ++i) M.t.push_back(i / rate), tau.push_back(i / rate - t_rel);
+  const auto x = test::simulate(m, k, c, br, x0, tau, 2e-6);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, 20e-6);
+  for (double xi : x) M.x.push_back(xi + 0.003 + n(rng));
+  return M;
+}
+
+// Written and read back: the element, its parameters in its order, every candidate with its
+// parameters in its element's order and its own nuisances.
+TEST(ElementResult, ItsJsonReadsBackAsWritten) {
+  const auto dir = test::scratch_dir("element-json");
+  FitOptions o;
+  o.element = "auto";
+  FitResult R = fit_tests({record({{1.0e6, 650, 650}, {5.0e5, 1300, 1300}}, 3)}, o);
+  ASSERT_EQ(R.element, "sliders:2");
+  write_fit(R, dir);
+  const FitResult B = read_fit(dir / "sim.json");
+  EXPECT_EQ(B.element, "sliders:2");
+  ASSERT_EQ(B.params.size(), R.params.size());
+  for (size_t i = 0; i < R.params.size(); ++i) {
+    EXPECT_EQ(B.params[i].name, R.params[i].name);
+    EXPECT_EQ(B.params[i].value, R.params[i].value);
+  }
+  ASSERT_EQ(B.element_candidates.size(), R.element_candidates.size());
+  for (size_t c = 0; c < R.element_candidates.size(); ++c) {
+    EXPECT_EQ(B.element_candidates[c].params, R.element_candidates[c].params) << R.element_candidates[c].element;
+    ASSERT_EQ(B.element_candidates[c].nuisance.size(), 1u);
+    EXPECT_EQ(B.element_candidates[c].nuisance[0].get("x0"), R.element_candidates[c].nuisance[0].get("x0"));
+  }
+  EXPECT_EQ(B.element_chosen, "sliders:2");
+  std::filesystem::remove_all(dir);
+}
+
+// The series the loops draw is the element's own motion: the fitted parameters run through the
+// independent simulator give the same displacement (to 0.1 um, the noise is 20 um), and its force
+// obeys Newton's law, k x + f + c v = -m a (central second differences of the fitted motion away
+// from the events, to 1 % of the peak force).
+TEST(ElementResult, TheFittedSeriesIsTheElementsMotion) {
+  for (const std::string el : {"coulomb", "sliders:2", "two-level"}) {
+    FitOptions o;
+    o.element = el;
+    const Measurement M = el == "two-level" ? record({{1.55e6, 4100, 2050}}, 4)
+                          : el == "coulomb" ? record({{1.55e6, 2050, 2050}}, 4)
+                                            : record({{1.0e6, 650, 650}, {5.0e5, 1300, 1300}}, 4);
+    const FitResult R = fit_tests({M}, o);
+    ASSERT_TRUE(R.converged) << el << ": " << R.termination;
+    ASSERT_EQ(R.element, el);
+    const FitSeries s = evaluate_fit(R, 0, M);
+    std::vector<double> p;
+    for (const auto& q : R.params) p.push_back(q.value);
+    std::vector<test::SimBranch> br;
+    if (el == "two-level") br = {{p[1], p[2], p[3]}};
+    else
+      for (size_t b = 1; b + 1 < p.size(); b += 2) br.push_back({p[b], p[b + 1], p[b + 1]});
+    std::vector<double> tau;
+    for (double t : M.t) tau.push_back(t - s.release_time);
+    const auto x = test::simulate(M.mass, p[0], p.back(), br, R.nuisance[0].get("x0"), tau, 1e-6);
+    double dx = 0;
+    for (size_t i = 0; i < x.size(); ++i) dx = std::max(dx, std::abs(x[i] - s.x_elem_fit[i]));
+    EXPECT_LT(dx, 1e-7) << el << ": the fitted series is not the element's motion";
+    double worst = 0, peak = 0;
+    const double h = 1.0 / M.sample_rate;
+    for (size_t i = s.release_index + 1; i + 1 < s.t.size(); ++i) {
+      peak = std::max(peak, std::abs(s.F_fit[i]));
+      if (s.phase_fit[i - 1] != s.phase_fit[i] || s.phase_fit[i] != s.phase_fit[i + 1]) continue;  // an event in the stencil
+      const double a = (s.x_elem_fit[i + 1] - 2 * s.x_elem_fit[i] + s.x_elem_fit[i - 1]) / (h * h);
+      worst = std::max(worst, std::abs(s.F_fit[i] + M.mass * a));
+    }
+    EXPECT_LT(worst, 0.01 * peak) << el << ": the force is not -m a of the motion";
+  }
+}
+
+// A plain coulomb fit of a record with a static peak twice the kinetic limit leaves systematic
+// residuals; it asks the family and names --element auto. A plain record gets no such line.
+TEST(ElementResult, APlainFitOfARicherLinkNamesElementAuto) {
+  auto hint = [](const FitResult& R) {
+    for (const auto& w : R.warnings)
+      if (w.find("--element auto") != std::string::npos) return true;
+    return false;
+  };
+  const FitResult rich = fit_tests({record({{1.55e6, 4100, 2050}}, 8)}, {});
+  EXPECT_EQ(rich.element, "coulomb");
+  EXPECT_TRUE(rich.model_mismatch);
+  EXPECT_TRUE(hint(rich)) << "no hint on a record the two-level element explains";
+  EXPECT_EQ(rich.element_chosen, "two-level");
+  const FitResult plain = fit_tests({record({{1.55e6, 2050, 2050}}, 8)}, {});
+  EXPECT_FALSE(hint(plain));
+}
+
+}  // namespace
+}  // namespace uicfit::fit

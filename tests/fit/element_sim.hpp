@@ -1,0 +1,44 @@
+#pragma once
+// An independent simulator of the link elements for the tests (fixed time steps with explicit
+// stick/slip states: no event location, not the solvers under test).
+#include <cmath>
+#include <vector>
+
+namespace uicfit::test {
+
+// A link of main spring k, damper c and branches (k1, T0s, T0k): a stuck branch (f = k1 (x - s))
+// breaks away when |f| exceeds its static limit T0s and slides at its kinetic limit T0k; a sliding
+// branch sticks again when the velocity changes sign. Semi-implicit Euler at dt.
+struct SimBranch {
+  double k1, T0s, T0k;
+};
+inline std::vector<double> simulate(double m, double k, double c, std::vector<SimBranch> br, double x0, const std::vector<double>& tau, double dt) {
+  std::vector<double> f(br.size());
+  std::vector<int> slip(br.size(), 0);
+  for (size_t i = 0; i < br.size(); ++i) {  // pulled out quasi-statically: sliding at the kinetic limit where it broke
+    const double lin = br[i].k1 * x0;
+    f[i] = std::abs(lin) >= br[i].T0s ? std::copysign(br[i].T0k, x0) : lin;
+  }
+  std::vector<double> out(tau.size());
+  double x = x0, v = 0, t = 0;
+  size_t j = 0;
+  while (j < tau.size() && tau[j] < 0) out[j++] = x0;
+  while (j < tau.size()) {
+    double F = k * x + c * v;
+    for (double fi : f) F += fi;
+    const double v_new = v - F / m * dt, dx = v_new * dt;
+    for (size_t i = 0; i < br.size(); ++i) {
+      if (slip[i] != 0 && v_new * slip[i] <= 0) slip[i] = 0;  // the velocity reversed: stick
+      if (slip[i] == 0) {
+        f[i] += br[i].k1 * dx;
+        if (std::abs(f[i]) > br[i].T0s) slip[i] = f[i] > 0 ? 1 : -1, f[i] = slip[i] * br[i].T0k;
+      }
+    }
+    x += dx, v = v_new, t += dt;
+    while (j < tau.size() && tau[j] <= t) out[j++] = x;
+  }
+  return out;
+}
+
+
+}  // namespace uicfit::test
