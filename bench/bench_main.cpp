@@ -56,6 +56,16 @@ void BM_FitDecay2000CompareElements(benchmark::State& st) {
 }
 BENCHMARK(BM_FitDecay2000CompareElements)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// fit --element auto: the chosen element's fit as the result (its Jacobian and diagnostics too;
+// issue #30's target: at most 10 times BM_FitDecay2000).
+void BM_FitDecay2000ElementAuto(benchmark::State& st) {
+  const Measurement m = read_measurement(kData / "long-empty-decay-01.csv");
+  fit::FitOptions o;
+  o.element = "auto";
+  for (auto _ : st) benchmark::DoNotOptimize(fit::fit_tests({m}, o));
+}
+BENCHMARK(BM_FitDecay2000ElementAuto)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // A 60 s record at 1 kHz (a long tail after the decay, as rigs write them), written once to a
 // scratch folder: the fit of issue 20's first row (decimated to block means of 3).
 Measurement long_record() {

@@ -7,6 +7,7 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_RigCvode2000": (None, "#3: CVODE decay sim, 2000 samples"),
     "BM_FitDecay2000": (10.0, "#17: one 2000-sample decay fit, default 8 starts <= 10 ms (#4: 50 ms)"),
     "BM_FitDecay2000CompareElements": (None, "#30: the same fit with the element choice (--compare-elements; target <= 10x BM_FitDecay2000)"),
+    "BM_FitDecay2000ElementAuto": (None, "#30: the same fit with --element auto (target <= 10x BM_FitDecay2000)"),
     "BM_FitDecay60s1kHz": (None, "#20: a 60 s, 1 kHz decay record (60000 samples, fitted on block means of 3)"),
     "BM_FitDecayProfile2000": (1000.0, "#19: the same fit with profile-likelihood intervals <= 1 s on 2 cores"),
     "BM_FitJointEmptyLateral": (None, "#4: joint fit, 3 empty lateral decays"),
@@ -67,6 +68,7 @@ ratio("BM_ContactTableBuild/1/0", "BM_ContactTableBuild/2/0", "contact table 1 t
 ratio("BM_ContactTableBuild/2/1", "BM_ContactTableBuild/2/0", "contact table elastic / rigid (after / before #13)")
 ratio("BM_WagonRun60s/0/1", "BM_WagonRun60s/0/0", "60 s run elastic / rigid (after / before #13)")
 ratio("BM_FitDecay2000CompareElements", "BM_FitDecay2000", "decay fit with / without the element choice (target <= 10, #30)")
+ratio("BM_FitDecay2000ElementAuto", "BM_FitDecay2000", "decay fit --element auto / coulomb (target <= 10, #30)")
 ratio("BM_WagonCurve60s", "BM_WagonRun60s/0/1", "60 s curve with transitions / tangent (target <= 2, #32)")
 ratio("BM_WagonRun60sSliders2", "BM_WagonRun60s/0/1", "60 s run, two-branch / one-branch lateral link (target <= 1.5, #30)")
 ratio("BM_FitBatchBundled/1", "BM_FitBatchBundled/2", "batch 1 / 2 threads (target >= 1.8, #17)")

@@ -90,6 +90,7 @@ int run_fit(const FitCli& c) {
     return rc;
   }
   if (ms.size() == 1) {
+    o.name = c.name;  // empty: the record's name
     try {
       report(fit::fit_tests(ms, o));
     } catch (const Error& e) {
@@ -98,6 +99,7 @@ int run_fit(const FitCli& c) {
     }
     return rc;
   }
+  if (!c.name.empty()) throw Error("--name " + c.name + ": several records are fitted one by one under their own names; --joint fits them as one");
   // Several records: one fit per core, reported and written in input order as they finish.
   fit::fit_batch(ms, o, [&](const fit::BatchItem& b) {
     std::cerr << "[" << b.index + 1 << "/" << ms.size() << "] " << ms[b.index].name << "\n";
@@ -120,7 +122,7 @@ void add_fit(CLI::App& app, Action& run) {
   sub->add_option("paths", c->paths, "recordings (CSV or TOML sidecar)")->required();
   sub->add_option("--out", c->out, "output folder [default: fits]");
   sub->add_flag("--joint", c->joint, "fit all tests together: shared k, k1, T0, c; per-test x0, offset, release");
-  sub->add_option("--name", c->name, "output name of a joint fit or a load law");
+  sub->add_option("--name", c->name, "output name of a joint fit, a load law or a fit of one record (default: the record's name)");
   sub->add_flag("--load-law", c->load_law,
                 "fit the link's load law to records of one link at two or more vertical loads N (each record's\n"
                 "vertical_load, else its rig mass x g): p = p_ref (N / N_ref)^alpha for k, k1, T0, c, alpha = 1 for\n"

@@ -2,8 +2,10 @@
 
 #include <ceres/ceres.h>
 #include <cmath>
+#include <optional>
 
 #include "common/error.hpp"
+#include "common/parallel.hpp"
 
 namespace uicfit::fit {
 
@@ -85,81 +87,48 @@ ceres::CostFunction* element_cost(ElementDecayResidual res, int residuals) {
   }
 }
 
-// Start values of element e from the coulomb solution q = (k, k1, T0, c) (SI), split variant v:
-// the branches share k1 and T0 so that the stuck stiffness and the full slip force are coulomb's,
-// their radii spread about coulomb's T0 / k1.
-std::vector<double> start_from(const Element& e, const std::array<double, 4>& q, int v) {
-  const auto [k, k1, T0, c] = q;
-  switch (e.kind) {
-    case ElementKind::coulomb: return {k, k1, T0, c};
-    case ElementKind::two_level: return {k, k1, T0 * (v == 0 ? 1.05 : 1.3), T0, c};
-    case ElementKind::sliders: {
-      const int N = e.branches;
-      const double spread = v % 2 == 0 ? 0.5 : 0.8;  // radii from (1 - spread) to (1 + spread) of coulomb's
-      // Coulomb's slip stiffness lies between the element's k (every branch slipping) and k plus
-      // the later branches' k1 (the first slipping alone): the later starts take k lower.
-      const double k_start = v < 2 ? k : 0.6 * k;
-      std::vector<double> p{k_start};
-      double wsum = 0;
-      for (int b = 0; b < N; ++b) wsum += 1.0 / (1 + b);
-      for (int b = 0; b < N; ++b) {
-        const double share = (1.0 / (1 + b)) / wsum, r = (T0 / k1) * (1 - spread + 2 * spread * b / std::max(N - 1, 1));
-        p.push_back(share * (k1 + k - k_start)), p.push_back(share * (k1 + k - k_start) * r);
-      }
-      // The slip force at full slip is sum T0_b; rescale the limits to coulomb's T0.
-      double t = 0;
-      for (int b = 0; b < N; ++b) t += p[2 + 2 * b];
-      for (int b = 0; b < N; ++b) p[2 + 2 * b] *= T0 / t;
-      p.push_back(c);
-      return p;
-    }
-    case ElementKind::progressive: break;
-  }
-  throw Error("element " + e.name() + ": no refit (its decay solution is not written yet)");
-}
-
-ElementFit fit_one(const Problem& P, const RunOutput& coulomb, const Element& e, const FitOptions& opt) {
+// Element e fitted from start variant v; not converged at an infinite cost when the solution is
+// not usable (never chosen).
+ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& e, int v, const FitOptions& opt) {
   const std::array<double, 4> q{coulomb.theta[0] * P.scale[0], coulomb.theta[1] * P.scale[1], coulomb.theta[2] * P.scale[2],
                                 coulomb.theta[3] * P.scale[3]};
   long n = 0;
   for (const auto& B : P.blocks) n += static_cast<long>(B.n());
-  // Until a start gives a usable solution: not converged, at an infinite cost (never chosen).
-  ElementFit best{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution"};
-  for (int v = 0; v < (e.kind == ElementKind::coulomb ? 1 : e.kind == ElementKind::sliders ? 4 : 2); ++v) {
-    std::vector<double> p = start_from(e, q, v);
-    to_optimised(e, p);
-    std::vector<double> scale(p.size());
-    for (size_t i = 0; i < p.size(); ++i) scale[i] = std::max(std::abs(p[i]), i + 1 == p.size() ? std::max(P.scale[3], 1.0) : 1e-9);
-    if (e.kind == ElementKind::two_level) scale[2] = 0.1;
-    std::vector<double> theta(p.size());
-    for (size_t i = 0; i < p.size(); ++i) theta[i] = p[i] / scale[i];
-    std::vector<std::vector<double>> nuis = coulomb.nuis;
-    ceres::Problem pb;
-    int free = static_cast<int>(p.size());
-    for (size_t b = 0; b < P.blocks.size(); ++b) {
-      const Block& B = P.blocks[b];
-      if (B.kind != TestKind::decay) throw Error("element choice: only decay records are compared (" + B.name + " is a forced test)");
-      if (nuis[b].size() != 4) throw Error("element choice: a decay block without its four nuisances");
-      pb.AddResidualBlock(element_cost({e, &B, scale, true}, static_cast<int>(B.n())), nullptr, theta.data(), nuis[b].data());
-      configure_nuisances(pb, B, nuis[b].data());
-      for (bool fx : B.nuis_fixed) free += fx ? 0 : 1;
-    }
-    for (size_t i = 0; i < p.size(); ++i) pb.SetParameterLowerBound(theta.data(), static_cast<int>(i), 0.0);
-    ceres::Solver::Summary sum;
-    ceres::Solve(solver_options(opt), &pb, &sum);
-    if (!sum.IsSolutionUsable()) continue;
-    const bool ok = sum.termination_type == ceres::CONVERGENCE;
-    // A converged start beats one that is not; between equals the lower cost wins.
-    if (ok != best.candidate.converged ? ok : sum.final_cost < best.candidate.cost) {
-      best.params.resize(p.size());
-      for (size_t i = 0; i < p.size(); ++i) best.params[i] = theta[i] * scale[i];
-      from_optimised(e, best.params);
-      best.nuis = nuis;
-      best.candidate = {e.name(), free, sum.final_cost, n, ok, e.nests_coulomb()};
-      best.termination = ceres::TerminationTypeToString(sum.termination_type);
-    }
+  ElementFit out{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution"};
+  std::vector<double> p = e.start_from_coulomb(q, v);
+  to_optimised(e, p);
+  std::vector<double> scale(p.size());
+  for (size_t i = 0; i < p.size(); ++i) scale[i] = std::max(std::abs(p[i]), i + 1 == p.size() ? std::max(P.scale[3], 1.0) : 1e-9);
+  if (e.kind == ElementKind::two_level) scale[2] = 0.1;
+  std::vector<double> theta(p.size());
+  for (size_t i = 0; i < p.size(); ++i) theta[i] = p[i] / scale[i];
+  std::vector<std::vector<double>> nuis = coulomb.nuis;
+  ceres::Problem pb;
+  int free = static_cast<int>(p.size());
+  for (size_t b = 0; b < P.blocks.size(); ++b) {
+    const Block& B = P.blocks[b];
+    if (B.kind != TestKind::decay) throw Error("element choice: only decay records are compared (" + B.name + " is a forced test)");
+    if (nuis[b].size() != 4) throw Error("element choice: a decay block without its four nuisances");
+    pb.AddResidualBlock(element_cost({e, &B, scale, true}, static_cast<int>(B.n())), nullptr, theta.data(), nuis[b].data());
+    configure_nuisances(pb, B, nuis[b].data());
+    for (bool fx : B.nuis_fixed) free += fx ? 0 : 1;
   }
-  return best;
+  for (size_t i = 0; i < p.size(); ++i) pb.SetParameterLowerBound(theta.data(), static_cast<int>(i), 0.0);
+  ceres::Solver::Summary sum;
+  ceres::Solve(solver_options(opt), &pb, &sum);
+  if (!sum.IsSolutionUsable()) return out;
+  out.params.resize(p.size());
+  for (size_t i = 0; i < p.size(); ++i) out.params[i] = theta[i] * scale[i];
+  from_optimised(e, out.params);
+  out.nuis = std::move(nuis);
+  out.candidate = {e.name(), free, sum.final_cost, n, sum.termination_type == ceres::CONVERGENCE, e.nests_coulomb()};
+  out.termination = ceres::TerminationTypeToString(sum.termination_type);
+  return out;
+}
+
+// A converged start beats one that is not; between equals the lower cost wins.
+bool better(const ElementFit& a, const ElementFit& b) {
+  return a.candidate.converged != b.candidate.converged ? a.candidate.converged : a.candidate.cost < b.candidate.cost;
 }
 
 }  // namespace
@@ -180,8 +149,19 @@ std::vector<Element> default_candidates() { return {Element::parse("coulomb"), E
 
 std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulomb, const std::vector<Element>& elements,
                                        const FitOptions& opt) {
+  // Every (element, start) pair on the fit's workers; then each element's best start, in order.
+  std::vector<std::pair<size_t, int>> jobs;
+  for (size_t e = 0; e < elements.size(); ++e)
+    for (int v = 0; v < elements[e].start_count(); ++v) jobs.push_back({e, v});
+  std::vector<ElementFit> runs(jobs.size());
+  parallel_for(jobs.size(), opt.threads, [&](size_t j) { runs[j] = fit_start(P, coulomb, elements[jobs[j].first], jobs[j].second, opt); });
   std::vector<ElementFit> out;
-  for (const auto& e : elements) out.push_back(fit_one(P, coulomb, e, opt));
+  for (size_t e = 0; e < elements.size(); ++e) {
+    std::optional<ElementFit> best;
+    for (size_t j = 0; j < jobs.size(); ++j)
+      if (jobs[j].first == e && (!best || better(runs[j], *best))) best = runs[j];
+    out.push_back(std::move(*best));
+  }
   return out;
 }
 

@@ -132,26 +132,13 @@ void forced_series(FitSeries& s, const FitResult& fit, size_t i, const Measureme
 
 }  // namespace
 
-namespace {
-// The fit's link as one branch: coulomb's own; for another element (friction/element.hpp) the
-// lumped branch with the stuck stiffness k + sum k1 and the full slip force (sliders: sum T0;
-// two-level: the kinetic limit), for the stick period and the loops' stored-energy check.
-LinkParams<double> lumped_link(const FitResult& fit, const Element& e) {
-  std::vector<double> p;
-  for (const auto& q : fit.params) p.push_back(q.value);
-  if (e.kind == ElementKind::coulomb) return {p[0], p[1], p[2], p[3]};
-  if (e.kind == ElementKind::two_level) return {p[0], p[1], p[3], p[4]};
-  LinkParams<double> L{p[0], 0, 0, p.back()};
-  for (int b = 0; b < e.branches; ++b) L.k1 += p[1 + 2 * b], L.T0 += p[2 + 2 * b];
-  return L;
-}
-}  // namespace
-
 FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   const Element element = Element::parse(fit.element);
   if (element.kind != ElementKind::coulomb && m.kind != TestKind::decay)
     throw Error("the fit's element is " + fit.element + ": its forced tests are not evaluated yet (issue #30)");
-  const LinkParams<double> L = lumped_link(fit, element);
+  std::vector<double> values;
+  for (const auto& q : fit.params) values.push_back(q.value);
+  const LinkParams<double> L = element.lumped(values);
   UicLink<double> el{L};
   FitSeries s;
   s.test = m.name;
@@ -177,9 +164,7 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
       s.draw_trajectory = [draws, fit, i, mass = m.mass, t = m.t](std::mt19937_64& rng) {
         return decay_trajectory(fit, i, draws(rng), mass, t);
       };
-    std::vector<double> p;
-    for (const auto& q : fit.params) p.push_back(q.value);
-    decay_states(element, p, m.mass, x0, t_rel, m.t, [&](size_t n, const ElementState& st) {
+    decay_states(element, values, m.mass, x0, t_rel, m.t, [&](size_t n, const ElementState& st) {
       const double tau = m.t[n] - t_rel;
       s.x_fit.push_back(off + drift * tau + st.x);
       s.x_elem.push_back(m.x[n] - off - drift * tau);

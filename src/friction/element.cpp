@@ -68,6 +68,50 @@ std::vector<ParamSpec> Element::specs() const {
   return {};
 }
 
+std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, int v) const {
+  const auto [k, k1, T0, c] = q;
+  switch (kind) {
+    case ElementKind::coulomb: return {k, k1, T0, c};
+    case ElementKind::two_level: return {k, k1, T0 * (v == 0 ? 1.05 : 1.3), T0, c};
+    case ElementKind::sliders: {
+      const int N = branches;
+      const double spread = v % 2 == 0 ? 0.5 : 0.8;  // radii from (1 - spread) to (1 + spread) of coulomb's
+      // Coulomb's slip stiffness lies between the element's k (every branch slipping) and k plus
+      // the later branches' k1 (the first slipping alone): the later starts take k lower.
+      const double k_start = v < 2 ? k : 0.6 * k;
+      std::vector<double> p{k_start};
+      double wsum = 0;
+      for (int b = 0; b < N; ++b) wsum += 1.0 / (1 + b);
+      for (int b = 0; b < N; ++b) {
+        const double share = (1.0 / (1 + b)) / wsum, r = (T0 / k1) * (1 - spread + 2 * spread * b / std::max(N - 1, 1));
+        p.push_back(share * (k1 + k - k_start)), p.push_back(share * (k1 + k - k_start) * r);
+      }
+      // The slip force at full slip is sum T0_b; rescale the limits to coulomb's T0.
+      double t = 0;
+      for (int b = 0; b < N; ++b) t += p[2 + 2 * b];
+      for (int b = 0; b < N; ++b) p[2 + 2 * b] *= T0 / t;
+      p.push_back(c);
+      return p;
+    }
+    case ElementKind::progressive: break;
+  }
+  throw Error("element " + name() + ": no fit (its decay solution is not written yet)");
+}
+
+int Element::start_count() const { return kind == ElementKind::coulomb ? 1 : kind == ElementKind::sliders ? 4 : 2; }
+
+LinkParams<double> Element::lumped(std::span<const double> p) const {
+  switch (kind) {
+    case ElementKind::coulomb: return {p[0], p[1], p[2], p[3]};
+    case ElementKind::two_level: return {p[0], p[1], p[3], p[4]};
+    case ElementKind::progressive: return {p[0], p[1], p[2], p[3]};
+    case ElementKind::sliders: break;
+  }
+  LinkParams<double> L{p[0], 0, 0, p.back()};
+  for (int b = 0; b < branches; ++b) L.k1 += p[1 + 2 * b], L.T0 += p[2 + 2 * b];
+  return L;
+}
+
 std::span<const ParamSpec> element_family_specs() {
   static const std::vector<ParamSpec> all = [] {
     std::vector<ParamSpec> v;

@@ -15,11 +15,13 @@
 //
 // Each richer element nests coulomb (one branch; T0s = T0k; x_p -> infinity), which the element
 // choice's likelihood-ratio test uses (fit/model_selection.hpp). Adding a fifth element: a
-// kind, its declaration in element.cpp and its case in sample_decay below.
+// kind, its declaration, start values and lumped branch in element.cpp, its cases in sample_decay
+// and decay_states below; the fitter, the files and the pages take it from there.
 //
-// State of issue #30: this declaration, the N-branch solution and the choice's statistics are in
-// place and tested; the fitter, regen, the parameter files and compare still know coulomb only.
+// State of issue #30: every element but progressive is fitted (fit --element), written to the
+// files and drawn; the wagon carries coulomb and sliders:2, 3 (regen refuses the others).
 #include <algorithm>
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -49,6 +51,14 @@ struct Element {
   // The constraints beyond each parameter's bounds: Error naming the parameter. sliders: r_i
   // increasing; two-level: T0s >= T0k.
   void check(std::span<const double> p) const;
+  // Start values from the coulomb solution q = (k, k1, T0, c) (SI), variant v of start_count():
+  // the branches share k1 and T0 so that the stuck stiffness and the full slip force are
+  // coulomb's, their radii spread about coulomb's T0 / k1.
+  std::vector<double> start_from_coulomb(const std::array<double, 4>& q, int v) const;
+  int start_count() const;
+  // The element as one branch, for the stick period and the loops' stored-energy check: the stuck
+  // stiffness k + sum k1 and the full slip force (sliders: sum T0; two-level: the kinetic limit).
+  LinkParams<double> lumped(std::span<const double> p) const;
 };
 
 // Every element's name, for help texts.

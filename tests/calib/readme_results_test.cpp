@@ -227,9 +227,17 @@ void expect_cycle(const std::string& cell, const wagon::BifurcationPoint& b, con
 // docs/fitting.md print it.
 TEST(ReadmeResults, TheWornDecaysElementChoice) {
   fit::FitOptions o;
-  o.compare_elements = true;
+  o.element = "auto";
   const auto R = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-worn.csv")}, o);
   EXPECT_EQ(R.element_chosen, "two-level");
+  ASSERT_EQ(R.element, "two-level");  // the result is the chosen element's
+  ASSERT_TRUE(R.params[2].std_error && R.params[3].std_error);
+  const auto se = captured(R"(chooses the static peak \(T0s = ([0-9]+) ± ([0-9]+) N over T0k = ([0-9.]+) ± ([0-9.]+) N\))");
+  ASSERT_EQ(se.size(), 4u);
+  expect_printed(se[0], R.params[2].value, "worn T0s (result)");
+  expect_printed(se[1], *R.params[2].std_error, "worn T0s standard error");
+  expect_printed(se[2], R.params[3].value, "worn T0k (result)");
+  expect_printed(se[3], *R.params[3].std_error, "worn T0k standard error");
   auto candidate = [&](const std::string& e) -> const fit::FitResult::ElementCandidate& {
     for (const auto& c : R.element_candidates)
       if (c.element == e) return c;
