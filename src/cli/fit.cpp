@@ -150,14 +150,14 @@ void add_fit(CLI::App& app, Action& run) {
                   "of each parameter, the others re-optimised; one-sided or unbounded where the data do not bound it)")
       ->check(CLI::IsMember({"wald", "profile"}));
   sub->add_flag("--compare-elements", c->compare_elements,
-                "decays: refit the records with the richer link elements (sliders:2, two-level) and choose by BIC, with the\n"
+                "decays: refit the records with the richer link elements (sliders:2, two-level, progressive) and choose by BIC, with the\n"
                 "likelihood ratio against coulomb (model_selection in the JSON; a warning when one beats coulomb's BIC by\n"
                 "more than 10); the result stays coulomb's");
   sub->add_option("--element", c->element,
-                  "link element to fit: " + element_names() + " | auto [default: coulomb]. auto fits coulomb, sliders:2 and\n"
-                  "two-level and keeps the smallest BIC among the converged (likelihood ratio against coulomb; model_selection\n"
-                  "in the JSON). Decays only; progressive's solution is not written yet; --fix, --bound, --start and profiles\n"
-                  "act on coulomb fits only. The wagon carries coulomb, sliders:2 and sliders:3 (regen refuses the others)");
+                  "link element to fit: " + element_names() + " | auto [default: coulomb]. auto fits coulomb, sliders:2,\n"
+                  "two-level and progressive and keeps the smallest BIC among the converged (likelihood ratio against coulomb;\n"
+                  "model_selection in the JSON). Decays only; --fix, --bound, --start and profiles act on coulomb fits only.\n"
+                  "The wagon carries coulomb, sliders:2 and sliders:3 (regen refuses the others)");
   sub->callback([c, &run] { run = [c] { return run_fit(*c); }; });
 }
 

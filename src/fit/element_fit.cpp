@@ -12,14 +12,16 @@ namespace uicfit::fit {
 namespace {
 
 // Two-level is optimised in (k, k1, T0s / T0k - 1, T0k, c): the peak's bound T0s >= T0k becomes a
-// lower bound of 0, which the trust region keeps, instead of a rejected step. Every other element
-// in its own parameters.
+// lower bound of 0, which the trust region keeps, instead of a rejected step. Progressive in
+// 1 / x_p, whose 0 is the linear spring (coulomb). Every other element in its own parameters.
 template <class T>
 void from_optimised(const Element& e, std::vector<T>& p) {
   if (e.kind == ElementKind::two_level) p[2] = p[3] * (T(1.0) + p[2]);
+  if (e.kind == ElementKind::progressive) p[4] = T(1.0) / p[4];
 }
 void to_optimised(const Element& e, std::vector<double>& p) {
   if (e.kind == ElementKind::two_level) p[2] = p[2] / p[3] - 1;
+  if (e.kind == ElementKind::progressive) p[4] = 1 / p[4];
 }
 
 // Decay residual of any element, as DecayResidual's for coulomb:
@@ -95,7 +97,8 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   long n = 0;
   for (const auto& B : P.blocks) n += static_cast<long>(B.n());
   ElementFit out{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution"};
-  std::vector<double> p = e.start_from_coulomb(q, v);
+  const double x0 = coulomb.nuis[0][0] * P.blocks[0].nuis_scale[0];  // m, the first record's release
+  std::vector<double> p = e.start_from_coulomb(q, x0, v);
   to_optimised(e, p);
   std::vector<double> scale(p.size());
   for (size_t i = 0; i < p.size(); ++i) scale[i] = std::max(std::abs(p[i]), i + 1 == p.size() ? std::max(P.scale[3], 1.0) : 1e-9);
@@ -145,7 +148,9 @@ std::vector<double> add_element_residuals(ceres::Problem& pb, const Problem& P, 
   return scale;
 }
 
-std::vector<Element> default_candidates() { return {Element::parse("coulomb"), Element::parse("sliders:2"), Element::parse("two-level")}; }
+std::vector<Element> default_candidates() {
+  return {Element::parse("coulomb"), Element::parse("sliders:2"), Element::parse("two-level"), Element::parse("progressive")};
+}
 
 std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulomb, const std::vector<Element>& elements,
                                        const FitOptions& opt) {

@@ -38,7 +38,7 @@ std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulom
 FitResult assemble_element(const Problem& P, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
                            const FitOptions& opt, const ElementFit& f);
 
-// The candidates of the default comparison: coulomb, sliders:2, two-level.
+// The candidates of the default comparison: coulomb, sliders:2, two-level, progressive.
 std::vector<Element> default_candidates();
 
 }  // namespace uicfit::fit

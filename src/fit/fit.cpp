@@ -50,8 +50,6 @@ Choice choose_element(const Problem& P, const RunOutput& best, const std::vector
 std::vector<Element> element_candidates(const FitOptions& opt, bool decays) {
   if (opt.element == "auto") return default_candidates();
   const Element e = Element::parse(opt.element);
-  if (e.kind == ElementKind::progressive)
-    throw Error("--element progressive: its decay solution is not written yet (issue #30); use coulomb, sliders:N, two-level or auto");
   if (!decays) throw Error("--element " + opt.element + ": forced tests are fitted with coulomb only so far (issue #30)");
   if (e.kind == ElementKind::coulomb) return {e};
   return {Element::parse("coulomb"), e};

@@ -171,7 +171,7 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
       s.x_elem_fit.push_back(st.x);
       s.v_fit.push_back(st.v);
       s.f_fit.push_back(st.f);
-      s.F_fit.push_back(el.force(st.x, st.v, st.f));  // k x + f + c v: k and c are every element's
+      s.F_fit.push_back(st.spring + st.f + L.c * st.v);
       s.phase_fit.push_back(st.phase);
       s.residual.push_back(m.x[n] - s.x_fit.back());
     });

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <charconv>
+#include <cmath>
 
 #include "friction/uic_link.hpp"
 
@@ -63,12 +64,12 @@ std::vector<ParamSpec> Element::specs() const {
               {"T0k", "N", "kinetic (sliding) limit of the slider", 3000.0, 0.0, 1e7, true}, c_spec()};
     case ElementKind::progressive:
       return {k_spec(), kLinkSpecs[1], kLinkSpecs[2], c_spec(),
-              {"x_p", "m", "progression length of the main spring k x (1 + (x / x_p)^2)", 0.02, 0.0, 10.0, true}};
+              {"x_p", "m", "progression length of the main spring k x (1 + (x / x_p)^2); large: linear", 0.05, 0.0, 1e4, true}};
   }
   return {};
 }
 
-std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, int v) const {
+std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, double x0, int v) const {
   const auto [k, k1, T0, c] = q;
   switch (kind) {
     case ElementKind::coulomb: return {k, k1, T0, c};
@@ -93,9 +94,13 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
       p.push_back(c);
       return p;
     }
-    case ElementKind::progressive: break;
+    case ElementKind::progressive: {
+      // A spring stiffening by a third (v = 0) or by 1 % (v = 1) at the release displacement.
+      const double xp = std::max(std::abs(x0), 1e-4) * (v == 0 ? std::sqrt(3.0) : 10.0);
+      return {k, k1, T0, c, xp};
+    }
   }
-  throw Error("element " + name() + ": no fit (its decay solution is not written yet)");
+  throw Error("element " + name() + ": no start values");
 }
 
 int Element::start_count() const { return kind == ElementKind::coulomb ? 1 : kind == ElementKind::sliders ? 4 : 2; }

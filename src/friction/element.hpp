@@ -10,16 +10,16 @@
 //   two-level     k, k1, T0s, T0k, c               static breakout T0s >= kinetic limit T0k: a
 //                                                  sticking branch breaks away at T0s and slides
 //                                                  at T0k (rig_exact.hpp's breakaway ratio)
-//   progressive   k, k1, T0, c, x_p                the main spring k x (1 + (x / x_p)^2): declared,
-//                                                  its solution not yet written
+//   progressive   k, k1, T0, c, x_p                the main spring k x (1 + (x / x_p)^2), one slider
+//                                                  (progressive.hpp: the pieces integrated)
 //
 // Each richer element nests coulomb (one branch; T0s = T0k; x_p -> infinity), which the element
 // choice's likelihood-ratio test uses (fit/model_selection.hpp). Adding a fifth element: a
 // kind, its declaration, start values and lumped branch in element.cpp, its cases in sample_decay
 // and decay_states below; the fitter, the files and the pages take it from there.
 //
-// State of issue #30: every element but progressive is fitted (fit --element), written to the
-// files and drawn; the wagon carries coulomb and sliders:2, 3 (regen refuses the others).
+// State of issue #30: every element is fitted (fit --element), written to the files and drawn;
+// the wagon carries coulomb and sliders:2, 3 (regen refuses the others).
 #include <algorithm>
 #include <array>
 #include <span>
@@ -29,6 +29,7 @@
 #include "common/error.hpp"
 #include "common/param_spec.hpp"
 #include "friction/iwan.hpp"
+#include "friction/progressive.hpp"
 #include "friction/rig_exact.hpp"
 
 namespace uicfit {
@@ -51,10 +52,11 @@ struct Element {
   // The constraints beyond each parameter's bounds: Error naming the parameter. sliders: r_i
   // increasing; two-level: T0s >= T0k.
   void check(std::span<const double> p) const;
-  // Start values from the coulomb solution q = (k, k1, T0, c) (SI), variant v of start_count():
-  // the branches share k1 and T0 so that the stuck stiffness and the full slip force are
-  // coulomb's, their radii spread about coulomb's T0 / k1.
-  std::vector<double> start_from_coulomb(const std::array<double, 4>& q, int v) const;
+  // Start values from the coulomb solution q = (k, k1, T0, c) (SI) of a decay released at x0 (m),
+  // variant v of start_count(): the branches share k1 and T0 so that the stuck stiffness and the
+  // full slip force are coulomb's, their radii spread about coulomb's T0 / k1; the progression
+  // length a few release displacements.
+  std::vector<double> start_from_coulomb(const std::array<double, 4>& q, double x0, int v) const;
   int start_count() const;
   // The element as one branch, for the stick period and the loops' stored-energy check: the stuck
   // stiffness k + sum k1 and the full slip force (sliders: sum T0; two-level: the kinetic limit).
@@ -76,7 +78,7 @@ std::span<const ParamSpec> element_family_specs();
 // x0 with the branches pulled out at time t_rel; out(i, x) at each time t_i (s; before t_rel held
 // at x0). t_rel is a scalar of the model, so that its derivative flows too. Throws NumericalError
 // for parameters the solver cannot take, Error for an element whose solution is not written
-// (progressive).
+// (none now).
 template <class T, class Out>
 void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T& t_rel, std::span<const double> t, Out&& out) {
   const double t_end = t.empty() ? 1e-9 : std::max(*std::max_element(t.begin(), t.end()) - value_of(t_rel), 1e-9);
@@ -110,8 +112,24 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
       });
       return;
     }
-    case ElementKind::progressive:
-      throw Error("element progressive: its decay solution is not written yet (issue #30)");
+    case ElementKind::progressive: {
+      // The pieces are integrated (progressive.hpp): the samples in order, the solution advanced
+      // from one to the next.
+      ProgressiveDecay<T> sol(m, {p[0], p[1], p[2], p[3], p[4]}, x0);
+      T at(0.0);  // time since the release of the solution's state
+      for (size_t i = 0; i < t.size(); ++i) {
+        const T tau = T(t[i]) - t_rel;
+        if (!(value_of(tau) > 0)) {
+          out(i, x0);
+          continue;
+        }
+        if (value_of(tau) < value_of(at)) throw Error("element progressive: the sample times must increase");
+        sol.advance(T(tau - at));
+        at = tau;
+        out(i, sol.state().x);
+      }
+      return;
+    }
   }
 }
 
@@ -121,6 +139,7 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
 struct ElementState {
   double x, v, f;
   Phase phase;
+  double spring = 0;  // N, the main spring's force (k x but for progressive)
 };
 template <class Out>
 void decay_states(const Element& e, std::span<const double> p, double m, double x0, double t_rel, std::span<const double> t, Out&& out) {
@@ -138,11 +157,24 @@ void decay_states(const Element& e, std::span<const double> p, double m, double 
         s.f += sol.branch_force(piece, static_cast<size_t>(b), s.x);
         if (const int mode = sol.pieces()[piece].mode[static_cast<size_t>(b)]; mode != 0) s.phase = mode > 0 ? Phase::slip_pos : Phase::slip_neg;
       }
+      s.spring = p[0] * s.x;
       out(i, s);
     }
     return;
   }
-  if (e.kind == ElementKind::progressive) throw Error("element progressive: its decay solution is not written yet (issue #30)");
+  if (e.kind == ElementKind::progressive) {
+    ProgressiveDecay<double> sol(m, {p[0], p[1], p[2], p[3], p[4]}, x0);
+    double at = 0;
+    for (size_t i = 0; i < t.size(); ++i) {
+      const double tau = t[i] - t_rel;
+      if (tau > at) sol.advance(tau - at), at = tau;
+      const auto& S = sol.state();
+      ElementState s{S.x, tau > 0 ? S.v : 0.0, sol.branch(S), S.mode == 0 ? Phase::stick : (S.mode > 0 ? Phase::slip_pos : Phase::slip_neg),
+                     sol.spring(S.x)};
+      out(i, s);
+    }
+    return;
+  }
   const bool two = e.kind == ElementKind::two_level;
   const LinkParams<double> L{p[0], p[1], two ? p[3] : p[2], two ? p[4] : p[3]};
   const double beta = two ? p[2] / p[3] : 1.0;
@@ -150,6 +182,7 @@ void decay_states(const Element& e, std::span<const double> p, double m, double 
   for (size_t i = 0; i < t.size(); ++i) {
     ElementState s{};
     s.phase = sol.eval(t[i] - t_rel, s.x, s.v, s.f, &hint);
+    s.spring = p[0] * s.x;
     out(i, s);
   }
 }

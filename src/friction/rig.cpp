@@ -52,8 +52,9 @@ RigTrace simulate_decay_exact(const RigDecaySetup<double>& setup, std::span<cons
 // State y = [x, v, s]. Stick: sdot = 0, roots f - T0 (rising) and f + T0 (falling).
 // Slip(sigma): f = sigma T0 held exactly, sdot = v, root v (falling for slip+, rising for slip-).
 RigTrace simulate_decay_cvode(const RigDecaySetup<double>& su, std::span<const double> times,
-                              const solve::CvodeOptions& opt, CvodeRigStats* stats) {
+                              const solve::CvodeOptions& opt, CvodeRigStats* stats, double x_p) {
   const auto& L = su.link;
+  auto spring = [&](double x) { return std::isfinite(x_p) ? L.k * x * (1 + (x / x_p) * (x / x_p)) : L.k * x; };
   Phase phase = Phase::stick;
   auto branch = [&](std::span<const double> y) {
     if (phase == Phase::stick) return L.k1 * (y[0] - y[2]);
@@ -61,7 +62,7 @@ RigTrace simulate_decay_cvode(const RigDecaySetup<double>& su, std::span<const d
   };
   auto rhs = [&](double, std::span<const double> y, std::span<double> yd) {
     yd[0] = y[1];
-    yd[1] = -(L.k * y[0] + branch(y) + L.c * y[1]) / su.m;
+    yd[1] = -(spring(y[0]) + branch(y) + L.c * y[1]) / su.m;
     yd[2] = phase == Phase::stick ? 0.0 : y[1];
   };
   auto roots = [&](double, std::span<const double> y, std::span<double> g) {
@@ -88,12 +89,11 @@ RigTrace simulate_decay_cvode(const RigDecaySetup<double>& su, std::span<const d
     cv.set_root_directions(p == Phase::stick ? std::span<const int>(stick_dirs) : std::span<const int>(slip_dirs));
   };
   enter(Phase::stick, 0.0, {su.x0, 0.0, su.x0 - su.f0 / L.k1});
-  UicLink<double> el{L};
   RigTrace tr;
   long events = 0;
   for (double t_out : times) {
     if (t_out < 0) {
-      tr.push(t_out, su.x0, 0.0, el.force(su.x0, 0.0, su.f0), su.f0, Phase::stick);
+      tr.push(t_out, su.x0, 0.0, spring(su.x0) + su.f0, su.f0, Phase::stick);
       continue;
     }
     while (t_out > cv.time()) {
@@ -111,7 +111,7 @@ RigTrace simulate_decay_cvode(const RigDecaySetup<double>& su, std::span<const d
     }
     auto y = cv.state();
     const double f = branch(y);
-    tr.push(t_out, y[0], y[1], el.force(y[0], y[1], f), f, phase);
+    tr.push(t_out, y[0], y[1], spring(y[0]) + f + L.c * y[1], f, phase);
   }
   if (stats) stats->steps = cv.steps(), stats->events = events;
   return tr;

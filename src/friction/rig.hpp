@@ -1,6 +1,7 @@
 #pragma once
 // The rig experiments on one UIC link position: free decay (exact and CVODE solvers) and the
 // forced test (prescribed displacement, stop operator).
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -27,8 +28,11 @@ struct CvodeRigStats {
   long steps = 0;
   long events = 0;
 };
+// x_p (m): a progressive main spring k x (1 + (x / x_p)^2) (friction/progressive.hpp); infinite:
+// the linear spring of the seed. F in the trace is then the progressive spring's.
 RigTrace simulate_decay_cvode(const RigDecaySetup<double>& setup, std::span<const double> times,
-                              const solve::CvodeOptions& opt, CvodeRigStats* stats = nullptr);
+                              const solve::CvodeOptions& opt, CvodeRigStats* stats = nullptr,
+                              double x_p = std::numeric_limits<double>::infinity());
 
 // Forced test: displacement x(t) prescribed (samples with velocities), branch force by the
 // stop operator from f_init.

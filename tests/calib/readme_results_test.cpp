@@ -229,15 +229,17 @@ TEST(ReadmeResults, TheWornDecaysElementChoice) {
   fit::FitOptions o;
   o.element = "auto";
   const auto R = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-worn.csv")}, o);
-  EXPECT_EQ(R.element_chosen, "two-level");
-  ASSERT_EQ(R.element, "two-level");  // the result is the chosen element's
-  ASSERT_TRUE(R.params[2].std_error && R.params[3].std_error);
-  const auto se = captured(R"(chooses the static peak \(T0s = ([0-9]+) ± ([0-9]+) N over T0k = ([0-9.]+) ± ([0-9.]+) N\))");
-  ASSERT_EQ(se.size(), 4u);
-  expect_printed(se[0], R.params[2].value, "worn T0s (result)");
-  expect_printed(se[1], *R.params[2].std_error, "worn T0s standard error");
-  expect_printed(se[2], R.params[3].value, "worn T0k (result)");
-  expect_printed(se[3], *R.params[3].std_error, "worn T0k standard error");
+  EXPECT_EQ(R.element_chosen, "progressive");
+  ASSERT_EQ(R.element, "progressive");  // the result is the chosen element's
+  ASSERT_EQ(R.params.size(), 5u);
+  ASSERT_TRUE(R.params[2].std_error && R.params[4].std_error && R.element_delta_bic);
+  const auto se = captured(R"(chooses the progressive main spring \(x_p = ([0-9.]+) ± ([0-9.]+) m, T0 = ([0-9.]+) ± ([0-9.]+) N\), if only weakly \(BIC lower by ([0-9.]+)\))");
+  ASSERT_EQ(se.size(), 5u);
+  expect_printed(se[0], R.params[4].value, "worn x_p");
+  expect_printed(se[1], *R.params[4].std_error, "worn x_p standard error");
+  expect_printed(se[2], R.params[2].value, "worn T0");
+  expect_printed(se[3], *R.params[2].std_error, "worn T0 standard error");
+  expect_printed(se[4], *R.element_delta_bic, "worn delta BIC");
   auto candidate = [&](const std::string& e) -> const fit::FitResult::ElementCandidate& {
     for (const auto& c : R.element_candidates)
       if (c.element == e) return c;
@@ -248,17 +250,17 @@ TEST(ReadmeResults, TheWornDecaysElementChoice) {
       if (k == n) return v;
     throw std::runtime_error("no parameter " + n);
   };
-  const auto v = captured(R"(prefers the static peak \(T0s = ([0-9]+) N over T0k = ([0-9]+) N\), if only weakly \(BIC lower by ([0-9.]+)\))");
+  const auto v = captured(R"(the static peak \(T0s = ([0-9]+) N over T0k = ([0-9]+) N\) lowers the BIC by ([0-9.]+))");
   ASSERT_EQ(v.size(), 3u);
   expect_printed(v[0], param(candidate("two-level"), "T0s"), "worn T0s");
   expect_printed(v[1], param(candidate("two-level"), "T0k"), "worn T0k");
-  ASSERT_TRUE(R.element_delta_bic);
-  expect_printed(v[2], *R.element_delta_bic, "worn delta BIC");
-  const auto p = captured(R"(likelihood-ratio p-values ([0-9.]+) \(two-level\) and ([0-9.]+) \(sliders:2)");
-  ASSERT_EQ(p.size(), 2u);
-  ASSERT_TRUE(candidate("two-level").lr_p_value && candidate("sliders:2").lr_p_value);
-  expect_printed(p[0], *candidate("two-level").lr_p_value, "worn two-level p");
-  expect_printed(p[1], *candidate("sliders:2").lr_p_value, "worn sliders:2 p");
+  expect_printed(v[2], candidate("coulomb").bic - candidate("two-level").bic, "worn two-level delta BIC");
+  const auto p = captured(R"(likelihood-ratio p-values ([0-9.e-]+) \(progressive\), ([0-9.]+) \(two-level\) and ([0-9.]+) \(sliders:2)");
+  ASSERT_EQ(p.size(), 3u);
+  ASSERT_TRUE(candidate("progressive").lr_p_value && candidate("two-level").lr_p_value && candidate("sliders:2").lr_p_value);
+  expect_printed(p[0], *candidate("progressive").lr_p_value, "worn progressive p");
+  expect_printed(p[1], *candidate("two-level").lr_p_value, "worn two-level p");
+  expect_printed(p[2], *candidate("sliders:2").lr_p_value, "worn sliders:2 p");
   EXPECT_TRUE(std::none_of(R.warnings.begin(), R.warnings.end(), [](const std::string& w) { return w.find("model_selection") != std::string::npos; }))
       << "a BIC lower by less than 10 is no warning";
 }

@@ -19,14 +19,15 @@ namespace {
 using test::SimBranch;
 using test::simulate;
 
-Measurement record(const std::vector<SimBranch>& br, unsigned seed) {
+// x_p (m): a progressive main spring; 0: linear.
+Measurement record(const std::vector<SimBranch>& br, unsigned seed, double x_p = 0) {
   const double m = 3391, k = 2.08e5, c = 850, x0 = 0.012, rate = 200, duration = 9, t_rel = 0.5013, noise = 20e-6;
   Measurement M;
   M.name = "sim-" + std::to_string(seed), M.kind = TestKind::decay, M.direction = Direction::lateral, M.mass = m;
   M.sample_rate = rate;
   std::vector<double> tau;
   for (int i = 0; i <= static_cast<int>(duration * rate); ++i) M.t.push_back(i / rate), tau.push_back(i / rate - t_rel);
-  const auto x = simulate(m, k, c, br, x0, tau, 2e-6);
+  const auto x = simulate(m, k, c, br, x0, tau, 2e-6, x_p);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, noise);
   for (double xi : x) M.x.push_back(xi + 0.003 + n(rng));
@@ -35,9 +36,10 @@ Measurement record(const std::vector<SimBranch>& br, unsigned seed) {
 
 // The truth of a link in an element's parameter order (friction/element.hpp): coulomb and
 // sliders:N from the branches, two-level from the one branch's two limits.
-std::vector<double> truth(const std::vector<SimBranch>& br, const std::string& element) {
+std::vector<double> truth(const std::vector<SimBranch>& br, const std::string& element, double x_p = 0) {
   const double k = 2.08e5, c = 850;
   if (element == "two-level") return {k, br[0].k1, br[0].T0s, br[0].T0k, c};
+  if (element == "progressive") return {k, br[0].k1, br[0].T0k, c, x_p};
   std::vector<double> p{k};
   for (const auto& b : br) p.push_back(b.k1), p.push_back(b.T0k);
   p.push_back(c);
@@ -53,15 +55,15 @@ std::pair<int, int> within_two_se(const FitResult& R, const std::vector<double>&
 }
 
 // fit --element auto: the chosen element is the result's, its parameters compared with the truth.
-std::string chosen(const std::vector<SimBranch>& br, unsigned seed, std::pair<int, int>* near = nullptr) {
+std::string chosen(const std::vector<SimBranch>& br, unsigned seed, std::pair<int, int>* near = nullptr, double x_p = 0) {
   FitOptions o;
   o.element = "auto";
   o.threads = 1;
-  const FitResult R = fit_tests({record(br, seed)}, o);
+  const FitResult R = fit_tests({record(br, seed, x_p)}, o);
   EXPECT_EQ(R.element, R.element_chosen) << "the result is not the chosen element's";
   EXPECT_EQ(R.params.size(), Element::parse(R.element).size());
   if (near && R.element != "coulomb") {
-    const auto [in, n] = within_two_se(R, truth(br, R.element));
+    const auto [in, n] = within_two_se(R, truth(br, R.element, x_p));
     near->first += in, near->second += n;
   }
   if (br.size() == 1 && br[0].T0s == br[0].T0k) EXPECT_TRUE(R.converged) << R.termination;  // a plain link: coulomb fits it
@@ -84,16 +86,19 @@ TEST(ElementFit, PlainLinksStayCoulomb) {
 // of 10 seeds; a static peak twice the kinetic limit as two-level in at least 9 of 10 (a peak of
 // 25 % is not seen in a free decay: the coulomb fit reaches the noise on it; 60 % is seen in 9 of 10).
 TEST(ElementFit, TwoSliderAndTwoLevelLinksAreRecognised) {
-  int two_sliders = 0, two_level = 0;
+  int two_sliders = 0, two_level = 0, progressive = 0;
   std::pair<int, int> near{0, 0};
   for (unsigned s = 1; s <= 10; ++s) {
     two_sliders += chosen({{1.0e6, 650, 650}, {5.0e5, 1300, 1300}}, 100 + s, &near) == "sliders:2";
     two_level += chosen({{1.55e6, 4100, 2050}}, 200 + s, &near) == "two-level";
+    progressive += chosen({{1.55e6, 2050, 2050}}, 300 + s, &near, 0.015) == "progressive";
   }
-  std::printf("two-slider links: sliders:2 chosen in %d of 10 seeds; two-level links: two-level in %d of 10; "
-              "parameters within 2 SE of the truth: %d of %d\n", two_sliders, two_level, near.first, near.second);
+  std::printf("two-slider links: sliders:2 chosen in %d of 10 seeds; two-level links: two-level in %d of 10; progressive links "
+              "(x_p 15 mm): progressive in %d of 10; parameters within 2 SE of the truth: %d of %d\n", two_sliders, two_level,
+              progressive, near.first, near.second);
   EXPECT_GE(two_sliders, 9);
   EXPECT_GE(two_level, 9);
+  EXPECT_GE(progressive, 9);
   // Two standard errors hold 95.4 % of a Gaussian estimate: 90 % of the pairs at least (a bias
   // of the chosen element's fit, or standard errors too small by a third, fall below it).
   EXPECT_GE(near.first, 0.9 * near.second);

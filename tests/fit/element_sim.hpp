@@ -12,7 +12,9 @@ namespace uicfit::test {
 struct SimBranch {
   double k1, T0s, T0k;
 };
-inline std::vector<double> simulate(double m, double k, double c, std::vector<SimBranch> br, double x0, const std::vector<double>& tau, double dt) {
+// x_p (m): a progressive main spring k x (1 + (x / x_p)^2); 0: linear.
+inline std::vector<double> simulate(double m, double k, double c, std::vector<SimBranch> br, double x0, const std::vector<double>& tau, double dt,
+                                    double x_p = 0) {
   std::vector<double> f(br.size());
   std::vector<int> slip(br.size(), 0);
   for (size_t i = 0; i < br.size(); ++i) {  // pulled out quasi-statically: sliding at the kinetic limit where it broke
@@ -24,7 +26,7 @@ inline std::vector<double> simulate(double m, double k, double c, std::vector<Si
   size_t j = 0;
   while (j < tau.size() && tau[j] < 0) out[j++] = x0;
   while (j < tau.size()) {
-    double F = k * x + c * v;
+    double F = (x_p > 0 ? k * x * (1 + (x / x_p) * (x / x_p)) : k * x) + c * v;
     for (double fi : f) F += fi;
     const double v_new = v - F / m * dt, dx = v_new * dt;
     for (size_t i = 0; i < br.size(); ++i) {

@@ -47,7 +47,8 @@ TEST(Element, ConstraintsMakeTheLabelsIdentifiable) {
 }
 
 // Where a richer element nests coulomb its decay is coulomb's: two-level with T0s = T0k exactly,
-// sliders:2 in the limit of a second branch of vanishing stiffness.
+// sliders:2 in the limit of a second branch of vanishing stiffness, progressive in the limit of
+// an infinite progression length.
 TEST(Element, RicherElementsReduceToCoulombWhereTheyNestIt) {
   std::vector<double> tau;
   for (double t = -0.1; t < 3.0; t += 0.01) tau.push_back(t);
@@ -64,7 +65,9 @@ TEST(Element, RicherElementsReduceToCoulombWhereTheyNestIt) {
   double most = 0;
   for (size_t i = 0; i < tau.size(); ++i) most = std::max(most, std::abs(peak[i] - coul[i]));
   EXPECT_GT(most, 1e-4);
-  EXPECT_THROW(decay(Element::parse("progressive"), {2e5, 2e6, 1200, 300, 0.02}, tau), Error);
+  // Progressive with a progression length far beyond the motion: coulomb's, to its integration error.
+  const std::vector<double> prog = decay(Element::parse("progressive"), {2e5, 2e6, 1200, 300, 1e4}, tau);
+  for (size_t i = 0; i < tau.size(); ++i) EXPECT_NEAR(prog[i], coul[i], 5e-9) << tau[i];
 }
 
 // Jets flow through every written element's solution (the fitter's derivatives).
@@ -72,7 +75,8 @@ TEST(Element, JetsFlowThroughTheSolutions) {
   using J = ceres::Jet<double, 1>;
   const std::vector<double> tau{0.3, 0.9};
   for (const auto& [name, p] : std::vector<std::pair<std::string, std::vector<double>>>{
-           {"coulomb", {2e5, 2e6, 1200, 300}}, {"two-level", {2e5, 2e6, 1500, 1200, 300}}, {"sliders:2", {2e5, 1.2e6, 700, 6e5, 1300, 400}}}) {
+           {"coulomb", {2e5, 2e6, 1200, 300}}, {"two-level", {2e5, 2e6, 1500, 1200, 300}}, {"sliders:2", {2e5, 1.2e6, 700, 6e5, 1300, 400}},
+           {"progressive", {2e5, 2e6, 1200, 300, 0.015}}}) {
     const Element e = Element::parse(name);
     std::vector<J> pj(p.size());
     for (size_t i = 0; i < p.size(); ++i) pj[i] = J(p[i]);
