@@ -1,5 +1,7 @@
 #include "fit/element_fit.hpp"
 
+#include <algorithm>
+
 #include <ceres/ceres.h>
 #include <cmath>
 #include <optional>
@@ -155,9 +157,15 @@ std::vector<Element> default_candidates() {
 std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulomb, const std::vector<Element>& elements,
                                        const FitOptions& opt) {
   // Every (element, start) pair on the fit's workers; then each element's best start, in order.
+  // The integrated and the many-branch elements first: the longest jobs claimed first balance the workers.
   std::vector<std::pair<size_t, int>> jobs;
   for (size_t e = 0; e < elements.size(); ++e)
     for (int v = 0; v < elements[e].start_count(); ++v) jobs.push_back({e, v});
+  auto weight = [&](const std::pair<size_t, int>& j) {
+    const Element& el = elements[j.first];
+    return el.kind == ElementKind::progressive ? 100 : el.kind == ElementKind::sliders ? 10 * el.branches : 1;
+  };
+  std::stable_sort(jobs.begin(), jobs.end(), [&](const auto& a, const auto& b) { return weight(a) > weight(b); });
   std::vector<ElementFit> runs(jobs.size());
   parallel_for(jobs.size(), opt.threads, [&](size_t j) { runs[j] = fit_start(P, coulomb, elements[jobs[j].first], jobs[j].second, opt); });
   std::vector<ElementFit> out;

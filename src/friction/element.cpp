@@ -76,10 +76,10 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
     case ElementKind::two_level: return {k, k1, T0 * (v == 0 ? 1.05 : 1.3), T0, c};
     case ElementKind::sliders: {
       const int N = branches;
-      const double spread = v % 2 == 0 ? 0.5 : 0.8;  // radii from (1 - spread) to (1 + spread) of coulomb's
+      const double spread = 0.5;  // radii from (1 - spread) to (1 + spread) of coulomb's
       // Coulomb's slip stiffness lies between the element's k (every branch slipping) and k plus
       // the later branches' k1 (the first slipping alone): the later starts take k lower.
-      const double k_start = v < 2 ? k : 0.6 * k;
+      const double k_start = v == 0 ? k : 0.6 * k;
       std::vector<double> p{k_start};
       double wsum = 0;
       for (int b = 0; b < N; ++b) wsum += 1.0 / (1 + b);
@@ -103,7 +103,7 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
   throw Error("element " + name() + ": no start values");
 }
 
-int Element::start_count() const { return kind == ElementKind::coulomb ? 1 : kind == ElementKind::sliders ? 4 : 2; }
+int Element::start_count() const { return kind == ElementKind::coulomb ? 1 : 2; }
 
 LinkParams<double> Element::lumped(std::span<const double> p) const {
   switch (kind) {

@@ -6,8 +6,8 @@
 //
 // Decay test: mass m released at rest from x0, the slider pulled out quasi-statically to it
 // (f = clamp(k1 x0, +-T0)). The pieces between stick/slip events are no longer linear, so they
-// are integrated: classical fourth-order Runge-Kutta on (x, v) at a fixed step h of 1/150 of the
-// stiffest stick period (the local error is O((w h)^5), some 1e-9 of the amplitude per step), each
+// are integrated: classical fourth-order Runge-Kutta on (x, v) at a fixed step h of 1/80 of the
+// stiffest stick period (the local error is O((w h)^5), some 3e-8 of the amplitude per step), each
 // step ending on a sample time or an event. Events, as in the closed-form solvers:
 //   stick -> slip when |k1 (x - s)| reaches T0 (the root g = sigma k1 (x - s) - T0),
 //   slip  -> stick at a velocity zero (g = v), the anchor then s = x - sigma T0 / k1.
@@ -53,7 +53,7 @@ class ProgressiveDecay {
     using std::sqrt;
     const double u = value_of(x0) / value_of(p.x_p);
     const double K = value_of(p.k) * (1 + 3 * u * u) + value_of(p.k1);  // the stiffest stick
-    h_ = 2 * std::numbers::pi * std::sqrt(value_of(m) / K) / 150;
+    h_ = 2 * std::numbers::pi * std::sqrt(value_of(m) / K) / 80;
   }
 
   // N, the main spring's force.

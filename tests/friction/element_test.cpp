@@ -67,7 +67,7 @@ TEST(Element, RicherElementsReduceToCoulombWhereTheyNestIt) {
   EXPECT_GT(most, 1e-4);
   // Progressive with a progression length far beyond the motion: coulomb's, to its integration error.
   const std::vector<double> prog = decay(Element::parse("progressive"), {2e5, 2e6, 1200, 300, 1e4}, tau);
-  for (size_t i = 0; i < tau.size(); ++i) EXPECT_NEAR(prog[i], coul[i], 5e-9) << tau[i];
+  for (size_t i = 0; i < tau.size(); ++i) EXPECT_NEAR(prog[i], coul[i], 2e-8) << tau[i];
 }
 
 // Jets flow through every written element's solution (the fitter's derivatives).
