@@ -26,9 +26,10 @@ void to_optimised(const Element& e, std::vector<double>& p) {
   if (e.kind == ElementKind::progressive) p[4] = 1 / p[4];
 }
 
-// Decay residual of any element, as DecayResidual's for coulomb:
-//   r_i = (offset + drift tau_i + x_e(tau_i; p, x0) - x_i) w_i / sigma,   tau_i = t_i - t_release.
-struct ElementDecayResidual {
+// The residual of any element on one record, as DecayResidual's and ForcedResidual's for coulomb:
+//   decay:  r_i = (offset + drift tau_i + x_e(tau_i; p, x0) - x_i) w_i / sigma,   tau_i = t_i - t_release;
+//   forced: r_n = (F_e(x_n, v_n; p, phi) + F_offset - F_n) w_n / sigma.
+struct ElementResidual {
   Element element;
   const Block* block;
   std::vector<double> scale;  // the element's physical scales (SI)
@@ -50,11 +51,17 @@ struct ElementDecayResidual {
       return false;
     }
     const Block& B = *block;
+    auto w = [&](size_t i) { return B.w.empty() ? 1.0 : B.w[i]; };
+    if (B.kind == TestKind::forced) {
+      const T F_off = nuis[0] * B.nuis_scale[0], phi = nuis[1] * B.nuis_scale[1];
+      sample_forced<T>(element, p.data(), B.x, B.v, phi, [&](size_t i, const T& F, const T&) { r[i] = (F + F_off - T(B.F[i])) * w(i) / B.sigma; });
+      return true;
+    }
     const T x0 = nuis[0] * B.nuis_scale[0], offset = nuis[1] * B.nuis_scale[1];
     const T t_rel = nuis[2] * B.nuis_scale[2], drift = nuis[3] * B.nuis_scale[3];
     try {
       sample_decay<T>(element, p.data(), T(B.mass), x0, t_rel, B.t, [&](size_t i, const T& x) {
-        r[i] = (offset + drift * (T(B.t[i]) - t_rel) + x - T(B.x[i])) * (B.w.empty() ? 1.0 : B.w[i]) / B.sigma;
+        r[i] = (offset + drift * (T(B.t[i]) - t_rel) + x - T(B.x[i])) * w(i) / B.sigma;
       });
     } catch (const NumericalError&) {
       return false;
@@ -63,11 +70,11 @@ struct ElementDecayResidual {
   }
 };
 
-// The residual with its physical block's size fixed at compile time: one pass of Jets of size
-// N + 4 instead of the dynamic cost function's passes of four (sliders:2: three passes).
+// The residual with its blocks' sizes fixed at compile time: one pass of Jets of size N + M
+// instead of the dynamic cost function's passes of four (sliders:2: three passes).
 template <int N>
 struct FixedSizeElementResidual {
-  ElementDecayResidual inner;
+  ElementResidual inner;
   template <class T>
   bool operator()(const T* phys, const T* nuis, T* r) const {
     const T* blocks[2] = {phys, nuis};
@@ -75,20 +82,30 @@ struct FixedSizeElementResidual {
   }
 };
 
-ceres::CostFunction* element_cost(ElementDecayResidual res, int residuals) {
-  const int n = static_cast<int>(res.scale.size());
-  switch (n) {
-    case 4: return new ceres::AutoDiffCostFunction<FixedSizeElementResidual<4>, ceres::DYNAMIC, 4, 4>(new FixedSizeElementResidual<4>{std::move(res)}, residuals);
-    case 5: return new ceres::AutoDiffCostFunction<FixedSizeElementResidual<5>, ceres::DYNAMIC, 5, 4>(new FixedSizeElementResidual<5>{std::move(res)}, residuals);
-    case 6: return new ceres::AutoDiffCostFunction<FixedSizeElementResidual<6>, ceres::DYNAMIC, 6, 4>(new FixedSizeElementResidual<6>{std::move(res)}, residuals);
+template <int N, int M>
+ceres::CostFunction* fixed_cost(ElementResidual res, int residuals) {
+  return new ceres::AutoDiffCostFunction<FixedSizeElementResidual<N>, ceres::DYNAMIC, N, M>(new FixedSizeElementResidual<N>{std::move(res)},
+                                                                                             residuals);
+}
+template <int M>
+ceres::CostFunction* sized_cost(ElementResidual res, int residuals) {
+  switch (res.scale.size()) {
+    case 4: return fixed_cost<4, M>(std::move(res), residuals);
+    case 5: return fixed_cost<5, M>(std::move(res), residuals);
+    case 6: return fixed_cost<6, M>(std::move(res), residuals);
     default: {
-      auto* cf = new ceres::DynamicAutoDiffCostFunction<ElementDecayResidual, 4>(new ElementDecayResidual(std::move(res)));
+      const int n = static_cast<int>(res.scale.size());
+      auto* cf = new ceres::DynamicAutoDiffCostFunction<ElementResidual, 4>(new ElementResidual(std::move(res)));
       cf->AddParameterBlock(n);
-      cf->AddParameterBlock(4);
+      cf->AddParameterBlock(M);
       cf->SetNumResiduals(residuals);
       return cf;
     }
   }
+}
+// A decay's four nuisances, a forced test's two.
+ceres::CostFunction* element_cost(ElementResidual res, int residuals) {
+  return res.block->kind == TestKind::forced ? sized_cost<2>(std::move(res), residuals) : sized_cost<4>(std::move(res), residuals);
 }
 
 // Element e fitted from start variant v; not converged at an infinite cost when the solution is
@@ -99,7 +116,12 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   long n = 0;
   for (const auto& B : P.blocks) n += static_cast<long>(B.n());
   ElementFit out{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution"};
-  const double x0 = coulomb.nuis[0][0] * P.blocks[0].nuis_scale[0];  // m, the first record's release
+  // m, the first record's release (a decay) or largest excursion (a forced test)
+  const Block& B0 = P.blocks[0];
+  double x0 = 0;
+  if (B0.kind == TestKind::decay) x0 = coulomb.nuis[0][0] * B0.nuis_scale[0];
+  else
+    for (double xi : B0.x) x0 = std::max(x0, std::abs(xi));
   std::vector<double> p = e.start_from_coulomb(q, x0, v);
   to_optimised(e, p);
   std::vector<double> scale(p.size());
@@ -112,8 +134,6 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   int free = static_cast<int>(p.size());
   for (size_t b = 0; b < P.blocks.size(); ++b) {
     const Block& B = P.blocks[b];
-    if (B.kind != TestKind::decay) throw Error("element choice: only decay records are compared (" + B.name + " is a forced test)");
-    if (nuis[b].size() != 4) throw Error("element choice: a decay block without its four nuisances");
     pb.AddResidualBlock(element_cost({e, &B, scale, true}, static_cast<int>(B.n())), nullptr, theta.data(), nuis[b].data());
     configure_nuisances(pb, B, nuis[b].data());
     for (bool fx : B.nuis_fixed) free += fx ? 0 : 1;

@@ -47,10 +47,9 @@ Choice choose_element(const Problem& P, const RunOutput& best, const std::vector
 
 // The candidates of --element: auto, the family's; a named element, coulomb beside it (the
 // likelihood ratio's reference). Refused for what is not written yet.
-std::vector<Element> element_candidates(const FitOptions& opt, bool decays) {
+std::vector<Element> element_candidates(const FitOptions& opt) {
   if (opt.element == "auto") return default_candidates();
   const Element e = Element::parse(opt.element);
-  if (!decays) throw Error("--element " + opt.element + ": forced tests are fitted with coulomb only so far (issue #30)");
   if (e.kind == ElementKind::coulomb) return {e};
   return {Element::parse("coulomb"), e};
 }
@@ -66,8 +65,7 @@ void check_element_options(const FitOptions& opt) {
 // plausibility and profile-free checks carried over; coulomb chosen: R as it is.
 FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
                            const FitOptions& opt, FitResult R) {
-  const bool decays = tests[0].kind == TestKind::decay;
-  const Choice C = choose_element(S.P, runs[best], element_candidates(opt, decays), opt, R);
+  const Choice C = choose_element(S.P, runs[best], element_candidates(opt), opt, R);
   const std::string wanted = opt.element == "auto" ? C.selection.chosen : Element::parse(opt.element).name();
   if (wanted == "coulomb") return R;
   const auto it = std::find_if(C.fits.begin(), C.fits.end(), [&](const ElementFit& f) { return f.element.name() == wanted; });
@@ -150,7 +148,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
       R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
       return R;
     }
-  } else if (decays && (opt.compare_elements || R.model_mismatch)) {
+  } else if (opt.compare_elements || R.model_mismatch) {
     // A plain fit whose residuals are systematic asks the family whether a richer element
     // explains the record; with --compare-elements the choice is shown whatever the residuals.
     try {
@@ -160,8 +158,6 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
       if (opt.compare_elements) throw;
       R.warnings.push_back(std::string("the element choice on the mismatched record failed: ") + e.what());
     }
-  } else if (opt.compare_elements) {
-    R.warnings.push_back("--compare-elements: only decay records are compared so far; this fit's forced tests were not");
   }
   if (opt.profile) {
     profile_intervals(S.P, runs[best], opt, R);

@@ -109,14 +109,14 @@ void decay_forces(FitSeries& s, const Measurement& m) {
 }
 
 // A forced test: the fitted element driven along the smoothed measured displacement.
-void forced_series(FitSeries& s, const FitResult& fit, size_t i, const Measurement& m, const UicLink<double>& el) {
-  const LinkParams<double>& L = s.link;
+void forced_series(FitSeries& s, const FitResult& fit, size_t i, const Measurement& m, const Element& e, const std::vector<double>& p) {
   const size_t N = m.t.size();
   const double F_off = fit.nuisance.at(i).get("force_offset"), phi = fit.nuisance.at(i).get("f_init_fraction");
   const ForcedInput in = prepare_forced(m);
-  el.branch_forces(in.x, phi * L.T0, [&](size_t n, double f) {
+  const double limit = s.link.T0;  // the lumped branch's full slip force
+  sample_forced<double>(e, p.data(), in.x, in.v, phi, [&](size_t n, double F, double f) {
     s.f_fit.push_back(f);
-    s.F_fit.push_back(el.force(in.x[n], in.v[n], f) + F_off);
+    s.F_fit.push_back(F + F_off);
   });
   for (size_t n = 0; n < N; ++n) {
     s.x_elem.push_back(m.x[n]);
@@ -124,7 +124,7 @@ void forced_series(FitSeries& s, const FitResult& fit, size_t i, const Measureme
     s.v_fit.push_back(in.v[n]);
     s.F_meas.push_back(m.force[n]);
     s.residual.push_back(m.force[n] - s.F_fit[n]);
-    const bool slip = std::abs(s.f_fit[n]) >= L.T0 * (1 - 1e-12);
+    const bool slip = std::abs(s.f_fit[n]) >= limit * (1 - 1e-12);
     s.phase_fit.push_back(!slip ? Phase::stick : (s.f_fit[n] > 0 ? Phase::slip_pos : Phase::slip_neg));
   }
   s.note = "measured force from the load cell (force offset " + num::with_unit(F_off, "N", 4) + " removed from the fit)";
@@ -134,12 +134,9 @@ void forced_series(FitSeries& s, const FitResult& fit, size_t i, const Measureme
 
 FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   const Element element = Element::parse(fit.element);
-  if (element.kind != ElementKind::coulomb && m.kind != TestKind::decay)
-    throw Error("the fit's element is " + fit.element + ": its forced tests are not evaluated yet (issue #30)");
   std::vector<double> values;
   for (const auto& q : fit.params) values.push_back(q.value);
   const LinkParams<double> L = element.lumped(values);
-  UicLink<double> el{L};
   FitSeries s;
   s.test = m.name;
   s.kind = to_string(m.kind);
@@ -177,7 +174,7 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
     });
     decay_forces(s, m);
   } else {
-    forced_series(s, fit, i, m, el);
+    forced_series(s, fit, i, m, element, values);
   }
   return s;
 }

@@ -133,6 +133,51 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
   }
 }
 
+// The forced test of element e with parameters p: the displacement x (m) and velocity v (m/s)
+// prescribed at each sample, every branch starting at the fraction phi of its limit (the record
+// starts mid-cycle), the branch forces carried by their stop operators between samples, exact
+// for a path linear between the samples:
+//   sliders: f_i <- clamp(f_i + k1_i dx, -T0_i, T0_i);
+//   two-level: a stuck branch f <- f + k1 dx breaks away beyond T0s and slides at T0k until
+//              the displacement reverses; progressive: the main spring k x (1 + (x / x_p)^2).
+// out(n, F, f): the link force F = spring + sum f + c v (N) and the branches' sum f (N).
+template <class T, class Out>
+void sample_forced(const Element& e, const T* p, std::span<const double> x, std::span<const double> v, const T& phi, Out&& out) {
+  const T k = p[0];
+  const T c = e.kind == ElementKind::sliders ? p[1 + 2 * e.branches] : p[e.kind == ElementKind::two_level ? 4 : 3];
+  std::vector<T> k1, T0;  // per branch; two-level: the kinetic limit as T0
+  if (e.kind == ElementKind::sliders)
+    for (int b = 0; b < e.branches; ++b) k1.push_back(p[1 + 2 * b]), T0.push_back(p[2 + 2 * b]);
+  else k1.push_back(p[1]), T0.push_back(e.kind == ElementKind::two_level ? p[3] : p[2]);
+  const T T0s = e.kind == ElementKind::two_level ? p[2] : T0[0];
+  std::vector<T> f(k1.size());
+  std::vector<int> sliding(k1.size(), 0);  // two-level: +1 / -1 while sliding at the kinetic limit
+  for (size_t b = 0; b < f.size(); ++b) f[b] = clamp_scalar(T(phi * T0[b]), T(-T0[b]), T0[b]);
+  for (size_t n = 0; n < x.size(); ++n) {
+    const double dx = n ? x[n] - x[n - 1] : 0.0;
+    T sum(0.0);
+    for (size_t b = 0; b < f.size(); ++b) {
+      if (e.kind != ElementKind::two_level) {
+        f[b] = clamp_scalar(T(f[b] + k1[b] * dx), T(-T0[b]), T0[b]);
+      } else if (sliding[b] != 0 && dx * sliding[b] >= 0) {
+        // still sliding in its direction: f stays at the kinetic limit
+      } else {
+        sliding[b] = 0;
+        f[b] = f[b] + k1[b] * dx;
+        if (value_of(f[b]) > value_of(T0s)) f[b] = T0[b], sliding[b] = 1;
+        else if (value_of(f[b]) < -value_of(T0s)) f[b] = -T0[b], sliding[b] = -1;
+      }
+      sum += f[b];
+    }
+    T spring = k * x[n];
+    if (e.kind == ElementKind::progressive) {
+      const T u = T(x[n]) / p[4];
+      spring = spring * (T(1.0) + u * u);
+    }
+    out(n, T(spring + sum + c * v[n]), sum);
+  }
+}
+
 // The decay's state for loops and figures, as sample_decay's (double): x (m), v (m/s), the
 // branches' force sum f (N; the link force is k x + f + c v) and the phase (stick while every
 // branch sticks, else the sign of the slipping branches' force).

@@ -13,6 +13,7 @@
 #include "common/error.hpp"
 #include "contact/profile_files.hpp"
 #include "fit/fit.hpp"
+#include "friction/element.hpp"
 #include "fit/result_json.hpp"
 #include "fit/solver_log.hpp"
 #include "friction/rig.hpp"
@@ -58,7 +59,7 @@ py::dict measurement_dict(Measurement m) {
 
 fit::FitOptions fit_options(const std::string& zero_shift, bool drift, const std::string& loss, const std::vector<std::string>& fix,
                             const std::vector<std::string>& bound, const std::vector<std::string>& start, int threads, int starts,
-                            int max_iterations, const std::string& intervals) {
+                            int max_iterations, const std::string& intervals, const std::string& element) {
   fit::FitOptions o;
   o.zero_shift = fit::parse_zero_shift(zero_shift);
   o.fit_drift = drift;
@@ -70,6 +71,8 @@ fit::FitOptions fit_options(const std::string& zero_shift, bool drift, const std
   o.threads = threads, o.starts = starts, o.max_iterations = max_iterations;
   if (intervals != "wald" && intervals != "profile") throw Error("intervals: expected wald or profile, got '" + intervals + "'");
   o.profile = intervals == "profile";
+  if (element != "auto") Element::parse(element);  // a misspelt element refused before any fit
+  o.element = element;
   return o;
 }
 
@@ -176,8 +179,9 @@ void bind_fitting(py::module_& m) {
       "fit",
       [](const std::vector<std::string>& paths, bool joint, const std::string& name, const std::string& zero_shift, bool drift,
          const std::string& loss, const std::vector<std::string>& fix, const std::vector<std::string>& bound,
-         const std::vector<std::string>& start, int threads, int starts, int max_iterations, const std::string& intervals) {
-        const auto o = fit_options(zero_shift, drift, loss, fix, bound, start, threads, starts, max_iterations, intervals);
+         const std::vector<std::string>& start, int threads, int starts, int max_iterations, const std::string& intervals,
+         const std::string& element) {
+        const auto o = fit_options(zero_shift, drift, loss, fix, bound, start, threads, starts, max_iterations, intervals, element);
         std::vector<Measurement> ms;
         for (const auto& p : paths) ms.push_back(read_measurement(p));
         std::vector<nlohmann::json> out;
@@ -199,18 +203,18 @@ void bind_fitting(py::module_& m) {
       py::arg("paths"), py::arg("joint") = false, py::arg("name") = "", py::arg("zero_shift") = "fit", py::arg("drift") = true,
       py::arg("loss") = "none", py::arg("fix") = std::vector<std::string>{}, py::arg("bound") = std::vector<std::string>{},
       py::arg("start") = std::vector<std::string>{}, py::arg("threads") = 0, py::arg("starts") = 8, py::arg("max_iterations") = 200,
-      py::arg("intervals") = "wald",
-      "Fit recordings with the CLI's options (fix=['c=0'], bound=['T0=1000:5000'], ...); a list of results with the fit "
-      "JSON's fields, one per recording, or one result with joint=True.");
+      py::arg("intervals") = "wald", py::arg("element") = "coulomb",
+      "Fit recordings with the CLI's options (fix=['c=0'], bound=['T0=1000:5000'], element='auto', ...); a list of results "
+      "with the fit JSON's fields, one per recording, or one result with joint=True.");
 
   m.def(
       "fit_arrays",
       [](const InArray& t, const InArray& x, double mass, const std::string& kind, const std::string& direction,
          const std::string& name, std::optional<InArray> force, const std::string& zero_shift, bool drift, const std::string& loss,
          const std::vector<std::string>& fix, const std::vector<std::string>& bound, const std::vector<std::string>& start,
-         int threads, int starts, int max_iterations, const std::string& intervals) {
+         int threads, int starts, int max_iterations, const std::string& intervals, const std::string& element) {
         const Measurement me = measurement_from_arrays(t, x, mass, kind, direction, name, force);
-        const auto o = fit_options(zero_shift, drift, loss, fix, bound, start, threads, starts, max_iterations, intervals);
+        const auto o = fit_options(zero_shift, drift, loss, fix, bound, start, threads, starts, max_iterations, intervals, element);
         nlohmann::json out;
         {
           py::gil_scoped_release nogil;
@@ -222,7 +226,7 @@ void bind_fitting(py::module_& m) {
       py::arg("name") = "arrays", py::arg("force") = py::none(), py::arg("zero_shift") = "fit", py::arg("drift") = true,
       py::arg("loss") = "none", py::arg("fix") = std::vector<std::string>{}, py::arg("bound") = std::vector<std::string>{},
       py::arg("start") = std::vector<std::string>{}, py::arg("threads") = 0, py::arg("starts") = 8, py::arg("max_iterations") = 200,
-      py::arg("intervals") = "wald",
+      py::arg("intervals") = "wald", py::arg("element") = "coulomb",
       "Fit a record given as arrays (t [s], x [m], force [N] for forced tests, mass [kg]) with the CLI's options: one "
       "result with the fit JSON's fields (sources empty: there is no file).");
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -142,6 +143,57 @@ TEST(ElementFit, TwoSliderIntervalsCoverTheTruth) {
     EXPECT_GE(cover[j], lo) << "parameter " << j << ": intervals too narrow";
     EXPECT_LE(cover[j], hi) << "parameter " << j << ": intervals too wide";
   }
+}
+
+}  // namespace
+}  // namespace uicfit::fit
+
+namespace uicfit::fit {
+namespace {
+
+// A forced test (25 mm, 0.25 Hz sine at 100 Hz, 12 s) of a link from the independent simulator,
+// with 30 N of force noise.
+Measurement forced_record(const std::vector<SimBranch>& br, unsigned seed, double x_p = 0) {
+  const double k = 2.08e5, c = 850, A = 0.025, f = 0.25, rate = 100;
+  Measurement M;
+  M.name = "forced-" + std::to_string(seed), M.kind = TestKind::forced, M.direction = Direction::lateral, M.mass = 3391;
+  M.sample_rate = rate;
+  std::vector<double> v;
+  for (int i = 0; i <= 12 * 100; ++i) {
+    const double t = i / rate, w = 2 * std::numbers::pi * f;
+    M.t.push_back(t), M.x.push_back(A * std::sin(w * t)), v.push_back(A * w * std::cos(w * t));
+  }
+  const auto F = test::simulate_forced(k, c, br, M.x, v, 0.0, x_p);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, 30.0);
+  for (double Fi : F) M.force.push_back(Fi + 150 + n(rng));
+  return M;
+}
+
+// Forced tests in the choice: plain links stay coulomb in at least 38 of 40 seeds; two-slider,
+// two-level and progressive links are recognised in at least 9 of 10 each.
+TEST(ElementFit, ForcedTestsChooseTheirElement) {
+  auto pick = [](const Measurement& M) {
+    FitOptions o;
+    o.element = "auto";
+    o.threads = 1;
+    const FitResult R = fit_tests({M}, o);
+    EXPECT_EQ(R.element, R.element_chosen);
+    return R.element;
+  };
+  int plain = 0, two_sliders = 0, two_level = 0, progressive = 0;
+  for (unsigned s = 1; s <= 40; ++s) plain += pick(forced_record({{1.55e6, 2050, 2050}}, 400 + s)) == "coulomb";
+  for (unsigned s = 1; s <= 10; ++s) {
+    two_sliders += pick(forced_record({{1.0e6, 650, 650}, {5.0e5, 1300, 1300}}, 500 + s)) == "sliders:2";
+    two_level += pick(forced_record({{1.55e6, 4100, 2050}}, 600 + s)) == "two-level";
+    progressive += pick(forced_record({{1.55e6, 2050, 2050}}, 700 + s, 0.03)) == "progressive";
+  }
+  std::printf("forced tests: plain links coulomb in %d of 40; sliders:2 %d, two-level %d, progressive %d of 10\n", plain, two_sliders,
+              two_level, progressive);
+  EXPECT_GE(plain, 38);
+  EXPECT_GE(two_sliders, 9);
+  EXPECT_GE(two_level, 9);
+  EXPECT_GE(progressive, 9);
 }
 
 }  // namespace

@@ -43,4 +43,31 @@ inline std::vector<double> simulate(double m, double k, double c, std::vector<Si
 }
 
 
+// A forced test of the same link: the displacement x(t) prescribed (with its velocity v), each
+// branch starting at the fraction phi of its kinetic limit, 20 substeps of a path linear
+// between the samples, each branch stuck (f += k1 dx) until |f| exceeds T0s and then sliding at
+// T0k until the motion reverses. Returns the link force at each sample (N).
+inline std::vector<double> simulate_forced(double k, double c, const std::vector<SimBranch>& br, const std::vector<double>& x,
+                                           const std::vector<double>& v, double phi, double x_p = 0) {
+  std::vector<double> f, out;
+  std::vector<int> slide(br.size(), 0);
+  for (const auto& b : br) f.push_back(phi * b.T0k);
+  for (size_t n = 0; n < x.size(); ++n) {
+    if (n > 0)
+      for (int sub = 0; sub < 20; ++sub) {
+        const double dx = (x[n] - x[n - 1]) / 20;
+        for (size_t i = 0; i < br.size(); ++i) {
+          if (slide[i] != 0 && dx * slide[i] >= 0) continue;
+          slide[i] = 0;
+          f[i] += br[i].k1 * dx;
+          if (std::abs(f[i]) > br[i].T0s) slide[i] = f[i] > 0 ? 1 : -1, f[i] = slide[i] * br[i].T0k;
+        }
+      }
+    double F = (x_p > 0 ? k * x[n] * (1 + (x[n] / x_p) * (x[n] / x_p)) : k * x[n]) + c * v[n];
+    for (double fi : f) F += fi;
+    out.push_back(F);
+  }
+  return out;
+}
+
 }  // namespace uicfit::test

@@ -34,6 +34,17 @@ def test_fit_of_every_bundled_recording_equals_the_cli_json_to_the_bit(tmp_path)
         assert strip(r) == strip(cli), p.name
 
 
+def test_the_element_choice_equals_the_cli(tmp_path):
+    worn = SRC / "measurements" / "lat-empty-decay-worn.csv"
+    subprocess.run([BIN, "fit", str(worn), "--element", "auto", "--out", str(tmp_path), "--quiet"], check=True, capture_output=True)
+    cli = json.loads((tmp_path / "lat-empty-decay-worn.json").read_text())
+    r = uicfit.fit([str(worn)], element="auto")[0]
+    assert strip(r) == strip(cli)
+    assert r["element"] == r["model_selection"]["chosen"] != "coulomb"
+    with pytest.raises(uicfit.Error, match="sliders:N"):
+        uicfit.fit([str(worn)], element="sliders:9")
+
+
 def test_rig_simulation_equals_the_cli_csv(tmp_path):
     out = tmp_path / "rig.csv"
     subprocess.run([BIN, "rig", "simulate", "--mass", "3391", "--k", "2e5", "--k1", "1.5e6", "--T0", "2000", "--c", "800",
