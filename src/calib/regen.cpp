@@ -85,23 +85,26 @@ void apply_law(RegenResult& R, const io::ParamSchema& schema, const fit::LoadLaw
   fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + sha + " (load law, likelihood-ratio p = " + num(L.p_value) + ")";
 }
 
-// The fit's link element in the slot: its name, and the branches it does not have cleared (a
-// coulomb fit over a set with a second branch would otherwise keep it). The wagon carries
-// coulomb and sliders:2 and 3 (wagon/parameters.hpp).
+// The fit's link element in the slot: its name, and what it does not have cleared (a coulomb fit
+// over a set with a second branch would otherwise keep it). The wagon carries coulomb, sliders:2
+// and 3, two-level and progressive (wagon/parameters.hpp).
 void set_element(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const std::string& where) {
   const Element e = Element::parse(f.element);
   const int branches = e.kind == ElementKind::sliders ? e.branches : 1;
   if (std::find(std::begin(wagon::kWagonElements), std::end(wagon::kWagonElements), f.element) == std::end(wagon::kWagonElements))
-    throw Error(Location{where}, "the fit's link element is " + f.element + "; the wagon's Suspension carries coulomb, sliders:2 and sliders:3 "
-                                 "only (issue #30): not used (fit again with --element coulomb, sliders:2 or sliders:3)");
-  for (int b = branches + 1; b <= 3; ++b) {
-    const std::string T0 = "T0_" + std::to_string(b);
-    if (const double old = R.file.get_or_default(schema, slot, T0); old != 0) {
-      R.file.set(slot, T0, 0.0);
-      R.file.sources[slot + "." + T0] = "cleared: the fit " + where + " is " + f.element + " (" + std::to_string(branches) + " branch(es))";
-      R.changes.push_back({slot + "." + T0, old, 0.0, "N"});
+    throw Error(Location{where}, "the fit's link element is " + f.element + "; the wagon's Suspension carries coulomb, sliders:2, sliders:3, "
+                                 "two-level and progressive (wagon/parameters.hpp): not used (fit again with one of them)");
+  // What the fit's element does not have is cleared: further branches, a static peak, a progression.
+  std::vector<std::pair<std::string, const char*>> absent;
+  for (int b = branches + 1; b <= 3; ++b) absent.push_back({"T0_" + std::to_string(b), "N"});
+  if (e.kind != ElementKind::two_level) absent.push_back({"T0s", "N"});
+  if (e.kind != ElementKind::progressive) absent.push_back({"x_p", "m"});
+  for (const auto& [key, unit] : absent)
+    if (const double old = R.file.get_or_default(schema, slot, key); old != 0) {
+      R.file.set(slot, key, 0.0);
+      R.file.sources[slot + "." + key] = "cleared: the fit " + where + " is " + f.element;
+      R.changes.push_back({slot + "." + key, old, 0.0, unit});
     }
-  }
   if (e.kind == ElementKind::coulomb) {  // the default: a set of a coulomb fit reads as before
     if (auto c = R.file.choices.find(slot); c != R.file.choices.end()) c->second.erase("element");
     R.file.sources.erase(slot + ".element");
@@ -177,13 +180,15 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     set_element(R, schema, slot, f, where);
     const std::string fit_sha = io::sha256_file(in.path);
     for (const auto& p : f.params) {
-      const std::string key = slot + "." + p.name;
+      // The wagon's key: two-level's kinetic limit is the link's T0 (T0s its static breakout).
+      const std::string name = f.element == "two-level" && p.name == "T0k" ? "T0" : p.name;
+      const std::string key = slot + "." + name;
       if (!p.identifiable && !p.fixed) {
         R.notes.push_back(key + ": not identifiable in " + where + ", base value kept");
         continue;
       }
-      const double old = R.file.get_or_default(schema, slot, p.name);
-      R.file.set(slot, p.name, p.value);
+      const double old = R.file.get_or_default(schema, slot, name);
+      R.file.set(slot, name, p.value);
       std::string src = "fitted: " + where + " (sha256 " + fit_sha.substr(0, 16) + "), " + p.name + " = " + num(p.value) + " " + p.unit;
       if (p.std_error) src += " +/- " + num(*p.std_error) + " (1 sigma)";
       if (p.ci95) src += ", 95 % [" + num((*p.ci95)[0]) + ", " + num((*p.ci95)[1]) + "]";

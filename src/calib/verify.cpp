@@ -40,11 +40,13 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
                                                     num::with_unit(quarter, "kg") + ", " + params.string() + ")");
   const bool lateral = m.direction == Direction::lateral;
   const wagon::LinkSet& L = lateral ? v.lateral : v.longitudinal;
-  // Nuisance values with the physics of the parameter set held fixed; a link of several branches
-  // (sliders:N) cannot be held yet (issue #30): its nuisances are those of the element's own fit.
+  // Nuisance values with the physics of the parameter set held fixed; another element's cannot be
+  // held yet (issue #30): its nuisances are those of the element's own fit.
   fit::FitOptions fo;
-  if (L.extra_branches.empty()) fo.fix = {{"k", L.main.k}, {"k1", L.main.k1}, {"T0", L.main.T0}, {"c", L.main.c}};
-  else fo.element = "sliders:" + std::to_string(L.extra_branches.size() + 1);
+  if (!L.extra_branches.empty()) fo.element = "sliders:" + std::to_string(L.extra_branches.size() + 1);
+  else if (L.breakaway > 1) fo.element = "two-level";
+  else if (std::isfinite(L.x_p)) fo.element = "progressive";
+  else fo.fix = {{"k", L.main.k}, {"k1", L.main.k1}, {"T0", L.main.T0}, {"c", L.main.c}};
   fo.starts = 1;
   const fit::FitResult nf = fit::fit_tests({m}, fo);
   VerifyResult R;

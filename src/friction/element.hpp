@@ -19,7 +19,7 @@
 // and decay_states below; the fitter, the files and the pages take it from there.
 //
 // State of issue #30: every element is fitted (fit --element), written to the files and drawn;
-// the wagon carries coulomb and sliders:2, 3 (regen refuses the others).
+// the wagon carries all but sliders:4 (wagon/suspension.hpp; regen refuses it).
 #include <algorithm>
 #include <array>
 #include <span>

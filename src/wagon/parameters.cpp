@@ -33,13 +33,21 @@ LinkSet link_set(const io::ParamFile& f, const io::ParamSchema& s, const std::st
   L.main = {get("k"), get("k1"), get("T0"), get("c")};
   for (auto [k1, T0] : {std::pair{"k1_2", "T0_2"}, std::pair{"k1_3", "T0_3"}})
     if (get(T0) > 0) L.extra_branches.push_back({get(k1), get(T0)});
-  // An element named in the file (regen writes it) must be the branches the section holds.
+  if (const double T0s = get("T0s"); T0s > 0) {
+    if (T0s < L.main.T0) throw Error("[" + sec + "] T0s = " + std::to_string(T0s) + " N is below T0 = " + std::to_string(L.main.T0) +
+                                     " N: the static breakout must be at least the kinetic limit");
+    L.breakaway = T0s / L.main.T0;
+  }
+  if (const double xp = get("x_p"); xp > 0) L.x_p = xp;
+  // An element named in the file (regen writes it) must be what the section holds.
   if (const auto c = f.choices.find(sec); c != f.choices.end() && c->second.count("element")) {
     const std::string& e = c->second.at("element");
-    const size_t want = e == "coulomb" ? 0 : static_cast<size_t>(e.back() - '1');
-    if (L.extra_branches.size() != want)
-      throw Error("[" + sec + "] element = \"" + e + "\" needs " + std::to_string(want) + " further branch(es) with T0_i > 0, the section has " +
-                      std::to_string(L.extra_branches.size()));
+    const size_t want = e.rfind("sliders:", 0) == 0 ? static_cast<size_t>(e.back() - '1') : 0;
+    const bool two = get("T0s") > 0, prog = get("x_p") > 0;
+    if (L.extra_branches.size() != want || two != (e == "two-level") || prog != (e == "progressive"))
+      throw Error("[" + sec + "] element = \"" + e + "\" does not match the section: " + std::to_string(L.extra_branches.size()) +
+                  " further branch(es) with T0_i > 0 (" + std::to_string(want) + " expected), T0s " + (two ? "set" : "0") + ", x_p " +
+                  (prog ? "set" : "0"));
   }
   L.load_dependent = f.choice_or_default(s, sec, "load_dependent") == "yes";
   L.mu = get("mu");

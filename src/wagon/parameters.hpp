@@ -4,6 +4,7 @@
 // bounds); the declaration drives parsing, validation, help and the written files.
 #include <array>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "common/constants.hpp"
@@ -53,12 +54,13 @@ inline constexpr ParamSpec kVerticalSpecs[] = {
     {"beta", "m", "deflection over which the leaf force approaches its envelope (leaf, Fancher)", 0.003, 0.0, 1.0, true},
 };
 inline constexpr std::string_view kYesNo[] = {"no", "yes"};
-// The link elements the wagon's Suspension carries (friction/element.hpp's names): one slider, or
-// up to three branches (k1_2, T0_2, k1_3, T0_3). two-level and progressive are not carried yet.
-inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3"};
+// The link elements the wagon's Suspension carries (friction/element.hpp's names): one slider, up
+// to three branches (k1_2, T0_2, k1_3, T0_3), a static breakout (T0s > T0, the kinetic limit) or
+// a progressive main spring (x_p).
+inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3", "two-level", "progressive"};
 inline constexpr ChoiceSpec kLinkChoices[] = {
     {"load_dependent", "T0 = mu N and k = N / pendulum_length from the actual vertical box load", kYesNo, "no"},
-    {"element", "link element of the fit the section holds: the number of slider branches with T0_i > 0 (when given, checked)",
+    {"element", "link element of the fit the section holds (when given, checked against the branches with T0_i > 0, T0s and x_p)",
      kWagonElements, "coulomb"},
 };
 inline constexpr ParamSpec kLinkLoadSpecs[] = {
@@ -70,6 +72,9 @@ inline constexpr ParamSpec kLinkLoadSpecs[] = {
     {"T0_2", "N", "second branch slider limit (0: no second branch)", 0.0, 0.0, 1e7},
     {"k1_3", "N/m", "third branch series spring", 1.0e6, 0.0, 1e10, true},
     {"T0_3", "N", "third branch slider limit (0: no third branch)", 0.0, 0.0, 1e7},
+    // The two-level and progressive elements (friction/element.hpp).
+    {"T0s", "N", "static breakout force of the slider, T0 being the kinetic limit (0: no static peak, element two-level)", 0.0, 0.0, 1e7},
+    {"x_p", "m", "progression length of the main spring k d (1 + (d / x_p)^2) (0: linear, element progressive)", 0.0, 0.0, 1e4},
 };
 inline constexpr ParamSpec kImpactSpecs[] = {
     {"gap_lateral", "m", "lateral axle-guard clearance (dead band) each side", 0.02, 0.0, 1.0},
@@ -106,6 +111,8 @@ enum class VerticalModel { linear, parabolic, leaf };
 struct LinkSet {
   LinkParams<double> main;                   // k, c and the first branch (k1, T0)
   std::vector<std::pair<double, double>> extra_branches;  // (k1, T0) of further branches
+  double breakaway = 1;                      // -, two-level: a stuck branch breaks away at breakaway T0 (T0s / T0k)
+  double x_p = std::numeric_limits<double>::infinity();  // m, progressive: the main spring k d (1 + (d / x_p)^2)
   bool load_dependent = false;
   double mu = 0, pendulum_length = 0;
 };

@@ -13,6 +13,7 @@ LinkElement::LinkElement(const LinkSet& set) : set_(set) {
 void LinkElement::pull_out(double d, double N) {
   start_at(0.0, 0.0, N);
   follow(d, N);
+  for (auto& b : branches_) b.mode = Phase::stick;  // the pull ends at rest: a sliding branch sticks where it is
 }
 
 void LinkElement::start_at(double d, double phi, double N) {
@@ -21,9 +22,22 @@ void LinkElement::start_at(double d, double phi, double N) {
 
 void LinkElement::follow(double d, double N) {
   for (auto& b : branches_) {
-    const double f = std::clamp(branch_force(b, d, N), -T0(b, N), T0(b, N));
-    b.mode = Phase::stick;
-    b.s = d - f / b.k1;
+    const double lim = T0(b, N);
+    if (b.mode != Phase::stick) {  // sliding: it goes on while the displacement keeps its direction
+      const double at = b.mode == Phase::slip_pos ? lim : -lim;
+      if ((d - b.s) * (b.mode == Phase::slip_pos ? 1 : -1) >= at / b.k1 * (b.mode == Phase::slip_pos ? 1 : -1)) {
+        b.s = d - at / b.k1;
+        continue;
+      }
+      b.mode = Phase::stick;  // reversed: stuck from the sliding anchor
+    }
+    const double f = branch_force(b, d, N), top = breakout(b, N);
+    if (std::abs(f) <= top) continue;
+    // Beyond the breakout: the seed's element (breakout T0) sticks at its limit as the stop
+    // operator; two-level slides at T0 below its breakout.
+    const double at = f > 0 ? lim : -lim;
+    b.s = d - at / b.k1;
+    if (set_.breakaway > 1) b.mode = f > 0 ? Phase::slip_pos : Phase::slip_neg;
   }
 }
 
@@ -32,8 +46,8 @@ void LinkElement::roots(double d, double ddot, double N, double* g) const {
     const Branch& b = branches_[i];
     if (b.mode == Phase::stick) {
       const double f = branch_force(b, d, N);
-      g[2 * i] = f - T0(b, N);
-      g[2 * i + 1] = f + T0(b, N);
+      g[2 * i] = f - breakout(b, N);
+      g[2 * i + 1] = f + breakout(b, N);
     } else {
       g[2 * i] = ddot;
       g[2 * i + 1] = 1.0;

@@ -46,9 +46,21 @@ class LinkElement {
     if (b.mode == Phase::stick) return b.k1 * (d - b.s);
     return b.mode == Phase::slip_pos ? T0(b, N) : -T0(b, N);
   }
+  // N, the main spring: k d, or k d (1 + (d / x_p)^2) for the progressive element.
+  template <class T>
+  T spring(const T& d, const T& N) const {
+    if (!std::isfinite(set_.x_p)) return k(N) * d;
+    const T u = d / set_.x_p;
+    return k(N) * d * (T(1.0) + u * u);
+  }
+  // N, the force at which a stuck branch breaks away: T0, or the static breakout of two-level.
+  template <class T>
+  T breakout(const Branch& b, const T& N) const {
+    return set_.breakaway * T0(b, N);
+  }
   template <class T>
   T force(const T& d, const T& ddot, const T& N) const {
-    T F = k(N) * d + set_.main.c * ddot;
+    T F = spring(d, N) + set_.main.c * ddot;
     for (const auto& b : branches_) F += branch_force(b, d, N);
     return F;
   }
@@ -57,9 +69,10 @@ class LinkElement {
   // Every branch sticking at d with branch force phi T0 (|phi| <= 1).
   void start_at(double d, double phi, double N);
   // Stop operator: the branches follow a prescribed displacement step to d,
-  // f <- clamp(f + k1 (d - d_prev), -T0, T0).
+  // f <- clamp(f + k1 (d - d_prev), -T0, T0); two-level: a stuck branch breaks away beyond its
+  // breakout and slides at T0 while the displacement keeps its direction.
   void follow(double d, double N);
-  // Roots: two per branch (stick: f - T0 rising, f + T0 falling; slip: ddot).
+  // Roots: two per branch (stick: f - breakout rising, f + breakout falling; slip: ddot).
   void roots(double d, double ddot, double N, double* g) const;
   void root_directions(int* dirs) const;
   // Applies the root that fired for branch b (which: 0 or 1).

@@ -85,55 +85,73 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
   fs::remove_all(dir);
 }
 
-// A two-slider link (the independent simulator of tests/fit/element_sim.hpp, not the solvers
-// under test) on the empty wagon's rig mass -> fit --element sliders:2 -> regen writes the
-// element and its second branch -> the whole wagon re-simulates the rig test to the noise.
-// A two-level fit is refused by regen (the wagon has no static breakout); a coulomb fit over the
-// two-branch set clears the second branch.
-TEST(RoundTrip, TwoSliderLinkFitRegenVerify) {
-  const auto dir = test::scratch_dir("roundtrip-sliders");
+// A decay record of a richer link from the independent simulator (tests/fit/element_sim.hpp,
+// not the solvers under test) on the empty wagon's rig mass: DIR/meas/NAME.csv.
+fs::path richer_record(const fs::path& dir, const std::string& name, const std::vector<test::SimBranch>& br, double x_p = 0) {
   fs::create_directories(dir / "meas");
   const double m = 13563.0 / 4, k = 2.3e5, c = 900, x0 = 0.012, rate = 200, t_rel = 0.5;
-  const std::vector<test::SimBranch> br{{1.1e6, 700, 700}, {6.0e5, 1500, 1500}};
   std::vector<double> tau;
   for (int i = 0; i <= 9 * 200; ++i) tau.push_back(i / rate - t_rel);
-  const auto x = test::simulate(m, k, c, br, x0, tau, 2e-6);
+  const auto x = test::simulate(m, k, c, br, x0, tau, 2e-6, x_p);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 20e-6);
   std::ostringstream csv;
   csv << "t,x\n";
   for (size_t i = 0; i < x.size(); ++i) csv << fmt_g(tau[i] + t_rel) << "," << fmt_g((x[i] + 0.002 + noise(rng)) * 1e3) << "\n";
-  const auto rec = test::write_decay_recording(dir / "meas", "two-slider", m, csv.str());
-  fit::FitOptions o;
-  o.element = "sliders:2";
-  const auto f = fit::fit_tests({read_measurement(rec)}, o);
-  ASSERT_TRUE(f.converged) << f.termination;
-  ASSERT_EQ(f.element, "sliders:2");
-  fit::write_fit(f, dir);
-  const auto r = regenerate(kEmpty, {{dir / "two-slider.json", std::nullopt}}, false);
-  io::write_param_file(dir / "fitted.toml", r.file, wagon::wagon_schema());
-  EXPECT_NE(test::slurp(dir / "fitted.toml").find("element = \"sliders:2\""), std::string::npos);
-  const auto P = wagon::Parameters::read(dir / "fitted.toml");
-  ASSERT_EQ(P.values().lateral.extra_branches.size(), 1u);
-  EXPECT_EQ(P.values().lateral.extra_branches[0].second, f.params[4].value);  // T0_2
-  const auto v = verify_rig(dir / "fitted.toml", rec);
-  EXPECT_TRUE(v.consistent) << v.verdict;
-  EXPECT_LT(v.residual_rms / v.noise_sigma, 1.2) << v.verdict;
-  // A coulomb fit (the bundled healthy decay 02) regenerated over the two-branch set: one branch again.
+  return test::write_decay_recording(dir / "meas", name, m, csv.str());
+}
+
+// Each richer element the wagon carries: its record fitted with that element -> regen writes the
+// element and its keys -> the wagon reads them -> the whole wagon re-simulates the rig test to
+// the noise (the wagon's Suspension against the record of an independent simulator).
+TEST(RoundTrip, RicherLinksFitRegenVerify) {
+  const auto dir = test::scratch_dir("roundtrip-richer");
+  struct Case {
+    std::string element, key;  // the wagon key that carries the element
+    std::vector<test::SimBranch> br;
+    double x_p;
+  };
+  for (const Case& c : {Case{"sliders:2", "T0_2", {{1.1e6, 700, 700}, {6.0e5, 1500, 1500}}, 0.0},
+                        Case{"two-level", "T0s", {{1.7e6, 4400, 2200}}, 0.0}, Case{"progressive", "x_p", {{1.7e6, 2200, 2200}}, 0.015}}) {
+    const std::string name = c.element == "sliders:2" ? "two-slider" : c.element;
+    const auto rec = richer_record(dir, name, c.br, c.x_p);
+    fit::FitOptions o;
+    o.element = c.element;
+    const auto f = fit::fit_tests({read_measurement(rec)}, o);
+    ASSERT_TRUE(f.converged) << c.element << ": " << f.termination;
+    ASSERT_EQ(f.element, c.element);
+    fit::write_fit(f, dir);
+    const auto r = regenerate(kEmpty, {{dir / (name + ".json"), std::nullopt}}, false);
+    io::write_param_file(dir / "fitted.toml", r.file, wagon::wagon_schema());
+    EXPECT_NE(test::slurp(dir / "fitted.toml").find("element = \"" + c.element + "\""), std::string::npos) << c.element;
+    EXPECT_GT(r.file.values.at("suspension.lateral").at(c.key), 0.0) << c.element;
+    const auto P = wagon::Parameters::read(dir / "fitted.toml");
+    const auto& L = P.values().lateral;
+    EXPECT_EQ(L.extra_branches.size(), c.element == "sliders:2" ? 1u : 0u);
+    EXPECT_EQ(L.breakaway > 1, c.element == "two-level");
+    EXPECT_EQ(std::isfinite(L.x_p), c.element == "progressive");
+    const auto v = verify_rig(dir / "fitted.toml", rec);
+    std::printf("%s: the whole wagon against the record, residual RMS / noise %.3f\n", c.element.c_str(), v.residual_rms / v.noise_sigma);
+    EXPECT_TRUE(v.consistent) << c.element << ": " << v.verdict;
+    EXPECT_LT(v.residual_rms / v.noise_sigma, 1.2) << c.element << ": " << v.verdict;
+  }
+  // A coulomb fit (the bundled healthy decay 02) regenerated over the progressive set: linear again.
   fit::write_fit(fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-02.csv")}, {}), dir);
   const auto r2 = regenerate(dir / "fitted.toml", {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
-  EXPECT_EQ(r2.file.values.at("suspension.lateral").at("T0_2"), 0.0);
+  EXPECT_EQ(r2.file.values.at("suspension.lateral").at("x_p"), 0.0);
   EXPECT_FALSE(r2.file.choices.count("suspension.lateral") && r2.file.choices.at("suspension.lateral").count("element"));
-  // A two-level fit cannot be carried into the wagon: refused, naming the element.
-  o.element = "two-level";
-  fit::FitResult two = fit::fit_tests({read_measurement(rec)}, o);
-  two.name = "two-level";
-  fit::write_fit(two, dir);
+  // Four branches are more than the wagon's link has: refused, naming the element.
+  fit::FitOptions o4;
+  o4.element = "sliders:4";
+  fit::FitResult four = fit::fit_tests({read_measurement(dir / "meas/two-slider.csv")}, o4);
+  four.name = "four";
+  four.converged = true;  // whatever the fit: the element alone is refused
+  fit::write_fit(four, dir);
   try {
-    regenerate(kEmpty, {{dir / "two-level.json", std::nullopt}}, false);
-    ADD_FAILURE() << "a two-level fit was taken into the wagon's set";
+    regenerate(kEmpty, {{dir / "four.json", std::nullopt}}, true);
+    ADD_FAILURE() << "a sliders:4 fit was taken into the wagon's set";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("two-level"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sliders:4"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
 }

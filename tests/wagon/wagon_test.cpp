@@ -5,6 +5,7 @@
 #include <string>
 
 #include "friction/iwan.hpp"
+#include "friction/progressive.hpp"
 #include "friction/rig.hpp"
 #include "test_util.hpp"
 #include "wagon/freight.hpp"
@@ -213,6 +214,43 @@ TEST(WagonRig, SeveralSliderBranchesMatchTheExactNBranchElement) {
                 dir == RigDirection::lateral ? "lateral" : "longitudinal", ip.branches.size(), worst, ref.pieces().size(), tr.events);
     EXPECT_LE(worst, 3e-9) << (dir == RigDirection::lateral ? "lateral" : "longitudinal");  // 1.2e-9 and 8.4e-10 m
     EXPECT_GT(ref.pieces().size(), 2 * ip.branches.size());
+  }
+}
+
+// The same invariant for the two-level element (a static breakout 1.6 times the kinetic limit)
+// and the progressive one (x_p = 40 mm) on the lateral link: the whole wagon's rig test against
+// the exact two-level solution and the integrated progressive one with a quarter of the body mass.
+TEST(WagonRig, TwoLevelAndProgressiveLinksMatchTheirElements) {
+  for (const bool two : {true, false}) {
+    Parameters P = params("empty");
+    auto& v = P.values();
+    LinkSet& set = v.lateral;
+    if (two) set.breakaway = 1.6;
+    else set.x_p = 0.04;
+    FreightWagon w(P);
+    w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
+    const double D = 0.05, m = v.body_mass / 4;
+    const WagonTrace tr = w.rig(RigDirection::lateral, D, 10.0, 100.0, 0.2, tight());
+    const RigDecaySolution<double> two_ref(pulled_out_setup(m, set.main, D, 1.6, 1.6), 10.0);
+    ProgressiveDecay<double> prog(m, {set.main.k, set.main.k1, set.main.T0, set.main.c, 0.04}, D);
+    double worst = 0, at = 0;
+    size_t hint = 0;
+    for (const auto& row : tr.rows) {
+      const double t = std::max(row[0], 0.0);
+      double x;
+      if (two) {
+        double vv, f;
+        two_ref.eval(t, x, vv, f, &hint);
+      } else {
+        prog.advance(t - at), at = t;
+        x = prog.state().x;
+      }
+      worst = std::max(worst, std::abs(row[2] - x));  // body_y
+    }
+    std::printf("%s lateral link: max deviation from the quarter-mass element %.3g m, %ld events\n", two ? "two-level" : "progressive",
+                worst, tr.events);
+    EXPECT_LE(worst, two ? 3e-9 : 5e-8) << (two ? "two-level" : "progressive");
+    EXPECT_GT(tr.events, 2);
   }
 }
 
