@@ -4,6 +4,8 @@
 
 #include <ceres/ceres.h>
 #include <cmath>
+#include <cstdio>
+#include <future>
 #include <optional>
 
 #include "common/error.hpp"
@@ -139,8 +141,14 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
     for (bool fx : B.nuis_fixed) free += fx ? 0 : 1;
   }
   for (size_t i = 0; i < p.size(); ++i) pb.SetParameterLowerBound(theta.data(), static_cast<int>(i), 0.0);
+  // A nesting element reaches coulomb's optimum; a start still far above it is a local valley.
+  ceres::Solver::Options so = solver_options(opt);
+  std::promise<double> ref;
+  ref.set_value(coulomb.outcome.cost);
+  AbandonDominated dominated(ref.get_future().share());
+  if (e.nests_coulomb()) so.callbacks.push_back(&dominated);
   ceres::Solver::Summary sum;
-  ceres::Solve(solver_options(opt), &pb, &sum);
+  ceres::Solve(so, &pb, &sum);
   if (!sum.IsSolutionUsable()) return out;
   out.params.resize(p.size());
   for (size_t i = 0; i < p.size(); ++i) out.params[i] = theta[i] * scale[i];
@@ -148,6 +156,12 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   out.nuis = std::move(nuis);
   out.candidate = {e.name(), free, sum.final_cost, n, sum.termination_type == ceres::CONVERGENCE, e.nests_coulomb()};
   out.termination = ceres::TerminationTypeToString(sum.termination_type);
+  if (sum.termination_type == ceres::USER_SUCCESS) {
+    char b[200];
+    std::snprintf(b, sizeof b, "ABANDONED: dominated, cost %.6g after %d iterations above %g x coulomb's optimum %.6g", sum.final_cost,
+                  static_cast<int>(sum.iterations.size()) - 1, kDominatedFactor, coulomb.outcome.cost);
+    out.termination = b;
+  }
   return out;
 }
 

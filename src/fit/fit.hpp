@@ -41,7 +41,8 @@ inline constexpr double kProfileThreshold = 3.841458820694124;
 // iterations its cost is still above kDominatedFactor times the physics start's optimum (an RMS
 // residual above 3.2 times that optimum's). On the bundled records such starts crawl along a valley
 // at 10 to 100 times the optimum for 20 to 40 iterations and then reach the same optimum; a start
-// that heads for a lower optimum falls below the bar within those iterations.
+// that heads for a lower optimum falls below the bar within those iterations. The element refits
+// (fit/element_fit.cpp) take coulomb's optimum as the bar, which every richer element reaches.
 inline constexpr int kDominatedAfter = 5;
 inline constexpr double kDominatedFactor = 10.0;
 

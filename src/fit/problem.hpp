@@ -73,6 +73,17 @@ void configure_nuisances(ceres::Problem& pb, const Block& B, double* nuis);
 // The fit's Levenberg-Marquardt settings (tolerances, no line search, silent).
 ceres::Solver::Options solver_options(const FitOptions& opt);
 
+// Stops a start once it is clearly dominated (fit.hpp, kDominatedAfter and kDominatedFactor): its
+// cost where its last accepted step left it, still above kDominatedFactor times `reference` (the
+// physics start's optimum; for an element refit, coulomb's, which every nesting element reaches).
+// Ceres reports the stop as USER_SUCCESS. Defined in solve.cpp.
+struct AbandonDominated final : ceres::IterationCallback {
+  std::shared_future<double> reference;  // the reference cost (infinite: never)
+  double accepted = std::numeric_limits<double>::infinity();
+  explicit AbandonDominated(std::shared_future<double> r) : reference(std::move(r)) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override;
+};
+
 // One residual block per test into pb, on the scaled physical block theta and the nuisances.
 void add_residuals(ceres::Problem& pb, const Problem& P, double* theta, std::vector<std::vector<double>>& nuis);
 

@@ -55,18 +55,16 @@ class RatioTied final : public ceres::Manifold {
   std::vector<int> free_;
 };
 
-struct AbandonDominated final : ceres::IterationCallback {
-  std::shared_future<double> reference;  // the physics start's optimum cost (infinite: none)
-  explicit AbandonDominated(std::shared_future<double> r) : reference(std::move(r)) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    if (s.iteration < kDominatedAfter) return ceres::SOLVER_CONTINUE;
-    return s.cost > kDominatedFactor * reference.get() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
-  }
-};
-
 }  // namespace
 
 // (declared in fit/problem.hpp)
+ceres::CallbackReturnType AbandonDominated::operator()(const ceres::IterationSummary& s) {
+  // A rejected step reports its trial's cost; the start stands where its last accepted step left it.
+  if (s.step_is_successful) accepted = s.cost;
+  if (s.iteration < kDominatedAfter) return ceres::SOLVER_CONTINUE;
+  return accepted > kDominatedFactor * reference.get() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+}
+
 void configure_nuisances(ceres::Problem& pb, const Block& B, double* nuis) {
   std::vector<int> cn;
   for (size_t j = 0; j < B.nuis_fixed.size(); ++j) {

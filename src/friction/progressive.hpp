@@ -12,9 +12,10 @@
 //   stick -> slip when |k1 (x - s)| reaches T0 (the root g = sigma k1 (x - s) - T0),
 //   slip  -> stick at a velocity zero (g = v), the anchor then s = x - sigma T0 / k1.
 // An event inside a step is found by bisection on the step length with the Runge-Kutta step
-// itself as the dense output (a smooth function of the step length); for automatic-
-// differentiation scalars one Newton step in T at the root, tau -= g / g', carries the event
-// time's derivatives (the implicit function theorem). Checked against CVODE
+// itself as the dense output (a smooth function of the step length), on the values alone (plain
+// doubles: the same arithmetic as the scalars' value parts, a fraction of its cost); for
+// automatic-differentiation scalars one Newton step in T at the root, tau -= g / g', carries the
+// event time's derivatives (the implicit function theorem). Checked against CVODE
 // (tests/friction/progressive_test.cpp).
 #include <cmath>
 #include <limits>
@@ -39,13 +40,19 @@ struct ProgressiveParams {
 template <class T>
 class ProgressiveDecay {
  public:
-  struct State {
-    T x, v;  // m, m/s
-    T s;     // m, the slider's anchor while stuck
+  template <class U>
+  struct BasicState {
+    U x, v;  // m, m/s
+    U s;     // m, the slider's anchor while stuck
     int mode = 0;  // 0 stuck, +1 / -1 slipping with f = +T0 / -T0
   };
+  using State = BasicState<T>;
 
-  ProgressiveDecay(const T& m, const ProgressiveParams<T>& p, const T& x0) : m_(m), p_(p) {
+  ProgressiveDecay(const T& m, const ProgressiveParams<T>& p, const T& x0)
+      : m_(m),
+        p_(p),
+        md_(value_of(m)),
+        pd_{value_of(p.k), value_of(p.k1), value_of(p.T0), value_of(p.c), value_of(p.x_p)} {
     if (!(value_of(m) > 0 && value_of(p.k) > 0 && value_of(p.k1) > 0 && value_of(p.T0) > 0 && value_of(p.c) >= 0 && value_of(p.x_p) > 0))
       throw NumericalError("rig model (progressive): expected m, k, k1, T0, x_p > 0 and c >= 0");
     const T f0 = clamp_scalar(T(p.k1 * x0), T(-p.T0), p.T0);
@@ -57,10 +64,7 @@ class ProgressiveDecay {
   }
 
   // N, the main spring's force.
-  T spring(const T& x) const {
-    const T u = x / p_.x_p;
-    return p_.k * x * (T(1) + u * u);
-  }
+  T spring(const T& x) const { return spring(x, p_); }
   // N, the slider branch's force in state S.
   T branch(const State& S) const {
     if (S.mode == 0) return p_.k1 * (S.x - S.s);
@@ -74,14 +78,14 @@ class ProgressiveDecay {
     for (int guard = 0; value_of(left) > 0; ++guard) {
       if (guard > 10000000) throw NumericalError("rig model (progressive): no progress");
       const T h = value_of(left) > h_ ? T(h_) : left;
-      const State next = step(st_, h);
+      const State next = step(st_, h, p_, m_);
       if (!crossed(st_, next)) {
         st_ = next;
         left -= h;
         continue;
       }
       const T tau = event_time(st_, value_of(h));
-      st_ = step(st_, tau);
+      st_ = step(st_, tau, p_, m_);
       switch_mode(st_);
       left -= tau;
     }
@@ -90,26 +94,36 @@ class ProgressiveDecay {
  private:
   T m_;
   ProgressiveParams<T> p_;
+  double md_;                   // kg, m_'s value
+  ProgressiveParams<double> pd_;  // p_'s values: the bisection's
   State st_;
   double h_;
 
-  T accel(const State& S, const T& x, const T& v) const {
-    const T f = S.mode == 0 ? T(p_.k1 * (x - S.s)) : (S.mode > 0 ? p_.T0 : T(-p_.T0));
-    return -(spring(x) + f + p_.c * v) / m_;
+  template <class U>
+  static U spring(const U& x, const ProgressiveParams<U>& p) {
+    const U u = x / p.x_p;
+    return p.k * x * (U(1) + u * u);
+  }
+  template <class U>
+  static U accel(const BasicState<U>& S, const U& x, const U& v, const ProgressiveParams<U>& p, const U& m) {
+    const U f = S.mode == 0 ? U(p.k1 * (x - S.s)) : (S.mode > 0 ? p.T0 : U(-p.T0));
+    return -(spring(x, p) + f + p.c * v) / m;
   }
   // One Runge-Kutta step of length h in S's mode (a slipping anchor follows x).
-  State step(const State& S, const T& h) const {
-    const T k1x = S.v, k1v = accel(S, S.x, S.v);
-    const T k2x = S.v + T(0.5) * h * k1v, k2v = accel(S, S.x + T(0.5) * h * k1x, k2x);
-    const T k3x = S.v + T(0.5) * h * k2v, k3v = accel(S, S.x + T(0.5) * h * k2x, k3x);
-    const T k4x = S.v + h * k3v, k4v = accel(S, S.x + h * k3x, k4x);
-    State out = S;
-    out.x = S.x + h / T(6) * (k1x + T(2) * k2x + T(2) * k3x + k4x);
-    out.v = S.v + h / T(6) * (k1v + T(2) * k2v + T(2) * k3v + k4v);
+  template <class U>
+  static BasicState<U> step(const BasicState<U>& S, const U& h, const ProgressiveParams<U>& p, const U& m) {
+    const U k1x = S.v, k1v = accel(S, S.x, S.v, p, m);
+    const U k2x = S.v + U(0.5) * h * k1v, k2v = accel(S, S.x + U(0.5) * h * k1x, k2x, p, m);
+    const U k3x = S.v + U(0.5) * h * k2v, k3v = accel(S, S.x + U(0.5) * h * k2x, k3x, p, m);
+    const U k4x = S.v + h * k3v, k4v = accel(S, S.x + h * k3x, k4x, p, m);
+    BasicState<U> out = S;
+    out.x = S.x + h / U(6) * (k1x + U(2) * k2x + U(2) * k3x + k4x);
+    out.v = S.v + h / U(6) * (k1v + U(2) * k2v + U(2) * k3v + k4v);
     return out;
   }
   // The event function of S's mode at state Q: its sign change marks the event.
-  double g(const State& S, const State& Q) const {
+  template <class U>
+  double g(const State& S, const BasicState<U>& Q) const {
     if (S.mode == 0) {
       const double f = value_of(p_.k1) * (value_of(Q.x) - value_of(S.s));
       return value_of(p_.T0) - std::abs(f);  // > 0 while stuck
@@ -119,22 +133,23 @@ class ProgressiveDecay {
   bool crossed(const State& S, const State& Q) const { return g(S, Q) < 0; }
   // The event time within (0, h]: bisection on the values, then a Newton step in T.
   T event_time(const State& S, double h) const {
+    const BasicState<double> Sd{value_of(S.x), value_of(S.v), value_of(S.s), S.mode};
     double a = 0, b = h;
     for (int i = 0; i < 200 && b - a > 1e-15 * h; ++i) {
       const double mid = 0.5 * (a + b);
-      (g(S, step(S, T(mid))) < 0 ? b : a) = mid;
+      (g(S, step(Sd, mid, pd_, md_)) < 0 ? b : a) = mid;
     }
     const double tau_d = b;
     if constexpr (std::is_arithmetic_v<T>) {
       return T(tau_d);
     } else {
-      const State Q = step(S, T(tau_d));
+      const State Q = step(S, T(tau_d), p_, m_);
       if (S.mode == 0) {  // g = sigma k1 (x - s) - T0, g' = sigma k1 v
         const double sigma = value_of(Q.x) - value_of(S.s) > 0 ? 1.0 : -1.0;
         const T gT = T(sigma) * p_.k1 * (Q.x - S.s) - p_.T0, dg = T(sigma) * p_.k1 * Q.v;
         return T(tau_d) - (gT - T(value_of(gT))) / dg;
       }
-      const T a_ = accel(S, Q.x, Q.v);  // g = v, g' = a
+      const T a_ = accel(S, Q.x, Q.v, p_, m_);  // g = v, g' = a
       return T(tau_d) - (Q.v - T(value_of(Q.v))) / a_;
     }
   }
