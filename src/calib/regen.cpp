@@ -86,17 +86,17 @@ void apply_law(RegenResult& R, const io::ParamSchema& schema, const fit::LoadLaw
 }
 
 // The fit's link element in the slot: its name, and what it does not have cleared (a coulomb fit
-// over a set with a second branch would otherwise keep it). The wagon carries coulomb, sliders:2
-// and 3, two-level and progressive (wagon/parameters.hpp).
+// over a set with a second branch would otherwise keep it). The wagon carries every element of
+// the family (wagon/parameters.hpp, kWagonElements); one it did not would be refused here.
 void set_element(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const std::string& where) {
   const Element e = Element::parse(f.element);
   const int branches = e.kind == ElementKind::sliders ? e.branches : 1;
   if (std::find(std::begin(wagon::kWagonElements), std::end(wagon::kWagonElements), f.element) == std::end(wagon::kWagonElements))
-    throw Error(Location{where}, "the fit's link element is " + f.element + "; the wagon's Suspension carries coulomb, sliders:2, sliders:3, "
-                                 "two-level and progressive (wagon/parameters.hpp): not used (fit again with one of them)");
+    throw Error(Location{where}, "the fit's link element is " + f.element + ", which the wagon's Suspension does not carry "
+                                 "(wagon/parameters.hpp): not used (fit again with another element)");
   // What the fit's element does not have is cleared: further branches, a static peak, a progression.
   std::vector<std::pair<std::string, const char*>> absent;
-  for (int b = branches + 1; b <= 3; ++b) absent.push_back({"T0_" + std::to_string(b), "N"});
+  for (int b = branches + 1; b <= kMaxSliders; ++b) absent.push_back({"T0_" + std::to_string(b), "N"});
   if (e.kind != ElementKind::two_level) absent.push_back({"T0s", "N"});
   if (e.kind != ElementKind::progressive) absent.push_back({"x_p", "m"});
   for (const auto& [key, unit] : absent)
@@ -172,10 +172,16 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     }
     if (!f.converged && !(opt.allow_implausible && !f.implausible.empty()))
       throw Error(Location{where}, "the fit did not converge (" + f.termination + "): not used");
-    for (const auto& p : f.params)
-      if (!p.identifiable && !p.fixed && !opt.allow_weak)
+    for (const auto& p : f.params) {
+      if (p.identifiable || p.fixed) continue;
+      if (!opt.allow_weak)
         throw Error(Location{where}, "parameter " + p.name + " is not identifiable from this fit: not used (--allow-weak "
                                      "keeps the base value for it and takes the others)");
+      // A branch, a static peak or a progression the base does not have cannot keep its value.
+      if (f.element != "coulomb" && R.file.get_or_default(schema, slot, p.name) == 0)
+        throw Error(Location{where}, "parameter " + p.name + " of element " + f.element + " is not identifiable from this fit and the base "
+                                     "has none (0): not used, not even with --allow-weak (fit an element with fewer parameters)");
+    }
     if (f.model_mismatch) R.notes.push_back(where + ": the fit carries a model-mismatch warning; its values are approximate");
     set_element(R, schema, slot, f, where);
     const std::string fit_sha = io::sha256_file(in.path);

@@ -157,7 +157,7 @@ void add_fit(CLI::App& app, Action& run) {
                   "link element to fit: " + element_names() + " | auto [default: coulomb]. auto fits coulomb, sliders:2,\n"
                   "two-level and progressive and keeps the smallest BIC among the converged (likelihood ratio against coulomb;\n"
                   "model_selection in the JSON). Decays and forced tests; --fix, --bound, --start and profiles act on coulomb fits only.\n"
-                  "The wagon carries every element but sliders:4 (regen refuses it)");
+                  "The wagon carries every element (regen writes its keys)");
   sub->callback([c, &run] { run = [c] { return run_fit(*c); }; });
 }
 

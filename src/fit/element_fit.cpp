@@ -112,7 +112,7 @@ ceres::CostFunction* element_cost(ElementResidual res, int residuals) {
 
 // Element e fitted from start variant v; not converged at an infinite cost when the solution is
 // not usable (never chosen).
-ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& e, int v, const FitOptions& opt) {
+ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& e, int v, const FitOptions& opt, bool abandon_dominated) {
   const std::array<double, 4> q{coulomb.theta[0] * P.scale[0], coulomb.theta[1] * P.scale[1], coulomb.theta[2] * P.scale[2],
                                 coulomb.theta[3] * P.scale[3]};
   long n = 0;
@@ -146,9 +146,17 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   std::promise<double> ref;
   ref.set_value(coulomb.outcome.cost);
   AbandonDominated dominated(ref.get_future().share());
-  if (e.nests_coulomb()) so.callbacks.push_back(&dominated);
+  if (e.nests_coulomb() && abandon_dominated) so.callbacks.push_back(&dominated);
   ceres::Solver::Summary sum;
   ceres::Solve(so, &pb, &sum);
+  // The iteration limit is no verdict on a start that was still descending: one continuation,
+  // as the coulomb fit's.
+  if (sum.termination_type == ceres::NO_CONVERGENCE) {
+    const int before = static_cast<int>(sum.iterations.size()) - 1;
+    ceres::Solve(so, &pb, &sum);
+    if (sum.termination_type == ceres::NO_CONVERGENCE)
+      sum.message = "no convergence in " + std::to_string(before) + " + " + std::to_string(sum.iterations.size() - 1) + " iterations";
+  }
   if (!sum.IsSolutionUsable()) return out;
   out.params.resize(p.size());
   for (size_t i = 0; i < p.size(); ++i) out.params[i] = theta[i] * scale[i];
@@ -189,7 +197,7 @@ std::vector<Element> default_candidates() {
 }
 
 std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulomb, const std::vector<Element>& elements,
-                                       const FitOptions& opt) {
+                                       const FitOptions& opt, bool abandon_dominated) {
   // Every (element, start) pair on the fit's workers; then each element's best start, in order.
   // The integrated and the many-branch elements first: the longest jobs claimed first balance the workers.
   std::vector<std::pair<size_t, int>> jobs;
@@ -201,7 +209,8 @@ std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulom
   };
   std::stable_sort(jobs.begin(), jobs.end(), [&](const auto& a, const auto& b) { return weight(a) > weight(b); });
   std::vector<ElementFit> runs(jobs.size());
-  parallel_for(jobs.size(), opt.threads, [&](size_t j) { runs[j] = fit_start(P, coulomb, elements[jobs[j].first], jobs[j].second, opt); });
+  parallel_for(jobs.size(), opt.threads, [&](size_t j) { runs[j] = fit_start(P, coulomb, elements[jobs[j].first], jobs[j].second, opt, abandon_dominated);
+  });
   std::vector<ElementFit> out;
   for (size_t e = 0; e < elements.size(); ++e) {
     std::optional<ElementFit> best;

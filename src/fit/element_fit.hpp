@@ -27,10 +27,12 @@ struct ElementFit {
 std::vector<double> add_element_residuals(ceres::Problem& pb, const Problem& P, const ElementFit& f, std::vector<double>& theta,
                                           std::vector<std::vector<double>>& nuis);
 
-// P's blocks must all be decays; `coulomb` is the coulomb fit's run (its scaled values). Each
-// element is fitted from a few splits of the coulomb solution; the best converged start counts.
+// `coulomb` is the coulomb fit's run (its scaled values). Each element is fitted from a few
+// splits of the coulomb solution; the best converged start counts. abandon_dominated: a start
+// still above kDominatedFactor times coulomb's cost after kDominatedAfter iterations is stopped
+// (the family's comparison, where speed counts; a named element's starts run to the end).
 std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulomb, const std::vector<Element>& elements,
-                                       const FitOptions& opt);
+                                       const FitOptions& opt, bool abandon_dominated);
 
 // The result of a fit whose element is f's (fit --element): the coulomb fit's records, runs and
 // options with f's estimates, uncertainty from the Jacobian at f's optimum, nuisances and residual

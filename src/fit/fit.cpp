@@ -22,8 +22,8 @@ struct Choice {
   Selection selection;
 };
 Choice choose_element(const Problem& P, const RunOutput& best, const std::vector<Element>& candidates, const FitOptions& opt,
-                      FitResult& R) {
-  Choice C{refit_elements(P, best, candidates, opt), {}};
+                      FitResult& R, bool family) {
+  Choice C{refit_elements(P, best, candidates, opt, family), {}};
   std::vector<Candidate> c;
   for (const auto& f : C.fits) c.push_back(f.candidate);
   C.selection = select_element(c);
@@ -65,7 +65,7 @@ void check_element_options(const FitOptions& opt) {
 // plausibility and profile-free checks carried over; coulomb chosen: R as it is.
 FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
                            const FitOptions& opt, FitResult R) {
-  const Choice C = choose_element(S.P, runs[best], element_candidates(opt), opt, R);
+  const Choice C = choose_element(S.P, runs[best], element_candidates(opt), opt, R, opt.element == "auto");
   const std::string wanted = opt.element == "auto" ? C.selection.chosen : Element::parse(opt.element).name();
   if (wanted == "coulomb") return R;
   const auto it = std::find_if(C.fits.begin(), C.fits.end(), [&](const ElementFit& f) { return f.element.name() == wanted; });
@@ -152,7 +152,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
     // A plain fit whose residuals are systematic asks the family whether a richer element
     // explains the record; with --compare-elements the choice is shown whatever the residuals.
     try {
-      if (const Choice C = choose_element(S.P, runs[best], default_candidates(), opt, R); !C.selection.hint.empty())
+      if (const Choice C = choose_element(S.P, runs[best], default_candidates(), opt, R, true); !C.selection.hint.empty())
         R.warnings.push_back(C.selection.hint + ": refit with --element auto");
     } catch (const Error& e) {
       if (opt.compare_elements) throw;

@@ -76,6 +76,14 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
     case ElementKind::two_level: return {k, k1, T0 * (v == 0 ? 1.05 : 1.3), T0, c};
     case ElementKind::sliders: {
       const int N = branches;
+      if (v == 2) {
+        // Coulomb embedded: its branch first, the others a hundredth of its spring with radii 2,
+        // 3, ... times its own, so that the start costs what coulomb's optimum does.
+        std::vector<double> p{k, k1, T0};
+        for (int b = 1; b < N; ++b) p.push_back(0.01 * k1), p.push_back(0.01 * k1 * (T0 / k1) * (1 + b));
+        p.push_back(c);
+        return p;
+      }
       const double spread = 0.5;  // radii from (1 - spread) to (1 + spread) of coulomb's
       // Coulomb's slip stiffness lies between the element's k (every branch slipping) and k plus
       // the later branches' k1 (the first slipping alone): the later starts take k lower.
@@ -84,7 +92,11 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
       double wsum = 0;
       for (int b = 0; b < N; ++b) wsum += 1.0 / (1 + b);
       for (int b = 0; b < N; ++b) {
-        const double share = (1.0 / (1 + b)) / wsum, r = (T0 / k1) * (1 - spread + 2 * spread * b / std::max(N - 1, 1));
+        // Radii T0_b / k1_b about coulomb's: linear over +-spread for two branches; geometric
+        // from 0.3 to 2.5 times for more, whose branches must span the whole decay.
+        const double u = static_cast<double>(b) / std::max(N - 1, 1);
+        const double share = (1.0 / (1 + b)) / wsum,
+                     r = (T0 / k1) * (N == 2 ? 1 - spread + 2 * spread * u : 0.3 * std::pow(2.5 / 0.3, u));
         p.push_back(share * (k1 + k - k_start)), p.push_back(share * (k1 + k - k_start) * r);
       }
       // The slip force at full slip is sum T0_b; rescale the limits to coulomb's T0.
@@ -103,7 +115,8 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
   throw Error("element " + name() + ": no start values");
 }
 
-int Element::start_count() const { return kind == ElementKind::coulomb ? 1 : 2; }
+// Sliders with three or four branches also start from coulomb embedded (v = 2).
+int Element::start_count() const { return kind == ElementKind::coulomb ? 1 : kind == ElementKind::sliders && branches > 2 ? 3 : 2; }
 
 LinkParams<double> Element::lumped(std::span<const double> p) const {
   switch (kind) {

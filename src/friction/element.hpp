@@ -18,8 +18,8 @@
 // kind, its declaration, start values and lumped branch in element.cpp, its cases in sample_decay
 // and decay_states below; the fitter, the files and the pages take it from there.
 //
-// State of issue #30: every element is fitted (fit --element), written to the files and drawn;
-// the wagon carries all but sliders:4 (wagon/suspension.hpp; regen refuses it).
+// Every element is fitted (fit --element), written to the files, drawn, and carried by the
+// wagon's link (wagon/suspension.hpp).
 #include <algorithm>
 #include <array>
 #include <span>

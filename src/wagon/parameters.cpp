@@ -31,7 +31,7 @@ LinkSet link_set(const io::ParamFile& f, const io::ParamSchema& s, const std::st
   auto get = [&](const char* n) { return f.get_or_default(s, sec, n); };
   LinkSet L;
   L.main = {get("k"), get("k1"), get("T0"), get("c")};
-  for (auto [k1, T0] : {std::pair{"k1_2", "T0_2"}, std::pair{"k1_3", "T0_3"}})
+  for (auto [k1, T0] : {std::pair{"k1_2", "T0_2"}, std::pair{"k1_3", "T0_3"}, std::pair{"k1_4", "T0_4"}})
     if (get(T0) > 0) L.extra_branches.push_back({get(k1), get(T0)});
   if (const double T0s = get("T0s"); T0s > 0) {
     if (T0s < L.main.T0) throw Error("[" + sec + "] T0s = " + std::to_string(T0s) + " N is below T0 = " + std::to_string(L.main.T0) +

@@ -54,10 +54,10 @@ inline constexpr ParamSpec kVerticalSpecs[] = {
     {"beta", "m", "deflection over which the leaf force approaches its envelope (leaf, Fancher)", 0.003, 0.0, 1.0, true},
 };
 inline constexpr std::string_view kYesNo[] = {"no", "yes"};
-// The link elements the wagon's Suspension carries (friction/element.hpp's names): one slider, up
-// to three branches (k1_2, T0_2, k1_3, T0_3), a static breakout (T0s > T0, the kinetic limit) or
-// a progressive main spring (x_p).
-inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3", "two-level", "progressive"};
+// The link elements the wagon's Suspension carries (friction/element.hpp's names, all of them):
+// one slider, up to four branches (k1_2, T0_2, ... k1_4, T0_4), a static breakout (T0s > T0, the
+// kinetic limit) or a progressive main spring (x_p).
+inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive"};
 inline constexpr ChoiceSpec kLinkChoices[] = {
     {"load_dependent", "T0 = mu N and k = N / pendulum_length from the actual vertical box load", kYesNo, "no"},
     {"element", "link element of the fit the section holds (when given, checked against the branches with T0_i > 0, T0s and x_p)",
@@ -72,6 +72,8 @@ inline constexpr ParamSpec kLinkLoadSpecs[] = {
     {"T0_2", "N", "second branch slider limit (0: no second branch)", 0.0, 0.0, 1e7},
     {"k1_3", "N/m", "third branch series spring", 1.0e6, 0.0, 1e10, true},
     {"T0_3", "N", "third branch slider limit (0: no third branch)", 0.0, 0.0, 1e7},
+    {"k1_4", "N/m", "fourth branch series spring", 1.0e6, 0.0, 1e10, true},
+    {"T0_4", "N", "fourth branch slider limit (0: no fourth branch)", 0.0, 0.0, 1e7},
     // The two-level and progressive elements (friction/element.hpp).
     {"T0s", "N", "static breakout force of the slider, T0 being the kinetic limit (0: no static peak, element two-level)", 0.0, 0.0, 1e7},
     {"x_p", "m", "progression length of the main spring k d (1 + (d / x_p)^2) (0: linear, element progressive)", 0.0, 0.0, 1e4},

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <fcntl.h>
@@ -127,7 +128,7 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
     EXPECT_GT(r.file.values.at("suspension.lateral").at(c.key), 0.0) << c.element;
     const auto P = wagon::Parameters::read(dir / "fitted.toml");
     const auto& L = P.values().lateral;
-    EXPECT_EQ(L.extra_branches.size(), c.element == "sliders:2" ? 1u : 0u);
+    EXPECT_EQ(L.extra_branches.size(), c.br.size() - 1) << c.element;
     EXPECT_EQ(L.breakaway > 1, c.element == "two-level");
     EXPECT_EQ(std::isfinite(L.x_p), c.element == "progressive");
     const auto v = verify_rig(dir / "fitted.toml", rec);
@@ -140,18 +141,68 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
   const auto r2 = regenerate(dir / "fitted.toml", {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
   EXPECT_EQ(r2.file.values.at("suspension.lateral").at("x_p"), 0.0);
   EXPECT_FALSE(r2.file.choices.count("suspension.lateral") && r2.file.choices.at("suspension.lateral").count("element"));
-  // Four branches are more than the wagon's link has: refused, naming the element.
-  fit::FitOptions o4;
-  o4.element = "sliders:4";
-  fit::FitResult four = fit::fit_tests({read_measurement(dir / "meas/two-slider.csv")}, o4);
-  four.name = "four";
-  four.converged = true;  // whatever the fit: the element alone is refused
-  fit::write_fit(four, dir);
-  try {
-    regenerate(kEmpty, {{dir / "four.json", std::nullopt}}, true);
-    ADD_FAILURE() << "a sliders:4 fit was taken into the wagon's set";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("sliders:4"), std::string::npos) << e.what();
+  fs::remove_all(dir);
+}
+
+// A four-branch link (sliders:4, Piotrowski's longitudinal element) in a forced test from the
+// independent simulator (25 mm, 0.25 Hz: every branch breaks away on every cycle): the fit ends
+// below coulomb's cost; regen refuses branches the data do not bound, and maps the four branches
+// onto the wagon's keys, read back by the wagon. (The fit does not reach the truth here: its
+// cost stays some three times the noise's, a local optimum; said in docs/fitting.md.)
+TEST(RoundTrip, FourSliderForcedFitRegenerated) {
+  const auto dir = test::scratch_dir("roundtrip-four");
+  const std::vector<test::SimBranch> four = {{1.0e6, 300, 300}, {6.0e5, 600, 600}, {4.0e5, 1000, 1000}, {3.0e5, 1500, 1500}};
+  const double k = 2.08e5, c = 850, A = 0.025, f0 = 0.25, rate = 100;
+  Measurement M;
+  M.name = "four-slider", M.kind = TestKind::forced, M.direction = Direction::lateral, M.mass = 3391, M.sample_rate = rate;
+  std::vector<double> v;
+  for (int i = 0; i <= 12 * 100; ++i) {
+    const double t = i / rate, w = 2 * std::numbers::pi * f0;
+    M.t.push_back(t), M.x.push_back(A * std::sin(w * t)), v.push_back(A * w * std::cos(w * t));
+  }
+  const auto F = test::simulate_forced(k, c, four, M.x, v, 0.0);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 30.0);
+  for (double Fi : F) M.force.push_back(Fi + noise(rng));
+  fit::FitOptions o;
+  o.element = "sliders:4";
+  fit::FitResult fr = fit::fit_tests({M}, o);
+  ASSERT_EQ(fr.element, "sliders:4");
+  ASSERT_EQ(fr.element_candidates.size(), 2u);  // coulomb, then sliders:4
+  const auto& cand = fr.element_candidates;
+  std::printf("four branches, forced: coulomb cost %.6g, sliders:4 cost %.6g (%s)\n", cand[0].cost, cand[1].cost, fr.termination.c_str());
+  // The start with coulomb embedded (its branch and three hundredth-springs) cannot end above it.
+  EXPECT_TRUE(cand[1].converged) << cand[1].termination;
+  EXPECT_LT(cand[1].cost, cand[0].cost);
+  fit::write_fit(fr, dir);
+  const bool all_identified = std::all_of(fr.params.begin(), fr.params.end(), [](const auto& p) { return p.identifiable; });
+  if (!all_identified) {
+    // A branch the data do not bound is refused, also with --allow-weak (the base has no such branch).
+    try {
+      regenerate(kEmpty, {{dir / "four-slider.json", std::nullopt}}, true);
+      ADD_FAILURE() << "an unidentified fourth-branch fit was taken into the set";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("not even with --allow-weak"), std::string::npos) << e.what();
+    }
+  }
+  // Regen's mapping of the four branches into the wagon's keys, whatever the fit's identifiability
+  // (the wagon's four-branch dynamics: WagonRig.SeveralSliderBranchesMatchTheExactNBranchElement).
+  for (auto& p : fr.params) p.identifiable = true;
+  fr.model_mismatch = false;
+  fr.converged = true;
+  fit::write_fit(fr, dir);
+  const auto r = regenerate(kEmpty, {{dir / "four-slider.json", std::nullopt}}, false);
+  io::write_param_file(dir / "four.toml", r.file, wagon::wagon_schema());
+  EXPECT_NE(test::slurp(dir / "four.toml").find("element = \"sliders:4\""), std::string::npos);
+  const auto L = wagon::Parameters::read(dir / "four.toml").values().lateral;
+  ASSERT_EQ(L.extra_branches.size(), 3u);
+  auto value = [&](const std::string& n) {
+    return std::find_if(fr.params.begin(), fr.params.end(), [&](const auto& p) { return p.name == n; })->value;
+  };
+  EXPECT_DOUBLE_EQ(L.main.T0, value("T0"));
+  for (int b = 0; b < 3; ++b) {
+    EXPECT_DOUBLE_EQ(L.extra_branches[b].first, value("k1_" + std::to_string(b + 2))) << b;
+    EXPECT_DOUBLE_EQ(L.extra_branches[b].second, value("T0_" + std::to_string(b + 2))) << b;
   }
   fs::remove_all(dir);
 }

@@ -183,10 +183,9 @@ TEST(WagonRig, QuarterMassSingleElementInvariant) {
   }
 }
 
-// The same invariant with further slider branches (the sliders:N element of issue #30, which the
-// wagon's links already carry: keys k1_2, T0_2, k1_3, T0_3): a two-branch lateral and a
-// three-branch longitudinal link against the N-branch element's exact solution with a quarter of
-// the body mass.
+// The same invariant with further slider branches (the sliders:N element of issue #30: keys k1_2,
+// T0_2 ... k1_4, T0_4): a two-branch lateral and a four-branch longitudinal link (Piotrowski's)
+// against the N-branch element's exact solution with a quarter of the body mass.
 TEST(WagonRig, SeveralSliderBranchesMatchTheExactNBranchElement) {
   for (const auto dir : {RigDirection::lateral, RigDirection::longitudinal}) {
     Parameters P = params("empty");
@@ -194,7 +193,8 @@ TEST(WagonRig, SeveralSliderBranchesMatchTheExactNBranchElement) {
     LinkSet& set = dir == RigDirection::lateral ? v.lateral : v.longitudinal;
     set.extra_branches = dir == RigDirection::lateral ? std::vector<std::pair<double, double>>{{0.5 * set.main.k1, 1.8 * set.main.T0}}
                                                       : std::vector<std::pair<double, double>>{{0.4 * set.main.k1, 1.5 * set.main.T0},
-                                                                                               {0.2 * set.main.k1, 2.5 * set.main.T0}};
+                                                                                               {0.2 * set.main.k1, 2.5 * set.main.T0},
+                                                                                               {0.1 * set.main.k1, 1.5 * set.main.T0}};
     FreightWagon w(P);
     w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
     const double D = dir == RigDirection::lateral ? 0.05 : 0.03;
