@@ -156,7 +156,8 @@ void add_fit(CLI::App& app, Action& run) {
   sub->add_option("--element", c->element,
                   "link element to fit: " + element_names() + " | auto [default: coulomb]. auto fits coulomb, sliders:2,\n"
                   "two-level and progressive and keeps the smallest BIC among the converged (likelihood ratio against coulomb;\n"
-                  "model_selection in the JSON). Decays and forced tests; --fix, --bound, --start and profiles act on coulomb fits only.\n"
+                  "model_selection in the JSON). Decays and forced tests; --intervals profile profiles the element's parameters;\n"
+                  "--fix, --bound and --start act on coulomb fits only.\n"
                   "The wagon carries every element (regen writes its keys)");
   sub->callback([c, &run] { run = [c] { return run_fit(*c); }; });
 }

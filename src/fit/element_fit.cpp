@@ -192,6 +192,42 @@ std::vector<double> add_element_residuals(ceres::Problem& pb, const Problem& P, 
   return scale;
 }
 
+ElementFit solve_element_held(const Problem& P, const ElementFit& from, size_t held, double value, const FitOptions& opt) {
+  ElementFit out = from;
+  std::vector<double>& p = out.params;
+  p[held] = value;
+  // Two-level's order T0s >= T0k carried along: the partner moves with the held value.
+  if (from.element.kind == ElementKind::two_level) {
+    if (held == 3) p[2] = std::max(p[2], value);
+    if (held == 2) p[3] = std::min(p[3], value);
+  }
+  out.candidate.cost = std::numeric_limits<double>::infinity();
+  out.candidate.converged = false;
+  try {
+    from.element.check(p);
+  } catch (const Error& e) {
+    out.termination = e.what();  // beyond the element's labels' order: the profile's side ends
+    return out;
+  }
+  ceres::Problem pb;
+  std::vector<double> theta;
+  std::vector<std::vector<double>> nuis;
+  const std::vector<double> scale = add_element_residuals(pb, P, out, theta, nuis);
+  for (size_t b = 0; b < P.blocks.size(); ++b) configure_nuisances(pb, P.blocks[b], nuis[b].data());
+  for (size_t i = 0; i < theta.size(); ++i) pb.SetParameterLowerBound(theta.data(), static_cast<int>(i), 0.0);
+  pb.SetManifold(theta.data(), new ceres::SubsetManifold(static_cast<int>(theta.size()), {static_cast<int>(held)}));
+  ceres::Solver::Summary sum;
+  ceres::Solve(solver_options(opt), &pb, &sum);
+  out.termination = ceres::TerminationTypeToString(sum.termination_type);
+  if (!sum.IsSolutionUsable()) return out;
+  for (size_t i = 0; i < p.size(); ++i) p[i] = theta[i] * scale[i];
+  p[held] = value;
+  out.nuis = std::move(nuis);
+  out.candidate.cost = sum.final_cost;
+  out.candidate.converged = sum.termination_type == ceres::CONVERGENCE;
+  return out;
+}
+
 std::vector<Element> default_candidates() {
   return {Element::parse("coulomb"), Element::parse("sliders:2"), Element::parse("two-level"), Element::parse("progressive")};
 }

@@ -40,6 +40,15 @@ std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulom
 FitResult assemble_element(const Problem& P, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
                            const FitOptions& opt, const ElementFit& f);
 
+// f re-optimised with its parameter `held` at `value` (SI), warm-started from f: the profile's
+// step (fit/profile.cpp). Two-level's partner limit moves along where the held one would cross it;
+// a value that breaks the branches' order gives an infinite cost (the profile's side ends there).
+ElementFit solve_element_held(const Problem& P, const ElementFit& f, size_t held, double value, const FitOptions& opt);
+
+// Profile-likelihood intervals of each parameter of the element fit f into R (its result, in
+// f's parameter order), as profile_intervals does for coulomb's. Defined in profile.cpp.
+void profile_element_intervals(const Problem& P, const ElementFit& f, const FitOptions& opt, FitResult& R);
+
 // The candidates of the default comparison: coulomb, sliders:2, two-level, progressive.
 std::vector<Element> default_candidates();
 

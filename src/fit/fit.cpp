@@ -70,6 +70,7 @@ FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests
   if (wanted == "coulomb") return R;
   const auto it = std::find_if(C.fits.begin(), C.fits.end(), [&](const ElementFit& f) { return f.element.name() == wanted; });
   FitResult E = assemble_element(S.P, tests, runs, best, opt, *it);
+  if (opt.profile) profile_element_intervals(S.P, *it, opt, E);
   E.element_candidates = R.element_candidates, E.element_chosen = R.element_chosen, E.element_delta_bic = R.element_delta_bic;
   E.loads = R.loads, E.force_checks = R.force_checks, E.implausible = R.implausible;
   E.optimizer_converged = E.converged;
@@ -144,7 +145,6 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
   if (opt.element != "coulomb") {
     R = fit_with_element(S, tests, runs, best, opt, std::move(R));
     if (R.element != "coulomb") {
-      if (opt.profile) R.warnings.push_back("--intervals profile: profiles are computed for coulomb fits only so far (issue #30)");
       R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
       return R;
     }

@@ -23,18 +23,12 @@ double NuisanceEstimate::get(const std::string& name) const {
   throw Error("the fit has no nuisance value '" + name + "' for " + test);
 }
 
-std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkParams<double>& L, double mass,
-                                     const std::vector<double>& t) {
+std::vector<double> decay_trajectory(const FitResult& fit, size_t i, std::span<const double> p, double mass, const std::vector<double>& t) {
   const double x0 = fit.nuisance.at(i).get("x0"), off = fit.nuisance.at(i).get("offset");
   const double t_rel = fit.nuisance.at(i).get("release_time"), drift = fit.nuisance.at(i).get("drift");
-  RigDecaySolution<double> sol(pulled_out_setup(mass, L, x0), std::max(t.back() - t_rel, 1e-9));
   std::vector<double> x(t.size());
-  size_t hint = 0;
-  for (size_t n = 0; n < t.size(); ++n) {
-    double xe, v, f;
-    sol.eval(t[n] - t_rel, xe, v, f, &hint);
-    x[n] = off + drift * (t[n] - t_rel) + xe;
-  }
+  decay_states(Element::parse(fit.element), p, mass, x0, t_rel, t,
+               [&](size_t n, const ElementState& st) { x[n] = off + drift * (t[n] - t_rel) + st.x; });
   return x;
 }
 
@@ -57,23 +51,34 @@ Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& wh
   return C;
 }
 
-ParameterDraws::ParameterDraws(const FitResult& fit) {
-  if (fit.element != "coulomb") return;  // draws of coulomb's four parameters only (issue #30)
-  for (int j = 0; j < 4; ++j) value_[j] = fit.params[j].value;
+ParameterDraws::ParameterDraws(const FitResult& fit) : element_(Element::parse(fit.element)) {
+  for (const auto& p : fit.params) value_.push_back(p.value);
+  element_.check(value_);
   const Eigen::MatrixXd C = identified_covariance(fit, free_);
   if (!free_.empty()) chol_ = covariance_factor(C);
 }
 
-LinkParams<double> ParameterDraws::operator()(std::mt19937_64& rng) const {
+std::vector<double> ParameterDraws::operator()(std::mt19937_64& rng) const {
   std::vector<double> mean;
   for (int j : free_) mean.push_back(value_[j]);
-  // k, k1, T0 > 0 and c >= 0, as the fit's bounds.
+  // Each parameter within its declared range (k, k1, T0 > 0, c >= 0, ...), as the fit's bounds.
+  const auto specs = element_.specs();
   std::vector<std::pair<double, double>> bounds;
-  for (int j : free_) bounds.push_back({j == 3 ? 0.0 : std::numeric_limits<double>::min(), std::numeric_limits<double>::infinity()});
-  const std::vector<double> d = draw_mvn(mean, chol_, bounds, rng);
-  std::array<double, 4> v = value_;
-  for (size_t a = 0; a < free_.size(); ++a) v[free_[a]] = d[a];
-  return {v[0], v[1], v[2], v[3]};
+  for (int j : free_) {
+    const ParamSpec& s = specs[static_cast<size_t>(j)];
+    bounds.push_back({s.min_exclusive ? std::nextafter(s.min, s.max) : s.min, s.max});
+  }
+  std::vector<double> v = value_;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const std::vector<double> d = draw_mvn(mean, chol_, bounds, rng);
+    for (size_t a = 0; a < free_.size(); ++a) v[static_cast<size_t>(free_[a])] = d[a];
+    try {
+      element_.check(v);
+      return v;
+    } catch (const Error&) {
+    }
+  }
+  throw NumericalError("parameter draws of element " + element_.name() + ": 1000 draws from the fit's covariance broke the element's order");
 }
 
 namespace {
@@ -159,7 +164,7 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
     if (m.force.size() == N) s.F_channel = m.force;
     if (const ParameterDraws draws(fit); !draws.empty())
       s.draw_trajectory = [draws, fit, i, mass = m.mass, t = m.t](std::mt19937_64& rng) {
-        return decay_trajectory(fit, i, draws(rng), mass, t);
+        return decay_trajectory(fit, i, draws(rng), mass, t);  // the element's own decay
       };
     decay_states(element, values, m.mass, x0, t_rel, m.t, [&](size_t n, const ElementState& st) {
       const double tau = m.t[n] - t_rel;

@@ -3,10 +3,12 @@
 #include <Eigen/Dense>
 #include <functional>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "fit/result.hpp"
+#include "friction/element.hpp"
 #include "friction/uic_link.hpp"
 #include "io/measurement.hpp"
 
@@ -47,27 +49,29 @@ struct FitSeries {
   std::function<std::vector<double>(std::mt19937_64&)> draw_trajectory;
 };
 
-// x(t) in sensor coordinates: offset + drift (t - t_rel) + the rig solution of link L pulled
-// out to x0 and released at t_rel (nuisances of test i of the fit).
-std::vector<double> decay_trajectory(const FitResult& fit, size_t i, const LinkParams<double>& L, double mass,
-                                     const std::vector<double>& t);
+// x(t) in sensor coordinates: offset + drift (t - t_rel) + the decay of the fit's element with
+// parameters p (SI, in the element's order) pulled out to x0 and released at t_rel (nuisances of
+// test i of the fit).
+std::vector<double> decay_trajectory(const FitResult& fit, size_t i, std::span<const double> p, double mass, const std::vector<double>& t);
 
 // The covariance (SI) of the identifiable free link parameters with a standard error, from
 // their standard errors and correlations (an undefined correlation counts as 0); `which`
 // receives their indices in fit.params (coulomb: 0 k, 1 k1, 2 T0, 3 c), in order.
 Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& which);
 
-// Coulomb's link parameters drawn from N(estimate, covariance), the covariance from the standard errors
-// and correlations of the identifiable free parameters (the others held at their values);
-// a draw outside the positive range is drawn again (common/mvn.hpp). Empty for another element.
+// The element's parameters drawn from N(estimate, covariance), the covariance from the standard
+// errors and correlations of the identifiable free parameters (the others held at their values);
+// a draw outside a parameter's declared range is drawn again (common/mvn.hpp), and so is one that
+// breaks the element's order (sliders' radii, two-level's T0s >= T0k), up to 1000 times.
 class ParameterDraws {
  public:
   explicit ParameterDraws(const FitResult& fit);
   bool empty() const { return free_.empty(); }
-  LinkParams<double> operator()(std::mt19937_64& rng) const;
+  std::vector<double> operator()(std::mt19937_64& rng) const;
 
  private:
-  std::array<double, 4> value_{};
+  Element element_;
+  std::vector<double> value_;
   std::vector<int> free_;
   std::vector<std::vector<double>> chol_;  // factor F F^T of the free parameters' covariance
 };

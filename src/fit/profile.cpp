@@ -1,6 +1,7 @@
 // Profile likelihood (fit --intervals profile): each free physical parameter held on a path
 // away from the optimum, and T0 / k1 of a record that never slipped, everything else re-optimised.
 #include "fit/problem.hpp"
+#include "fit/element_fit.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,31 +16,34 @@ namespace uicfit::fit {
 
 namespace {
 
+double cost_of(const RunOutput& r) { return r.outcome.cost; }
+double cost_of(const ElementFit& f) { return f.candidate.cost; }
+
 // One profile path from the optimum `best` (value v0, scaled) in both directions: steps of h0
 // growing by 1.6 while the profile stays flat, at most 40 per side, within [lo_b, hi_b]; the
 // threshold crossing refined by three bisection solves. solve_at(from, v) re-optimises at v from
 // a neighbouring point. Returns the crossings (SI, by `scale`), absent where the side is unbounded.
-template <class LR, class Solve>
-std::array<std::optional<double>, 2> profile_walk(const RunOutput& best, double v0, double h0, double lo_b, double hi_b,
+template <class State, class LR, class Solve>
+std::array<std::optional<double>, 2> profile_walk(const State& best, double v0, double h0, double lo_b, double hi_b,
                                                   double scale, const LR& lr, const Solve& solve_at) {
   std::array<std::optional<double>, 2> ends;
   for (int dir : {-1, +1}) {
-    RunOutput cur = best;
+    State cur = best;
     double v = v0, h = h0, prev_lr = 0;
     for (int k = 0; k < 40; ++k) {
       const double nv = std::clamp(v + dir * h, lo_b, hi_b);
       const bool at_bound = nv == lo_b || nv == hi_b;
-      const RunOutput r = solve_at(cur, nv);
-      if (!std::isfinite(r.outcome.cost)) break;
-      const double l = lr(r.outcome.cost);
+      const State r = solve_at(cur, nv);
+      if (!std::isfinite(cost_of(r))) break;
+      const double l = lr(cost_of(r));
       if (l >= kProfileThreshold) {
         double a = v, b = nv, la = prev_lr, lb = l;
-        RunOutput ra = cur;
+        State ra = cur;
         for (int it = 0; it < 3; ++it) {
           const double m = 0.5 * (a + b);
-          const RunOutput rm = solve_at(ra, m);
-          if (!std::isfinite(rm.outcome.cost)) break;
-          const double lm = lr(rm.outcome.cost);
+          const State rm = solve_at(ra, m);
+          if (!std::isfinite(cost_of(rm))) break;
+          const double lm = lr(cost_of(rm));
           if (lm < kProfileThreshold) a = m, la = lm, ra = rm;
           else b = m, lb = lm;
         }
@@ -152,6 +156,51 @@ void profile_intervals(const Problem& P, const RunOutput& best, const FitOptions
   if (low < C0 * (1 - 1e-9))
     R.warnings.push_back("the profile found a lower cost than the fit (" + std::to_string(low) + " against " + std::to_string(C0) +
                          "): the multi-start missed the optimum");
+}
+
+// The same walk for each parameter of an element fit (fit --element NAME --intervals profile): the
+// parameter held, the others and the nuisances re-optimised (solve_element_held), in SI steps of
+// half its Wald standard error; bounded by its declaration's range and 20 times its value (or
+// step) away. A side that meets the element's labels' order (sliders: a branch's radius reaching
+// its neighbour's) stays open: beyond it the branches swap their names.
+void profile_element_intervals(const Problem& P, const ElementFit& f, const FitOptions& opt, FitResult& R) {
+  const double C0 = f.candidate.cost, N = static_cast<double>(R.residual_count);
+  auto lr = [&](double c) { return N * std::log(c / C0); };
+  const auto specs = f.element.specs();
+  const size_t n = specs.size();
+  if (R.params.size() != n) throw Error("profile of element " + f.element.name() + ": the result has " + std::to_string(R.params.size()) +
+                                        " parameters, the element " + std::to_string(n));
+  std::vector<std::string> errors(n);
+  std::vector<double> lowest(n, C0);
+  parallel_for(n, opt.threads, [&](size_t i) {
+    try {
+      ParamEstimate& e = R.params[i];
+      std::vector<ProfilePoint> pts{{e.value, 0.0}};
+      const double v0 = f.params[i];
+      const double h0 = e.std_error && *e.std_error > 0 ? 0.5 * *e.std_error : 0.05 * std::max(std::abs(v0), 1e-6);
+      const double lo_b = std::max(specs[i].min, 0.0), hi_b = std::min(specs[i].max, v0 + 20 * std::max(std::abs(v0), h0));
+      auto solve_at = [&](const ElementFit& from, double v) {
+        ElementFit r = solve_element_held(P, from, i, v, opt);
+        if (std::isfinite(r.candidate.cost)) {
+          lowest[i] = std::min(lowest[i], r.candidate.cost);
+          pts.push_back({v, std::max(0.0, lr(r.candidate.cost))});
+        }
+        return r;
+      };
+      const auto ends = profile_walk(f, v0, h0, lo_b, hi_b, 1.0, lr, solve_at);
+      e.profile_lo = ends[0], e.profile_hi = ends[1];
+      std::sort(pts.begin(), pts.end(), [](const ProfilePoint& a, const ProfilePoint& b) { return a.value < b.value; });
+      e.profile = std::move(pts);
+      e.profiled = true;
+    } catch (const std::exception& ex) {
+      errors[i] = ex.what();
+    }
+  });
+  for (size_t i = 0; i < n; ++i)
+    if (!errors[i].empty()) throw NumericalError("profile of " + R.params[i].name + " failed: " + errors[i]);
+  if (const double low = *std::min_element(lowest.begin(), lowest.end()); low < C0 * (1 - 1e-9))
+    R.warnings.push_back("the profile found a lower cost than the " + f.element.name() + " fit (" + std::to_string(low) + " against " +
+                         std::to_string(C0) + "): its starts missed the optimum");
 }
 
 }  // namespace uicfit::fit

@@ -265,6 +265,23 @@ TEST(ReadmeResults, TheWornDecaysElementChoice) {
       << "a BIC lower by less than 10 is no warning";
 }
 
+// The worn decay's progression length profiled (--element progressive --intervals profile).
+TEST(ReadmeResults, TheWornDecaysProgressionProfile) {
+  fit::FitOptions o;
+  o.element = "progressive";
+  o.profile = true;
+  const auto R = fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-worn.csv")}, o);
+  ASSERT_EQ(R.element, "progressive");
+  const auto& xp = R.params[4];
+  ASSERT_TRUE(xp.profiled && xp.profile_lo && xp.profile_hi && xp.ci95);
+  const auto v = captured(R"(progression length's 95 % profile interval is \[([0-9.]+), ([0-9.]+)\] m against Wald's \[([0-9.]+), ([0-9.]+)\] m)");
+  ASSERT_EQ(v.size(), 4u);
+  expect_printed(v[0], *xp.profile_lo, "worn x_p profile low");
+  expect_printed(v[1], *xp.profile_hi, "worn x_p profile high");
+  expect_printed(v[2], (*xp.ci95)[0], "worn x_p Wald low");
+  expect_printed(v[3], (*xp.ci95)[1], "worn x_p Wald high");
+}
+
 // "| set | hunting branch ends (steps) | speed ramp | limit cycle at 80 km/h (from above) | centre,
 // 0.5 mm disturbance |": `wagon critical-speed` with its defaults on each base set.
 TEST(ReadmeResults, CriticalSpeedTable) {

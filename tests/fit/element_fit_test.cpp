@@ -196,5 +196,54 @@ TEST(ElementFit, ForcedTestsChooseTheirElement) {
   EXPECT_GE(progressive, 9);
 }
 
+// Profile-likelihood intervals of a named element (--element NAME --intervals profile) over 40
+// noise realisations each of a progressive link (x_p = 15 mm) and a two-level link (static peak
+// twice the kinetic limit): each parameter's interval covers the truth in at least 34 of 40
+// (2.9 binomial standard deviations below 38); where the likelihood is close to quadratic the
+// profile ends lie within a tenth of the Wald width of Wald's in at least 38 of 40 (the asymptotic
+// agreement of the two, a second method): every two-level parameter but the static peak, and
+// progressive's k1 and c (its k and T0 share the progression's curvature through their
+// correlation with x_p, whose profile is far from Wald's, the reason to profile).
+TEST(ElementFit, ProfileIntervalsCoverTheTruth) {
+  struct Kind {
+    std::string element;
+    std::vector<SimBranch> br;
+    double x_p;
+    std::vector<std::string> quadratic;
+  };
+  for (const Kind& K : {Kind{"progressive", {{1.55e6, 2050, 2050}}, 0.015, {"k1", "c"}},
+                        Kind{"two-level", {{1.55e6, 4100, 2050}}, 0.0, {"k", "k1", "T0k", "c"}}}) {
+    const std::vector<double> t = truth(K.br, K.element, K.x_p);
+    FitOptions o;
+    o.element = K.element;
+    o.profile = true;
+    const int runs = 40;
+    std::vector<int> cover(t.size(), 0), near_wald(t.size(), 0);
+    const auto specs = Element::parse(K.element).specs();
+    for (int i = 0; i < runs; ++i) {
+      const FitResult R = fit_tests({record(K.br, 12000 + static_cast<unsigned>(i), K.x_p)}, o);
+      ASSERT_EQ(R.element, K.element);
+      ASSERT_TRUE(R.converged) << K.element << " run " << i << ": " << R.termination;
+      for (size_t j = 0; j < t.size(); ++j) {
+        const ParamEstimate& p = R.params[j];
+        ASSERT_TRUE(p.profiled) << p.name;
+        cover[j] += (!p.profile_lo || *p.profile_lo <= t[j]) && (!p.profile_hi || t[j] <= *p.profile_hi);
+        if (p.ci95 && p.profile_lo && p.profile_hi) {
+          const double w = (*p.ci95)[1] - (*p.ci95)[0];
+          near_wald[j] += std::abs(*p.profile_lo - (*p.ci95)[0]) < 0.1 * w && std::abs(*p.profile_hi - (*p.ci95)[1]) < 0.1 * w;
+        }
+      }
+    }
+    std::printf("%s, 95 %% profile intervals covering the truth in %d realisations:", K.element.c_str(), runs);
+    for (size_t j = 0; j < t.size(); ++j) std::printf(" %s %d (Wald-like %d)", std::string(specs[j].name).c_str(), cover[j], near_wald[j]);
+    std::printf("\n");
+    for (size_t j = 0; j < t.size(); ++j) {
+      EXPECT_GE(cover[j], 34) << K.element << " " << specs[j].name << ": profile intervals too narrow";
+      if (std::find(K.quadratic.begin(), K.quadratic.end(), std::string(specs[j].name)) != K.quadratic.end())
+        EXPECT_GE(near_wald[j], runs - 2) << K.element << " " << specs[j].name << ": the profile strays from Wald where the likelihood is quadratic";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uicfit::fit

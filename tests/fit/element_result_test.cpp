@@ -95,6 +95,49 @@ TEST(ElementResult, TheFittedSeriesIsTheElementsMotion) {
   }
 }
 
+// The predictive bands' parameter draws of a richer element (model_eval.hpp, ParameterDraws):
+// every draw keeps the element's order; over 4000 draws the sample mean and standard deviation
+// of each parameter are the fit's estimate and standard error (to 4 standard errors of the
+// mean, and 10 % of the deviation), and the drawn trajectory at the estimate's draw is the
+// fitted series' (the element's own decay).
+TEST(ElementResult, ParameterDrawsFollowTheFitsCovariance) {
+  for (const std::string el : {"sliders:2", "two-level"}) {
+    FitOptions o;
+    o.element = el;
+    const Measurement M = el == "two-level" ? record({{1.55e6, 4100, 2050}}, 5) : record({{1.0e6, 650, 650}, {5.0e5, 1300, 1300}}, 5);
+    const FitResult R = fit_tests({M}, o);
+    ASSERT_TRUE(R.converged) << el << ": " << R.termination;
+    const ParameterDraws draws(R);
+    ASSERT_FALSE(draws.empty()) << el;
+    const Element e = Element::parse(el);
+    const size_t n = R.params.size(), N = 4000;
+    std::vector<double> sum(n, 0.0), sum2(n, 0.0);
+    std::mt19937_64 rng(17);
+    for (size_t d = 0; d < N; ++d) {
+      const std::vector<double> v = draws(rng);
+      ASSERT_EQ(v.size(), n);
+      EXPECT_NO_THROW(e.check(v)) << el;
+      for (size_t j = 0; j < n; ++j) sum[j] += v[j], sum2[j] += v[j] * v[j];
+    }
+    for (size_t j = 0; j < n; ++j) {
+      const ParamEstimate& p = R.params[j];
+      ASSERT_TRUE(p.std_error) << el << " " << p.name;
+      const double mean = sum[j] / N, sd = std::sqrt(std::max(0.0, sum2[j] / N - mean * mean));
+      EXPECT_NEAR(mean, p.value, 4 * *p.std_error / std::sqrt(double(N))) << el << " " << p.name;
+      EXPECT_NEAR(sd, *p.std_error, 0.1 * *p.std_error) << el << " " << p.name;
+    }
+    // The trajectory of the estimate itself is the fitted series.
+    std::vector<double> at;
+    for (const auto& q : R.params) at.push_back(q.value);
+    const auto x = decay_trajectory(R, 0, at, M.mass, M.t);
+    const FitSeries s = evaluate_fit(R, 0, M);
+    ASSERT_TRUE(static_cast<bool>(s.draw_trajectory)) << el;
+    double dx = 0;
+    for (size_t i = 0; i < x.size(); ++i) dx = std::max(dx, std::abs(x[i] - s.x_fit[i]));
+    EXPECT_LT(dx, 1e-12) << el;
+  }
+}
+
 // A plain coulomb fit of a record with a static peak twice the kinetic limit leaves systematic
 // residuals; it asks the family and names --element auto. A plain record gets no such line.
 TEST(ElementResult, APlainFitOfARicherLinkNamesElementAuto) {
