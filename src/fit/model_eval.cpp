@@ -53,7 +53,6 @@ Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& wh
 
 ParameterDraws::ParameterDraws(const FitResult& fit) : element_(Element::parse(fit.element)) {
   for (const auto& p : fit.params) value_.push_back(p.value);
-  element_.check(value_);
   const Eigen::MatrixXd C = identified_covariance(fit, free_);
   if (!free_.empty()) chol_ = covariance_factor(C);
 }
@@ -61,22 +60,19 @@ ParameterDraws::ParameterDraws(const FitResult& fit) : element_(Element::parse(f
 std::vector<double> ParameterDraws::operator()(std::mt19937_64& rng) const {
   std::vector<double> mean;
   for (int j : free_) mean.push_back(value_[j]);
-  // Each parameter within its declared range (k, k1, T0 > 0, c >= 0, ...), as the fit's bounds.
+  // Each parameter on its side of its declared lower bound (k, k1, T0 > 0, c >= 0, ...), as the
+  // fit's bounds; the upper ones are a file's sanity limits, which a slipped unit may exceed.
   const auto specs = element_.specs();
   std::vector<std::pair<double, double>> bounds;
   for (int j : free_) {
     const ParamSpec& s = specs[static_cast<size_t>(j)];
-    bounds.push_back({s.min_exclusive ? std::nextafter(s.min, s.max) : s.min, s.max});
+    bounds.push_back({s.min_exclusive ? std::numeric_limits<double>::min() : s.min, std::numeric_limits<double>::infinity()});
   }
   std::vector<double> v = value_;
   for (int attempt = 0; attempt < 1000; ++attempt) {
     const std::vector<double> d = draw_mvn(mean, chol_, bounds, rng);
     for (size_t a = 0; a < free_.size(); ++a) v[static_cast<size_t>(free_[a])] = d[a];
-    try {
-      element_.check(v);
-      return v;
-    } catch (const Error&) {
-    }
+    if (element_.ordered(v)) return v;
   }
   throw NumericalError("parameter draws of element " + element_.name() + ": 1000 draws from the fit's covariance broke the element's order");
 }

@@ -61,8 +61,8 @@ Eigen::MatrixXd identified_covariance(const FitResult& fit, std::vector<int>& wh
 
 // The element's parameters drawn from N(estimate, covariance), the covariance from the standard
 // errors and correlations of the identifiable free parameters (the others held at their values);
-// a draw outside a parameter's declared range is drawn again (common/mvn.hpp), and so is one that
-// breaks the element's order (sliders' radii, two-level's T0s >= T0k), up to 1000 times.
+// a draw below a parameter's declared lower bound is drawn again (common/mvn.hpp), and so is one
+// that breaks the element's order (sliders' radii, two-level's T0s >= T0k), up to 1000 times.
 class ParameterDraws {
  public:
   explicit ParameterDraws(const FitResult& fit);

@@ -141,6 +141,13 @@ std::span<const ParamSpec> element_family_specs() {
   return all;
 }
 
+bool Element::ordered(std::span<const double> p) const {
+  if (kind == ElementKind::sliders)
+    for (int b = 1; b < branches; ++b)
+      if (!(p[2 + 2 * b] / p[1 + 2 * b] > p[2 * b] / p[2 * b - 1])) return false;
+  return kind != ElementKind::two_level || p[2] >= p[3];
+}
+
 void Element::check(std::span<const double> p) const {
   const auto s = specs();
   if (p.size() != s.size())

@@ -52,6 +52,8 @@ struct Element {
   // The constraints beyond each parameter's bounds: Error naming the parameter. sliders: r_i
   // increasing; two-level: T0s >= T0k.
   void check(std::span<const double> p) const;
+  // The order constraints alone (sliders' radii increasing, two-level's T0s >= T0k), as check's.
+  bool ordered(std::span<const double> p) const;
   // Start values from the coulomb solution q = (k, k1, T0, c) (SI) of a decay released at x0 (m),
   // variant v of start_count(): the branches share k1 and T0 so that the stuck stiffness and the
   // full slip force are coulomb's, their radii spread about coulomb's T0 / k1; the progression
