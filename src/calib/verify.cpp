@@ -1,5 +1,7 @@
 #include "calib/verify.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -40,13 +42,28 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
                                                     num::with_unit(quarter, "kg") + ", " + params.string() + ")");
   const bool lateral = m.direction == Direction::lateral;
   const wagon::LinkSet& L = lateral ? v.lateral : v.longitudinal;
-  // Nuisance values with the physics of the parameter set held fixed; another element's cannot be
-  // held yet (issue #30): its nuisances are those of the element's own fit.
+  // Nuisance values with the physics of the parameter set held fixed, in the set's element.
   fit::FitOptions fo;
-  if (!L.extra_branches.empty()) fo.element = "sliders:" + std::to_string(L.extra_branches.size() + 1);
-  else if (L.breakaway > 1) fo.element = "two-level";
-  else if (std::isfinite(L.x_p)) fo.element = "progressive";
-  else fo.fix = {{"k", L.main.k}, {"k1", L.main.k1}, {"T0", L.main.T0}, {"c", L.main.c}};
+  fo.fix = {{"k", L.main.k}, {"k1", L.main.k1}, {"T0", L.main.T0}, {"c", L.main.c}};
+  if (!L.extra_branches.empty()) {
+    // The branches in the element's labels' order (radius T0 / k1 increasing): the same link.
+    std::vector<std::pair<double, double>> br{{L.main.k1, L.main.T0}};
+    br.insert(br.end(), L.extra_branches.begin(), L.extra_branches.end());
+    std::stable_sort(br.begin(), br.end(), [](const auto& a, const auto& b) { return a.second / a.first < b.second / b.first; });
+    fo.element = "sliders:" + std::to_string(br.size());
+    fo.fix["k1"] = br[0].first, fo.fix["T0"] = br[0].second;
+    for (size_t i = 1; i < br.size(); ++i) {
+      fo.fix["k1_" + std::to_string(i + 1)] = br[i].first;
+      fo.fix["T0_" + std::to_string(i + 1)] = br[i].second;
+    }
+  } else if (L.breakaway > 1) {
+    fo.element = "two-level";
+    fo.fix.erase("T0");
+    fo.fix["T0k"] = L.main.T0, fo.fix["T0s"] = L.breakaway * L.main.T0;
+  } else if (std::isfinite(L.x_p)) {
+    fo.element = "progressive";
+    fo.fix["x_p"] = L.x_p;
+  }
   fo.starts = 1;
   const fit::FitResult nf = fit::fit_tests({m}, fo);
   VerifyResult R;

@@ -137,7 +137,7 @@ void add_fit(CLI::App& app, Action& run) {
   sub->add_option("--loss", c->loss,
                   "robust loss: none | huber:DELTA | cauchy:DELTA (DELTA in noise sigmas; per sample by iteratively\n"
                   "reweighted least squares, standard errors from Huber's sandwich; the reported RMS is the plain one)");
-  sub->add_option("--fix", c->fix, "fix a parameter, NAME=VALUE in SI, e.g. c=0 (repeatable)");
+  sub->add_option("--fix", c->fix, "fix a parameter of the fit's element, NAME=VALUE in SI, e.g. c=0 or, with --element progressive, x_p=0.5 (repeatable)");
   sub->add_option("--bound", c->bound, "bound a parameter, NAME=LO:HI in SI, e.g. T0=1000:5000 (repeatable)");
   sub->add_option("--start", c->start, "override a start value, NAME=VALUE in SI, e.g. k=2e5 (repeatable)");
   sub->add_option("--threads", c->threads,
@@ -157,7 +157,7 @@ void add_fit(CLI::App& app, Action& run) {
                   "link element to fit: " + element_names() + " | auto [default: coulomb]. auto fits coulomb, sliders:2,\n"
                   "two-level and progressive and keeps the smallest BIC among the converged (likelihood ratio against coulomb;\n"
                   "model_selection in the JSON). Decays and forced tests; --intervals profile profiles the element's parameters;\n"
-                  "--fix, --bound and --start act on coulomb fits only.\n"
+                  "--fix, --bound and --start name the element's parameters (not with auto).\n"
                   "The wagon carries every element (regen writes its keys)");
   sub->callback([c, &run] { run = [c] { return run_fit(*c); }; });
 }

@@ -144,7 +144,7 @@ AtOptimum evaluate_element_at(const Problem& P, const ElementFit& f) {
   A.scales = add_element_residuals(pb, P, f, theta, nuis);
   evaluate_jacobian(pb, block_pointers(theta.data(), nuis), A);
   A.n_phys = f.params.size();
-  A.fixed.assign(A.n_phys, false);
+  A.fixed = f.fixed.empty() ? std::vector<bool>(A.n_phys, false) : f.fixed;
   for (const auto& s : f.element.specs()) A.names.emplace_back(s.name);
   A.values = f.params;
   append_nuisances(A, P, nuis);
@@ -224,14 +224,17 @@ void element_estimates(FitResult& R, const Element& e, const AtOptimum& A, const
   for (size_t i = 0; i < n; ++i) {
     ParamEstimate p;
     p.name = specs[i].name, p.unit = specs[i].unit, p.value = A.values[i];
-    p.identifiable = U.identifiable[i];
-    if (p.identifiable) {
+    p.fixed = A.fixed[i];
+    p.identifiable = !p.fixed && U.identifiable[i];
+    if (p.fixed) {
+      p.note = "fixed by the user";
+    } else if (p.identifiable) {
       p.std_error = U.std_error[i];
       p.ci95 = std::array<double, 2>{p.value - 1.959964 * U.std_error[i], p.value + 1.959964 * U.std_error[i]};
     } else {
       R.warnings.push_back(p.name + " not identifiable from these data with element " + e.name());
     }
-    if (std::abs(p.value) <= 1e-9 * A.scales[i]) p.at_bound = true, R.active_bounds.push_back(p.name);
+    if (!p.fixed && std::abs(p.value) <= 1e-9 * A.scales[i]) p.at_bound = true, R.active_bounds.push_back(p.name);
     R.params.push_back(p);
   }
   // Gradients of the combinations over the element's parameters (SI).

@@ -110,6 +110,19 @@ ceres::CostFunction* element_cost(ElementResidual res, int residuals) {
   return res.block->kind == TestKind::forced ? sized_cost<2>(std::move(res), residuals) : sized_cost<4>(std::move(res), residuals);
 }
 
+// --bound LO:HI on the element's parameters, on theta = p / scale (the element's own coordinates).
+void set_user_bounds(ceres::Problem& pb, const Element& e, const FitOptions& opt, double* theta, const std::vector<double>& scale) {
+  const auto specs = e.specs();
+  for (size_t i = 0; i < specs.size(); ++i)
+    if (const auto it = opt.bounds.find(std::string(specs[i].name)); it != opt.bounds.end()) {
+      // The start moved inside the bounds first: Ceres starts from a feasible point only.
+      if (it->second.lo) theta[i] = std::max(theta[i], *it->second.lo / scale[i]);
+      if (it->second.hi) theta[i] = std::min(theta[i], *it->second.hi / scale[i]);
+      if (it->second.lo) pb.SetParameterLowerBound(theta, static_cast<int>(i), std::max(0.0, *it->second.lo / scale[i]));
+      if (it->second.hi) pb.SetParameterUpperBound(theta, static_cast<int>(i), *it->second.hi / scale[i]);
+    }
+}
+
 // Element e fitted from start variant v; not converged at an infinite cost when the solution is
 // not usable (never chosen).
 ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& e, int v, const FitOptions& opt, bool abandon_dominated) {
@@ -125,10 +138,32 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   else
     for (double xi : B0.x) x0 = std::max(x0, std::abs(xi));
   std::vector<double> p = e.start_from_coulomb(q, x0, v);
-  to_optimised(e, p);
+  // --start, --fix and --bound by the element's parameter names (fit.cpp checks the names). A
+  // constrained fit runs in the element's own coordinates, where the user's values apply as given.
+  const auto specs = e.specs();
+  std::vector<int> held;
+  bool constrained = false;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const std::string name(specs[i].name);
+    if (opt.start.count(name)) p[i] = opt.start.at(name);
+    if (opt.fix.count(name)) p[i] = opt.fix.at(name), held.push_back(static_cast<int>(i));
+    constrained = constrained || opt.fix.count(name) || opt.bounds.count(name);
+  }
+  if (!held.empty() || constrained) {
+    out.fixed.assign(p.size(), false);
+    for (int i : held) out.fixed[static_cast<size_t>(i)] = true;
+    out.candidate.nests_reference = false;  // a held or bounded element no longer nests the free coulomb
+    try {
+      e.check(p);
+    } catch (const Error& err) {
+      out.termination = std::string("its start breaks the element's constraints: ") + err.what();
+      return out;
+    }
+  }
+  if (!constrained) to_optimised(e, p);
   std::vector<double> scale(p.size());
   for (size_t i = 0; i < p.size(); ++i) scale[i] = std::max(std::abs(p[i]), i + 1 == p.size() ? std::max(P.scale[3], 1.0) : 1e-9);
-  if (e.kind == ElementKind::two_level) scale[2] = 0.1;
+  if (e.kind == ElementKind::two_level && !constrained) scale[2] = 0.1;
   std::vector<double> theta(p.size());
   for (size_t i = 0; i < p.size(); ++i) theta[i] = p[i] / scale[i];
   std::vector<std::vector<double>> nuis = coulomb.nuis;
@@ -136,11 +171,15 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   int free = static_cast<int>(p.size());
   for (size_t b = 0; b < P.blocks.size(); ++b) {
     const Block& B = P.blocks[b];
-    pb.AddResidualBlock(element_cost({e, &B, scale, true}, static_cast<int>(B.n())), nullptr, theta.data(), nuis[b].data());
+    pb.AddResidualBlock(element_cost({e, &B, scale, !constrained}, static_cast<int>(B.n())), nullptr, theta.data(), nuis[b].data());
     configure_nuisances(pb, B, nuis[b].data());
     for (bool fx : B.nuis_fixed) free += fx ? 0 : 1;
   }
   for (size_t i = 0; i < p.size(); ++i) pb.SetParameterLowerBound(theta.data(), static_cast<int>(i), 0.0);
+  set_user_bounds(pb, e, opt, theta.data(), scale);
+  if (held.size() == p.size()) pb.SetParameterBlockConstant(theta.data());  // verify: the set's physics, the nuisances fitted
+  else if (!held.empty()) pb.SetManifold(theta.data(), new ceres::SubsetManifold(static_cast<int>(p.size()), held));
+  free -= static_cast<int>(held.size());
   // A nesting element reaches coulomb's optimum; a start still far above it is a local valley.
   ceres::Solver::Options so = solver_options(opt);
   std::promise<double> ref;
@@ -160,9 +199,9 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   if (!sum.IsSolutionUsable()) return out;
   out.params.resize(p.size());
   for (size_t i = 0; i < p.size(); ++i) out.params[i] = theta[i] * scale[i];
-  from_optimised(e, out.params);
+  if (!constrained) from_optimised(e, out.params);
   out.nuis = std::move(nuis);
-  out.candidate = {e.name(), free, sum.final_cost, n, sum.termination_type == ceres::CONVERGENCE, e.nests_coulomb()};
+  out.candidate = {e.name(), free, sum.final_cost, n, sum.termination_type == ceres::CONVERGENCE, e.nests_coulomb() && !constrained};
   out.termination = ceres::TerminationTypeToString(sum.termination_type);
   if (sum.termination_type == ceres::USER_SUCCESS) {
     char b[200];
@@ -215,7 +254,11 @@ ElementFit solve_element_held(const Problem& P, const ElementFit& from, size_t h
   const std::vector<double> scale = add_element_residuals(pb, P, out, theta, nuis);
   for (size_t b = 0; b < P.blocks.size(); ++b) configure_nuisances(pb, P.blocks[b], nuis[b].data());
   for (size_t i = 0; i < theta.size(); ++i) pb.SetParameterLowerBound(theta.data(), static_cast<int>(i), 0.0);
-  pb.SetManifold(theta.data(), new ceres::SubsetManifold(static_cast<int>(theta.size()), {static_cast<int>(held)}));
+  set_user_bounds(pb, from.element, opt, theta.data(), scale);
+  std::vector<int> hold{static_cast<int>(held)};
+  for (size_t i = 0; i < from.fixed.size(); ++i)
+    if (from.fixed[i] && i != held) hold.push_back(static_cast<int>(i));
+  pb.SetManifold(theta.data(), new ceres::SubsetManifold(static_cast<int>(theta.size()), hold));
   ceres::Solver::Summary sum;
   ceres::Solve(solver_options(opt), &pb, &sum);
   out.termination = ceres::TerminationTypeToString(sum.termination_type);

@@ -19,6 +19,7 @@ struct ElementFit {
   Candidate candidate;
   std::string termination;
   std::vector<std::vector<double>> nuis;  // each block's nuisances at the optimum (scaled as the blocks')
+  std::vector<bool> fixed;                // per parameter: held by --fix (empty: none)
 };
 
 // f's residual blocks in pb (every block of P), on f's parameters in their own coordinates scaled

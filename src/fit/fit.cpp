@@ -54,11 +54,23 @@ std::vector<Element> element_candidates(const FitOptions& opt) {
   return {Element::parse("coulomb"), e};
 }
 
-// A fit with another element than coulomb: the options it does not take yet.
-void check_element_options(const FitOptions& opt) {
-  if (!opt.fix.empty() || !opt.bounds.empty() || !opt.start.empty())
-    throw Error("--element " + opt.element + ": --fix, --bound and --start act on coulomb's parameters; with another element they are not "
-                "written yet (issue #30)");
+// --fix, --bound and --start name parameters of the fit's element: coulomb's four, or those of
+// the element --element names; auto compares elements with different parameters.
+void check_option_names(const FitOptions& opt) {
+  std::vector<std::pair<std::string, std::string>> named;  // (option, parameter)
+  for (const auto& [n, v] : opt.fix) named.push_back({"fix", n});
+  for (const auto& [n, v] : opt.bounds) named.push_back({"bound", n});
+  for (const auto& [n, v] : opt.start) named.push_back({"start", n});
+  if (named.empty()) return;
+  if (opt.element == "auto")
+    throw Error("--element auto: --" + named[0].first + " " + named[0].second + " names one element's parameter, and auto compares elements "
+                "with different ones: name the element (--element sliders:2, two-level, progressive ...)");
+  const Element e = Element::parse(opt.element);
+  const auto specs = e.specs();
+  std::string list;
+  for (const ParamSpec& s : specs) list += (list.empty() ? "" : " | ") + std::string(s.name);
+  for (const auto& [option, n] : named)
+    if (!find_spec(specs, n)) throw Error("--" + option + " " + n + ": not a parameter of element " + e.name() + " (" + list + ")");
 }
 
 // The fit of the element chosen by --element (auto: by BIC) as the result, the coulomb fit's
@@ -85,9 +97,13 @@ FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests
 }
 }  // namespace
 
-FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt) {
+FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& asked) {
   const auto t_begin = std::chrono::steady_clock::now();
-  if (opt.element != "coulomb") check_element_options(opt);
+  check_option_names(asked);
+  // With another element the coulomb fit is its start, free; the element's fit takes the user's
+  // --fix, --bound and --start (fit_with_element).
+  FitOptions opt = asked;
+  if (opt.element != "coulomb") opt.fix.clear(), opt.bounds.clear(), opt.start.clear();
   const Setup S = setup_problem(tests, opt);
   std::vector<RunOutput> runs = run_starts(S.P, S.start, opt, start_design(S.start, std::max(opt.starts, 1)), true);
   size_t best = best_run(runs);
@@ -143,7 +159,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& opt
   for (const auto& m : tests) R.loads.push_back(record_load(m));
   check_plausibility(R, tests);
   if (opt.element != "coulomb") {
-    R = fit_with_element(S, tests, runs, best, opt, std::move(R));
+    R = fit_with_element(S, tests, runs, best, asked, std::move(R));
     if (R.element != "coulomb") {
       R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
       return R;

@@ -5,16 +5,21 @@
 #include "common/error.hpp"
 #include "fit/fit.hpp"
 #include "fit/problem.hpp"
+#include "common/param_spec.hpp"
+#include "friction/element.hpp"
 #include "friction/uic_link.hpp"
 
 namespace uicfit::fit {
 
 namespace {
 
-int phys_index(const std::string& name, const std::string& option) {
-  for (int i = 0; i < 4; ++i)
-    if (name == kLinkNames[i]) return i;
-  throw Error("--" + option + ": unknown parameter '" + name + "': expected k | k1 | T0 | c");
+// A parameter of coulomb or of a richer element (friction/element.hpp); which element's is
+// checked when the fit knows its element (fit.cpp).
+void check_name(const std::string& name, const std::string& option) {
+  if (find_spec(element_family_specs(), name)) return;
+  std::string all;
+  for (const ParamSpec& s : element_family_specs()) all += (all.empty() ? "" : " | ") + std::string(s.name);
+  throw Error("--" + option + ": unknown parameter '" + name + "': expected k | k1 | T0 | c, or with --element one of " + all);
 }
 
 double parse_number(const std::string& s, const std::string& option) {
@@ -40,18 +45,18 @@ std::pair<std::string, std::string> split_eq(const std::string& item, const std:
 
 void parse_fix(const std::string& item, FitOptions& o) {
   auto [n, v] = split_eq(item, "fix");
-  phys_index(n, "fix");
+  check_name(n, "fix");
   o.fix[n] = parse_number(v, "fix");
 }
 void parse_start(const std::string& item, FitOptions& o) {
   auto [n, v] = split_eq(item, "start");
-  phys_index(n, "start");
+  check_name(n, "start");
   o.start[n] = parse_number(v, "start");
   if (!(o.start[n] > 0) && n != "c") throw Error("--start " + n + ": must be > 0");
 }
 void parse_bound(const std::string& item, FitOptions& o) {
   auto [n, v] = split_eq(item, "bound");
-  phys_index(n, "bound");
+  check_name(n, "bound");
   const auto colon = v.find(':');
   if (colon == std::string::npos) throw Error("--bound: expected NAME=LO:HI (either side may be empty), got '" + item + "'");
   Bound b;

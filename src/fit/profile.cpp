@@ -173,12 +173,17 @@ void profile_element_intervals(const Problem& P, const ElementFit& f, const FitO
   std::vector<std::string> errors(n);
   std::vector<double> lowest(n, C0);
   parallel_for(n, opt.threads, [&](size_t i) {
+    if (R.params[i].fixed) return;
     try {
       ParamEstimate& e = R.params[i];
       std::vector<ProfilePoint> pts{{e.value, 0.0}};
       const double v0 = f.params[i];
       const double h0 = e.std_error && *e.std_error > 0 ? 0.5 * *e.std_error : 0.05 * std::max(std::abs(v0), 1e-6);
-      const double lo_b = std::max(specs[i].min, 0.0), hi_b = std::min(specs[i].max, v0 + 20 * std::max(std::abs(v0), h0));
+      double lo_b = std::max(specs[i].min, 0.0), hi_b = std::min(specs[i].max, v0 + 20 * std::max(std::abs(v0), h0));
+      if (const auto b = opt.bounds.find(std::string(specs[i].name)); b != opt.bounds.end()) {
+        if (b->second.lo) lo_b = std::max(lo_b, *b->second.lo);
+        if (b->second.hi) hi_b = std::min(hi_b, *b->second.hi);
+      }
       auto solve_at = [&](const ElementFit& from, double v) {
         ElementFit r = solve_element_held(P, from, i, v, opt);
         if (std::isfinite(r.candidate.cost)) {

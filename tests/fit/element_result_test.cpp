@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "common/error.hpp"
 #include "fit/element_sim.hpp"
 #include "fit/fit.hpp"
 #include "fit/model_eval.hpp"
@@ -135,6 +136,64 @@ TEST(ElementResult, ParameterDrawsFollowTheFitsCovariance) {
     double dx = 0;
     for (size_t i = 0; i < x.size(); ++i) dx = std::max(dx, std::abs(x[i] - s.x_fit[i]));
     EXPECT_LT(dx, 1e-12) << el;
+  }
+}
+
+// --fix, --bound and --start by an element's parameter names: a two-level fit with c held at the
+// truth holds it exactly (no standard error, "fixed by the user"), its other estimates stay within
+// 3 standard errors of the free fit's, and its cost is at least the free fit's (a constraint
+// cannot fit better); a bound that excludes the free optimum is active at the optimum; names of
+// another element, and any of them with auto, are refused naming the option.
+// (A bound that cuts the static peak T0s itself is not tested: there the trust region crawls along
+// the kinked cost and stops at its iteration limit, reported as not converged.)
+TEST(ElementResult, FixBoundAndStartActOnTheElementsParameters) {
+  const Measurement M = record({{1.55e6, 4100, 2050}}, 6);
+  FitOptions o;
+  o.element = "two-level";
+  const FitResult free = fit_tests({M}, o);
+  ASSERT_TRUE(free.converged) << free.termination;
+  FitOptions f = o;
+  f.fix["c"] = 850.0;
+  f.start["T0s"] = 3000.0;
+  const FitResult held = fit_tests({M}, f);
+  ASSERT_TRUE(held.converged) << held.termination;
+  ASSERT_EQ(held.params.size(), 5u);
+  EXPECT_EQ(held.params[4].value, 850.0);
+  EXPECT_TRUE(held.params[4].fixed);
+  EXPECT_FALSE(held.params[4].std_error);
+  for (size_t i = 0; i < 4; ++i)
+    EXPECT_NEAR(held.params[i].value, free.params[i].value, 3 * *free.params[i].std_error) << held.params[i].name;
+  auto cost = [](const FitResult& R) {
+    for (const auto& c : R.element_candidates)
+      if (c.element == "two-level") return c.cost;
+    return -1.0;
+  };
+  EXPECT_GE(cost(held), cost(free) * (1 - 1e-9));
+  // A bound around the free optimum changes nothing; one on c below its free estimate is active.
+  FitOptions wide = o;
+  wide.bounds["T0s"] = Bound{3000.0, 6000.0};
+  const FitResult inside = fit_tests({M}, wide);
+  ASSERT_TRUE(inside.converged) << inside.termination;
+  for (size_t i = 0; i < 5; ++i) EXPECT_NEAR(inside.params[i].value, free.params[i].value, 0.05 * *free.params[i].std_error) << free.params[i].name;
+  FitOptions b = o;
+  const double cap = free.params[4].value - 5 * *free.params[4].std_error;
+  b.bounds["c"] = Bound{std::nullopt, cap};
+  const FitResult bounded = fit_tests({M}, b);
+  ASSERT_TRUE(bounded.converged) << bounded.termination;
+  EXPECT_NEAR(bounded.params[4].value, cap, 1e-6 * cap);
+  EXPECT_GE(bounded.params[2].value, bounded.params[3].value);  // T0s >= T0k kept
+  // Names that are not the element's, and auto with any of them.
+  FitOptions wrong = o;
+  wrong.fix["x_p"] = 0.1;
+  EXPECT_THROW(fit_tests({M}, wrong), Error);
+  FitOptions au;
+  au.element = "auto";
+  au.fix["c"] = 850.0;
+  try {
+    fit_tests({M}, au);
+    ADD_FAILURE() << "auto took --fix";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("name the element"), std::string::npos) << e.what();
   }
 }
 
