@@ -172,13 +172,16 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     }
     if (!f.converged && !(opt.allow_implausible && !f.implausible.empty()))
       throw Error(Location{where}, "the fit did not converge (" + f.termination + "): not used");
+    // The wagon's key of a fitted parameter: two-level's kinetic limit is the link's T0 (T0s its
+    // static breakout).
+    auto wagon_key = [&](const fit::ParamEstimate& p) { return f.element == "two-level" && p.name == "T0k" ? std::string("T0") : p.name; };
     for (const auto& p : f.params) {
       if (p.identifiable || p.fixed) continue;
       if (!opt.allow_weak)
         throw Error(Location{where}, "parameter " + p.name + " is not identifiable from this fit: not used (--allow-weak "
                                      "keeps the base value for it and takes the others)");
       // A branch, a static peak or a progression the base does not have cannot keep its value.
-      if (f.element != "coulomb" && R.file.get_or_default(schema, slot, p.name) == 0)
+      if (f.element != "coulomb" && R.file.get_or_default(schema, slot, wagon_key(p)) == 0)
         throw Error(Location{where}, "parameter " + p.name + " of element " + f.element + " is not identifiable from this fit and the base "
                                      "has none (0): not used, not even with --allow-weak (fit an element with fewer parameters)");
     }
@@ -186,8 +189,7 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     set_element(R, schema, slot, f, where);
     const std::string fit_sha = io::sha256_file(in.path);
     for (const auto& p : f.params) {
-      // The wagon's key: two-level's kinetic limit is the link's T0 (T0s its static breakout).
-      const std::string name = f.element == "two-level" && p.name == "T0k" ? "T0" : p.name;
+      const std::string name = wagon_key(p);
       const std::string key = slot + "." + name;
       if (!p.identifiable && !p.fixed) {
         R.notes.push_back(key + ": not identifiable in " + where + ", base value kept");

@@ -1,7 +1,6 @@
 #include "calib/verify.hpp"
 
 #include <algorithm>
-
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>

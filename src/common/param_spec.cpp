@@ -35,6 +35,12 @@ const ParamSpec* find_spec(std::span<const ParamSpec> specs, std::string_view na
   return nullptr;
 }
 
+std::string spec_names(std::span<const ParamSpec> specs) {
+  std::string s;
+  for (const auto& p : specs) s += (s.empty() ? "" : " | ") + std::string(p.name);
+  return s;
+}
+
 std::string ChoiceSpec::allowed_text() const {
   std::string s;
   for (auto a : allowed) s += (s.empty() ? "" : " | ") + std::string(a);

@@ -46,6 +46,8 @@ struct ChoiceSpec {
 };
 
 const ParamSpec* find_spec(std::span<const ParamSpec> specs, std::string_view name);
+// "k | k1 | T0 | c": the specs' names, for error messages.
+std::string spec_names(std::span<const ParamSpec> specs);
 const ChoiceSpec* find_choice(std::span<const ChoiceSpec> specs, std::string_view name);
 // Throws Error naming `where` if the value is outside the declared range.
 void validate(const ParamSpec& spec, double value, const Location& where);

@@ -123,6 +123,13 @@ void set_user_bounds(ceres::Problem& pb, const Element& e, const FitOptions& opt
     }
 }
 
+// The element's parameters `held` (indices) constant in pb: the whole block when every one is
+// held (verify: the set's physics, the nuisances fitted), else a subset.
+void hold_parameters(ceres::Problem& pb, double* theta, size_t n, const std::vector<int>& held) {
+  if (held.size() == n) pb.SetParameterBlockConstant(theta);
+  else if (!held.empty()) pb.SetManifold(theta, new ceres::SubsetManifold(static_cast<int>(n), held));
+}
+
 // Element e fitted from start variant v; not converged at an infinite cost when the solution is
 // not usable (never chosen).
 ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& e, int v, const FitOptions& opt, bool abandon_dominated) {
@@ -149,10 +156,9 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
     if (opt.fix.count(name)) p[i] = opt.fix.at(name), held.push_back(static_cast<int>(i));
     constrained = constrained || opt.fix.count(name) || opt.bounds.count(name);
   }
-  if (!held.empty() || constrained) {
+  if (constrained) {
     out.fixed.assign(p.size(), false);
     for (int i : held) out.fixed[static_cast<size_t>(i)] = true;
-    out.candidate.nests_reference = false;  // a held or bounded element no longer nests the free coulomb
     try {
       e.check(p);
     } catch (const Error& err) {
@@ -177,8 +183,7 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   }
   for (size_t i = 0; i < p.size(); ++i) pb.SetParameterLowerBound(theta.data(), static_cast<int>(i), 0.0);
   set_user_bounds(pb, e, opt, theta.data(), scale);
-  if (held.size() == p.size()) pb.SetParameterBlockConstant(theta.data());  // verify: the set's physics, the nuisances fitted
-  else if (!held.empty()) pb.SetManifold(theta.data(), new ceres::SubsetManifold(static_cast<int>(p.size()), held));
+  hold_parameters(pb, theta.data(), p.size(), held);
   free -= static_cast<int>(held.size());
   // A nesting element reaches coulomb's optimum; a start still far above it is a local valley.
   ceres::Solver::Options so = solver_options(opt);
@@ -258,7 +263,7 @@ ElementFit solve_element_held(const Problem& P, const ElementFit& from, size_t h
   std::vector<int> hold{static_cast<int>(held)};
   for (size_t i = 0; i < from.fixed.size(); ++i)
     if (from.fixed[i] && i != held) hold.push_back(static_cast<int>(i));
-  pb.SetManifold(theta.data(), new ceres::SubsetManifold(static_cast<int>(theta.size()), hold));
+  hold_parameters(pb, theta.data(), theta.size(), hold);
   ceres::Solver::Summary sum;
   ceres::Solve(solver_options(opt), &pb, &sum);
   out.termination = ceres::TerminationTypeToString(sum.termination_type);
@@ -288,8 +293,8 @@ std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulom
   };
   std::stable_sort(jobs.begin(), jobs.end(), [&](const auto& a, const auto& b) { return weight(a) > weight(b); });
   std::vector<ElementFit> runs(jobs.size());
-  parallel_for(jobs.size(), opt.threads, [&](size_t j) { runs[j] = fit_start(P, coulomb, elements[jobs[j].first], jobs[j].second, opt, abandon_dominated);
-  });
+  parallel_for(jobs.size(), opt.threads,
+               [&](size_t j) { runs[j] = fit_start(P, coulomb, elements[jobs[j].first], jobs[j].second, opt, abandon_dominated); });
   std::vector<ElementFit> out;
   for (size_t e = 0; e < elements.size(); ++e) {
     std::optional<ElementFit> best;

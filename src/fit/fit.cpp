@@ -67,10 +67,9 @@ void check_option_names(const FitOptions& opt) {
                 "with different ones: name the element (--element sliders:2, two-level, progressive ...)");
   const Element e = Element::parse(opt.element);
   const auto specs = e.specs();
-  std::string list;
-  for (const ParamSpec& s : specs) list += (list.empty() ? "" : " | ") + std::string(s.name);
   for (const auto& [option, n] : named)
-    if (!find_spec(specs, n)) throw Error("--" + option + " " + n + ": not a parameter of element " + e.name() + " (" + list + ")");
+    if (!find_spec(specs, n))
+      throw Error("--" + option + " " + n + ": not a parameter of element " + e.name() + " (" + spec_names(specs) + ")");
 }
 
 // The fit of the element chosen by --element (auto: by BIC) as the result, the coulomb fit's

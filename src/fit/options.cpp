@@ -3,9 +3,9 @@
 #include <string>
 
 #include "common/error.hpp"
+#include "common/param_spec.hpp"
 #include "fit/fit.hpp"
 #include "fit/problem.hpp"
-#include "common/param_spec.hpp"
 #include "friction/element.hpp"
 #include "friction/uic_link.hpp"
 
@@ -17,9 +17,8 @@ namespace {
 // checked when the fit knows its element (fit.cpp).
 void check_name(const std::string& name, const std::string& option) {
   if (find_spec(element_family_specs(), name)) return;
-  std::string all;
-  for (const ParamSpec& s : element_family_specs()) all += (all.empty() ? "" : " | ") + std::string(s.name);
-  throw Error("--" + option + ": unknown parameter '" + name + "': expected k | k1 | T0 | c, or with --element one of " + all);
+  throw Error("--" + option + ": unknown parameter '" + name + "': expected k | k1 | T0 | c, or with --element one of " +
+              spec_names(element_family_specs()));
 }
 
 double parse_number(const std::string& s, const std::string& option) {

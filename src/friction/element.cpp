@@ -141,10 +141,18 @@ std::span<const ParamSpec> element_family_specs() {
   return all;
 }
 
+namespace {
+// The first sliders branch b (1 ...) whose radius T0_b / k1_b does not exceed branch b - 1's; 0 when
+// the radii increase.
+int first_unordered_branch(std::span<const double> p, int branches) {
+  for (int b = 1; b < branches; ++b)
+    if (!(p[2 + 2 * b] / p[1 + 2 * b] > p[2 * b] / p[2 * b - 1])) return b;
+  return 0;
+}
+}  // namespace
+
 bool Element::ordered(std::span<const double> p) const {
-  if (kind == ElementKind::sliders)
-    for (int b = 1; b < branches; ++b)
-      if (!(p[2 + 2 * b] / p[1 + 2 * b] > p[2 * b] / p[2 * b - 1])) return false;
+  if (kind == ElementKind::sliders) return first_unordered_branch(p, branches) == 0;
   return kind != ElementKind::two_level || p[2] >= p[3];
 }
 
@@ -156,14 +164,12 @@ void Element::check(std::span<const double> p) const {
     if (!s[i].admits(p[i]))
       throw Error("element " + name() + ": " + std::string(s[i].name) + " = " + format_double(p[i]) + " " + std::string(s[i].unit) +
                   " is outside " + s[i].range_text());
-  if (kind == ElementKind::sliders)
-    for (int b = 1; b < branches; ++b) {
-      const double r_prev = p[2 * b] / p[2 * b - 1], r = p[2 + 2 * b] / p[1 + 2 * b];
-      if (!(r > r_prev))
-        throw Error("element " + name() + ": " + std::string(kT0Names[b]) + " / " + std::string(kK1Names[b]) + " = " + format_double(r) +
-                    " m must exceed branch " + std::to_string(b) + "'s " + format_double(r_prev) +
-                    " m (the branches are labelled in the order they break away)");
-    }
+  if (const int b = kind == ElementKind::sliders ? first_unordered_branch(p, branches) : 0; b > 0) {
+    const double r_prev = p[2 * b] / p[2 * b - 1], r = p[2 + 2 * b] / p[1 + 2 * b];
+    throw Error("element " + name() + ": " + std::string(kT0Names[b]) + " / " + std::string(kK1Names[b]) + " = " + format_double(r) +
+                " m must exceed branch " + std::to_string(b) + "'s " + format_double(r_prev) +
+                " m (the branches are labelled in the order they break away)");
+  }
   if (kind == ElementKind::two_level && !(p[2] >= p[3]))
     throw Error("element two-level: T0s = " + format_double(p[2]) + " N must be at least T0k = " + format_double(p[3]) + " N");
 }

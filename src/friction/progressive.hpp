@@ -49,10 +49,7 @@ class ProgressiveDecay {
   using State = BasicState<T>;
 
   ProgressiveDecay(const T& m, const ProgressiveParams<T>& p, const T& x0)
-      : m_(m),
-        p_(p),
-        md_(value_of(m)),
-        pd_{value_of(p.k), value_of(p.k1), value_of(p.T0), value_of(p.c), value_of(p.x_p)} {
+      : m_(m), p_(p) {
     if (!(value_of(m) > 0 && value_of(p.k) > 0 && value_of(p.k1) > 0 && value_of(p.T0) > 0 && value_of(p.c) >= 0 && value_of(p.x_p) > 0))
       throw NumericalError("rig model (progressive): expected m, k, k1, T0, x_p > 0 and c >= 0");
     const T f0 = clamp_scalar(T(p.k1 * x0), T(-p.T0), p.T0);
@@ -94,8 +91,6 @@ class ProgressiveDecay {
  private:
   T m_;
   ProgressiveParams<T> p_;
-  double md_;                   // kg, m_'s value
-  ProgressiveParams<double> pd_;  // p_'s values: the bisection's
   State st_;
   double h_;
 
@@ -134,10 +129,12 @@ class ProgressiveDecay {
   // The event time within (0, h]: bisection on the values, then a Newton step in T.
   T event_time(const State& S, double h) const {
     const BasicState<double> Sd{value_of(S.x), value_of(S.v), value_of(S.s), S.mode};
+    const ProgressiveParams<double> pd{value_of(p_.k), value_of(p_.k1), value_of(p_.T0), value_of(p_.c), value_of(p_.x_p)};
+    const double md = value_of(m_);
     double a = 0, b = h;
     for (int i = 0; i < 200 && b - a > 1e-15 * h; ++i) {
       const double mid = 0.5 * (a + b);
-      (g(S, step(Sd, mid, pd_, md_)) < 0 ? b : a) = mid;
+      (g(S, step(Sd, mid, pd, md)) < 0 ? b : a) = mid;
     }
     const double tau_d = b;
     if constexpr (std::is_arithmetic_v<T>) {

@@ -131,6 +131,18 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
     EXPECT_EQ(L.extra_branches.size(), c.br.size() - 1) << c.element;
     EXPECT_EQ(L.breakaway > 1, c.element == "two-level");
     EXPECT_EQ(std::isfinite(L.x_p), c.element == "progressive");
+    if (c.element == "two-level") {
+      // With --allow-weak an unbounded kinetic limit keeps the base set's link T0 (its wagon key).
+      fit::FitResult weak = f;
+      weak.name = "weak-two-level";
+      weak.params[3].identifiable = false;
+      fit::write_fit(weak, dir);
+      const auto rw = regenerate(kEmpty, {{dir / "weak-two-level.json", std::nullopt}}, true);
+      const auto base = io::read_param_file(kEmpty, wagon::wagon_schema());
+      EXPECT_EQ(rw.file.get_or_default(wagon::wagon_schema(), "suspension.lateral", "T0"),
+                base.get_or_default(wagon::wagon_schema(), "suspension.lateral", "T0"));
+      EXPECT_EQ(rw.file.values.at("suspension.lateral").at("T0s"), weak.params[2].value);
+    }
     const auto v = verify_rig(dir / "fitted.toml", rec);
     std::printf("%s: the whole wagon against the record, residual RMS / noise %.3f\n", c.element.c_str(), v.residual_rms / v.noise_sigma);
     EXPECT_TRUE(v.consistent) << c.element << ": " << v.verdict;
