@@ -85,6 +85,12 @@ void apply_law(RegenResult& R, const io::ParamSchema& schema, const fit::LoadLaw
   fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + sha + " (load law, likelihood-ratio p = " + num(L.p_value) + ")";
 }
 
+// The wagon's key of a fitted parameter: two-level's kinetic limit is the link's T0 (T0s its
+// static breakout).
+std::string wagon_key(const fit::FitResult& f, const fit::ParamEstimate& p) {
+  return f.element == "two-level" && p.name == "T0k" ? std::string("T0") : p.name;
+}
+
 // The fit's link element in the slot: its name, and what it does not have cleared (a coulomb fit
 // over a set with a second branch would otherwise keep it). The wagon carries every element of
 // the family (wagon/parameters.hpp, kWagonElements); one it did not would be refused here.
@@ -114,6 +120,106 @@ void set_element(RegenResult& R, const io::ParamSchema& schema, const std::strin
   R.file.sources[slot + ".element"] = "the element of the fit " + where;
 }
 
+// A unit or mass slip fits as well as the truth; it must never become a parameter set.
+void check_plausible(RegenResult& R, const fit::FitResult& f, const std::string& where, const RegenOptions& opt) {
+  if (f.implausible.empty()) return;
+  std::string why;
+  for (const auto& p : f.implausible) why += "\n  " + p;
+  if (!opt.allow_implausible)
+    throw Error(Location{where}, "the fit is implausible as a freight-wagon link test (a unit or mass slip?): not used" + why +
+                                     "\n(correct the recording's sidecar and fit again; --allow-implausible takes it all the same)");
+  if (!f.optimizer_converged) throw Error(Location{where}, "the fit did not converge: not used");
+  R.notes.push_back(where + ": taken although implausible (--allow-implausible):" + why);
+}
+
+// A fit that stopped short, or left a parameter unidentified that the base cannot stand in for.
+void check_converged_and_identified(const RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f,
+                                    const std::string& where, const RegenOptions& opt) {
+  if (!f.converged && !(opt.allow_implausible && !f.implausible.empty()))
+    throw Error(Location{where}, "the fit did not converge (" + f.termination + "): not used");
+  for (const auto& p : f.params) {
+    if (p.identifiable || p.fixed) continue;
+    if (!opt.allow_weak)
+      throw Error(Location{where}, "parameter " + p.name + " is not identifiable from this fit: not used (--allow-weak "
+                                   "keeps the base value for it and takes the others)");
+    // A branch, a static peak or a progression the base does not have cannot keep its value.
+    if (f.element != "coulomb" && R.file.get_or_default(schema, slot, wagon_key(f, p)) == 0)
+      throw Error(Location{where}, "parameter " + p.name + " of element " + f.element + " is not identifiable from this fit and the base "
+                                   "has none (0): not used, not even with --allow-weak (fit an element with fewer parameters)");
+  }
+}
+
+// Each load the fit's records were tested at against the set's static box load: equal within the
+// tolerance, or (--at-record-load) the freight that makes them equal.
+void match_load_state(RegenResult& R, const io::ParamSchema& schema, const fs::path& base, const fit::FitResult& f, const std::string& where,
+                      const RegenOptions& opt) {
+  for (double N_rec : f.loads) {
+    const double N = box_load(R.file, schema);
+    if (std::abs(N_rec - N) <= kLoadStateTolerance * N) continue;
+    if (opt.at_record_load && !opt.freight_mass) {
+      const double freight = 4 * N_rec / kGravity - R.file.get_or_default(schema, "carbody", "mass");
+      if (freight < 0)
+        throw Error(Location{where}, "--at-record-load: the record's load " + num(N_rec) + " N is below the empty body's box load (" +
+                                         num(R.file.get_or_default(schema, "carbody", "mass") / 4 * kGravity) + " N)");
+      set_freight(R, schema, freight, "regen --at-record-load: the freight that puts the static box load at the load of " + where + " (" +
+                                          num(N_rec) + " N)");
+      R.notes.push_back("freight set to " + num(freight) + " kg so that the static box load is the record's " + num(N_rec) + " N");
+      continue;
+    }
+    throw Error(Location{where}, "load state mismatch: the fit's record was tested at a vertical load of " + num(N_rec) +
+                                     " N, the set's static box load is " + num(N) + " N (a quarter of body and freight, times g, " +
+                                     base.string() + "), more than " + num(100 * kLoadStateTolerance) +
+                                     " % apart. Either fit a load law to records at several loads ('uicfit fit --load-law', then "
+                                     "'regen --fit LAW.json'), or write the set at the record's load (--at-record-load)");
+  }
+}
+
+// The fit's values into the slot, each with its provenance: the fit file and the records, by hash.
+void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const fs::path& path,
+               std::string& fits_meta) {
+  const std::string where = path.string();
+  if (f.model_mismatch) R.notes.push_back(where + ": the fit carries a model-mismatch warning; its values are approximate");
+  set_element(R, schema, slot, f, where);
+  const std::string fit_sha = io::sha256_file(path);
+  std::string tests;
+  for (size_t i = 0; i < f.tests.size(); ++i) tests += " " + f.sources[i].csv + " (sha256 " + f.sources[i].csv_sha256.substr(0, 16) + ")";
+  for (const auto& p : f.params) {
+    const std::string name = wagon_key(f, p);
+    const std::string key = slot + "." + name;
+    if (!p.identifiable && !p.fixed) {
+      R.notes.push_back(key + ": not identifiable in " + where + ", base value kept");
+      continue;
+    }
+    const double old = R.file.get_or_default(schema, slot, name);
+    R.file.set(slot, name, p.value);
+    std::string src = "fitted: " + where + " (sha256 " + fit_sha.substr(0, 16) + "), " + p.name + " = " + num(p.value) + " " + p.unit;
+    if (p.std_error) src += " +/- " + num(*p.std_error) + " (1 sigma)";
+    if (p.ci95) src += ", 95 % [" + num((*p.ci95)[0]) + ", " + num((*p.ci95)[1]) + "]";
+    if (p.fixed) src += " (fixed in the fit)";
+    R.file.sources[key] = src + "; tests:" + tests;
+    R.changes.push_back({key, old, p.value, p.unit});
+  }
+  fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + fit_sha + " (residual/noise " +
+               num::ratio(f.residual_rms / f.noise_sigma) + ", " + std::to_string(f.iterations) + " iterations)";
+}
+
+// The set's provenance: its description updated in place (its "links not yet fitted" becomes what
+// now holds), the base and the fits by hash, when and by which uicfit.
+void write_meta(RegenResult& R, const io::ParamSchema& schema, const fs::path& base, const std::string& fits_meta) {
+  std::string& desc = R.file.meta["description"];
+  static constexpr std::string_view kUnfitted = "links not yet fitted", kFitted = "links regenerated from fits";
+  if (const size_t at = desc.find(kUnfitted); at != std::string::npos) desc.replace(at, kUnfitted.size(), kFitted);
+  else if (desc.find(kFitted) == std::string::npos) desc += desc.empty() ? std::string(kFitted) : "; " + std::string(kFitted);
+  if (R.changes.size() && R.changes.front().key == "freight.mass")  // --freight-mass or --at-record-load
+    R.file.meta["description"] += "; freight set to " + num(R.file.get_or_default(schema, "freight", "mass")) + " kg (" +
+                                  R.file.sources["freight.mass"] + ")";
+  R.file.meta["base"] = base.string() + " sha256 " + io::sha256_file(base);
+  R.file.meta["fits"] = fits_meta;
+  R.file.meta["created"] = utc_now();
+  R.file.meta["uicfit_version"] = kVersion;
+  R.file.meta["git_commit"] = kGitCommit;
+}
+
 }  // namespace
 
 RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, const RegenOptions& opt) {
@@ -141,87 +247,12 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     const std::string slot = "suspension." + f.direction;
     if (!used.insert(slot).second)
       throw Error(Location{where}, "a second fit for [" + slot + "]: pass one fit per direction (a joint fit combines tests)");
-    // A unit or mass slip fits as well as the truth; it must never become a parameter set.
-    if (!f.implausible.empty()) {
-      std::string why;
-      for (const auto& p : f.implausible) why += "\n  " + p;
-      if (!opt.allow_implausible)
-        throw Error(Location{where}, "the fit is implausible as a freight-wagon link test (a unit or mass slip?): not used" + why +
-                                         "\n(correct the recording's sidecar and fit again; --allow-implausible takes it all the same)");
-      if (!f.optimizer_converged) throw Error(Location{where}, "the fit did not converge: not used");
-      R.notes.push_back(where + ": taken although implausible (--allow-implausible):" + why);
-    }
-    for (double N_rec : f.loads) {
-      const double N = box_load(R.file, schema);
-      if (std::abs(N_rec - N) <= kLoadStateTolerance * N) continue;
-      if (opt.at_record_load && !opt.freight_mass) {
-        const double freight = 4 * N_rec / kGravity - R.file.get_or_default(schema, "carbody", "mass");
-        if (freight < 0)
-          throw Error(Location{where}, "--at-record-load: the record's load " + num(N_rec) + " N is below the empty body's box load (" +
-                                           num(R.file.get_or_default(schema, "carbody", "mass") / 4 * kGravity) + " N)");
-        set_freight(R, schema, freight, "regen --at-record-load: the freight that puts the static box load at the load of " + where + " (" +
-                                            num(N_rec) + " N)");
-        R.notes.push_back("freight set to " + num(freight) + " kg so that the static box load is the record's " + num(N_rec) + " N");
-        continue;
-      }
-      throw Error(Location{where}, "load state mismatch: the fit's record was tested at a vertical load of " + num(N_rec) +
-                                       " N, the set's static box load is " + num(N) + " N (a quarter of body and freight, times g, " +
-                                       base.string() + "), more than " + num(100 * kLoadStateTolerance) +
-                                       " % apart. Either fit a load law to records at several loads ('uicfit fit --load-law', then "
-                                       "'regen --fit LAW.json'), or write the set at the record's load (--at-record-load)");
-    }
-    if (!f.converged && !(opt.allow_implausible && !f.implausible.empty()))
-      throw Error(Location{where}, "the fit did not converge (" + f.termination + "): not used");
-    // The wagon's key of a fitted parameter: two-level's kinetic limit is the link's T0 (T0s its
-    // static breakout).
-    auto wagon_key = [&](const fit::ParamEstimate& p) { return f.element == "two-level" && p.name == "T0k" ? std::string("T0") : p.name; };
-    for (const auto& p : f.params) {
-      if (p.identifiable || p.fixed) continue;
-      if (!opt.allow_weak)
-        throw Error(Location{where}, "parameter " + p.name + " is not identifiable from this fit: not used (--allow-weak "
-                                     "keeps the base value for it and takes the others)");
-      // A branch, a static peak or a progression the base does not have cannot keep its value.
-      if (f.element != "coulomb" && R.file.get_or_default(schema, slot, wagon_key(p)) == 0)
-        throw Error(Location{where}, "parameter " + p.name + " of element " + f.element + " is not identifiable from this fit and the base "
-                                     "has none (0): not used, not even with --allow-weak (fit an element with fewer parameters)");
-    }
-    if (f.model_mismatch) R.notes.push_back(where + ": the fit carries a model-mismatch warning; its values are approximate");
-    set_element(R, schema, slot, f, where);
-    const std::string fit_sha = io::sha256_file(in.path);
-    for (const auto& p : f.params) {
-      const std::string name = wagon_key(p);
-      const std::string key = slot + "." + name;
-      if (!p.identifiable && !p.fixed) {
-        R.notes.push_back(key + ": not identifiable in " + where + ", base value kept");
-        continue;
-      }
-      const double old = R.file.get_or_default(schema, slot, name);
-      R.file.set(slot, name, p.value);
-      std::string src = "fitted: " + where + " (sha256 " + fit_sha.substr(0, 16) + "), " + p.name + " = " + num(p.value) + " " + p.unit;
-      if (p.std_error) src += " +/- " + num(*p.std_error) + " (1 sigma)";
-      if (p.ci95) src += ", 95 % [" + num((*p.ci95)[0]) + ", " + num((*p.ci95)[1]) + "]";
-      if (p.fixed) src += " (fixed in the fit)";
-      src += "; tests:";
-      for (size_t i = 0; i < f.tests.size(); ++i) src += " " + f.sources[i].csv + " (sha256 " + f.sources[i].csv_sha256.substr(0, 16) + ")";
-      R.file.sources[key] = src;
-      R.changes.push_back({key, old, p.value, p.unit});
-    }
-    fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + fit_sha + " (residual/noise " +
-                 num::ratio(f.residual_rms / f.noise_sigma) + ", " + std::to_string(f.iterations) + " iterations)";
+    check_plausible(R, f, where, opt);
+    match_load_state(R, schema, base, f, where, opt);
+    check_converged_and_identified(R, schema, slot, f, where, opt);
+    apply_fit(R, schema, slot, f, in.path, fits_meta);
   }
-  // The base's description updated in place: its "links not yet fitted" becomes what now holds.
-  std::string& desc = R.file.meta["description"];
-  static constexpr std::string_view kUnfitted = "links not yet fitted", kFitted = "links regenerated from fits";
-  if (const size_t at = desc.find(kUnfitted); at != std::string::npos) desc.replace(at, kUnfitted.size(), kFitted);
-  else if (desc.find(kFitted) == std::string::npos) desc += desc.empty() ? std::string(kFitted) : "; " + std::string(kFitted);
-  if (R.changes.size() && R.changes.front().key == "freight.mass")  // --freight-mass or --at-record-load
-    R.file.meta["description"] += "; freight set to " + num(R.file.get_or_default(schema, "freight", "mass")) + " kg (" +
-                                  R.file.sources["freight.mass"] + ")";
-  R.file.meta["base"] = base.string() + " sha256 " + io::sha256_file(base);
-  R.file.meta["fits"] = fits_meta;
-  R.file.meta["created"] = utc_now();
-  R.file.meta["uicfit_version"] = kVersion;
-  R.file.meta["git_commit"] = kGitCommit;
+  write_meta(R, schema, base, fits_meta);
   return R;
 }
 

@@ -28,20 +28,10 @@ double interp(const std::vector<double>& y, double t0, double h, double t) {
   const double a = u - static_cast<double>(i);
   return (1 - a) * y[i] + a * y[i + 1];
 }
-}  // namespace
 
-VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const VerifyOptions& opt) {
-  const wagon::Parameters P = wagon::Parameters::read(params);
-  const Measurement m = read_measurement(mpath);
-  const auto& v = P.values();
-  const double quarter = (v.body_mass + v.freight_mass) / 4;
-  if (std::abs(m.mass - quarter) > 0.05 * quarter)
-    throw Error(Location{m.toml_path.string()}, "load state mismatch: the rig mass " + num::with_unit(m.mass, "kg") +
-                                                    " is not a quarter of the wagon's body and freight (" +
-                                                    num::with_unit(quarter, "kg") + ", " + params.string() + ")");
-  const bool lateral = m.direction == Direction::lateral;
-  const wagon::LinkSet& L = lateral ? v.lateral : v.longitudinal;
-  // Nuisance values with the physics of the parameter set held fixed, in the set's element.
+// The fit that finds a record's nuisances (offsets, release, drift) with the physics of the
+// parameter set held fixed, in the set's element.
+fit::FitOptions held_set_options(const wagon::LinkSet& L) {
   fit::FitOptions fo;
   fo.fix = {{"k", L.main.k}, {"k1", L.main.k1}, {"T0", L.main.T0}, {"c", L.main.c}};
   if (!L.extra_branches.empty()) {
@@ -64,7 +54,72 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
     fo.fix["x_p"] = L.x_p;
   }
   fo.starts = 1;
-  const fit::FitResult nf = fit::fit_tests({m}, fo);
+  return fo;
+}
+
+// A decay re-simulated on the whole wagon on the rig, released from the record's x0 at its
+// release time: the wagon's box-1 displacement and link force on the record's samples.
+void wagon_decay(const wagon::Parameters& P, const Measurement& m, const fit::FitResult& nf, const VerifyOptions& opt, VerifyResult& R,
+                 fit::FitSeries& s) {
+  const bool lateral = m.direction == Direction::lateral;
+  const double x0 = nf.nuisance.at(0).get("x0"), off = nf.nuisance.at(0).get("offset"), t_rel = nf.nuisance.at(0).get("release_time");
+  const double drift = nf.nuisance.at(0).get("drift");
+  wagon::FreightWagon w(P);
+  if (!opt.free_rotations) w.lock(wagon::kRoll), w.lock(wagon::kPitch), w.lock(wagon::kYaw);
+  solve::CvodeOptions co;
+  co.rtol = 1e-9, co.atol = 1e-12, co.stiff = true;
+  const double rate = 4 * m.sample_rate, duration = m.t.back() - t_rel;
+  const auto tr = w.rig(lateral ? wagon::RigDirection::lateral : wagon::RigDirection::longitudinal, x0, duration, rate, 0.0, co);
+  R.events = tr.events;
+  std::vector<double> d, F;
+  const size_t cd = lateral ? 7 : 8, cF = lateral ? 9 : 10;  // box 1: d_lat, d_long, F_lat, F_long
+  for (const auto& row : tr.rows) d.push_back(row[cd]), F.push_back(row[cF]);
+  for (size_t i = 0; i < m.t.size(); ++i) {
+    const double tau = m.t[i] - t_rel;
+    const double xw = interp(d, 0.0, 1.0 / rate, tau);
+    s.x_elem_fit[i] = xw;
+    s.x_fit[i] = off + drift * tau + xw;
+    s.F_fit[i] = tau < 0 ? s.F_fit[i] : interp(F, 0.0, 1.0 / rate, tau);
+    s.residual[i] = m.x[i] - s.x_fit[i];
+  }
+  const auto af = fit::savitzky_golay_split(s.x_fit, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
+  for (size_t i = 0; i < af.size(); ++i) s.F_fit_filtered[i] = -m.mass * af[i];
+  const auto vf = fit::savitzky_golay(s.x_elem_fit, 3, 2, 1, 1.0 / m.sample_rate);
+  for (size_t i = 0; i < vf.size(); ++i) s.v_fit[i] = m.t[i] < t_rel ? 0.0 : vf[i];
+}
+
+// A forced test: the wagon's link element at box 1, driven along the measured (smoothed)
+// displacement at the box's static load.
+void wagon_forced(const wagon::Parameters& P, const Measurement& m, const fit::FitResult& nf, fit::FitSeries& s) {
+  const bool lateral = m.direction == Direction::lateral;
+  wagon::FreightWagon w(P);
+  const auto S = w.static_equilibrium();
+  wagon::LinkElement el = lateral ? w.suspension().boxes[0].lateral : w.suspension().boxes[0].longitudinal;
+  const fit::ForcedInput in = fit::prepare_forced(m);
+  const double N = S.box_load[0], F_off = nf.nuisance.at(0).get("force_offset");
+  // The recording starts mid-cycle: every branch starts at the fraction of its limit that the
+  // nuisance estimate found (f_init = phi T0), not at a pull-out from rest.
+  const double phi = nf.nuisance.at(0).get("f_init_fraction");
+  el.start_at(in.x[0], phi, N);
+  for (size_t i = 0; i < m.t.size(); ++i) {
+    el.follow(in.x[i], N);
+    s.F_fit[i] = el.force(in.x[i], in.v[i], N) + F_off;
+    s.residual[i] = m.force[i] - s.F_fit[i];
+  }
+}
+}  // namespace
+
+VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const VerifyOptions& opt) {
+  const wagon::Parameters P = wagon::Parameters::read(params);
+  const Measurement m = read_measurement(mpath);
+  const auto& v = P.values();
+  const double quarter = (v.body_mass + v.freight_mass) / 4;
+  if (std::abs(m.mass - quarter) > 0.05 * quarter)
+    throw Error(Location{m.toml_path.string()}, "load state mismatch: the rig mass " + num::with_unit(m.mass, "kg") +
+                                                    " is not a quarter of the wagon's body and freight (" +
+                                                    num::with_unit(quarter, "kg") + ", " + params.string() + ")");
+  const bool lateral = m.direction == Direction::lateral;
+  const fit::FitResult nf = fit::fit_tests({m}, held_set_options(lateral ? v.lateral : v.longitudinal));
   VerifyResult R;
   R.params = params.string();
   R.test = m.name;
@@ -73,50 +128,9 @@ VerifyResult verify_rig(const fs::path& params, const fs::path& mpath, const Ver
   R.data_unit = nf.data_unit;
   fit::FitSeries s = fit::evaluate_fit(nf, 0, m);  // measured side, element coordinates
   s.draw_trajectory = nullptr;  // the bands are noise-only around the wagon's trajectory
-  if (m.kind == TestKind::decay) {
-    const double x0 = nf.nuisance.at(0).get("x0"), off = nf.nuisance.at(0).get("offset"), t_rel = nf.nuisance.at(0).get("release_time");
-    const double drift = nf.nuisance.at(0).get("drift");
-    wagon::FreightWagon w(P);
-    if (!opt.free_rotations) w.lock(wagon::kRoll), w.lock(wagon::kPitch), w.lock(wagon::kYaw);
-    solve::CvodeOptions co;
-    co.rtol = 1e-9, co.atol = 1e-12, co.stiff = true;
-    const double rate = 4 * m.sample_rate, duration = m.t.back() - t_rel;
-    const auto tr = w.rig(lateral ? wagon::RigDirection::lateral : wagon::RigDirection::longitudinal, x0, duration, rate, 0.0, co);
-    R.events = tr.events;
-    std::vector<double> d, F;
-    const size_t cd = lateral ? 7 : 8, cF = lateral ? 9 : 10;  // box 1: d_lat, d_long, F_lat, F_long
-    for (const auto& row : tr.rows) d.push_back(row[cd]), F.push_back(row[cF]);
-    for (size_t i = 0; i < m.t.size(); ++i) {
-      const double tau = m.t[i] - t_rel;
-      const double xw = interp(d, 0.0, 1.0 / rate, tau);
-      s.x_elem_fit[i] = xw;
-      s.x_fit[i] = off + drift * tau + xw;
-      s.F_fit[i] = tau < 0 ? s.F_fit[i] : interp(F, 0.0, 1.0 / rate, tau);
-      s.residual[i] = m.x[i] - s.x_fit[i];
-    }
-    const auto af = fit::savitzky_golay_split(s.x_fit, s.release_index, s.sg_half, s.sg_order, 2, 1.0 / m.sample_rate);
-    for (size_t i = 0; i < af.size(); ++i) s.F_fit_filtered[i] = -m.mass * af[i];
-    const auto vf = fit::savitzky_golay(s.x_elem_fit, 3, 2, 1, 1.0 / m.sample_rate);
-    for (size_t i = 0; i < vf.size(); ++i) s.v_fit[i] = m.t[i] < t_rel ? 0.0 : vf[i];
-    R.noise_sigma = nf.noise_sigma;
-  } else {
-    // The wagon's link element at box 1, driven along the measured (smoothed) displacement.
-    wagon::FreightWagon w(P);
-    const auto S = w.static_equilibrium();
-    wagon::LinkElement el = lateral ? w.suspension().boxes[0].lateral : w.suspension().boxes[0].longitudinal;
-    const fit::ForcedInput in = fit::prepare_forced(m);
-    const double N = S.box_load[0], F_off = nf.nuisance.at(0).get("force_offset");
-    // The recording starts mid-cycle: every branch starts at the fraction of its limit that the
-    // nuisance estimate found (f_init = phi T0), not at a pull-out from rest.
-    const double phi = nf.nuisance.at(0).get("f_init_fraction");
-    el.start_at(in.x[0], phi, N);
-    for (size_t i = 0; i < m.t.size(); ++i) {
-      el.follow(in.x[i], N);
-      s.F_fit[i] = el.force(in.x[i], in.v[i], N) + F_off;
-      s.residual[i] = m.force[i] - s.F_fit[i];
-    }
-    R.noise_sigma = nf.noise_sigma;
-  }
+  if (m.kind == TestKind::decay) wagon_decay(P, m, nf, opt, R, s);
+  else wagon_forced(P, m, nf, s);
+  R.noise_sigma = nf.noise_sigma;
   double ss = 0;
   for (double r : s.residual) ss += r * r;
   R.residual_rms = std::sqrt(ss / static_cast<double>(s.residual.size()));

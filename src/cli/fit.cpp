@@ -21,7 +21,8 @@ struct FitCli {
   int threads = 0, starts = 8, max_iterations = 200;
 };
 
-int run_fit(const FitCli& c) {
+// The fit's options as typed; a misspelt element is refused before any record is read.
+fit::FitOptions fit_options(const FitCli& c) {
   fit::FitOptions o;
   o.zero_shift = fit::parse_zero_shift(c.zero_shift);
   o.fit_drift = !c.no_drift;
@@ -35,8 +36,46 @@ int run_fit(const FitCli& c) {
   o.max_iterations = c.max_iterations;
   o.profile = c.intervals == "profile";
   o.compare_elements = c.compare_elements;
-  if (c.element != "auto") Element::parse(c.element);  // a misspelt element is refused before any record is read
+  if (c.element != "auto") Element::parse(c.element);
   o.element = c.element;
+  return o;
+}
+
+// One fit's summary line, its profile intervals (to the estimate's precision: the standard
+// error's two digits) and its warnings.
+void print_fit(const fit::FitResult& r, const FitCli& c) {
+  std::cout << fit::one_line_summary(r) << "\n";
+  if (c.intervals == "profile")
+    for (const auto& p : r.params)
+      if (p.profiled) {
+        const double se = p.std_error.value_or(NAN);
+        auto side = [se](const std::optional<double>& v) { return v ? num::rounded_like(*v, se) : std::string("unbounded"); };
+        std::cout << "    profile 95 % " << p.name << ": [" << side(p.profile_lo) << ", " << side(p.profile_hi) << "] " << p.unit
+                  << (p.ci95 ? "  (Wald [" + num::rounded_like((*p.ci95)[0], se) + ", " + num::rounded_like((*p.ci95)[1], se) + "] " + p.unit + ")" : "")
+                  << "\n";
+      }
+  for (const auto& pc : r.profiled_combinations) {
+    auto side = [](const std::optional<double>& v) { return v ? num::plain(*v * 1e3, 4) : std::string("unbounded"); };
+    std::cout << "    profile 95 % " << pc.name << ": [" << side(pc.lo) << ", " << side(pc.hi) << "] mm\n";
+  }
+  if (!c.quiet)
+    for (const auto& w : r.warnings) std::cout << "    warning: " << w << "\n";
+}
+
+int run_load_law(const FitCli& c, const fit::FitOptions& o, const std::vector<Measurement>& ms) {
+  fit::LawOptions lo;
+  lo.fit = o;
+  lo.free_exponents = c.free_exponents;
+  std::cerr << "fitting the load law of " << ms.size() << " records as " << c.name << " (each record's own fit first) ...\n";
+  fit::LoadLawResult L = fit::fit_load_law(ms, lo);
+  L.name = c.name;
+  fit::write_load_law(L, c.out);
+  std::cout << fit::load_law_summary(L);
+  return L.converged ? kExitOk : kExitFailed;
+}
+
+int run_fit(const FitCli& c) {
+  fit::FitOptions o = fit_options(c);
   int rc = kExitOk;
   std::vector<Measurement> ms;
   for (const auto& p : c.paths) {
@@ -50,37 +89,13 @@ int run_fit(const FitCli& c) {
   }
   auto report = [&](const fit::FitResult& r) {
     fit::write_fit(r, c.out);
-    std::cout << fit::one_line_summary(r) << "\n";
-    // Interval ends to the estimate's precision (the standard error's two digits).
-    if (o.profile)
-      for (const auto& p : r.params)
-        if (p.profiled) {
-          const double se = p.std_error.value_or(NAN);
-          auto side = [se](const std::optional<double>& v) { return v ? num::rounded_like(*v, se) : std::string("unbounded"); };
-          std::cout << "    profile 95 % " << p.name << ": [" << side(p.profile_lo) << ", " << side(p.profile_hi) << "] " << p.unit
-                    << (p.ci95 ? "  (Wald [" + num::rounded_like((*p.ci95)[0], se) + ", " + num::rounded_like((*p.ci95)[1], se) + "] " + p.unit + ")" : "")
-                    << "\n";
-        }
-    for (const auto& pc : r.profiled_combinations) {
-      auto side = [](const std::optional<double>& v) { return v ? num::plain(*v * 1e3, 4) : std::string("unbounded"); };
-      std::cout << "    profile 95 % " << pc.name << ": [" << side(pc.lo) << ", " << side(pc.hi) << "] mm\n";
-    }
-    if (!c.quiet)
-      for (const auto& w : r.warnings) std::cout << "    warning: " << w << "\n";
+    print_fit(r, c);
     if (!r.converged) rc = kExitFailed;
   };
   if (c.load_law) {
     if (c.name.empty()) throw Error("--load-law needs --name NAME for the output file");
     if (rc != kExitOk) return rc;  // a law needs every record
-    fit::LawOptions lo;
-    lo.fit = o;
-    lo.free_exponents = c.free_exponents;
-    std::cerr << "fitting the load law of " << ms.size() << " records as " << c.name << " (each record's own fit first) ...\n";
-    fit::LoadLawResult L = fit::fit_load_law(ms, lo);
-    L.name = c.name;
-    fit::write_load_law(L, c.out);
-    std::cout << fit::load_law_summary(L);
-    return L.converged ? kExitOk : kExitFailed;
+    return run_load_law(c, o, ms);
   }
   if (c.joint) {
     if (c.name.empty()) throw Error("--joint needs --name NAME for the output file");

@@ -635,10 +635,10 @@ void settle_option(CLI::App* s, RunOptions& o) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
 }
-}  // namespace
 
-void add_wagon_running(CLI::App* wg, Action& run) {
-  auto o = std::make_shared<RunOptions>();
+using Shared = std::shared_ptr<RunOptions>;
+
+void add_run(CLI::App* wg, const Shared& o, Action& run) {
   auto* rn = wg->add_subcommand(
       "run",
       "The wagon running at constant speed on tangent or curved track, with an optional lateral\n"
@@ -668,7 +668,9 @@ void add_wagon_running(CLI::App* wg, Action& run) {
   rn->add_option("--out", o->out, "output CSV")->required();
   rn->add_option("--summary", o->summary, "summary JSON [default: the output's name with .json]");
   rn->callback([o, &run] { run = [o] { return run_run(*o); }; });
+}
 
+void add_curve(CLI::App* wg, const Shared& o, Action& run) {
   auto* cv = wg->add_subcommand(
       "curve",
       "The wagon through a curve with transitions at constant speed: tangent (long enough for the\n"
@@ -699,7 +701,9 @@ void add_wagon_running(CLI::App* wg, Action& run) {
     if (!sp->count()) o->speed = -1;  // run_curve takes it from the cant deficiency, or says what is missing
     run = [o] { return run_curve(*o); };
   });
+}
 
+void add_critical_speed(CLI::App* wg, const Shared& o, Action& run) {
   auto* cs = wg->add_subcommand(
       "critical-speed",
       "The critical speed on ideal tangent track: (1) the speed-ramp method, hunting from a large\n"
@@ -725,7 +729,9 @@ void add_wagon_running(CLI::App* wg, Action& run) {
   cs->add_option("--small-disturbance", o->small_mm, "the small disturbance of the branch near the centre [mm]");
   cs->add_option("--out", o->out_dir, "output folder")->required();
   cs->callback([o, &run] { run = [o] { return run_critical(*o); }; });
+}
 
+void add_eigen(CLI::App* wg, const Shared& o, Action& run) {
   auto* eg = wg->add_subcommand(
       "eigen",
       "Linear stability on ideal tangent track: the running equations linearised about the centred\n"
@@ -740,6 +746,16 @@ void add_wagon_running(CLI::App* wg, Action& run) {
   eg->add_option("--links", o->links, "the links in the linearisation: stuck | slipping")->check(CLI::IsMember({"stuck", "slipping"}));
   eg->add_option("--out", o->out_dir, "output folder")->required();
   eg->callback([o, &run] { run = [o] { return run_eigen(*o); }; });
+}
+}  // namespace
+
+// The four subcommands share one options object: only the chosen one's callback runs.
+void add_wagon_running(CLI::App* wg, Action& run) {
+  auto o = std::make_shared<RunOptions>();
+  add_run(wg, o, run);
+  add_curve(wg, o, run);
+  add_critical_speed(wg, o, run);
+  add_eigen(wg, o, run);
 }
 
 }  // namespace uicfit::cli

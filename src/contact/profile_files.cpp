@@ -66,17 +66,14 @@ std::vector<std::string> lines_of(const std::string& text) {
 
 // ---------------------------------------------------------------- SIMPACK .prw / .prr
 
+using SimpackBlock = std::map<std::string, std::string>;  // lower-case key -> value
+
 // Header and spline blocks of "key = value  ! comment" lines, then the points between
-// point.begin and point.end. The spline options are applied in the format's order: minimum
-// point distance, shift, rotation, y bounds (remove), z bounds (clip), mirror y, mirror z,
-// inversion, the units factor (l[file] / l[m]).
-RawProfile read_simpack(const std::string& file, const std::vector<std::string>& lines) {
-  RawProfile p;
-  p.format = "SIMPACK";
-  std::map<std::string, std::string> header, spline;
+// point.begin and point.end, into p (points with their line numbers).
+void read_simpack_blocks(const std::string& file, const std::vector<std::string>& lines, RawProfile& p, SimpackBlock& header,
+                         SimpackBlock& spline) {
   enum { none, in_header, in_spline, in_point } where = none;
   bool saw_header = false, saw_spline = false, saw_points = false;
-  std::vector<double> w;
   for (size_t k = 0; k < lines.size(); ++k) {
     const long ln = static_cast<long>(k + 1);
     std::string s = lines[k];
@@ -119,7 +116,12 @@ RawProfile read_simpack(const std::string& file, const std::vector<std::string>&
   }
   if (!saw_header) throw Error(Location{file, 1}, "SIMPACK profile: no header.begin ... header.end block");
   if (!saw_spline || !saw_points) throw Error(Location{file, static_cast<long>(lines.size())}, "SIMPACK profile: no spline block with points");
-  if (header.count("type")) p.role = std::atoi(header["type"].c_str()) == 1 ? ProfileRole::wheel : ProfileRole::rail;
+}
+
+// The spline options, applied in the format's order: minimum point distance, shift, rotation,
+// y bounds (remove), z bounds (clip), mirror y, mirror z, inversion, the units factor
+// (l[file] / l[m]).
+void apply_spline_options(const std::string& file, const SimpackBlock& spline, RawProfile& p) {
   auto num = [&](const char* key, double dflt) {
     const auto it = spline.find(key);
     if (it == spline.end() || it->second.empty()) return dflt;
@@ -165,6 +167,15 @@ RawProfile read_simpack(const std::string& file, const std::vector<std::string>&
   const double f = num("units.len.f", 1000.0);  // 8: lengths unit per metre; uicfit's tables are mm
   if (!(f > 0)) throw Error(Location{file}, "SIMPACK profile: units.len.f must be > 0");
   for (size_t i = 0; i < p.y.size(); ++i) p.y[i] *= 1000.0 / f, p.z[i] *= 1000.0 / f;
+}
+
+RawProfile read_simpack(const std::string& file, const std::vector<std::string>& lines) {
+  RawProfile p;
+  p.format = "SIMPACK";
+  SimpackBlock header, spline;
+  read_simpack_blocks(file, lines, p, header, spline);
+  if (header.count("type")) p.role = std::atoi(header["type"].c_str()) == 1 ? ProfileRole::wheel : ProfileRole::rail;
+  apply_spline_options(file, spline, p);
   return p;
 }
 

@@ -137,7 +137,7 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
                                 coulomb.theta[3] * P.scale[3]};
   long n = 0;
   for (const auto& B : P.blocks) n += static_cast<long>(B.n());
-  ElementFit out{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution"};
+  ElementFit out{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution", {}, {}};
   // m, the first record's release (a decay) or largest excursion (a forced test)
   const Block& B0 = P.blocks[0];
   double x0 = 0;

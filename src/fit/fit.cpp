@@ -31,7 +31,7 @@ Choice choose_element(const Problem& P, const RunOutput& best, const std::vector
   for (size_t i = 0; i < C.fits.size(); ++i) {
     const ElementFit& f = C.fits[i];
     FitResult::ElementCandidate e{f.element.name(), {}, f.candidate.parameters, f.candidate.cost, S.scores[i].aic, S.scores[i].bic,
-                                  S.scores[i].lr, S.scores[i].p_value, f.candidate.converged, f.termination};
+                                  S.scores[i].lr, S.scores[i].p_value, f.candidate.converged, f.termination, {}};
     const auto specs = f.element.specs();
     for (size_t j = 0; j < f.params.size(); ++j) e.params.push_back({std::string(specs[j].name), f.params[j]});
     for (size_t b = 0; b < P.blocks.size() && b < f.nuis.size(); ++b) {
@@ -94,6 +94,51 @@ FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests
     E.warnings.push_back("the coulomb fit it started from had residuals " + format_double(q) + " x the noise level");
   return E;
 }
+
+// The physics start missed the data by far: a 24-point global design over the physical ranges
+// joins the runs. Returns the warning that says so.
+std::string widen_search(const Setup& S, double mass, const FitOptions& opt, std::vector<RunOutput>& runs, size_t& best) {
+  const double first = robust_over_noise(S.P, runs[best]);
+  auto more = run_starts(S.P, S.start, opt, global_design(S.start, mass, 24), false);
+  for (auto& r : more) runs.push_back(std::move(r));
+  best = best_run(runs);
+  char b[200];
+  std::snprintf(b, sizeof b, "the physics start's best residual was %.3g x the noise: the search widened to a 24-point "
+                "global design over the physical ranges; best now %.3g x the noise", first, robust_over_noise(S.P, runs[best]));
+  return b;
+}
+
+// Outliers in a plain fit: the Huber estimate (D = 3) of the same data shows whether they moved
+// the result; beyond 2 standard errors the plain estimate is not reported as fitted.
+void check_outlier_influence(const Problem& P, const RunOutput& run, const FitOptions& opt, FitResult& R) {
+  const RunOutput rob = robust_refit(P, run, opt, parse_loss("huber:3"));
+  std::string moved;
+  for (int i = 0; i < 4; ++i)
+    if (R.params[i].std_error && *R.params[i].std_error > 0) {
+      const double d = (rob.theta[i] - run.theta[i]) * P.scale[i] / *R.params[i].std_error;
+      if (std::abs(d) > 2) moved += (moved.empty() ? "" : ", ") + R.params[i].name + " by " + format_double(std::round(d * 10) / 10) + " SE";
+    }
+  if (moved.empty()) return;
+  R.converged = false;
+  R.termination = "the outlier bursts move the estimate (a robust refit moves " + moved +
+                  "): refit with --loss huber:3; the plain least-squares result is not reported as fitted";
+  R.warnings.insert(R.warnings.begin(), "not converged: " + R.termination);
+}
+
+// A decay fit whose residuals stay far above the noise has not reached the data, whatever the
+// optimiser's own verdict.
+void check_reached_data(const Problem& P, const RunOutput& run, FitResult& R) {
+  const double q = robust_over_noise(P, run);
+  if (!(q > kFarAboveNoise)) return;
+  char b[300];
+  std::snprintf(b, sizeof b, "residuals %.3g x the noise level (robust scale, 1.4826 MAD): the optimiser did not reach the data (a start outside "
+                "the basin, a record the model cannot describe, or a wrong noise level); no result is reported as fitted", q);
+  R.converged = false;
+  R.termination = b;
+  if (std::any_of(R.warnings.begin(), R.warnings.end(), [](const std::string& w) { return w.find("outlier burst") != std::string::npos; }))
+    R.termination += "; the record has outlier bursts (see the warnings): --loss huber:3 may reach it";
+  R.warnings.insert(R.warnings.begin(), std::string("not converged: ") + b);
+}
 }  // namespace
 
 FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& asked) {
@@ -108,16 +153,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& ask
   size_t best = best_run(runs);
   const double first = robust_over_noise(S.P, runs[best]);
   const bool decays = tests[0].kind == TestKind::decay;
-  std::string widened;
-  if (decays && first > kFarAboveNoise && !opt.fix.size()) {
-    auto more = run_starts(S.P, S.start, opt, global_design(S.start, tests[0].mass, 24), false);
-    for (auto& r : more) runs.push_back(std::move(r));
-    best = best_run(runs);
-    char b[200];
-    std::snprintf(b, sizeof b, "the physics start's best residual was %.3g x the noise: the search widened to a 24-point "
-                  "global design over the physical ranges; best now %.3g x the noise", first, robust_over_noise(S.P, runs[best]));
-    widened = b;
-  }
+  const std::string widened = decays && first > kFarAboveNoise && !opt.fix.size() ? widen_search(S, tests[0].mass, opt, runs, best) : "";
   // The iteration limit is no verdict on a start that was still descending: one continuation.
   if (!runs[best].outcome.converged && runs[best].outcome.termination.rfind("NO_CONVERGENCE", 0) == 0) {
     RunOutput more = solve_from(S.P, runs[best], opt);
@@ -129,32 +165,9 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& ask
   FitResult R = assemble(S.P, tests, runs, best, opt);
   // Outliers in a plain fit: the Huber estimate (D = 3) of the same data shows whether they
   // moved the result; beyond 2 standard errors the plain estimate is not reported as fitted.
-  if (R.outlier_bursts > 0 && opt.loss == "none" && R.converged) {
-    const RunOutput rob = robust_refit(S.P, runs[best], opt, parse_loss("huber:3"));
-    std::string moved;
-    for (int i = 0; i < 4; ++i)
-      if (R.params[i].std_error && *R.params[i].std_error > 0) {
-        const double d = (rob.theta[i] - runs[best].theta[i]) * S.P.scale[i] / *R.params[i].std_error;
-        if (std::abs(d) > 2) moved += (moved.empty() ? "" : ", ") + R.params[i].name + " by " + format_double(std::round(d * 10) / 10) + " SE";
-      }
-    if (!moved.empty()) {
-      R.converged = false;
-      R.termination = "the outlier bursts move the estimate (a robust refit moves " + moved +
-                      "): refit with --loss huber:3; the plain least-squares result is not reported as fitted";
-      R.warnings.insert(R.warnings.begin(), "not converged: " + R.termination);
-    }
-  }
+  if (R.outlier_bursts > 0 && opt.loss == "none" && R.converged) check_outlier_influence(S.P, runs[best], opt, R);
   if (!widened.empty()) R.warnings.insert(R.warnings.begin(), widened);
-  if (const double q = robust_over_noise(S.P, runs[best]); decays && q > kFarAboveNoise && opt.fix.size() < 4) {
-    char b[300];
-    std::snprintf(b, sizeof b, "residuals %.3g x the noise level (robust scale, 1.4826 MAD): the optimiser did not reach the data (a start outside "
-                  "the basin, a record the model cannot describe, or a wrong noise level); no result is reported as fitted", q);
-    R.converged = false;
-    R.termination = b;
-    if (std::any_of(R.warnings.begin(), R.warnings.end(), [](const std::string& w) { return w.find("outlier burst") != std::string::npos; }))
-      R.termination += "; the record has outlier bursts (see the warnings): --loss huber:3 may reach it";
-    R.warnings.insert(R.warnings.begin(), std::string("not converged: ") + b);
-  }
+  if (decays && opt.fix.size() < 4) check_reached_data(S.P, runs[best], R);
   for (const auto& m : tests) R.loads.push_back(record_load(m));
   check_plausibility(R, tests);
   if (opt.element != "coulomb") {

@@ -115,7 +115,7 @@ void forced_series(FitSeries& s, const FitResult& fit, size_t i, const Measureme
   const double F_off = fit.nuisance.at(i).get("force_offset"), phi = fit.nuisance.at(i).get("f_init_fraction");
   const ForcedInput in = prepare_forced(m);
   const double limit = s.link.T0;  // the lumped branch's full slip force
-  sample_forced<double>(e, p.data(), in.x, in.v, phi, [&](size_t n, double F, double f) {
+  sample_forced<double>(e, p.data(), in.x, in.v, phi, [&](size_t, double F, double f) {
     s.f_fit.push_back(f);
     s.F_fit.push_back(F + F_off);
   });

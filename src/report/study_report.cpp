@@ -105,23 +105,18 @@ std::string fig_html(const FigureFiles& f, const std::string& caption) {
          " (<a href=\"figures/" + f.png.filename().string() + "\">PNG</a>)</figcaption></figure>\n";
 }
 
-}  // namespace
+// "k of n samples (p, 95 % interval lo to hi)" of a summary's proportion.
+std::string proportion(const nlohmann::json& p) {
+  return std::to_string(p["k"].get<int>()) + " of " + std::to_string(p["n"].get<int>()) + " samples (" + num::plain(p["p"].get<double>(), 3) +
+         ", 95 % interval " + num::plain(p["ci95"][0].get<double>(), 2) + " to " + num::plain(p["ci95"][1].get<double>(), 2) + ")";
+}
 
-StudyPage write_study_results(const study::Study& s, const fs::path& out) {
-  const auto rs = study::read_samples(s, out);
-  const auto summary = study::summarise(s, rs);
-  io::write_file_atomic(out / "results.csv", results_csv(s, rs));
-  const auto in = s.input_names(), outs = s.output_names();
-  std::ostringstream o;
+// The page's head: the base set, samples finished and failed, and the two proportions.
+void head_html(std::ostream& o, const study::Study& s, size_t finished, const nlohmann::json& summary) {
   o << "<p><a href=\"../index.html\">&larr; index</a></p><h1>Study: " << html_escape(s.name) << "</h1>\n<p>base set <code>"
-    << html_escape(s.base.string()) << "</code>, " << rs.size() << " of " << s.samples << " samples finished, "
+    << html_escape(s.base.string()) << "</code>, " << finished << " of " << s.samples << " samples finished, "
     << summary["failed"].get<int>() << " failed, seed " << s.seed << ". Data: <a href=\"results.csv\">results.csv</a>, "
     << "<a href=\"summary.json\">summary.json</a>.</p>\n";
-  auto proportion = [](const nlohmann::json& p) {
-    return std::to_string(p["k"].get<int>()) + " of " + std::to_string(p["n"].get<int>()) + " samples (" +
-           num::plain(p["p"].get<double>(), 3) + ", 95 % interval " + num::plain(p["ci95"][0].get<double>(), 2) + " to " +
-           num::plain(p["ci95"][1].get<double>(), 2) + ")";
-  };
   if (summary.contains("en14363_failed") && summary["en14363_failed"].is_object())
     o << "<p><b>EN 14363 at the nominal speed (" << num::with_unit(s.outputs.nominal_kmh.value_or(0), "km/h")
       << "): failed in " << proportion(summary["en14363_failed"])
@@ -129,6 +124,9 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
   if (summary.contains("hunting_below_service") && summary["hunting_below_service"].is_object())
     o << "<p>Diagnostic: a critical speed below the service speed (" << num::with_unit(s.service_kmh, "km/h") << ") in "
       << proportion(summary["hunting_below_service"]) << "; a limit cycle, not a verdict.</p>\n";
+}
+
+void inputs_html(std::ostream& o, const study::Study& s) {
   o << "<h2>Inputs</h2><ul>";
   for (const auto& i : s.inputs) {
     if (i.kind == study::Input::fit) {
@@ -144,14 +142,22 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
       o << "<li><code>" << html_escape(i.parameter) << "</code>: " << html_escape(input_law(i)) << "</li>";
     }
   }
-  o << "</ul>\n<h2>Outputs</h2>\n<p>Settings (summary.json's <code>settings</code>): " << html_escape(settings_line(summary["settings"]))
+  o << "</ul>\n";
+}
+
+// An input-output pair by its Spearman rank correlation.
+struct RankPair {
+  double rho;
+  size_t in, out;
+};
+
+// The outputs' table (statistics and each one's strongest input); returns every pair's correlation.
+std::vector<RankPair> outputs_html(std::ostream& o, const std::vector<std::string>& in, const std::vector<std::string>& outs,
+                                   const nlohmann::json& summary) {
+  o << "<h2>Outputs</h2>\n<p>Settings (summary.json's <code>settings</code>): " << html_escape(settings_line(summary["settings"]))
     << ".</p>\n<table id=study-outputs><tr><th class=l>output</th><th>n</th><th>mean</th><th>sd</th><th>5 %</th><th>50 %</th><th>95 %</th>"
        "<th class=l>strongest rank correlation</th></tr>\n";
-  struct Pair {
-    double rho;
-    size_t in, out;
-  };
-  std::vector<Pair> pairs;
+  std::vector<RankPair> pairs;
   auto value = [](const nlohmann::json& v) { return v.is_number() ? num::plain(v.get<double>()) : std::string("&ndash;"); };
   for (size_t k = 0; k < outs.size(); ++k) {
     const auto& e = summary["outputs"][outs[k]];
@@ -176,7 +182,12 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
     for (const auto& f : summary["failures"]) o << "<li>" << f["index"].get<int>() << ": " << html_escape(f["message"].get<std::string>()) << "</li>";
     o << "</ul>\n";
   }
-  const fs::path figs = out / "figures";
+  return pairs;
+}
+
+// A histogram of every output that varies, then scatter plots of the four strongest pairs.
+void figures_html(std::ostream& o, const std::vector<study::SampleResult>& rs, const std::vector<std::string>& in,
+                  const std::vector<std::string>& outs, std::vector<RankPair> pairs, const fs::path& figs) {
   for (size_t k = 0; k < outs.size(); ++k) {
     std::vector<double> v;
     for (const auto& r : rs)
@@ -186,7 +197,7 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
     o << fig_html(render(output_figure(outs[k], v, study::column_label(outs[k])), figs),
                   study::column_label(outs[k]) + ": histogram and empirical distribution");
   }
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return std::abs(a.rho) > std::abs(b.rho); });
+  std::sort(pairs.begin(), pairs.end(), [](const RankPair& a, const RankPair& b) { return std::abs(a.rho) > std::abs(b.rho); });
   for (size_t p = 0; p < std::min<size_t>(4, pairs.size()); ++p) {
     const auto& P = pairs[p];
     Series sc{"samples", {}, {}, {}, "points pt 7 ps 0.6", 0};
@@ -197,6 +208,19 @@ StudyPage write_study_results(const study::Study& s, const fs::path& out) {
     f.panels = {Panel{"Spearman rank correlation " + num::plain(P.rho, 3), xl, yl, "", {sc}, false, 1.0}};
     o << fig_html(render(f, figs), yl + " against " + xl + " (one of the strongest input-output pairs)");
   }
+}
+
+}  // namespace
+
+StudyPage write_study_results(const study::Study& s, const fs::path& out) {
+  const auto rs = study::read_samples(s, out);
+  const auto summary = study::summarise(s, rs);
+  io::write_file_atomic(out / "results.csv", results_csv(s, rs));
+  const auto in = s.input_names(), outs = s.output_names();
+  std::ostringstream o;
+  head_html(o, s, rs.size(), summary);
+  inputs_html(o, s);
+  figures_html(o, rs, in, outs, outputs_html(o, in, outs, summary), out / "figures");
   nlohmann::json js = summary;
   js["page_title"] = "Study: " + s.name;
   io::write_file_atomic(out / "summary.json", js.dump(2) + "\n");

@@ -365,6 +365,49 @@ std::vector<double> speeds_between(double from, double to, double step) {
   for (double V = from; V >= to - 1e-9; V -= step) v.push_back(V);
   return v;
 }
+
+// 1. The speed ramp: hunting from a large disturbance at `from`, then slowly down to `to`; the
+// ramp's critical speed is that of the last hunting sample before a quiet one.
+void speed_ramp(const FreightWagon& w, const RunSettings& base, const CriticalSpeedSettings& c, CriticalSpeedResult& R,
+                const std::function<void(const std::string&)>& say) {
+  RunSettings r = at_speed(base, c.from_kmh, 0.0, c.disturbance, c.rate);
+  r.speed = {kmh(c.from_kmh), kmh(c.to_kmh), c.settle_s, kmh(c.decel_kmh_s)};
+  r.duration = c.settle_s + (c.from_kmh - c.to_kmh) / c.decel_kmh_s;
+  say("speed ramp " + format_double(c.from_kmh) + " -> " + format_double(c.to_kmh) + " km/h over " + format_double(r.duration) + " s ...");
+  const WagonTrace tr = w.run(r);
+  const auto t = tr.series("t"), V = tr.series("V"), u = tr.series("ws_u_1");
+  const auto win = static_cast<size_t>(2.0 * c.rate);
+  for (size_t i = win; i < t.size(); i += static_cast<size_t>(c.rate / 2))
+    R.ramp.push_back({t[i], V[i] * 3.6, 1e3 * amplitude(u, i - win, i + 1)});
+  double last_hunting_V = -1;
+  bool died = false;  // a quiet sample after the last hunting one
+  for (const auto& p : R.ramp) {
+    const bool hunting = p.amplitude_mm >= c.threshold * 1e3;
+    if (p.t <= c.settle_s + 1e-9) R.ramp_hunting_at_start = hunting;
+    else if (hunting) last_hunting_V = p.speed_kmh, died = false;
+    else died = true;
+  }
+  if (R.ramp_hunting_at_start && last_hunting_V > 0 && died) R.ramp_critical_kmh = last_hunting_V;
+  say("speed ramp done");
+}
+
+// A step of the branch from above as a point of the diagram: amplitude and frequency of the
+// leading wheelset, the sliding RMS of its track shift force, over the step's last third.
+BifurcationPoint from_above_point(const StepRun& run, double V_kmh, const CriticalSpeedSettings& c) {
+  BifurcationPoint b{};
+  const WagonTrace& tr = run.tr;
+  b.speed_kmh = V_kmh;
+  b.amplitude_from_above_mm = 1e3 * run.amplitude;
+  const auto u = tr.series("ws_u_1");
+  b.frequency_hz = dominant_frequency({u.begin() + static_cast<long>(u.size() - u.size() / 3), u.end()}, c.rate, 0.3, 10.0);
+  const auto H = tr.series("sumY_1"), s = tr.series("s");
+  b.sumY_rms_kN = 1e-3 * en14363::sliding_rms_max({H.begin() + static_cast<long>(H.size() - H.size() / 3), H.end()},
+                                                  {s.begin() + static_cast<long>(s.size() - s.size() / 3), s.end()}, 100.0);
+  b.hunting_from_above = b.amplitude_from_above_mm >= c.threshold * 1e3;
+  b.settled_from_above = run.cycle.settled, b.settling_from_above = run.cycle.text;
+  b.duration_from_above_s = run.duration;
+  return b;
+}
 }  // namespace
 
 CriticalSpeedResult critical_speed(const FreightWagon& w, const RunSettings& base, const CriticalSpeedSettings& c,
@@ -375,28 +418,7 @@ CriticalSpeedResult critical_speed(const FreightWagon& w, const RunSettings& bas
     if (progress) progress(m);
   };
   CriticalSpeedResult R;
-  // 1. Speed ramp: hunting from a large disturbance at `from`, then slowly down to `to`.
-  {
-    RunSettings r = at_speed(base, c.from_kmh, 0.0, c.disturbance, c.rate);
-    r.speed = {kmh(c.from_kmh), kmh(c.to_kmh), c.settle_s, kmh(c.decel_kmh_s)};
-    r.duration = c.settle_s + (c.from_kmh - c.to_kmh) / c.decel_kmh_s;
-    say("speed ramp " + format_double(c.from_kmh) + " -> " + format_double(c.to_kmh) + " km/h over " + format_double(r.duration) + " s ...");
-    const WagonTrace tr = w.run(r);
-    const auto t = tr.series("t"), V = tr.series("V"), u = tr.series("ws_u_1");
-    const auto win = static_cast<size_t>(2.0 * c.rate);
-    for (size_t i = win; i < t.size(); i += static_cast<size_t>(c.rate / 2))
-      R.ramp.push_back({t[i], V[i] * 3.6, 1e3 * amplitude(u, i - win, i + 1)});
-    double last_hunting_V = -1;
-    bool died = false;  // a quiet sample after the last hunting one
-    for (const auto& p : R.ramp) {
-      const bool hunting = p.amplitude_mm >= c.threshold * 1e3;
-      if (p.t <= c.settle_s + 1e-9) R.ramp_hunting_at_start = hunting;
-      else if (hunting) last_hunting_V = p.speed_kmh, died = false;
-      else died = true;
-    }
-    if (R.ramp_hunting_at_start && last_hunting_V > 0 && died) R.ramp_critical_kmh = last_hunting_V;
-    say("speed ramp done");
-  }
+  speed_ramp(w, base, c, R, say);
   if (!c.run_steps) {
     R.verdict = R.ramp_critical_kmh ? "the ramp's hunting dies out at " + format_double(*R.ramp_critical_kmh) + " km/h"
                                     : (R.ramp_hunting_at_start ? "hunting persists down to " + format_double(c.to_kmh) + " km/h on the ramp"
@@ -429,18 +451,7 @@ CriticalSpeedResult critical_speed(const FreightWagon& w, const RunSettings& bas
     if (i > 0) r.continue_from = &prev;
     try {
       StepRun run = step_run(w, r, c);
-      const WagonTrace& tr = run.tr;
-      BifurcationPoint& b = R.steps[i];
-      b.speed_kmh = speeds[i];
-      b.amplitude_from_above_mm = 1e3 * run.amplitude;
-      const auto u = tr.series("ws_u_1");
-      b.frequency_hz = dominant_frequency({u.begin() + static_cast<long>(u.size() - u.size() / 3), u.end()}, c.rate, 0.3, 10.0);
-      const auto H = tr.series("sumY_1"), s = tr.series("s");
-      b.sumY_rms_kN = 1e-3 * en14363::sliding_rms_max({H.begin() + static_cast<long>(H.size() - H.size() / 3), H.end()},
-                                         {s.begin() + static_cast<long>(s.size() - s.size() / 3), s.end()}, 100.0);
-      b.hunting_from_above = b.amplitude_from_above_mm >= c.threshold * 1e3;
-      b.settled_from_above = run.cycle.settled, b.settling_from_above = run.cycle.text;
-      b.duration_from_above_s = run.duration;
+      const BifurcationPoint& b = R.steps[i] = from_above_point(run, speeds[i], c);
       prev = std::move(run.tr);
       say("step " + format_double(speeds[i]) + " km/h: amplitude " + format_double(std::round(b.amplitude_from_above_mm * 100) / 100) +
           " mm after " + format_double(std::round(b.duration_from_above_s)) + " s (branch from above" +
