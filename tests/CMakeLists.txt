@@ -33,8 +33,12 @@ endif()
 function(uicfit_test name)
   cmake_parse_arguments(T "SLOW" "" "" ${ARGN})
   string(REGEX REPLACE "^test_([a-z]+).*$" "\\1" label ${name})
+  set(cost 0)
   if(T_SLOW)
     string(APPEND label "-slow")
+    # Started first (a fresh build folder has no measured costs for ctest to order by), so that
+    # the longest tests do not run alone at the end.
+    set(cost 100)
   endif()
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   uicfit_test_settings(${name})
@@ -43,7 +47,7 @@ function(uicfit_test name)
   endif()
   # Contact tables are cached in the build tree, so that test programs share them.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${UICFIT_TEST_TIMEOUT}
-                       LABELS ${label}
+                       LABELS ${label} COST ${cost}
                        ENVIRONMENT "UICFIT_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
 endfunction()
 

@@ -1,6 +1,7 @@
 #pragma once
 // Shared helpers for the test programs: scratch folders and small files.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <initializer_list>
@@ -67,6 +68,27 @@ inline std::string manual_one_line() {
   std::string text = manual_text();
   std::replace(text.begin(), text.end(), '\n', ' ');
   return text;
+}
+
+// The size of a statistical study over noise realisations or seeds. The main job runs it at full
+// size (scripts/validation-figures sets UICFIT_FULL_STUDIES; the published counts are its), the
+// test suite at the quick size, which keeps the suite's time; the bounds scale with it
+// (binomial_band). UICFIT_STUDY_RUNS sets any size by hand.
+inline int study_size(int full, int quick) {
+  if (const char* n = std::getenv("UICFIT_STUDY_RUNS"); n && *n) return std::atoi(n);
+  if (const char* f = std::getenv("UICFIT_FULL_STUDIES"); f && *f && std::string(f) != "0") return full;
+  return quick;
+}
+
+// The counts of n trials of probability p within z binomial standard deviations of p n: an
+// exact 95 % interval covers the truth a count inside the band but for z = 2.9 four times in a
+// thousand; one too narrow or too wide by 2 points (n = 1000) or 4.5 points (n = 200) falls out.
+struct Band {
+  int lo, hi;
+};
+inline Band binomial_band(int n, double p = 0.95, double z = 2.9) {
+  const double sd = std::sqrt(n * p * (1 - p));
+  return {static_cast<int>(std::lround(p * n - z * sd)), static_cast<int>(std::lround(p * n + z * sd))};
 }
 
 // The series a validation test compares, written as NAME.csv (with the given header) into the

@@ -20,23 +20,19 @@ bool covers(const std::optional<double>& lo, const std::optional<double>& hi, do
   return (!lo || *lo <= truth) && (!hi || truth <= *hi);
 }
 
-// 1000 realisations (200 in the sanitizer build) each of a decay and of a forced test: the profile intervals of k, k1 and T0
-// cover the truth in 93 % to 97 % of them (the Wald intervals' coverage is printed beside). For
-// an exact 95 % interval the count is binomial, 950 +- 6.9: each bound is 2.9 standard
-// deviations away, so the test fails for an interval too narrow or too wide by 2 points and not
-// for sampling luck (with 100 realisations an exact interval falls below 93 one time in eight;
-// these seeds gave 92 for k1 at 100 and 94.6 to 95.9 % at 1000).
+// 1000 realisations in the main job, 200 in the test suite (test::study_size), each of a decay and
+// of a forced test: the profile intervals of k, k1 and T0 cover the truth within 2.9 binomial
+// standard deviations of 95 % (the Wald intervals' coverage is printed beside): 930 to 970 of
+// 1000, 181 to 199 of 200. So the test fails for an interval too narrow or too wide by 2 points at
+// 1000 (4.5 points at 200) and not for sampling luck (with 100 realisations an exact interval
+// falls below 93 one time in eight; these seeds gave 92 for k1 at 100 and 94.6 to 95.9 % at 1000).
 void coverage(bool forced) {
   const auto dir = test::scratch_dir(forced ? "profile-forced" : "profile-decay");
   const SynthCase c = forced ? SynthCase{"pf", 3391, {2.0e5, 1.5e6, 2000, 500}, 0.0, 30.0, 0, 0, 0, 100, 12.0}
                              : SynthCase{"pd", 3391, {2.0e5, 1.5e6, 2000, 800}, 0.05, 50e-6, 2e-3, 0.0, 0.5, 200, 6.0};
   const double truth[3] = {c.link.k, c.link.k1, c.link.T0};
   int prof[3] = {0, 0, 0}, wald[3] = {0, 0, 0};
-#ifdef UICFIT_SANITIZER_BUILD
-  const int runs = 200;  // the sanitizer build: a fifth of the sample, the bounds at the same 2.9 sd
-#else
-  const int runs = 1000;
-#endif
+  const int runs = test::study_size(1000, 200);
   fit::FitOptions o;  // the defaults a user gets (8 starts), with profile intervals
   o.profile = true;
   // Each realisation's profile intervals over the truth (NaN: no bound), for the main job's figure.
@@ -57,12 +53,10 @@ void coverage(bool forced) {
   }
   std::printf("%s, 95 %% intervals covering the truth in %d realisations: profile k %d, k1 %d, T0 %d; Wald k %d, k1 %d, T0 %d\n",
               forced ? "forced" : "decay", runs, prof[0], prof[1], prof[2], wald[0], wald[1], wald[2]);
-  // 95 % of the runs within 2.9 binomial standard deviations: 930 to 970 of 1000, 181 to 199 of 200.
-  const double sd = std::sqrt(runs * 0.95 * 0.05);
-  const int lo = static_cast<int>(std::lround(0.95 * runs - 2.9 * sd)), hi = static_cast<int>(std::lround(0.95 * runs + 2.9 * sd));
+  const test::Band band = test::binomial_band(runs);
   for (int j = 0; j < 3; ++j) {
-    EXPECT_GE(prof[j], lo) << "parameter " << j << ": intervals too narrow";
-    EXPECT_LE(prof[j], hi) << "parameter " << j << ": intervals too wide";
+    EXPECT_GE(prof[j], band.lo) << "parameter " << j << ": intervals too narrow";
+    EXPECT_LE(prof[j], band.hi) << "parameter " << j << ": intervals too wide";
   }
   fs::remove_all(dir);
 }

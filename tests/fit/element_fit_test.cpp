@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fit/element_sim.hpp"
+#include "test_util.hpp"
 #include "fit/fit.hpp"
 #include "friction/element.hpp"
 
@@ -121,7 +122,7 @@ TEST(ElementFit, TwoSliderIntervalsCoverTheTruth) {
   const std::vector<double> t = truth(br, "sliders:2");
   FitOptions o;
   o.element = "sliders:2";
-  const int runs = std::getenv("UICFIT_COVERAGE_RUNS") ? std::atoi(std::getenv("UICFIT_COVERAGE_RUNS")) : 200;
+  const int runs = test::study_size(200, 200);
   std::vector<int> cover(t.size(), 0);
   int fitted = 0;
   for (int i = 0; i < runs; ++i) {
@@ -136,12 +137,11 @@ TEST(ElementFit, TwoSliderIntervalsCoverTheTruth) {
   std::printf("sliders:2, 95 %% Wald intervals covering the truth in %d realisations (%d converged):", runs, fitted);
   for (size_t j = 0; j < t.size(); ++j) std::printf(" %s %d", std::string(Element::parse("sliders:2").specs()[j].name).c_str(), cover[j]);
   std::printf("\n");
-  const double sd = std::sqrt(runs * 0.95 * 0.05);
-  const int lo = static_cast<int>(std::lround(0.95 * runs - 2.9 * sd)), hi = static_cast<int>(std::lround(0.95 * runs + 2.9 * sd));
+  const test::Band band = test::binomial_band(runs);
   EXPECT_EQ(fitted, runs);
   for (size_t j = 0; j < t.size(); ++j) {
-    EXPECT_GE(cover[j], lo) << "parameter " << j << ": intervals too narrow";
-    EXPECT_LE(cover[j], hi) << "parameter " << j << ": intervals too wide";
+    EXPECT_GE(cover[j], band.lo) << "parameter " << j << ": intervals too narrow";
+    EXPECT_LE(cover[j], band.hi) << "parameter " << j << ": intervals too wide";
   }
 }
 
@@ -197,13 +197,14 @@ TEST(ElementFit, ForcedTestsChooseTheirElement) {
 }
 
 // Profile-likelihood intervals of a named element (--element NAME --intervals profile) over 40
-// noise realisations each of a progressive link (x_p = 15 mm) and a two-level link (static peak
-// twice the kinetic limit): each parameter's interval covers the truth in at least 34 of 40
-// (2.9 binomial standard deviations below 38); where the likelihood is close to quadratic the
-// profile ends lie within a tenth of the Wald width of Wald's in at least 38 of 40 (the asymptotic
-// agreement of the two, a second method): every two-level parameter but the static peak, and
-// progressive's k1 and c (its k and T0 share the progression's curvature through their
-// correlation with x_p, whose profile is far from Wald's, the reason to profile).
+// noise realisations in the main job (20 in the test suite, test::study_size) each of a
+// progressive link (x_p = 15 mm) and a two-level link (static peak twice the kinetic limit): each
+// parameter's interval covers the truth at least 2.9 binomial standard deviations below 95 % (34
+// of 40, 16 of 20); where the likelihood is close to quadratic the profile ends lie within a tenth
+// of the Wald width of Wald's in all but two (the asymptotic agreement of the two, a second
+// method): every two-level parameter but the static peak, and progressive's k1 and c (its k and
+// T0 share the progression's curvature through their correlation with x_p, whose profile is far
+// from Wald's, the reason to profile).
 TEST(ElementFit, ProfileIntervalsCoverTheTruth) {
   struct Kind {
     std::string element;
@@ -217,7 +218,7 @@ TEST(ElementFit, ProfileIntervalsCoverTheTruth) {
     FitOptions o;
     o.element = K.element;
     o.profile = true;
-    const int runs = 40;
+    const int runs = test::study_size(40, 20);
     std::vector<int> cover(t.size(), 0), near_wald(t.size(), 0);
     const auto specs = Element::parse(K.element).specs();
     for (int i = 0; i < runs; ++i) {
@@ -238,7 +239,7 @@ TEST(ElementFit, ProfileIntervalsCoverTheTruth) {
     for (size_t j = 0; j < t.size(); ++j) std::printf(" %s %d (Wald-like %d)", std::string(specs[j].name).c_str(), cover[j], near_wald[j]);
     std::printf("\n");
     for (size_t j = 0; j < t.size(); ++j) {
-      EXPECT_GE(cover[j], 34) << K.element << " " << specs[j].name << ": profile intervals too narrow";
+      EXPECT_GE(cover[j], test::binomial_band(runs).lo) << K.element << " " << specs[j].name << ": profile intervals too narrow";
       if (std::find(K.quadratic.begin(), K.quadratic.end(), std::string(specs[j].name)) != K.quadratic.end())
         EXPECT_GE(near_wald[j], runs - 2) << K.element << " " << specs[j].name << ": the profile strays from Wald where the likelihood is quadratic";
     }
