@@ -5,15 +5,16 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "fit/element_sim.hpp"
-#include "test_util.hpp"
 #include "fit/fit.hpp"
 #include "friction/element.hpp"
+#include "test_util.hpp"
 
 namespace uicfit::fit {
 namespace {
@@ -29,7 +30,15 @@ Measurement record(const std::vector<SimBranch>& br, unsigned seed, double x_p =
   M.sample_rate = rate;
   std::vector<double> tau;
   for (int i = 0; i <= static_cast<int>(duration * rate); ++i) M.t.push_back(i / rate), tau.push_back(i / rate - t_rel);
-  const auto x = simulate(m, k, c, br, x0, tau, 2e-6, x_p);
+  // The noise-free decay of a link is the same for every seed: simulated once per link (4.25
+  // million steps of 2 us), so that a study of 200 realisations pays for its fits, not 200 runs.
+  using Key = std::vector<double>;
+  static std::map<Key, std::vector<double>> clean;
+  Key key{x_p};
+  for (const auto& b : br) key.insert(key.end(), {b.k1, b.T0s, b.T0k});
+  auto it = clean.find(key);
+  if (it == clean.end()) it = clean.emplace(key, simulate(m, k, c, br, x0, tau, 2e-6, x_p)).first;
+  const std::vector<double>& x = it->second;
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, noise);
   for (double xi : x) M.x.push_back(xi + 0.003 + n(rng));
