@@ -30,14 +30,18 @@ endif()
 # folder's name as their label (ctest -L fit); a program of long statistical studies is labelled
 # FOLDER-slow (SLOW), so that ctest -L fit still takes it and -LE slow leaves it out. (One label a
 # test: gtest_discover_tests cannot pass a list as a property.)
+# A fresh build folder has no measured costs for ctest to order by: COST (default 0) starts a
+# program's tests earlier, so that the longest tests do not run alone at the end; the slow
+# program's come first.
 function(uicfit_test name)
-  cmake_parse_arguments(T "SLOW" "" "" ${ARGN})
+  cmake_parse_arguments(T "SLOW" "COST" "" ${ARGN})
   string(REGEX REPLACE "^test_([a-z]+).*$" "\\1" label ${name})
   set(cost 0)
+  if(T_COST)
+    set(cost ${T_COST})
+  endif()
   if(T_SLOW)
     string(APPEND label "-slow")
-    # Started first (a fresh build folder has no measured costs for ctest to order by), so that
-    # the longest tests do not run alone at the end.
     set(cost 100)
   endif()
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
@@ -76,12 +80,12 @@ if(STUDY_TESTS)
 endif()
 file(GLOB CALIB_TESTS CONFIGURE_DEPENDS calib/*.cpp)
 if(CALIB_TESTS)
-  uicfit_test(test_calib ${CALIB_TESTS})
+  uicfit_test(test_calib ${CALIB_TESTS} COST 10)  # the main job's runs at speed
   add_dependencies(test_calib uicfit)
 endif()
 file(GLOB CLI_TESTS CONFIGURE_DEPENDS cli/*.cpp)
 if(CLI_TESTS)
-  uicfit_test(test_cli ${CLI_TESTS})
+  uicfit_test(test_cli ${CLI_TESTS} COST 10)  # a measured wheel's 60 s run
   add_dependencies(test_cli uicfit)
 endif()
 
