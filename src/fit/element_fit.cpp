@@ -130,21 +130,40 @@ void hold_parameters(ceres::Problem& pb, double* theta, size_t n, const std::vec
   else if (!held.empty()) pb.SetManifold(theta, new ceres::SubsetManifold(static_cast<int>(n), held));
 }
 
-// Element e fitted from start variant v; not converged at an infinite cost when the solution is
-// not usable (never chosen).
-ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& e, int v, const FitOptions& opt, bool abandon_dominated) {
+// Start variant v of element e from the coulomb fit's link (SI) and the first record's release
+// (a decay) or largest excursion (a forced test).
+std::vector<double> coulomb_start(const Problem& P, const RunOutput& coulomb, const Element& e, int v) {
   const std::array<double, 4> q{coulomb.theta[0] * P.scale[0], coulomb.theta[1] * P.scale[1], coulomb.theta[2] * P.scale[2],
                                 coulomb.theta[3] * P.scale[3]};
-  long n = 0;
-  for (const auto& B : P.blocks) n += static_cast<long>(B.n());
-  ElementFit out{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution", {}, {}};
-  // m, the first record's release (a decay) or largest excursion (a forced test)
   const Block& B0 = P.blocks[0];
-  double x0 = 0;
+  double x0 = 0;  // m
   if (B0.kind == TestKind::decay) x0 = coulomb.nuis[0][0] * B0.nuis_scale[0];
   else
     for (double xi : B0.x) x0 = std::max(x0, std::abs(xi));
-  std::vector<double> p = e.start_from_coulomb(q, x0, v);
+  return e.start_from_coulomb(q, x0, v);
+}
+
+// The iteration limit is no verdict on a start that was still descending: one continuation, as
+// the coulomb fit's.
+ceres::Solver::Summary solve_continued(const ceres::Solver::Options& so, ceres::Problem& pb) {
+  ceres::Solver::Summary sum;
+  ceres::Solve(so, &pb, &sum);
+  if (sum.termination_type == ceres::NO_CONVERGENCE) {
+    const int before = static_cast<int>(sum.iterations.size()) - 1;
+    ceres::Solve(so, &pb, &sum);
+    if (sum.termination_type == ceres::NO_CONVERGENCE)
+      sum.message = "no convergence in " + std::to_string(before) + " + " + std::to_string(sum.iterations.size() - 1) + " iterations";
+  }
+  return sum;
+}
+
+// Element e fitted from start variant v; not converged at an infinite cost when the solution is
+// not usable (never chosen).
+ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& e, int v, const FitOptions& opt, bool abandon_dominated) {
+  long n = 0;
+  for (const auto& B : P.blocks) n += static_cast<long>(B.n());
+  ElementFit out{e, {}, {e.name(), 0, std::numeric_limits<double>::infinity(), n, false, e.nests_coulomb()}, "no usable solution", {}, {}};
+  std::vector<double> p = coulomb_start(P, coulomb, e, v);
   // --start, --fix and --bound by the element's parameter names (fit.cpp checks the names). A
   // constrained fit runs in the element's own coordinates, where the user's values apply as given.
   const auto specs = e.specs();
@@ -191,16 +210,7 @@ ElementFit fit_start(const Problem& P, const RunOutput& coulomb, const Element& 
   ref.set_value(coulomb.outcome.cost);
   AbandonDominated dominated(ref.get_future().share());
   if (e.nests_coulomb() && abandon_dominated) so.callbacks.push_back(&dominated);
-  ceres::Solver::Summary sum;
-  ceres::Solve(so, &pb, &sum);
-  // The iteration limit is no verdict on a start that was still descending: one continuation,
-  // as the coulomb fit's.
-  if (sum.termination_type == ceres::NO_CONVERGENCE) {
-    const int before = static_cast<int>(sum.iterations.size()) - 1;
-    ceres::Solve(so, &pb, &sum);
-    if (sum.termination_type == ceres::NO_CONVERGENCE)
-      sum.message = "no convergence in " + std::to_string(before) + " + " + std::to_string(sum.iterations.size() - 1) + " iterations";
-  }
+  const ceres::Solver::Summary sum = solve_continued(so, pb);
   if (!sum.IsSolutionUsable()) return out;
   out.params.resize(p.size());
   for (size_t i = 0; i < p.size(); ++i) out.params[i] = theta[i] * scale[i];
