@@ -10,7 +10,7 @@ function(uicfit_test_settings name)
   target_link_libraries(${name} PRIVATE uicfit_core GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
   if(UICFIT_SANITIZE)
-    # The statistical studies take a smaller sample in the sanitizer build (about 30 times slower).
+    # What the instrumented build must do differently (the study's MPI ranks run without leak detection).
     target_compile_definitions(${name} PRIVATE UICFIT_SANITIZER_BUILD=1)
   endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
