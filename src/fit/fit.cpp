@@ -95,10 +95,9 @@ FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests
   return E;
 }
 
-// The physics start missed the data by far: a 24-point global design over the physical ranges
-// joins the runs. Returns the warning that says so.
-std::string widen_search(const Setup& S, double mass, const FitOptions& opt, std::vector<RunOutput>& runs, size_t& best) {
-  const double first = robust_over_noise(S.P, runs[best]);
+// The physics start missed the data by far (its best run at `first` times the noise): a 24-point
+// global design over the physical ranges joins the runs. Returns the warning that says so.
+std::string widen_search(const Setup& S, double mass, double first, const FitOptions& opt, std::vector<RunOutput>& runs, size_t& best) {
   auto more = run_starts(S.P, S.start, opt, global_design(S.start, mass, 24), false);
   for (auto& r : more) runs.push_back(std::move(r));
   best = best_run(runs);
@@ -153,7 +152,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& ask
   size_t best = best_run(runs);
   const double first = robust_over_noise(S.P, runs[best]);
   const bool decays = tests[0].kind == TestKind::decay;
-  const std::string widened = decays && first > kFarAboveNoise && !opt.fix.size() ? widen_search(S, tests[0].mass, opt, runs, best) : "";
+  const std::string widened = decays && first > kFarAboveNoise && !opt.fix.size() ? widen_search(S, tests[0].mass, first, opt, runs, best) : "";
   // The iteration limit is no verdict on a start that was still descending: one continuation.
   if (!runs[best].outcome.converged && runs[best].outcome.termination.rfind("NO_CONVERGENCE", 0) == 0) {
     RunOutput more = solve_from(S.P, runs[best], opt);

@@ -398,11 +398,12 @@ BifurcationPoint from_above_point(const StepRun& run, double V_kmh, const Critic
   const WagonTrace& tr = run.tr;
   b.speed_kmh = V_kmh;
   b.amplitude_from_above_mm = 1e3 * run.amplitude;
-  const auto u = tr.series("ws_u_1");
-  b.frequency_hz = dominant_frequency({u.begin() + static_cast<long>(u.size() - u.size() / 3), u.end()}, c.rate, 0.3, 10.0);
-  const auto H = tr.series("sumY_1"), s = tr.series("s");
-  b.sumY_rms_kN = 1e-3 * en14363::sliding_rms_max({H.begin() + static_cast<long>(H.size() - H.size() / 3), H.end()},
-                                                  {s.begin() + static_cast<long>(s.size() - s.size() / 3), s.end()}, 100.0);
+  auto last_third = [&tr](const char* column) {
+    const auto v = tr.series(column);
+    return std::vector<double>(v.begin() + static_cast<long>(v.size() - v.size() / 3), v.end());
+  };
+  b.frequency_hz = dominant_frequency(last_third("ws_u_1"), c.rate, 0.3, 10.0);
+  b.sumY_rms_kN = 1e-3 * en14363::sliding_rms_max(last_third("sumY_1"), last_third("s"), 100.0);
   b.hunting_from_above = b.amplitude_from_above_mm >= c.threshold * 1e3;
   b.settled_from_above = run.cycle.settled, b.settling_from_above = run.cycle.text;
   b.duration_from_above_s = run.duration;
