@@ -174,6 +174,24 @@ void match_load_state(RegenResult& R, const io::ParamSchema& schema, const fs::p
   }
 }
 
+// A fit at one load states the link's own laws there: mu = T0 / N and pendulum_length = N / k at
+// the records' mean vertical load N, so that the set does not keep a law its fitted link
+// contradicts (wagon/consistency.hpp checks it), and a load-dependent link starts from the fit.
+void restate_law(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const std::string& where) {
+  if (f.loads.empty()) return;
+  double N = 0;
+  for (double n : f.loads) N += n / static_cast<double>(f.loads.size());
+  const double k = R.file.get_or_default(schema, slot, "k"), T0 = R.file.get_or_default(schema, slot, "T0");
+  if (!(N > 0 && k > 0 && T0 > 0)) return;
+  for (auto [name, value, unit, how] : {std::tuple{"mu", T0 / N, "-", "T0 / N"}, std::tuple{"pendulum_length", N / k, "m", "N / k"}}) {
+    const double old = R.file.get_or_default(schema, slot, name);
+    R.file.set(slot, name, value);
+    R.file.sources[slot + "." + name] = std::string("derived from the fit ") + where + ": " + how + " at the records' vertical load " + num(N) +
+                                         " N (the fitted link's own law at its load)";
+    R.changes.push_back({slot + "." + name, old, value, unit});
+  }
+}
+
 // The fit's values into the slot, each with its provenance: the fit file and the records, by hash.
 void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const fs::path& path,
                std::string& fits_meta) {
@@ -199,6 +217,7 @@ void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string&
     R.file.sources[key] = src + "; tests:" + tests;
     R.changes.push_back({key, old, p.value, p.unit});
   }
+  restate_law(R, schema, slot, f, where);
   fits_meta += (fits_meta.empty() ? "" : "; ") + where + " sha256 " + fit_sha + " (residual/noise " +
                num::ratio(f.residual_rms / f.noise_sigma) + ", " + std::to_string(f.iterations) + " iterations)";
 }

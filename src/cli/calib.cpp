@@ -70,6 +70,7 @@ int run_regen(const RegenOptions& o) {
   const auto r = calib::regenerate(o.base, in, ro);
   io::write_param_file(o.out, r.file, wagon::wagon_schema());
   std::cout << "regenerated " << o.out << " from " << o.base << ":\n" << calib::format_changes(r);
+  warn_if_inconsistent(wagon::Parameters::read(o.out), o.out);
   if (!o.report_dir.empty()) {
     const std::string stem = std::filesystem::path(o.out).stem().string();
     const auto dir = std::filesystem::path(o.report_dir) / ("regen-" + stem);
@@ -87,6 +88,7 @@ int run_regen(const RegenOptions& o) {
 }
 
 int run_verify(const VerifyCli& o) {
+  warn_if_inconsistent(wagon::Parameters::read(o.params), o.params);
   if (o.running) return run_verify_running(o);
   if (o.measurements.empty()) throw Error("verify: give --measurement FILE... or --running");
   int rc = kExitOk;
@@ -174,8 +176,10 @@ void add_calib(CLI::App& app, Action& run) {
       "params",
       "Print every key of the parameter files (wagon sets and rig setups) as Markdown: section,\n"
       "unit, default, admitted range and meaning, from the declarations the readers use. The guide's\n"
-      "docs/parameters.md is this output.");
-  pr->callback([&run] {
+      "docs/parameters.md is this output. 'params check SET' holds a wagon set to its own laws.");
+  add_params_check(pr, run);
+  pr->callback([pr, &run] {
+    if (!pr->get_subcommands().empty()) return;  // params check
     run = [] {
       std::cout << calib::parameter_reference_markdown();
       return kExitOk;

@@ -2,6 +2,11 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <memory>
+#include <string>
+
+namespace uicfit::wagon {
+class Parameters;
+}
 
 namespace uicfit::cli {
 
@@ -20,5 +25,9 @@ void add_wagon(CLI::App& app, Action& run);
 void add_calib(CLI::App& app, Action& run);
 void add_contact(CLI::App& app, Action& run);
 void add_wagon_running(CLI::App* wagon, Action& run);  // wagon run | critical-speed | eigen
+void add_params_check(CLI::App* params, Action& run);  // params check
+
+// Prints on stderr where the set read from `path` contradicts its own laws (uicfit params check).
+void warn_if_inconsistent(const wagon::Parameters& P, const std::string& path);
 
 }  // namespace uicfit::cli

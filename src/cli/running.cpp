@@ -79,6 +79,7 @@ void set_irregularities(const RunOptions& o, wagon::Track& T) {
 Prepared prepare(const RunOptions& o) {
   auto P = wagon::Parameters::read(o.params);
   if (!o.creep_law.empty()) P.values().creep_law = o.creep_law;
+  warn_if_inconsistent(P, o.params);
   std::string note;
   const std::filesystem::path cache = o.no_cache ? std::filesystem::path{} : (o.cache.empty() ? contact::contact_cache_dir() : std::filesystem::path(o.cache));
   wagon::RunSettings rs = wagon::running_settings(

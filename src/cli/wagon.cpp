@@ -22,6 +22,7 @@ wagon::Parameters load(const WagonOptions& o) {
   auto P = wagon::Parameters::read(o.params);
   if (o.freight_mass) P.values().freight_mass = *o.freight_mass;
   if (o.freight_density) P.values().freight_density = *o.freight_density;
+  warn_if_inconsistent(P, o.params);
   return P;
 }
 
@@ -36,7 +37,8 @@ int run_inertia(const WagonOptions& o) {
 }
 
 int run_static(const WagonOptions& o) {
-  const wagon::FreightWagon w(load(o));
+  const auto P = load(o);
+  const wagon::FreightWagon w(P);
   const auto S = w.static_equilibrium();
   nlohmann::json boxes = nlohmann::json::array();
   const char* names[4] = {"front left", "front right", "rear left", "rear right"};
@@ -44,7 +46,8 @@ int run_static(const WagonOptions& o) {
     boxes.push_back({{"box", names[i]}, {"deflection_m", S.deflection[i]}, {"box_load_N", S.box_load[i]},
                      {"wheel_load_N", S.wheel_load[i]}});
   std::cout << nlohmann::json{{"body_z_m", S.z}, {"roll_rad", S.roll}, {"pitch_rad", S.pitch}, {"boxes", boxes},
-                              {"total_mass_kg", w.body().inertia().mass}}
+                              {"sprung_mass_kg", w.body().inertia().mass},
+                              {"total_mass_kg", w.body().inertia().mass + 2 * P.values().wheelset_mass}}
                    .dump(2)
             << "\n";
   return kExitOk;
@@ -93,7 +96,7 @@ void add_wagon(CLI::App& app, Action& run) {
   auto* in = wg->add_subcommand("inertia", "Mass [kg], centre of mass [m], inertias [kg m^2] and freight height [m], as JSON");
   common_options(in, *o);
   in->callback([o, &run] { run = [o] { return run_inertia(*o); }; });
-  auto* st = wg->add_subcommand("static", "Static equilibrium: spring deflections [m], box and wheel loads [N], as JSON");
+  auto* st = wg->add_subcommand("static", "Static equilibrium: spring deflections [m], box and wheel loads [N], the sprung mass (body and freight) and\nthe total mass (with both wheelsets) [kg], as JSON");
   common_options(st, *o);
   st->callback([o, &run] { run = [o] { return run_static(*o); }; });
   auto* rg = wg->add_subcommand(
