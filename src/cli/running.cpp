@@ -663,7 +663,7 @@ void add_run(CLI::App* wg, const Shared& o, Action& run) {
   rn->add_option("--duration", o->duration, "simulated time [s]")->check(CLI::PositiveNumber);
   rn->add_option("--track", o->track, "tangent | curve")->check(CLI::IsMember({"tangent", "curve"}));
   rn->add_option("--radius", o->radius, "curve radius [m]; positive curving left, negative right");
-  rn->add_option("--cant", o->cant_mm, "track cant (superelevation) [mm] over 1500 mm; positive raises the right rail");
+  rn->add_option("--cant", o->cant_mm, "track cant (superelevation) [mm] over 1500 mm, raising the curve's outer rail (the right rail of a left curve, --radius > 0)");
   irregularity_options(rn, *o);
   rn->add_option("--y0", o->y0_mm, "initial lateral displacement of the leading wheelset [mm]");
   rn->add_option("--out", o->out, "output CSV")->required();

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "common/error.hpp"
+#include "common/format.hpp"
 #include "common/param_spec.hpp"
 
 namespace uicfit::wagon {
@@ -145,12 +146,13 @@ EigenResult eigen_study(const FreightWagon& w, const RunSettings& base, const Ei
     R.points.push_back(modes_at(w, base, v / 3.6, s.links));
     if (progress) {
       const Mode& m = least_damped_or_throw(R.points.back());
-      progress(format_double(v) + " km/h: least damped " + m.name + ", " + format_double(m.frequency_hz) + " Hz, sigma " +
-               format_double(m.lambda.real()) + " 1/s");
+      // The project's printed form (4 significant digits), not the round-trip decimal of the files.
+      progress(num::plain(v, 4) + " km/h: least damped " + m.name + ", " + num::with_unit(m.frequency_hz, "Hz", 4) + ", sigma " +
+               num::with_unit(m.lambda.real(), "1/s", 4));
     }
   }
   if (R.points.front().max_real > 0) {
-    R.verdict = "unstable already at " + format_double(s.from_kmh) + " km/h (" + least_damped_or_throw(R.points.front()).name + ")";
+    R.verdict = "unstable already at " + num::plain(s.from_kmh, 4) + " km/h (" + least_damped_or_throw(R.points.front()).name + ")";
     return R;
   }
   for (size_t i = 1; i < R.points.size(); ++i) {
@@ -168,7 +170,7 @@ EigenResult eigen_study(const FreightWagon& w, const RunSettings& base, const Ei
     R.verdict = line;
     return R;
   }
-  R.verdict = "every mode is damped from " + format_double(s.from_kmh) + " to " + format_double(s.to_kmh) + " km/h (links " +
+  R.verdict = "every mode is damped from " + num::plain(s.from_kmh, 4) + " to " + num::plain(s.to_kmh, 4) + " km/h (links " +
               to_string(s.links) + ")";
   return R;
 }

@@ -298,12 +298,23 @@ TEST(ReadmeResults, CriticalSpeedTable) {
     const auto R = test::critical_speed_of_set(set);
     std::smatch m;
     const std::string bracket = current(c[1]), ramp = current(c[2]), cycle = current(c[3]), centre = current(c[4]);
-    ASSERT_TRUE(std::regex_search(bracket, m, std::regex(R"(^([0-9]+)-([0-9]+) km/h)"))) << bracket;
-    ASSERT_TRUE(R.bracket_kmh.has_value()) << set;
-    EXPECT_EQ((*R.bracket_kmh)[0], std::stod(m[1])) << set << " bracket";
-    EXPECT_EQ((*R.bracket_kmh)[1], std::stod(m[2])) << set << " bracket";
-    ASSERT_TRUE(R.ramp_critical_kmh.has_value()) << set;
-    expect_printed(ramp.substr(0, ramp.find(' ')), *R.ramp_critical_kmh, set + " ramp");
+    // "90-100 km/h", or "none up to 160 km/h" for a set that does not hunt in the study's range.
+    if (std::regex_search(bracket, m, std::regex(R"(^none up to ([0-9]+) km/h)"))) {
+      EXPECT_FALSE(R.bracket_kmh.has_value()) << set << " bracket";
+      ASSERT_FALSE(R.steps.empty());
+      EXPECT_EQ(R.steps.front().speed_kmh, std::stod(m[1])) << set << " top speed";
+    } else {
+      ASSERT_TRUE(std::regex_search(bracket, m, std::regex(R"(^([0-9]+)-([0-9]+) km/h)"))) << bracket;
+      ASSERT_TRUE(R.bracket_kmh.has_value()) << set;
+      EXPECT_EQ((*R.bracket_kmh)[0], std::stod(m[1])) << set << " bracket";
+      EXPECT_EQ((*R.bracket_kmh)[1], std::stod(m[2])) << set << " bracket";
+    }
+    if (ramp.rfind("none", 0) == 0) {
+      EXPECT_FALSE(R.ramp_critical_kmh.has_value()) << set << " ramp";
+    } else {
+      ASSERT_TRUE(R.ramp_critical_kmh.has_value()) << set;
+      expect_printed(ramp.substr(0, ramp.find(' ')), *R.ramp_critical_kmh, set + " ramp");
+    }
     // "0.89 mm, 1.9 Hz" at 80 km/h, then optionally "; 1.14 mm, 2.6 Hz at 100 km/h".
     const auto semi = cycle.find(';');
     expect_cycle(cycle.substr(0, semi), step_at(R, 80), set + " at 80 km/h");
@@ -312,15 +323,20 @@ TEST(ReadmeResults, CriticalSpeedTable) {
       ASSERT_TRUE(std::regex_search(more, m, std::regex(R"(at ([0-9]+) km/h)"))) << more;
       expect_cycle(more, step_at(R, std::stod(m[1])), set + " at " + m[1].str() + " km/h");
     }
-    // "hunts from 100 km/h": the lowest step of the unbroken run of hunting steps from the top.
-    ASSERT_TRUE(std::regex_search(centre, m, std::regex(R"(hunts from ([0-9]+) km/h)"))) << centre;
+    // "hunts from 100 km/h": the lowest step of the unbroken run of hunting steps from the top;
+    // "no hunting": no step hunts from the centre's start.
     std::optional<double> lowest;
     for (const auto& b : R.steps) {  // from the top speed down
       if (!b.hunting_from_small) break;
       lowest = b.speed_kmh;
     }
-    ASSERT_TRUE(lowest.has_value()) << set;
-    EXPECT_EQ(*lowest, std::stod(m[1])) << set << " centre";
+    if (centre.rfind("no hunting", 0) == 0) {
+      for (const auto& b : R.steps) EXPECT_FALSE(b.hunting_from_small) << set << " centre at " << b.speed_kmh << " km/h";
+    } else {
+      ASSERT_TRUE(std::regex_search(centre, m, std::regex(R"(hunts from ([0-9]+) km/h)"))) << centre;
+      ASSERT_TRUE(lowest.has_value()) << set;
+      EXPECT_EQ(*lowest, std::stod(m[1])) << set << " centre";
+    }
   }
   EXPECT_EQ(rows, 4);
 }

@@ -66,13 +66,18 @@ void expect_within(double got, double want, double rel, double abs, const std::s
 TEST(StoredResults, CriticalSpeedStudyOfTheFourSets) {
   for (const auto& [set, want] : stored().at("critical_speed").items()) {
     const auto R = test::critical_speed_of_set(set);
-    ASSERT_TRUE(R.bracket_kmh.has_value()) << set;
-    EXPECT_EQ((*R.bracket_kmh)[0], want.at("bracket_kmh")[0].get<double>()) << set;
-    EXPECT_EQ((*R.bracket_kmh)[1], want.at("bracket_kmh")[1].get<double>()) << set;
-    ASSERT_TRUE(R.ramp_critical_kmh.has_value()) << set;
+    // A set that does not hunt in the study's range has no bracket (stored as null).
+    const auto& wb = want.at("bracket_kmh");
+    ASSERT_EQ(R.bracket_kmh.has_value(), !wb.is_null()) << set;
+    if (R.bracket_kmh) {
+      EXPECT_EQ((*R.bracket_kmh)[0], wb[0].get<double>()) << set;
+      EXPECT_EQ((*R.bracket_kmh)[1], wb[1].get<double>()) << set;
+    }
+    const auto& wr = want.at("ramp_critical_kmh");
+    ASSERT_EQ(R.ramp_critical_kmh.has_value(), !wr.is_null()) << set;
     // The ramp reads its critical speed off samples 0.5 s (0.5 km/h) apart: one sample is its
     // resolution (issue #17 asks for identical brackets; the ramp may move by one sample).
-    EXPECT_NEAR(*R.ramp_critical_kmh, want.at("ramp_critical_kmh").get<double>(), 0.5 + 1e-9) << set;
+    if (R.ramp_critical_kmh) EXPECT_NEAR(*R.ramp_critical_kmh, wr.get<double>(), 0.5 + 1e-9) << set;
     const auto& steps = want.at("steps");
     ASSERT_EQ(R.steps.size(), steps.size()) << set;
     for (size_t i = 0; i < steps.size(); ++i) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -208,6 +209,23 @@ TEST(CliRunning, ContactTableWritesTheSecondPoint) {
   }
   EXPECT_TRUE(two);
   EXPECT_TRUE(std::filesystem::exists(dir / "t-geometry.png"));
+  std::filesystem::remove_all(dir);
+}
+
+
+// Printed labels (issue 49): --cant raises the outer rail (the right rail only on a left curve);
+// eigen's progress lines print numbers as the project prints them, not as round-trip decimals
+// ("4.716940499930607 Hz").
+TEST(CliRunning, LabelsSayWhatTheValuesAre) {
+  const auto help = uicfit("wagon run --help");
+  EXPECT_NE(help.out.find("raising the curve's outer rail"), std::string::npos) << help.out;
+  EXPECT_EQ(help.out.find("positive raises the right rail"), std::string::npos) << help.out;
+  const auto dir = scratch_dir("cli-eigen-labels");
+  const auto r = uicfit("wagon eigen --params " + params("hbbills311-empty.toml") + " --from 60 --to 100 --step 20 --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("80 km/h: least damped"), std::string::npos) << r.out;
+  std::smatch m;
+  EXPECT_FALSE(std::regex_search(r.out, m, std::regex(R"([0-9]\.[0-9]{6,})"))) << m.str() << " in\n" << r.out;
   std::filesystem::remove_all(dir);
 }
 
