@@ -181,9 +181,17 @@ void restate_law(RegenResult& R, const io::ParamSchema& schema, const std::strin
   if (f.loads.empty()) return;
   double N = 0;
   for (double n : f.loads) N += n / static_cast<double>(f.loads.size());
+  // Only what the fit gave: a parameter kept at its base value (--allow-weak) restates nothing.
+  const auto fitted = [&](const std::string& key) {
+    for (const auto& p : f.params)
+      if (wagon_key(f, p) == key) return p.identifiable || p.fixed;
+    return false;
+  };
   const double k = R.file.get_or_default(schema, slot, "k"), T0 = R.file.get_or_default(schema, slot, "T0");
   if (!(N > 0 && k > 0 && T0 > 0)) return;
-  for (auto [name, value, unit, how] : {std::tuple{"mu", T0 / N, "-", "T0 / N"}, std::tuple{"pendulum_length", N / k, "m", "N / k"}}) {
+  for (auto [name, value, unit, how, from] :
+       {std::tuple{"mu", T0 / N, "-", "T0 / N", "T0"}, std::tuple{"pendulum_length", N / k, "m", "N / k", "k"}}) {
+    if (!fitted(from)) continue;
     const double old = R.file.get_or_default(schema, slot, name);
     R.file.set(slot, name, value);
     R.file.sources[slot + "." + name] = std::string("derived from the fit ") + where + ": " + how + " at the records' vertical load " + num(N) +

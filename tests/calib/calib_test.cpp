@@ -58,7 +58,11 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
     EXPECT_LE((*f.params[i].ci95)[0], want[i]) << f.params[i].name;
     EXPECT_GE((*f.params[i].ci95)[1], want[i]) << f.params[i].name;
   }
-  EXPECT_EQ(r.changes.size(), 4u);
+  // k, k1, T0, c, and the link's own laws at the record's load restated (mu = T0 / N, l = N / k).
+  EXPECT_EQ(r.changes.size(), 6u);
+  const double N_rec = f.loads.at(0);
+  EXPECT_DOUBLE_EQ(P.values().lateral.mu, f.params[2].value / N_rec);
+  EXPECT_DOUBLE_EQ(P.values().lateral.pendulum_length, N_rec / f.params[0].value);
   EXPECT_NE(r.file.sources.at("suspension.lateral.T0").find("rt-lat.json"), std::string::npos);
   EXPECT_NE(r.file.meta.at("base").find(io::sha256_file(kEmpty)), std::string::npos);
   // Updated in place: the base's description no longer says the links are unfitted, and the
@@ -76,8 +80,11 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
     }
     return keys;
   };
-  const auto base_keys = source_keys(kEmpty), new_keys = source_keys(dir / "fitted.toml");
+  auto base_keys = source_keys(kEmpty);
+  const auto new_keys = source_keys(dir / "fitted.toml");
   ASSERT_GT(base_keys.size(), 40u);
+  // The restated laws are keys new to the file: after the base's, in the order written.
+  base_keys.insert(base_keys.end(), {"suspension.lateral.mu", "suspension.lateral.pendulum_length"});
   EXPECT_EQ(new_keys, base_keys);
   const auto v = verify_rig(dir / "fitted.toml", dir / "meas/rt-lat.csv");
   EXPECT_TRUE(v.consistent) << v.verdict;

@@ -177,6 +177,11 @@ TEST(ReadmeResults, LinearCriticalSpeeds) {
     const wagon::FreightWagon w(P);
     const auto rs = wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, contact::contact_cache_dir(), 2));
     const auto R = wagon::eigen_study(w, rs, {});
+    if (c[1].rfind("none up to ", 0) == 0) {  // "none up to 200 km/h": every mode damped over the study's range
+      EXPECT_FALSE(R.critical_kmh.has_value()) << set;
+      EXPECT_EQ(R.points.back().speed_kmh, std::stod(c[1].substr(11))) << set;
+      continue;
+    }
     ASSERT_TRUE(R.critical_kmh.has_value()) << set;
     expect_printed(c[1].substr(0, c[1].find(' ')), *R.critical_kmh, set);
     // The crossing mode's frequency: the number before " Hz" in the mode cell.
@@ -433,14 +438,22 @@ TEST(ReadmeResults, VerifyAtSpeedOfTheMainJob) {
   check(captured(R"(well below the EN 14363 limit \(([0-9.]+) kN against ([0-9.]+) kN empty at 120 km/h, ([0-9.]+) against ([0-9.]+) kN loaded)"), true, "base");
   const auto b = captured(R"(The empty fitted set's hunting branch ends where the base set's does \(([0-9]+)-([0-9]+) km/h)");
   const auto l = captured(R"(the loaded fitted set's ends at ([0-9]+)-([0-9]+) km/h against the base set's ([0-9]+)-([0-9]+) km/h)");
-  ASSERT_TRUE(R[0].fitted.critical.bracket_kmh && R[0].base->critical.bracket_kmh && R[1].fitted.critical.bracket_kmh &&
-              R[1].base->critical.bracket_kmh);
+  // "the loaded fitted set, like its base set, does not hunt up to 160 km/h" (issue 49's loaded
+  // sets), or the two brackets.
+  const auto l0 = captured(R"(the loaded fitted set, like its base set, does not hunt up to ([0-9]+) km/h)");
+  EXPECT_TRUE(l.size() == 4 || l0.size() == 1) << "the manual's sentence on the loaded brackets is missing";
+  if (l0.size() == 1) {
+    EXPECT_FALSE(R[1].fitted.critical.bracket_kmh.has_value());
+    EXPECT_FALSE(R[1].base->critical.bracket_kmh.has_value());
+  }
+  ASSERT_TRUE(R[0].fitted.critical.bracket_kmh && R[0].base->critical.bracket_kmh);
   if (b.size() == 2) {
     EXPECT_EQ(*R[0].fitted.critical.bracket_kmh, *R[0].base->critical.bracket_kmh);
     EXPECT_EQ((*R[0].fitted.critical.bracket_kmh)[0], std::stod(b[0]));
     EXPECT_EQ((*R[0].fitted.critical.bracket_kmh)[1], std::stod(b[1]));
   }
   if (l.size() == 4) {
+    ASSERT_TRUE(R[1].fitted.critical.bracket_kmh && R[1].base->critical.bracket_kmh);
     EXPECT_EQ((*R[1].fitted.critical.bracket_kmh)[0], std::stod(l[0]));
     EXPECT_EQ((*R[1].fitted.critical.bracket_kmh)[1], std::stod(l[1]));
     EXPECT_EQ((*R[1].base->critical.bracket_kmh)[0], std::stod(l[2]));

@@ -122,8 +122,18 @@ TEST(CliRunning, WagonRunWritesTraceAndSummary) {
 // hunting onset: independent runs from a large disturbance hunt above it and not below it.
 TEST(CliRunning, CriticalSpeedIsDeterministicAndBracketsTheOnset) {
   const auto dir = scratch_dir("cli-critical");
-  // The loaded wagon's limit cycle (about 1 mm) stands well clear of a 0.5 mm threshold.
-  const std::string args = "wagon critical-speed --params " + params("hbbills311-h2o.toml") +
+  // A loaded wagon's limit cycle (about 1 mm) stands well clear of a 0.5 mm threshold: the H2O set
+  // with the empty wagon's longitudinal links (the bundled set before issue 49), which hunts below
+  // 80 km/h; the corrected set does not hunt below 160 km/h.
+  std::string set = slurp(params("hbbills311-h2o.toml"));
+  for (auto [from, to] : {std::pair{"\nk = 968000.0 ", "\nk = 400000.0 "}, std::pair{"\nk1 = 5480000.0 ", "\nk1 = 2500000.0 "},
+                          std::pair{"\nT0 = 7410.0 ", "\nT0 = 3000.0 "}, std::pair{"\nc = 2470.0 ", "\nc = 1000.0 "}}) {
+    ASSERT_NE(set.find(from), std::string::npos) << from;
+    set.replace(set.find(from), std::string(from).size(), to);
+  }
+  write(dir / "h2o-soft-longitudinal.toml", set);
+  const std::string soft = (dir / "h2o-soft-longitudinal.toml").string();
+  const std::string args = "wagon critical-speed --params " + soft +
                            " --from 80 --to 30 --step 10 --step-duration 10 --decel 5 --settle 4 --threads 2 --threshold 0.5 --out ";
   const auto a = uicfit(args + (dir / "a").string()), b = uicfit(args + (dir / "b").string());
   ASSERT_EQ(a.status, 0) << a.out;
@@ -138,8 +148,8 @@ TEST(CliRunning, CriticalSpeedIsDeterministicAndBracketsTheOnset) {
   EXPECT_TRUE(std::filesystem::exists(dir / "a" / "critical-speed.svg"));
   auto hunts = [&](double v) {
     const auto out = dir / ("v" + std::to_string(static_cast<int>(v)) + ".csv");
-    const auto r = uicfit("wagon run --params " + params("hbbills311-h2o.toml") + " --speed " + std::to_string(v) +
-                          " --duration 16 --y0 6 --threshold 0.5 --out " + out.string());
+    const auto r = uicfit("wagon run --params " + soft + " --speed " + std::to_string(v) + " --duration 16 --y0 6 --threshold 0.5 --out " +
+                          out.string());
     EXPECT_EQ(r.status, 0) << r.out;
     auto p = out;
     return nlohmann::json::parse(slurp(p.replace_extension(".json")))["limit_cycle"].get<bool>();

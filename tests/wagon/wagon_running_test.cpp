@@ -236,11 +236,22 @@ TEST(WagonRunning, AKickedRunIsAssessedAfterItsSettlingTime) {
   EXPECT_NEAR(coarse.YQ_2m_max, S.YQ_2m_max, 0.1 * S.YQ_2m_max);
 }
 
+// The loaded H2O set with the empty wagon's longitudinal links (400 kN/m, 3 kN: the bundled loaded
+// sets before issue 49 gave them their own load law). Its centre is unstable from 77.6 km/h (a body
+// sway at 1.8 Hz), which makes it the case of a small limit cycle that these tests need; the
+// corrected H2O set does not hunt below 160 km/h.
+Parameters h2o_with_soft_longitudinal_links() {
+  io::ParamFile f = Parameters::read(test::source_dir() / "params/hbbills311-h2o.toml").file();
+  for (auto [key, v] : {std::pair{"k", 400e3}, std::pair{"k1", 2.5e6}, std::pair{"T0", 3000.0}, std::pair{"c", 1000.0}})
+    f.set("suspension.longitudinal", key, v);
+  return Parameters::from(f);
+}
+
 // The loaded wagon's centre at 85 km/h is unstable: from 0.002 mm the motion grows (e-folding about
 // 11 s) to a limit cycle of over a millimetre. A 30 s run cannot show it; continued until it
 // settles, the run ends on the settled cycle, its time running on without a gap or a repeat.
 TEST(WagonRunning, ARunContinuesUntilItsLimitCycleSettles) {
-  const Parameters P = Parameters::read(test::source_dir() / "params/hbbills311-h2o.toml");
+  const Parameters P = h2o_with_soft_longitudinal_links();
   const FreightWagon w(P);
   RunSettings rs = running_settings(P.values(), contact_table_for(P.values(), {}, contact::contact_cache_dir(), 2));
   rs.speed = SpeedProfile::constant(85 / 3.6);
@@ -262,8 +273,8 @@ TEST(WagonRunning, ARunContinuesUntilItsLimitCycleSettles) {
   EXPECT_THROW(run_until_settled(w, rs, 20), Error);  // shorter than the run itself
 }
 
-// docs/running.md, the loaded sets' small-amplitude branch: the H2O centre is unstable above its
-// linear critical speed (77.6 km/h); from 0.002 mm at 90 km/h the motion grows and settles on a
+// The small-amplitude branch of a loaded set with soft longitudinal links (docs/running.md before
+// issue 49): the centre is unstable above its linear critical speed (77.6 km/h); from 0.002 mm at 90 km/h the motion grows and settles on a
 // 1.34 mm cycle at 1.88 Hz, on the tread, with the trailing wheelset's lateral links slipping
 // part of each cycle: the links' dry friction bounds it. With the links held stuck (T0 = 2 MN)
 // the same start grows to 4.87 mm, into flange contact, and fails EN 14363.
@@ -287,7 +298,7 @@ TEST(WagonRunning, TheLoadedCentresSmallBranchIsBoundedByTheLinksFriction) {
     }
     return summarise(tr, static_axle_load(w), 3e-4);
   };
-  const Parameters P = Parameters::read(test::source_dir() / "params/hbbills311-h2o.toml");
+  const Parameters P = h2o_with_soft_longitudinal_links();
   int slipping = 0;
   const RunSummary S = settle(P, &slipping);
   ASSERT_TRUE(S.cycle.settled) << S.cycle.text;
