@@ -107,6 +107,36 @@ std::filesystem::path out_folder(const RunOptions& o) {
   return o.out_dir;
 }
 
+nlohmann::json track_json(const RunOptions& o);
+
+// A run that derailed (RunSettings::stop_at_derailment): the trace up to the instant, a summary
+// with the verdict and Nadal's quotient on the climbing wheelset, the verdict printed; exit 1.
+int write_derailed(const wagon::WagonTrace& tr, const RunOptions& o, const wagon::WagonParams& p, const wagon::RunSettings& rs,
+                   const std::filesystem::path& csv, const std::filesystem::path& json) {
+  const auto D = wagon::derailment_verdict(tr, p.mu_wr, wagon::flange_contact_angle(*rs.table));
+  io::write_file_atomic(csv, tr.csv());
+  const nlohmann::json js{{"params", o.params},
+                          {"speed_kmh", o.speed},
+                          {"track", track_json(o)},
+                          {"passed", false},
+                          {"verdict", D.text},
+                          {"derailment",
+                           {{"wheelset", tr.derailment->wheelset + 1},
+                            {"wheel", D.wheel},
+                            {"t_s", D.t},
+                            {"s_m", D.s},
+                            {"speed_kmh", D.V_kmh},
+                            {"YQ", D.YQ},
+                            {"contact_angle_rad", D.gamma},
+                            {"nadal_limit", D.limit},
+                            {"mu", p.mu_wr}}},
+                          {"trace", csv.filename().string()}};
+  io::write_file_atomic(json, js.dump(2) + "\n");
+  std::printf("%s\n", D.text.c_str());
+  std::cerr << "wrote " << csv.string() << " (up to the derailment) and " << json.string() << "\n";
+  return kExitFailed;
+}
+
 nlohmann::json track_json(const RunOptions& o) {
   return {{"kind", o.track}, {"radius_m", o.radius}, {"cant_mm", o.cant_mm}, {"irregularity", o.irregularity},
           {"amplitude_mm", o.amplitude_mm ? nlohmann::json(*o.amplitude_mm) : nlohmann::json("spectrum level")},
@@ -214,7 +244,9 @@ int run_run(const RunOptions& o) {
   rs.progress = [&](double t, double) {
     if (static_cast<long>(t) % 10 == 0) std::cerr << "  t = " << t << " s\n";
   };
+  rs.stop_at_derailment = true;
   const auto tr = o.until_settled_s > 0 ? wagon::run_until_settled(w, rs, o.until_settled_s, 10.0, o.settle_s) : w.run(rs);
+  if (tr.derailment) return write_derailed(tr, o, P.values(), rs, o.out, o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary));
   auto S = wagon::summarise(tr, wagon::static_axle_load(w), o.threshold_mm * 1e-3, o.settle_s);
   if (o.irregularity != "none")
     S.diagnostic += " (on irregular track a sustained oscillation may be the forced response, not hunting: check on ideal track)";
@@ -368,9 +400,11 @@ int run_curve(RunOptions o) {
   rs.progress = [&](double t, double) {
     if (static_cast<long>(t) % 5 == 0) std::cerr << "  t = " << t << " s\n";
   };
+  rs.stop_at_derailment = true;
   const auto tr = w.run(rs);
-  const auto C = wagon::summarise_curve(tr, w, o.curve, rs.track.design, o.settle_s, o.threshold_mm * 1e-3);
   const std::filesystem::path dir = out_folder(o);
+  if (tr.derailment) return write_derailed(tr, o, P.values(), rs, dir / "curve.csv", dir / "curve.json");
+  const auto C = wagon::summarise_curve(tr, w, o.curve, rs.track.design, o.settle_s, o.threshold_mm * 1e-3);
   io::write_file_atomic(dir / "curve.csv", tr.csv());
   nlohmann::json js = summary_json(C.run, o, P.values());
   js["track"].update({{"kind", "curve with transitions"}, {"radius_m", C.radius_m}, {"cant_mm", C.cant_mm},

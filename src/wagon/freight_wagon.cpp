@@ -327,7 +327,17 @@ void FreightWagon::integrate(Suspension& s, const Running* run, std::vector<doub
         else if (k < stop0 + 16) ++tr.stop_events;
       }
       std::vector<double> y(cv.state().begin(), cv.state().end());
-      if (const int w = apply_roots(r.root_info, r.t, y.data(), s, run); w >= 0)
+      const int w = apply_roots(r.root_info, r.t, y.data(), s, run);
+      if (w >= 0 && run->rs.stop_at_derailment) {
+        record(r.t, y.data());
+        tr.derailment = WagonTrace::Derailment{static_cast<size_t>(w), r.t, run->s_ref(r.t) + ws_[static_cast<size_t>(w)].x, run->rs.speed.V(r.t)};
+        tr.cvode = cv.stats();
+        tr.steps = tr.cvode.steps;
+        tr.y_end = y;
+        tr.suspension_end = s;
+        return;
+      }
+      if (w >= 0)
         throw NumericalError("wheelset " + std::to_string(w + 1) + " reached the edge of the contact table (|u| = " +
                              format_double(run->contact.table().y_max() * 1e3) + " mm) at t = " + format_double(r.t) +
                              " s, V = " + format_double(run->rs.speed.V(r.t) * 3.6) +

@@ -46,6 +46,14 @@ struct WagonTrace {
   solve::CvodeStats cvode;              // the integrator's work over the whole run
   long stick_slip_events = 0;           // roots that switched a link branch
   long stop_events = 0;                 // roots at an axle-guard stop (contact made or lost)
+  // Where a run with stop_at_derailment ended: the wheelset (0 leading) that reached the edge of the
+  // contact table, at time t (s), track position s (m) and speed V (m/s); the trace's last row is
+  // that instant.
+  struct Derailment {
+    size_t wheelset;
+    double t, s, V;
+  };
+  std::optional<Derailment> derailment;
   // Where the run ended (state and link sliders), to continue from it.
   std::vector<double> y_end;
   Suspension suspension_end;
@@ -76,6 +84,9 @@ struct RunSettings {
   // velocities set the step size.
   double velocity_atol_rate = 2 * std::numbers::pi * 10.0;
   std::function<void(double t, double V)> progress;  // called about every simulated second
+  // A wheelset at the edge of the contact table (flange climbing) ends the run as a result
+  // (WagonTrace::derailment, the trace up to that instant) instead of an error.
+  bool stop_at_derailment = false;
   // Continue from the end of an earlier run (state, sliders, track position) instead of the
   // static equilibrium with the disturbance y0, psi0.
   const WagonTrace* continue_from = nullptr;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <numbers>
 #include <thread>
 #include <unsupported/Eigen/FFT>
 
@@ -221,6 +222,43 @@ void assess_verdict(RunSummary& S) {
 
 }  // namespace
 
+double nadal_limit(double gamma, double mu) {
+  const double tg = std::tan(gamma);
+  return (tg - mu) / (1 + mu * tg);
+}
+
+double flange_contact_angle(const contact::ContactTable& T) {
+  double gamma = 0;
+  for (double y : {-T.y_max(), T.y_max()}) {
+    contact::WheelsetContact c{};
+    T.lookup(y, &c, nullptr);
+    for (const contact::WheelContact* w : {&c.left, &c.right})
+      for (const auto& p : w->p)
+        if (p.share > 0) gamma = std::max(gamma, std::abs(p.delta));
+  }
+  return gamma;
+}
+
+DerailmentVerdict derailment_verdict(const WagonTrace& tr, double mu, double gamma) {
+  if (!tr.derailment || tr.rows.empty()) throw std::logic_error("derailment_verdict: the run did not derail");
+  const auto& d = *tr.derailment;
+  const auto& row = tr.rows.back();
+  DerailmentVerdict v;
+  v.t = d.t, v.s = d.s, v.V_kmh = d.V * 3.6;
+  for (const char* side : {"L", "R"}) {
+    const std::string wheel = std::to_string(d.wheelset + 1) + side;
+    const double yq = row[tr.column("YQ_" + wheel)];
+    if (v.wheel.empty() || yq > v.YQ) v.wheel = wheel, v.YQ = yq;
+  }
+  v.gamma = gamma;
+  v.limit = nadal_limit(v.gamma, mu);
+  v.text = "failed: derailment: wheelset " + std::to_string(d.wheelset + 1) + " reached the edge of the contact table (flange climbing) at t = " +
+           num::with_unit(v.t, "s", 4) + ", s = " + num::with_unit(v.s, "m", 4) + ", V = " + num::with_unit(v.V_kmh, "km/h", 4) + "; wheel " +
+           v.wheel + ": Y/Q = " + num::plain(v.YQ, 3) + " against Nadal's limit " + num::plain(v.limit, 3) + " (flange contact angle " +
+           num::with_unit(v.gamma * 180 / std::numbers::pi, "deg", 3) + ", mu = " + num::plain(mu, 3) + ")";
+  return v;
+}
+
 std::string percent_of_limit(double v, double limit) { return num::plain(std::round(100 * v / limit)) + " %"; }
 
 namespace {
@@ -304,6 +342,10 @@ void append(WagonTrace& a, WagonTrace&& b) {
   a.steps += b.steps, a.events += b.events, a.cvode += b.cvode;
   a.stick_slip_events += b.stick_slip_events, a.stop_events += b.stop_events;
   a.y_end = std::move(b.y_end), a.suspension_end = std::move(b.suspension_end), a.s_end = b.s_end;
+  if (b.derailment) {
+    a.derailment = b.derailment;
+    a.derailment->t += t_end;
+  }
 }
 
 }  // namespace
@@ -318,7 +360,7 @@ LimitCycleCheck settling(const WagonTrace& tr, double t_from) {
 WagonTrace run_until_settled(const FreightWagon& w, const RunSettings& rs, double max_s, double step_s, double settle_s) {
   if (!(step_s > 0) || !(max_s >= rs.duration)) throw Error("run until settled: expected a step > 0 s and a longest run >= the run's duration");
   WagonTrace tr = w.run(rs);
-  while (!settling(tr, tr.rows.front()[0] + settle_s).settled && tr.rows.back()[0] + 1e-9 < max_s) {
+  while (!tr.derailment && !settling(tr, tr.rows.front()[0] + settle_s).settled && tr.rows.back()[0] + 1e-9 < max_s) {
     RunSettings next = rs;
     next.duration = std::min(step_s, max_s - tr.rows.back()[0]);
     next.continue_from = &tr;

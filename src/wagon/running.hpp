@@ -104,6 +104,27 @@ struct RunSummary {
   long stick_slip_events = 0, stop_events = 0;
 };
 
+// Nadal's limit of a wheel's Y/Q against flange climbing, for the contact angle gamma (rad) of its
+// flange contact and the wheel-rail friction coefficient mu:
+//   (Y/Q)_lim = (tan gamma - mu) / (1 + mu tan gamma)
+double nadal_limit(double gamma, double mu);
+
+// A derailed run's verdict at its last row (the instant a wheelset reached the contact table's
+// edge): the wheel of that wheelset with the larger Y/Q, its Y/Q, contact angle and Nadal's limit.
+struct DerailmentVerdict {
+  std::string wheel;                   // "1L" ... "2R"
+  double t = 0, s = 0, V_kmh = 0;      // s, m, km/h
+  double YQ = 0, gamma = 0, limit = 0;  // -, rad, -
+  std::string text;                    // "failed: derailment ..."
+};
+// gamma: the flange's contact angle (rad) where the run ended, flange_contact_angle of its table
+// (the trace's delta columns are the load-weighted angle of the wheel's two points).
+DerailmentVerdict derailment_verdict(const WagonTrace& tr, double mu, double gamma);
+
+// rad, the steepest loaded contact angle of the table at its edges (+-y_max: the flange point of
+// the wheel that flanges there), the angle Nadal's limit takes at the table's edge.
+double flange_contact_angle(const contact::ContactTable& T);
+
 // A value's share of its limit in whole per cent, "52 %": how near a criterion is.
 std::string percent_of_limit(double v, double limit);
 

@@ -437,10 +437,15 @@ TEST(ReadmeResults, VerifyAtSpeedOfTheMainJob) {
   check(captured(R"(both fitted sets are acceptable \(sum Y RMS on the tangent run ([0-9.]+) kN against ([0-9.]+) kN empty at 120 km/h, ([0-9.]+) against ([0-9.]+) kN loaded)"), false, "fitted");
   check(captured(R"(well below the EN 14363 limit \(([0-9.]+) kN against ([0-9.]+) kN empty at 120 km/h, ([0-9.]+) against ([0-9.]+) kN loaded)"), true, "base");
   const auto b = captured(R"(The empty fitted set's hunting branch ends where the base set's does \(([0-9]+)-([0-9]+) km/h)");
-  const auto l = captured(R"(the loaded fitted set's ends at ([0-9]+)-([0-9]+) km/h against the base set's ([0-9]+)-([0-9]+) km/h)");
+  // The loaded brackets: "the loaded fitted set's ends at A-B km/h against the base set's C-D
+  // km/h", or (issue 49's loaded sets) "the loaded fitted set, like its base set, does not hunt up
+  // to 160 km/h"; one of the two sentences.
+  const bool loaded_hunts = std::regex_search(readme_text(), std::regex("the loaded fitted set's ends at"));
+  const auto l = loaded_hunts ? captured(R"(the loaded fitted set's ends at ([0-9]+)-([0-9]+) km/h against the base set's ([0-9]+)-([0-9]+) km/h)")
+                              : std::vector<std::string>{};
   // "the loaded fitted set, like its base set, does not hunt up to 160 km/h" (issue 49's loaded
   // sets), or the two brackets.
-  const auto l0 = captured(R"(the loaded fitted set, like its base set, does not hunt up to ([0-9]+) km/h)");
+  const auto l0 = loaded_hunts ? std::vector<std::string>{} : captured(R"(the loaded fitted set, like its base set, does not hunt up to ([0-9]+) km/h)");
   EXPECT_TRUE(l.size() == 4 || l0.size() == 1) << "the manual's sentence on the loaded brackets is missing";
   if (l0.size() == 1) {
     EXPECT_FALSE(R[1].fitted.critical.bracket_kmh.has_value());

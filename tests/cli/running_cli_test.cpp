@@ -239,5 +239,44 @@ TEST(CliRunning, LabelsSayWhatTheValuesAre) {
   std::filesystem::remove_all(dir);
 }
 
+
+// Derailment as a result (issue 49): the empty set through R = 300 m with 160 mm cant reached over
+// a 10 m ramp (16 mm/m, far beyond any line's ramp) at zero cant deficiency climbs the flange on
+// the ramp. The run ends there with "failed: derailment", exit 1, the trace and summary written up
+// to that instant; Nadal's quotient on the climbing wheel is the trace's Y / Q at its last row, and
+// its limit (tan g - mu) / (1 + mu tan g) at the reported flange angle, both by hand here.
+TEST(CliRunning, ADerailingRunIsWrittenUpToTheDerailmentWithItsVerdict) {
+  const auto dir = scratch_dir("cli-derail");
+  const auto r = uicfit("wagon curve --params " + params("hbbills311-empty.toml") +
+                        " --radius 300 --cant 160 --transition 10 --curve-length 60 --cant-deficiency 0 --out " + dir.string());
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("failed: derailment: wheelset "), std::string::npos) << r.out;
+  const auto js = nlohmann::json::parse(slurp(dir / "curve.json"));
+  EXPECT_FALSE(js.at("passed").get<bool>());
+  const auto& d = js.at("derailment");
+  std::istringstream csv(slurp(dir / "curve.csv"));
+  std::string header, line, last;
+  std::getline(csv, header);
+  while (std::getline(csv, line)) last = line;
+  auto column = [&](const std::string& name) {
+    std::istringstream h(header), v(last);
+    for (std::string c, x; std::getline(h, c, ',') && std::getline(v, x, ',');)
+      if (c == name) return std::stod(x);
+    throw std::runtime_error("no column " + name);
+  };
+  EXPECT_NEAR(column("t"), d.at("t_s").get<double>(), 1e-9);  // the trace ends at the derailment
+  const std::string wheel = d.at("wheel");
+  EXPECT_EQ(wheel.substr(0, 1), std::to_string(d.at("wheelset").get<int>()));
+  EXPECT_NEAR(d.at("YQ").get<double>(), column("Y_" + wheel) / column("Q_" + wheel), 1e-6);
+  const double g = d.at("contact_angle_rad"), mu = d.at("mu");
+  EXPECT_NEAR(d.at("nadal_limit").get<double>(), (std::tan(g) - mu) / (1 + mu * std::tan(g)), 1e-12);
+  EXPECT_GT(d.at("YQ").get<double>(), d.at("nadal_limit").get<double>()) << "the climbing wheel exceeds Nadal's limit";
+  // The same curve with a 60 m ramp runs through.
+  const auto ok = uicfit("wagon curve --params " + params("hbbills311-empty.toml") +
+                         " --radius 300 --cant 160 --transition 60 --curve-length 60 --cant-deficiency 0 --out " + (dir / "ok").string());
+  EXPECT_EQ(ok.out.find("derailment"), std::string::npos) << ok.out;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace uicfit::test

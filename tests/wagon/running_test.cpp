@@ -8,6 +8,7 @@
 
 #include "contact/kalker.hpp"
 #include "solve/cvode.hpp"
+#include "wagon/running.hpp"
 #include "wagon/running_wheelset.hpp"
 #include "wagon/track.hpp"
 
@@ -111,5 +112,18 @@ TEST(Running, CentredWheelsetStaysCentredAndMirrorsMirror) {
   for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(p[i], -m[i]);
 }
 
+}  // namespace
+}  // namespace uicfit::wagon
+
+namespace uicfit::wagon {
+namespace {
+// Nadal's limit by hand: a 70 degree flange at mu = 0.3 gives (2.7475 - 0.3) / (1 + 0.3 x 2.7475)
+// = 1.3416; a frictionless flange tan(gamma); mu = tan(gamma) nothing.
+TEST(Nadal, LimitByHand) {
+  const double g70 = 70 * std::numbers::pi / 180;
+  EXPECT_NEAR(nadal_limit(g70, 0.3), 1.3416, 5e-4);
+  EXPECT_NEAR(nadal_limit(g70, 0.0), std::tan(g70), 1e-12);
+  EXPECT_NEAR(nadal_limit(0.3, std::tan(0.3)), 0.0, 1e-12);
+}
 }  // namespace
 }  // namespace uicfit::wagon
