@@ -127,6 +127,8 @@ int write_derailed(const wagon::WagonTrace& tr, const RunOptions& o, const wagon
                             {"s_m", D.s},
                             {"speed_kmh", D.V_kmh},
                             {"YQ", D.YQ},
+                            {"YQ_peak_last_second", D.YQ_peak},
+                            {"t_peak_s", D.t_peak},
                             {"contact_angle_rad", D.gamma},
                             {"nadal_limit", D.limit},
                             {"mu", p.mu_wr}}},
@@ -144,7 +146,31 @@ nlohmann::json track_json(const RunOptions& o) {
           {"spectrum", "ORE B176 " + o.quality + " level"}, {"track_file", o.track_file}, {"seed", o.seed}};
 }
 
-nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, const wagon::WagonParams& p) {
+// Every assessed or reported quantity of a run with its limit and the limit's source, or "no limit
+// applied" where none could be verified here (docs/running.md's table says the same).
+nlohmann::json limits_json(const wagon::RunSummary& S, double nadal) {
+  const std::string reading = "the project's reading of EN 14363, not checked against the standard's text";
+  const std::string none = "no limit applied: EN 14363's freight-wagon value could not be verified here";
+  return {{"sumY_rms_100m_max_kN", {{"limit", S.sumY_rms_limit_kN}, {"source", "half of (sum Y)_2m's limit, EN 14363 stability (Prud'homme), " + reading}}},
+          {"sumY_2m_kN", {{"limit", S.sumY_2m_limit_kN}, {"source", "0.85 (10 + P0 / 3) kN, Prud'homme with alpha = 0.85 for freight wagons, " + reading}}},
+          {"YQ_2m", {{"limit", wagon::kYQLimit}, {"source", "(Y/Q)_2m <= 0.8 on tangent and in curves of R >= 250 m, " + reading}}},
+          {"YQ_max", {{"limit", nadal}, {"source", "Nadal's (tan g - mu) / (1 + mu tan g) at the contact table's flange angle and the set's mu (a physical bound of flange climbing, not a limit of the standard)"}}},
+          {"wheel_lift", {{"limit", 0.0}, {"source", "any lift fails the run (the project's rule: a lifted wheel is a derailment risk)"}}},
+          {"Y_p99.85_kN", {{"limit", nullptr}, {"source", none}}},
+          {"Q_p99.85_kN", {{"limit", nullptr}, {"source", none}}},
+          {"Q_p0.15_kN", {{"limit", nullptr}, {"source", none + "; dQ/Q0 is reported beside it"}}},
+          {"dQ_Q", {{"limit", nullptr}, {"source", none}}},
+          {"carbody_accelerations", {{"limit", nullptr}, {"source", none}}}};
+}
+
+nlohmann::json lifts_json(const wagon::RunSummary& S) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& l : S.lifts)
+    a.push_back({{"wheel", l.wheel}, {"s_from_m", l.s_from}, {"s_to_m", l.s_to}, {"t_from_s", l.t_from}, {"duration_s", l.duration}});
+  return a;
+}
+
+nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, const wagon::WagonParams& p, double nadal) {
   return {{"params", o.params},
           {"speed_kmh", S.speed_kmh},
           {"duration_s", S.duration_s},
@@ -162,9 +188,13 @@ nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, con
                        {"assessed_from_m", S.assessed_from_m},
                        {"assessed_m", S.assessed_m},
                        {"wheels", {"1L", "1R", "2L", "2R"}},
-                       {"Y_kN", S.Y_kN},
-                       {"Q_max_kN", S.Q_max_kN},
-                       {"Q_min_kN", S.Q_min_kN},
+                       {"Y_p99.85_kN", S.Y_p9985_kN},
+                       {"Q_p99.85_kN", S.Q_p9985_kN},
+                       {"Q_p0.15_kN", S.Q_p015_kN},
+                       {"YQ_max", S.YQ_max},
+                       {"nadal_limit", nadal},
+                       {"lifts", lifts_json(S)},
+                       {"limits", limits_json(S, nadal)},
                        {"YQ_2m", S.YQ_2m},
                        {"YQ_2m_max", S.YQ_2m_max},
                        {"YQ_2m_wheel", S.YQ_2m_wheel},
@@ -252,7 +282,8 @@ int run_run(const RunOptions& o) {
     S.diagnostic += " (on irregular track a sustained oscillation may be the forced response, not hunting: check on ideal track)";
   io::write_file_atomic(o.out, tr.csv());
   const auto js = o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary);
-  io::write_file_atomic(js, summary_json(S, o, P.values()).dump(2) + "\n");
+  const double nadal = wagon::nadal_limit(wagon::flange_contact_angle(*rs.table), P.values().mu_wr);
+  io::write_file_atomic(js, summary_json(S, o, P.values(), nadal).dump(2) + "\n");
   // Values by the project's rules (common/format.hpp), the unit in each label.
   auto v = [](double x) { return num::plain(x, 4); };
   auto line = [](const char* label, const std::string& a, const std::string& b = "") {
@@ -270,12 +301,18 @@ int run_run(const RunOptions& o) {
   auto wheels = [&](const char* label, const std::array<double, 4>& a) {
     std::printf("  %-36s %10s %10s %10s %10s\n", label, v(a[0]).c_str(), v(a[1]).c_str(), v(a[2]).c_str(), v(a[3]).c_str());
   };
-  wheels("Y, 99.85 % of |Y| [kN]", S.Y_kN);
-  wheels("Q, 0.15 % [kN]", S.Q_min_kN);
-  wheels("Q, 99.85 % [kN]", S.Q_max_kN);
+  wheels("Y, 99.85 % of |Y| [kN]", S.Y_p9985_kN);
+  wheels("Q, 0.15 % [kN]", S.Q_p015_kN);
+  wheels("Q, 99.85 % [kN]", S.Q_p9985_kN);
   wheels("(Y/Q)_2m, 99.85 % [-]", S.YQ_2m);
+  wheels("Y/Q largest [-]", S.YQ_max);
+  line("Nadal's limit of Y/Q [-]", v(nadal));
   line("largest unloading dQ/Q0 [-]", v(S.dQ_Q));
   line("wheel lift [s]", S.wheel_lift_s > 0 ? v(S.wheel_lift_s) + " (" + S.wheel_lift_wheels + ")" : std::string("none"));
+  for (const auto& l : S.lifts)
+    std::printf("    wheel %s lifted at s = %s to %s for %s\n", l.wheel.c_str(), num::with_unit(l.s_from, "m", 5).c_str(),
+                num::with_unit(l.s_to, "m", 5).c_str(), num::with_unit(l.duration, "s", 3).c_str());
+  std::printf("  (Q, Y, dQ/Q0 and the carbody accelerations: no limit applied, see limits in the JSON)\n");
   std::printf("  %-36s %10s (limit %s)\n", "(sum Y)_2m [kN]", v(S.sumY_2m_kN).c_str(), num::with_unit(S.sumY_2m_limit_kN, "kN", 4).c_str());
   std::printf("  %-36s %10s (limit %s; band %s to %s)\n", "sum Y band-passed, 100 m RMS max [kN]", v(S.sumY_rms_max_kN).c_str(),
               num::with_unit(S.sumY_rms_limit_kN, "kN", 4).c_str(), num::plain(S.band_lo_hz, 3).c_str(),
@@ -406,7 +443,7 @@ int run_curve(RunOptions o) {
   if (tr.derailment) return write_derailed(tr, o, P.values(), rs, dir / "curve.csv", dir / "curve.json");
   const auto C = wagon::summarise_curve(tr, w, o.curve, rs.track.design, o.settle_s, o.threshold_mm * 1e-3);
   io::write_file_atomic(dir / "curve.csv", tr.csv());
-  nlohmann::json js = summary_json(C.run, o, P.values());
+  nlohmann::json js = summary_json(C.run, o, P.values(), wagon::nadal_limit(wagon::flange_contact_angle(*rs.table), P.values().mu_wr));
   js["track"].update({{"kind", "curve with transitions"}, {"radius_m", C.radius_m}, {"cant_mm", C.cant_mm},
                       {"transition_m", o.curve.transition}, {"curve_length_m", o.curve.length}});
   js["curve"] = {{"speed_kmh", C.speed_kmh},
@@ -424,6 +461,7 @@ int run_curve(RunOptions o) {
                  {"Y_qst_limit_kN", C.Y_qst_limit},
                  {"Q_qst_limit_kN", C.Q_qst_limit},
                  {"zone", C.zone ? nlohmann::json(C.zone->zone) : nlohmann::json()},
+                 {"zone_note", C.zone_note},
                  {"limits_source", "the project's reading of EN 14363 / UIC 518, not checked against the standard's text"},
                  {"passed", C.passed},
                  {"verdict", C.verdict}};
@@ -441,8 +479,7 @@ int run_curve(RunOptions o) {
   std::printf("  %-36s %10s %10s %10s %10s\n", "Q_qst [kN]", v(C.Q_qst_kN[0]).c_str(), v(C.Q_qst_kN[1]).c_str(), v(C.Q_qst_kN[2]).c_str(), v(C.Q_qst_kN[3]).c_str());
   std::printf("  %-36s %10s %10s (both %s, -(M + 2 m_w) a_q = %s)\n", "(sum Y)_qst [kN]", v(C.sumY_qst_kN[0]).c_str(), v(C.sumY_qst_kN[1]).c_str(),
               v(C.sumY_qst_total_kN).c_str(), num::with_unit(C.sumY_expected_kN, "kN", 4).c_str());
-  std::printf("  zone: %s\n  %s\n", C.zone ? (std::to_string(C.zone->zone) + ", " + C.zone->name).c_str() : "outside the curving test zones",
-              C.verdict.c_str());
+  std::printf("  zone: %s\n  %s\n", C.zone ? (std::to_string(C.zone->zone) + ", " + C.zone->name).c_str() : C.zone_note.c_str(), C.verdict.c_str());
   std::cerr << "wrote " << (dir / "curve.json").string() << ", curve.csv, the figure and index.html\n";
   return kExitOk;
 }

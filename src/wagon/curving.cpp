@@ -31,22 +31,29 @@ RunSettings curve_run(const RunSettings& base, const CurveLayout& L, double V, d
 }
 
 const std::vector<TestZone>& curving_zones() {
+  constexpr double I = kAdmissibleCantDeficiency;
   static const std::vector<TestZone> zones = {
-      {2, "large-radius curves", 600.0, std::numeric_limits<double>::infinity(),
-       "at the admissible cant deficiency (freight wagons: up to 130 mm)", "(Y/Q)_2m, (sum Y)_2m, Q"},
-      {3, "small-radius curves", 400.0, 600.0, "at least 0.75 of the admissible cant deficiency",
-       "(Y/Q)_2m, (sum Y)_2m, Y_qst, Q_qst"},
-      {4, "very small radius curves", 250.0, 400.0, "at least 0.75 of the admissible cant deficiency",
-       "(Y/Q)_2m, Y_qst, Q_qst"},
+      {2, "large-radius curves", 600.0, std::numeric_limits<double>::infinity(), 0.9 * I,
+       "at the admissible cant deficiency (freight wagons: up to 130 mm; here at least 0.9 of it, 117 mm)", "(Y/Q)_2m, (sum Y)_2m, Q_qst",
+       false, true, true},
+      {3, "small-radius curves", 400.0, 600.0, 0.75 * I, "at least 0.75 of the admissible cant deficiency (97.5 mm)",
+       "(Y/Q)_2m, (sum Y)_2m, Y_qst, Q_qst", true, true, true},
+      {4, "very small radius curves", 250.0, 400.0, 0.75 * I, "at least 0.75 of the admissible cant deficiency (97.5 mm)",
+       "(Y/Q)_2m, Y_qst, Q_qst", true, true, false},
   };
   return zones;
 }
 
-const TestZone* zone_of(double R) {
+const TestZone* zone_of_radius(double R) {
   const double r = std::abs(R);
   for (const auto& z : curving_zones())
     if (r >= z.R_min && r < z.R_max) return &z;
   return nullptr;
+}
+
+const TestZone* zone_of(double R, double I) {
+  const TestZone* z = zone_of_radius(R);
+  return z && I >= z->I_min - 1e-9 ? z : nullptr;
 }
 
 double Y_qst_limit_kN(double R) { return 30.0 + 10500.0 / std::abs(R); }
@@ -100,17 +107,34 @@ CurveSummary summarise_curve(const WagonTrace& tr, const FreightWagon& w, const 
     C.acc_y_qst[ws] = quasi_static(filtered("acc_y_" + std::to_string(ws + 1)), i0, i1);
   }
   C.sumY_qst_total_kN = C.sumY_qst_kN[0] + C.sumY_qst_kN[1];
-  C.zone = zone_of(L.radius);
+  // The stability diagnostics on the steady full curve only (the transitions' quasi-static shifts
+  // are no oscillation).
+  diagnose_section(C.run, tr, t[i0], t[i1 - 1], threshold);
+  C.zone = zone_of(L.radius, C.cant_deficiency_mm * 1e-3);
+  if (const TestZone* z = zone_of_radius(L.radius); z && !C.zone)
+    C.zone_note = "R = " + num::with_unit(std::abs(L.radius), "m", 4) + " lies in zone " + std::to_string(z->zone) + "'s radii, but its cant deficiency " +
+                  num::with_unit(C.cant_deficiency_mm, "mm", 3) + " is below the zone's condition (" + z->cant_deficiency +
+                  "): no test zone, the quasi-static values are reported, not assessed";
+  else if (!z)
+    C.zone_note = "R = " + num::with_unit(std::abs(L.radius), "m", 4) + " lies outside the standard's curving test zones: the quasi-static values are reported, not assessed";
   C.Y_qst_limit = Y_qst_limit_kN(L.radius);
-  const bool y_ok = C.Y_qst_max_kN <= C.Y_qst_limit, q_ok = C.Q_qst_max_kN <= C.Q_qst_limit;
-  C.passed = C.run.passed && y_ok && q_ok;
+  const bool y_assessed = C.zone && C.zone->Y_qst, q_assessed = C.zone && C.zone->Q_qst;
+  const bool y_ok = !y_assessed || C.Y_qst_max_kN <= C.Y_qst_limit, q_ok = !q_assessed || C.Q_qst_max_kN <= C.Q_qst_limit;
+  // The run's criteria, less (sum Y)_2m where the zone does not assess it (zone 4).
+  const RunSummary& S = C.run;
+  const bool sumY_ok = (C.zone && !C.zone->sumY_2m) || S.sumY_2m_kN <= S.sumY_2m_limit_kN;
+  const bool run_ok = S.sumY_rms_max_kN <= S.sumY_rms_limit_kN && S.YQ_2m_max <= kYQLimit && S.wheel_lift_s == 0 && sumY_ok;
+  C.passed = run_ok && y_ok && q_ok;
   auto used = [](double v, double limit) { return " (" + percent_of_limit(v, limit) + ")"; };
-  C.verdict = std::string("EN 14363 in the curve: ") + (C.passed ? "passed" : "failed") + " (Y_qst " + kn(C.Y_qst_max_kN) +
-              (y_ok ? " <= " : " > ") + kn(C.Y_qst_limit) + " kN" + used(C.Y_qst_max_kN, C.Y_qst_limit) + " at wheel " +
-              C.Y_qst_wheel + ", Q_qst " + kn(C.Q_qst_max_kN) + (q_ok ? " <= " : " > ") + kn(C.Q_qst_limit) + " kN" +
-              used(C.Q_qst_max_kN, C.Q_qst_limit) + " at wheel " + C.Q_qst_wheel + "; the whole run: " +
-              (C.run.passed ? "passed " : "failed ") + C.run.criteria + ")";
-  if (!C.zone) C.verdict += "; R = " + format_double(std::abs(L.radius)) + " m lies outside the standard's curving test zones";
+  auto quasi = [&](const char* name, double v, double limit, bool assessed, bool ok, const std::string& wheel) {
+    return std::string(name) + " " + kn(v) + " kN at wheel " + wheel +
+           (assessed ? std::string(ok ? " <= " : " > ") + kn(limit) + " kN" + used(v, limit) : std::string(" (not assessed here)"));
+  };
+  C.verdict = std::string("EN 14363 in the curve") + (C.zone ? ", zone " + std::to_string(C.zone->zone) : std::string()) + ": " +
+              (C.passed ? "passed" : "failed") + " (" + quasi("Y_qst", C.Y_qst_max_kN, C.Y_qst_limit, y_assessed, y_ok, C.Y_qst_wheel) + ", " +
+              quasi("Q_qst", C.Q_qst_max_kN, C.Q_qst_limit, q_assessed, q_ok, C.Q_qst_wheel) + "; the whole run: " +
+              (run_ok ? "passed " : "failed ") + C.run.criteria + (C.zone && !C.zone->sumY_2m ? ", (sum Y)_2m not assessed in this zone" : "") + ")";
+  if (!C.zone) C.verdict += "; " + C.zone_note;
   return C;
 }
 

@@ -39,18 +39,23 @@ struct CurveLayout {
 // start-up transient has died before the entry transition.
 RunSettings curve_run(const RunSettings& base, const CurveLayout& L, double V, double settle_s = kSettleTime);
 
-// One of EN 14363's curving test zones (freight wagons). The source status is stated with it:
-// the values are the project's reading of EN 14363 / UIC 518 and could not be checked against the
-// standard's text here (docs/running.md).
+// One of EN 14363's curving test zones (freight wagons), decided by the radius and the cant
+// deficiency together: a run in a zone's radii below its cant-deficiency condition is not a test
+// of that zone. The source status is stated with it: the values are the project's reading of
+// EN 14363 / UIC 518 and could not be checked against the standard's text here (docs/running.md).
+inline constexpr double kAdmissibleCantDeficiency = 0.130;  // m, freight wagons (zone 2's "up to 130 mm")
 struct TestZone {
   int zone;
   std::string name;
-  double R_min, R_max;        // m, the zone's radii (R_max infinite for the open end)
+  double R_min, R_max;          // m, the zone's radii (R_max infinite for the open end)
+  double I_min;                 // m, the least cant deficiency of the zone's test condition
   std::string cant_deficiency;  // the test condition, in words
   std::string assessed;         // what is assessed there
+  bool Y_qst, Q_qst, sumY_2m;   // which quasi-static and track-shift limits the zone's verdict holds
 };
 const std::vector<TestZone>& curving_zones();
-const TestZone* zone_of(double R);  // nullptr below the smallest zone's radius
+const TestZone* zone_of_radius(double R);       // nullptr below the smallest zone's radius
+const TestZone* zone_of(double R, double I);    // the radius's zone when I (m) meets its condition, else nullptr
 
 // The quasi-static limits in curves (kN): Y_qst <= 30 + 10500 / R_m (R_m the zone's mean radius
 // in m, here the curve's radius), Q_qst <= 145 kN (static axle loads up to 225 kN).
@@ -67,7 +72,8 @@ struct CurveSummary {
   double sumY_qst_total_kN = 0, sumY_expected_kN = 0;  // both wheelsets; -(M + 2 m_w) a_q
   double Y_qst_max_kN = 0, Q_qst_max_kN = 0, Y_qst_limit = 0, Q_qst_limit = kQqstLimit_kN;
   std::string Y_qst_wheel, Q_qst_wheel;
-  const TestZone* zone = nullptr;
+  const TestZone* zone = nullptr;  // the zone this run tests (radius and cant deficiency), or none
+  std::string zone_note;           // why a run in a zone's radii tests none, "" otherwise
   bool passed = false;
   std::string verdict;
 };

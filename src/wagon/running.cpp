@@ -112,7 +112,11 @@ double dominant_frequency(const std::vector<double>& x, double rate, double f_lo
     if (S.power[k] > pmax) pmax = S.power[k], best = k;
   }
   if (best == 0 || pmax == 0) return 0.0;
-  // Parabola through the log power of the peak and its neighbours.
+  // A peak at the band's edge with a neighbour outside it above it is no peak of the band (the
+  // power still rising out of it: a drift or a quasi-static step, as a curve's transitions make);
+  // its parabola would put the "frequency" outside the band, even below zero.
+  if (S.power[best - 1] > pmax || S.power[best + 1] > pmax) return 0.0;
+  // Parabola through the log power of the peak and its neighbours (|shift| <= 1/2 at a true peak).
   const double a = std::log(S.power[best - 1] + 1e-300), b = std::log(pmax), c = std::log(S.power[best + 1] + 1e-300);
   const double den = a - 2 * b + c;
   const double shift = den < 0 ? 0.5 * (a - c) / den : 0.0;
@@ -146,12 +150,25 @@ void assess_wheels(const Section& sec, const std::vector<double>& s, double rate
     const auto Q = en14363::standard_low_pass(sec(std::string("Q_") + kWheels[k]), rate);
     std::vector<double> absY(Y.size());
     for (size_t i = 0; i < Y.size(); ++i) absY[i] = std::abs(Y[i]);
-    S.Y_kN[k] = 1e-3 * en14363::percentile(absY, en14363::kPercentileHigh);
-    S.Q_max_kN[k] = 1e-3 * en14363::percentile(Q, en14363::kPercentileHigh);
-    S.Q_min_kN[k] = 1e-3 * en14363::percentile(Q, en14363::kPercentileLow);
-    S.dQ_Q = std::max(S.dQ_Q, (Q0 - 1e3 * S.Q_min_kN[k]) / Q0);
+    S.Y_p9985_kN[k] = 1e-3 * en14363::percentile(absY, en14363::kPercentileHigh);
+    S.Q_p9985_kN[k] = 1e-3 * en14363::percentile(Q, en14363::kPercentileHigh);
+    S.Q_p015_kN[k] = 1e-3 * en14363::percentile(Q, en14363::kPercentileLow);
+    S.dQ_Q = std::max(S.dQ_Q, (Q0 - 1e3 * S.Q_p015_kN[k]) / Q0);
     S.YQ_2m[k] = en14363::yq_2m(Y, Q, s);
+    for (size_t i = 0; i < Y.size(); ++i)
+      if (Q[i] > 0) S.YQ_max[k] = std::max(S.YQ_max[k], Y[i] / Q[i]);
     const auto L = sec(std::string("lift_") + kWheels[k]);
+    const auto ts = sec("t");
+    for (size_t i = 0; i < L.size();) {  // each lift: where it began and ended, how long
+      if (L[i] != 1.0) {
+        ++i;
+        continue;
+      }
+      size_t j = i;
+      while (j + 1 < L.size() && L[j + 1] == 1.0) ++j;
+      S.lifts.push_back({kWheels[k], s[i], s[j], ts[i], (static_cast<double>(j - i) + 1) / rate});
+      i = j + 1;
+    }
     const double lifted_s = static_cast<double>(std::count(L.begin(), L.end(), 1.0)) / rate;
     if (lifted_s > 0) S.wheel_lift_wheels += (S.wheel_lift_wheels.empty() ? "" : " ") + std::string(kWheels[k]);
     S.wheel_lift_s = std::max(S.wheel_lift_s, lifted_s);
@@ -229,7 +246,9 @@ double nadal_limit(double gamma, double mu) {
 
 double flange_contact_angle(const contact::ContactTable& T) {
   double gamma = 0;
-  for (double y : {-T.y_max(), T.y_max()}) {
+  const auto n = static_cast<long>(std::lround(2 * T.y_max() / T.step()));
+  for (long i = 0; i <= n; ++i) {
+    const double y = std::min(-T.y_max() + static_cast<double>(i) * T.step(), T.y_max());
     contact::WheelsetContact c{};
     T.lookup(y, &c, nullptr);
     for (const contact::WheelContact* w : {&c.left, &c.right})
@@ -252,9 +271,15 @@ DerailmentVerdict derailment_verdict(const WagonTrace& tr, double mu, double gam
   }
   v.gamma = gamma;
   v.limit = nadal_limit(v.gamma, mu);
+  // The climb: the wheel's Y/Q over the last second (unloaded as it climbs, it peaks before the
+  // wheelset reaches the table's edge).
+  const size_t c_t = tr.column("t"), c_yq = tr.column("YQ_" + v.wheel);
+  for (auto it = tr.rows.rbegin(); it != tr.rows.rend() && (*it)[c_t] >= d.t - 1.0; ++it)
+    if ((*it)[c_yq] > v.YQ_peak) v.YQ_peak = (*it)[c_yq], v.t_peak = (*it)[c_t];
   v.text = "failed: derailment: wheelset " + std::to_string(d.wheelset + 1) + " reached the edge of the contact table (flange climbing) at t = " +
            num::with_unit(v.t, "s", 4) + ", s = " + num::with_unit(v.s, "m", 4) + ", V = " + num::with_unit(v.V_kmh, "km/h", 4) + "; wheel " +
-           v.wheel + ": Y/Q = " + num::plain(v.YQ, 3) + " against Nadal's limit " + num::plain(v.limit, 3) + " (flange contact angle " +
+           v.wheel + ": Y/Q = " + num::plain(v.YQ, 3) + " there, " + num::plain(v.YQ_peak, 3) + " at most over the last second (t = " +
+           num::with_unit(v.t_peak, "s", 4) + "), against Nadal's limit " + num::plain(v.limit, 3) + " (flange contact angle " +
            num::with_unit(v.gamma * 180 / std::numbers::pi, "deg", 3) + ", mu = " + num::plain(mu, 3) + ")";
   return v;
 }
@@ -271,18 +296,51 @@ void limit_cycle_diagnostic(double threshold, RunSummary& S) {
   const double A4 = S.amplitude_mm[lead], A3 = S.amplitude_q3_mm[lead];
   const bool big = A4 >= threshold * 1e3, sustained = A4 >= 0.8 * A3, periodic = S.frequency_hz > 0.3;
   S.hunting = big && sustained && periodic;
+  // One message per reason, each with the numbers that decide it.
   if (S.hunting)
     S.diagnostic = "limit cycle: wheelset " + std::to_string(lead + 1) + " oscillates with " + rounded(A4, 0.01) + " mm at " +
                    rounded(S.frequency_hz, 0.01) + " Hz over the last quarter, not decaying";
   else if (!big)
     S.diagnostic = "no limit cycle: the wheelsets' lateral amplitude over the last quarter is " + rounded(A4, 0.001) + " mm, below " +
-                   format_double(threshold * 1e3) + " mm";
-  else
+                   num::plain(threshold * 1e3) + " mm";
+  else if (!sustained)
     S.diagnostic = "no limit cycle: the lateral motion decays (last quarter " + rounded(A4, 0.01) + " mm against " + rounded(A3, 0.01) +
-                   " mm before)";
+                   " mm in the third)";
+  else
+    S.diagnostic = "no limit cycle: wheelset " + std::to_string(lead + 1) + " moves " + rounded(A4, 0.01) +
+                   " mm over the last quarter without a dominant frequency in 0.3 to 10 Hz (a drift or a quasi-static offset, not an oscillation)";
   S.diagnostic += "; " + S.cycle.text;
 }
 }  // namespace
+
+void diagnose_section(RunSummary& S, const WagonTrace& tr, double t0, double t1, double threshold) {
+  const auto t_all = tr.series("t");
+  const auto i0 = static_cast<size_t>(std::lower_bound(t_all.begin(), t_all.end(), t0) - t_all.begin());
+  const auto i1 = static_cast<size_t>(std::upper_bound(t_all.begin(), t_all.end(), t1) - t_all.begin());
+  if (i1 < i0 + 16) throw Error("run diagnostics: the section " + num::plain(t0, 4) + " to " + num::plain(t1, 4) + " s holds fewer than 16 samples");
+  auto slice = [&](const std::vector<double>& x) { return std::vector<double>(x.begin() + static_cast<long>(i0), x.begin() + static_cast<long>(i1)); };
+  const auto t = slice(t_all);
+  const double rate = static_cast<double>(t.size() - 1) / (t.back() - t.front());
+  const size_t n = t.size(), q2 = n / 2, q3 = n / 2 + n / 4;
+  std::array<std::vector<double>, 2> u{slice(tr.series("ws_u_1")), slice(tr.series("ws_u_2"))};
+  for (size_t w = 0; w < 2; ++w) S.amplitude_mm[w] = 1e3 * amplitude(u[w], q3, n), S.amplitude_q3_mm[w] = 1e3 * amplitude(u[w], q2, q3);
+  const size_t lead = leading(S);
+  S.frequency_hz = dominant_frequency({u[lead].begin() + static_cast<long>(q2), u[lead].end()}, rate, 0.3, 10.0);
+  S.cycle = check_limit_cycle(t, u[lead], t.front());
+  // The stability band about the section's own frequency, on sum Y filtered over the whole run.
+  const double f0 = S.frequency_hz > 0 ? S.frequency_hz : 2.0;
+  const double rate_all = static_cast<double>(t_all.size() - 1) / (t_all.back() - t_all.front());
+  S.band_lo_hz = std::max(f0 - en14363::kBandHalfWidth, en14363::kBandLowest);
+  S.band_hi_hz = std::min(f0 + en14363::kBandHalfWidth, 0.45 * rate_all);
+  S.sumY_rms_max_kN = 0;
+  const auto s = slice(tr.series("s"));
+  for (int w = 1; w <= 2; ++w)
+    S.sumY_rms_max_kN = std::max(S.sumY_rms_max_kN, 1e-3 * en14363::sliding_rms_max(slice(en14363::band_pass(tr.series("sumY_" + std::to_string(w)),
+                                                                                                              rate_all, S.band_lo_hz, S.band_hi_hz)),
+                                                                                   s));
+  assess_verdict(S);
+  limit_cycle_diagnostic(threshold, S);
+}
 
 RunSummary summarise(const WagonTrace& tr, double axle_load, double threshold, double settle_s) {
   if (tr.rows.size() < 8) throw Error("run summary: fewer than 8 samples");

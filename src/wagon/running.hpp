@@ -73,8 +73,9 @@ struct RunSummary {
   double body_y_max_mm = 0;  // relative to the chord of the wheelsets' track centre lines
   double body_roll_max_mrad = 0, body_yaw_max_mrad = 0;
   // Per wheel, in the order 1L 1R 2L 2R: 99.85 % of |Y| and of Q, 0.15 % of Q (kN), and the
-  // largest (Y/Q)_2m (99.85 % of the 2 m sliding means).
-  std::array<double, 4> Y_kN{}, Q_max_kN{}, Q_min_kN{}, YQ_2m{};
+  // largest (Y/Q)_2m (99.85 % of the 2 m sliding means); YQ_max the largest instantaneous Y/Q of
+  // the 20 Hz low-passed forces (where Q > 0), the quantity Nadal's limit bounds.
+  std::array<double, 4> Y_p9985_kN{}, Q_p9985_kN{}, Q_p015_kN{}, YQ_2m{}, YQ_max{};
   double YQ_2m_max = 0;
   std::string YQ_2m_wheel;
   double dQ_Q = 0;  // -, the largest wheel unloading (Q0 - Q_min) / Q0, Q0 the static wheel load
@@ -82,6 +83,12 @@ struct RunSummary {
   // (WheelForces::lifted), and which wheels; any lift fails the verdict (derailment).
   double wheel_lift_s = 0;
   std::string wheel_lift_wheels;
+  struct Lift {
+    std::string wheel;            // "1L" ... "2R"
+    double s_from, s_to;          // m, track position of the wheelset where the lift began and ended
+    double t_from, duration;      // s
+  };
+  std::vector<Lift> lifts;        // every lift over the assessed section
   // (sum Y)_2m: the larger of |0.15 %| and |99.85 %| of the 2 m sliding means, over both
   // wheelsets, against alpha (10 + P0 / 3) kN with alpha = 0.85 (freight wagons).
   double sumY_2m_kN = 0, sumY_2m_limit_kN = 0;
@@ -114,15 +121,16 @@ double nadal_limit(double gamma, double mu);
 struct DerailmentVerdict {
   std::string wheel;                   // "1L" ... "2R"
   double t = 0, s = 0, V_kmh = 0;      // s, m, km/h
-  double YQ = 0, gamma = 0, limit = 0;  // -, rad, -
+  double YQ = 0, gamma = 0, limit = 0;  // -, rad, -: Y/Q at the instant, the flange angle, Nadal's limit
+  double YQ_peak = 0, t_peak = 0;       // -, s: that wheel's largest Y/Q over the last second before it
   std::string text;                    // "failed: derailment ..."
 };
 // gamma: the flange's contact angle (rad) where the run ended, flange_contact_angle of its table
 // (the trace's delta columns are the load-weighted angle of the wheel's two points).
 DerailmentVerdict derailment_verdict(const WagonTrace& tr, double mu, double gamma);
 
-// rad, the steepest loaded contact angle of the table at its edges (+-y_max: the flange point of
-// the wheel that flanges there), the angle Nadal's limit takes at the table's edge.
+// rad, the steepest loaded contact angle over the whole table (the flange's steepest point that the
+// wheelset's lateral range reaches), the flange angle of Nadal's limit.
 double flange_contact_angle(const contact::ContactTable& T);
 
 // A value's share of its limit in whole per cent, "52 %": how near a criterion is.
@@ -131,6 +139,13 @@ std::string percent_of_limit(double v, double limit);
 // static_axle_load: N, for the EN 14363 limits' P0; threshold: m, the limit-cycle diagnostic's
 // amplitude; settle_s: s excluded from the start (Error when less than kLeastAssessed remains).
 RunSummary summarise(const WagonTrace& tr, double static_axle_load, double threshold, double settle_s = kSettleTime);
+
+// The stability diagnostics of a summarised run redone over its times t0 to t1 (s) only (a curve's
+// steady full curve, where the transitions' quasi-static shifts would read as motion): the
+// wheelsets' amplitudes, the dominant frequency, the settling check, the stability band's sum Y
+// 100 m RMS (sum Y band-passed over the whole run, then taken over the section), the verdict and
+// the limit-cycle diagnostic.
+void diagnose_section(RunSummary& S, const WagonTrace& tr, double t0, double t1, double threshold);
 
 // Whether the record's lateral motion has settled after t_from (check_limit_cycle), judged on the
 // wheelset with the larger amplitude over the last quarter of the record.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <regex>
 #include <sstream>
 #include <vector>
@@ -22,12 +23,12 @@ std::string params(const char* name) { return (source_dir() / "params" / name).s
 TEST(CliRunning, WagonCurveWritesItsQuasiStaticValuesAndPage) {
   const auto dir = scratch_dir("cli-curve");
   const auto r = uicfit("wagon curve --params " + params("hbbills311-empty.toml") +
-                        " --radius -450 --cant 80 --cant-deficiency 90 --transition 40 --curve-length 80 --out " + dir.string());
+                        " --radius -450 --cant 80 --cant-deficiency 100 --transition 40 --curve-length 80 --out " + dir.string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto js = nlohmann::json::parse(slurp(dir / "curve.json"));
   const auto& c = js["curve"];
-  EXPECT_NEAR(c["cant_deficiency_mm"].get<double>(), 90.0, 1e-6);
-  EXPECT_EQ(c["zone"].get<int>(), 3);  // 450 m: small-radius curves
+  EXPECT_NEAR(c["cant_deficiency_mm"].get<double>(), 100.0, 1e-6);
+  EXPECT_EQ(c["zone"].get<int>(), 3);  // 450 m at 100 mm: small-radius curves (at 90 mm it would test none)
   EXPECT_NEAR(c["Y_qst_limit_kN"].get<double>(), 30 + 10500 / 450.0, 1e-9);
   // A right curve (R < 0): the rails are pushed to the right's outside, the sum Y to the left (+).
   EXPECT_GT(c["sumY_expected_kN"].get<double>(), 0.0);
@@ -270,7 +271,26 @@ TEST(CliRunning, ADerailingRunIsWrittenUpToTheDerailmentWithItsVerdict) {
   EXPECT_NEAR(d.at("YQ").get<double>(), column("Y_" + wheel) / column("Q_" + wheel), 1e-6);
   const double g = d.at("contact_angle_rad"), mu = d.at("mu");
   EXPECT_NEAR(d.at("nadal_limit").get<double>(), (std::tan(g) - mu) / (1 + mu * std::tan(g)), 1e-12);
-  EXPECT_GT(d.at("YQ").get<double>(), d.at("nadal_limit").get<double>()) << "the climbing wheel exceeds Nadal's limit";
+  // The climbing wheel went over Nadal's limit on its way up (unloaded as it climbs), at the
+  // largest Y/Q the trace shows over the last second, by hand from the CSV.
+  EXPECT_GT(d.at("YQ_peak_last_second").get<double>(), d.at("nadal_limit").get<double>()) << "the climbing wheel exceeds Nadal's limit";
+  EXPECT_GT(g, 60 * std::numbers::pi / 180) << "the flange angle is the table's steepest (S1002: about 70 degrees)";
+  {
+    std::istringstream all(slurp(dir / "curve.csv"));
+    std::string l, h;
+    std::getline(all, h);
+    double peak = 0, t_end = d.at("t_s");
+    std::vector<std::string> names;
+    for (std::istringstream hs(h); std::getline(hs, l, ',');) names.push_back(l);
+    const auto col = [&](const std::string& n) { return static_cast<size_t>(std::find(names.begin(), names.end(), n) - names.begin()); };
+    const size_t ct = col("t"), cy = col("Y_" + wheel), cq = col("Q_" + wheel);
+    while (std::getline(all, l)) {
+      std::vector<double> v;
+      for (std::istringstream ls(l); std::getline(ls, h, ',');) v.push_back(std::stod(h));
+      if (v[ct] >= t_end - 1.0 && v[cq] > 0) peak = std::max(peak, v[cy] / v[cq]);
+    }
+    EXPECT_NEAR(peak, d.at("YQ_peak_last_second").get<double>(), 1e-6 * peak);
+  }
   // The same curve with a 60 m ramp runs through.
   const auto ok = uicfit("wagon curve --params " + params("hbbills311-empty.toml") +
                          " --radius 300 --cant 160 --transition 60 --curve-length 60 --cant-deficiency 0 --out " + (dir / "ok").string());

@@ -132,11 +132,21 @@ TEST(Curving, CantDeficiencyAndZones) {
   EXPECT_NEAR(cant_deficiency(speed_for_cant_deficiency(600, 0.12, 0.13), 600, 0.12), 0.13, 1e-12);
   EXPECT_NEAR(cant_deficiency(std::sqrt(9.81 * 400 * 0.1 / 1.5), 400, 0.1), 0.0, 1e-12);
   EXPECT_THROW(speed_for_cant_deficiency(400, 0.05, -0.06), Error);
-  ASSERT_NE(zone_of(450), nullptr);
-  EXPECT_EQ(zone_of(450)->zone, 3);
-  EXPECT_EQ(zone_of(-300)->zone, 4);
-  EXPECT_EQ(zone_of(2000)->zone, 2);
-  EXPECT_EQ(zone_of(200), nullptr);
+  ASSERT_NE(zone_of_radius(450), nullptr);
+  EXPECT_EQ(zone_of_radius(450)->zone, 3);
+  EXPECT_EQ(zone_of_radius(-300)->zone, 4);
+  EXPECT_EQ(zone_of_radius(2000)->zone, 2);
+  EXPECT_EQ(zone_of_radius(200), nullptr);
+  // Radius and cant deficiency together (issue 49: R = 600 m at zero cant deficiency was "zone 2").
+  EXPECT_EQ(zone_of(600, 0.0), nullptr);
+  ASSERT_NE(zone_of(600, 0.130), nullptr);
+  EXPECT_EQ(zone_of(600, 0.130)->zone, 2);
+  EXPECT_EQ(zone_of(600, 0.100), nullptr);  // zone 2 asks for 0.9 of the admissible 130 mm
+  EXPECT_EQ(zone_of(450, 0.100)->zone, 3);   // zones 3 and 4: at least 0.75 of it (97.5 mm)
+  EXPECT_EQ(zone_of(450, 0.090), nullptr);
+  EXPECT_EQ(zone_of(-300, 0.100)->zone, 4);
+  EXPECT_FALSE(zone_of(2000, 0.13)->Y_qst);  // zone 2 does not assess Y_qst
+  EXPECT_FALSE(zone_of(300, 0.13)->sumY_2m); // zone 4 does not assess (sum Y)_2m
   EXPECT_NEAR(Y_qst_limit_kN(350), 60.0, 1e-12);
 }
 
