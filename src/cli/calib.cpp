@@ -19,6 +19,21 @@
 namespace uicfit::cli {
 
 namespace {
+// A sentence broken into help lines of about 90 characters.
+std::string wrap(const std::string& s) {
+  std::string out, line;
+  for (size_t i = 0; i < s.size();) {
+    const size_t j = std::min(s.find(' ', i), s.size());
+    const std::string word = s.substr(i, j - i);
+    if (!line.empty() && line.size() + 1 + word.size() > 90) out += line + "\n", line.clear();
+    line += (line.empty() ? "" : " ") + word;
+    i = j + 1;
+  }
+  return out + line;
+}
+}  // namespace
+
+namespace {
 struct RegenOptions {
   std::string base, out, report_dir;
   std::vector<std::string> fits;
@@ -148,13 +163,18 @@ void add_calib(CLI::App& app, Action& run) {
       "verify",
       "Re-simulate measured rig tests on the whole wagon with a parameter set and compare: residual\n"
       "RMS against the noise level, loop metrics, and a verdict (consistent within 1.5 x noise).\n"
-      "Exit status 1 when a test is inconsistent. With --running: the set at speed, beside its base\n"
-      "set: a run at the nominal speed (100 km/h loaded, 120 km/h empty) on tangent track after a\n"
-      "6 mm disturbance, and the critical speed (speed ramp and steps); exit status 1 when the\n"
-      "track shift force at nominal speed exceeds the EN 14363 RMS limit.");
+      "Exit status 1 when a test is inconsistent.\n" +
+          wrap("With --running: the set at speed, beside its base set, through the procedure: " + calib::procedure_text() + ".") + "\n"
+      "Exit status 1 unless the set is acceptable: every run within every EN 14363 limit it is\n"
+      "assessed by (track shift force, (sum Y)_2m, (Y/Q)_2m, Nadal's Y/Q, wheel lift, Y_qst and\n"
+      "Q_qst where the curve's zone assesses them) and no unwaived limit cycle at or below the\n"
+      "admissible speed.");
   vf->add_option("--params", v->params, "parameter set (TOML)")->required()->check(CLI::ExistingFile);
   vf->add_option("--measurement", v->measurements, "rig recording(s) (CSV or TOML)");
-  vf->add_flag("--running", v->running, "verify at speed: nominal-speed run and critical speed, beside the base set");
+  vf->add_flag("--running", v->running, "verify at speed: the procedure's runs and the critical speed, beside the base set");
+  vf->add_option("--waive-limit-cycle", v->run.waive_limit_cycle,
+                 "--running: accept the set despite a settled limit cycle at or below the admissible speed, for this reason (written\n"
+                 "into the verdict and the report)");
   vf->add_option("--base", v->base, "base set for --running [default: the [meta] base of a regenerated set]")->check(CLI::ExistingFile);
   vf->add_option("--study", v->run.study,
                  "--running: summary.json of a study of the fitted set's uncertainty ('uicfit study'): each difference is set against "

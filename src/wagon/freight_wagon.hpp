@@ -117,6 +117,7 @@ class FreightWagon {
   WagonTrace run(const RunSettings& rs) const;
 
   const std::array<Wheelset, 2>& wheelsets() const { return ws_; }
+  const WagonParams& params() const { return p_; }
 
   // The running equations y' = f(t, y) with the links in the phases of s, and their Jacobian
   // df/dy by forward-mode automatic differentiation (one ceres::Jet<double, 1> pass per state).

@@ -406,26 +406,22 @@ TEST(ReadmeResults, VerifyAtSpeedOfTheMainJob) {
   calib::RunningVerifyResult R[2];
   for (size_t s = 0; s < 2; ++s) {
     R[s] = calib::verify_running(sets[s], o);
-    EXPECT_TRUE(R[s].passed) << R[s].verdict;
-    EXPECT_EQ(R[s].verdict.rfind("acceptable: ", 0), 0u) << R[s].verdict;
     ASSERT_TRUE(R[s].base.has_value());
     // Every run of both sets assessed, and every compared quantity has its base value beside it.
     for (const calib::RunningCheck* c : {&R[s].fitted, &*R[s].base}) {
-      EXPECT_TRUE(c->acceptable()) << c->curve.verdict << " " << c->random.verdict;
-      EXPECT_GT(c->random.assessed_m, 1000.0);
-      EXPECT_GT(c->curve.Y_qst_max_kN, 0.0);
+      EXPECT_TRUE(c->runs_pass()) << R[s].verdict;
+      EXPECT_EQ(c->cases.size(), 9u);
     }
-    EXPECT_EQ(R[s].compared.size(), 18u);
     for (const auto& q : R[s].compared) EXPECT_TRUE(q.base.has_value()) << q.run << " " << q.quantity;
   }
-  const auto kN = [](const calib::RunningCheck& c) { return std::array<double, 2>{c.nominal.sumY_rms_max_kN, c.nominal.sumY_rms_limit_kN}; };
-  for (size_t s = 0; s < 2; ++s)
-    for (const calib::RunningCheck* c : {&R[s].fitted, &*R[s].base}) {
-      const auto& br = c->critical.bracket_kmh;
-      std::printf("%s %s: sum Y RMS %.3f kN, limit %.3f kN, bracket %s\n", s ? "loaded" : "empty", c == &R[s].fitted ? "fitted" : "base",
-                  c->nominal.sumY_rms_max_kN, c->nominal.sumY_rms_limit_kN,
-                  br ? (std::to_string((*br)[0]) + "-" + std::to_string((*br)[1])).c_str() : "none");
-    }
+  // The empty fitted set runs on a limit cycle at its admissible 120 km/h: refused; the loaded one
+  // is acceptable.
+  EXPECT_FALSE(R[0].passed) << R[0].verdict;
+  EXPECT_EQ(R[0].verdict.rfind("NOT acceptable: every run of the procedure holds its EN 14363 limits", 0), 0u) << R[0].verdict;
+  EXPECT_NE(R[0].verdict.find("; refused: "), std::string::npos) << R[0].verdict;
+  EXPECT_TRUE(R[1].passed) << R[1].verdict;
+  EXPECT_EQ(R[1].verdict.rfind("acceptable: ", 0), 0u) << R[1].verdict;
+  const auto kN = [](const calib::RunningCheck& c) { return std::array<double, 2>{c.nominal().sumY_rms_max_kN, c.nominal().sumY_rms_limit_kN}; };
   const auto check = [&](const std::vector<std::string>& v, bool base, const std::string& what) {
     ASSERT_EQ(v.size(), 4u) << what << ": the manual's sentence is missing";
     for (size_t s = 0; s < 2; ++s) {
@@ -434,7 +430,7 @@ TEST(ReadmeResults, VerifyAtSpeedOfTheMainJob) {
       expect_printed(v[2 * s + 1], got[1], what + (s ? " loaded" : " empty") + " EN 14363 limit");
     }
   };
-  check(captured(R"(both fitted sets are acceptable \(sum Y RMS on the tangent run ([0-9.]+) kN against ([0-9.]+) kN empty at 120 km/h, ([0-9.]+) against ([0-9.]+) kN loaded)"), false, "fitted");
+  check(captured(R"(sum Y RMS on the tangent run at the admissible speed ([0-9.]+) kN against ([0-9.]+) kN empty at 120 km/h, ([0-9.]+) against ([0-9.]+) kN loaded)"), false, "fitted");
   check(captured(R"(well below the EN 14363 limit \(([0-9.]+) kN against ([0-9.]+) kN empty at 120 km/h, ([0-9.]+) against ([0-9.]+) kN loaded)"), true, "base");
   const auto b = captured(R"(The empty fitted set's hunting branch ends where the base set's does \(([0-9]+)-([0-9]+) km/h)");
   // The loaded brackets: "the loaded fitted set's ends at A-B km/h against the base set's C-D
