@@ -50,11 +50,20 @@ struct RunOptions {
 struct Prepared {
   wagon::Parameters P;
   wagon::RunSettings rs;
+  std::optional<io::TrackGeometry> track_file;  // --track-file's geometry, for the coverage check
 };
+
+// A measured track file must cover the positions of both wheelsets over the whole run (rs as it
+// will run: its start, speed and duration).
+void check_covered(const Prepared& p, const RunOptions& o, const wagon::RunSettings& rs, double duration) {
+  if (!p.track_file) return;
+  const double half = 0.5 * p.P.values().wheelbase;
+  io::check_track_covers(*p.track_file, o.track_file, rs.s_start - half, rs.s_start + rs.speed.s(duration) + half);
+}
 
 // The track's irregularities from the options: the lateral alignment of any kind, the vertical and
 // cross-level random at the spectrum's level, or all three from a measured file.
-void set_irregularities(const RunOptions& o, wagon::Track& T) {
+std::optional<io::TrackGeometry> set_irregularities(const RunOptions& o, wagon::Track& T) {
   const auto quality = o.quality == "high" ? wagon::TrackQuality::high : wagon::TrackQuality::low;
   T.irregularity.kind = wagon::irregularity_named(o.irregularity);
   const bool random = T.irregularity.kind == wagon::IrregularityKind::random;
@@ -71,9 +80,12 @@ void set_irregularities(const RunOptions& o, wagon::Track& T) {
     T.irregularity.set_samples(g.s, g.alignment);
     T.vertical.set_samples(g.s, g.vertical);
     T.cross_level.set_samples(g.s, g.cross_level);
+    for (const auto& n : g.notes) std::cerr << "  " << o.track_file << ": " << n << "\n";
     if (!g.gauge.empty())
       std::cerr << "note: " << o.track_file << " gives the gauge too; the contact table is at the nominal gauge, so it is not simulated\n";
+    return g;
   }
+  return std::nullopt;
 }
 
 Prepared prepare(const RunOptions& o) {
@@ -90,13 +102,13 @@ Prepared prepare(const RunOptions& o) {
     // The outer rail raised: the right one on a left curve.
     rs.track.design = wagon::Alignment(1.0 / o.radius, (o.radius > 0 ? 1.0 : -1.0) * o.cant_mm * 1e-3 / wagon::kRailSpacing);
   }
-  set_irregularities(o, rs.track);
+  auto geometry = set_irregularities(o, rs.track);
   rs.speed = wagon::SpeedProfile::constant(o.speed / 3.6);
   rs.duration = o.duration;
   rs.rate = o.rate;
   rs.velocity_atol_rate = o.velocity_atol_rate;
   rs.y0 = {o.y0_mm * 1e-3, 0.0};
-  return {std::move(P), std::move(rs)};
+  return {std::move(P), std::move(rs), std::move(geometry)};
 }
 
 // A study's progress on stderr, indented under the command's own lines.
@@ -160,7 +172,8 @@ nlohmann::json limits_json(const wagon::RunSummary& S, double nadal) {
           {"Q_p99.85_kN", {{"limit", nullptr}, {"source", none}}},
           {"Q_p0.15_kN", {{"limit", nullptr}, {"source", none + "; dQ/Q0 is reported beside it"}}},
           {"dQ_Q", {{"limit", nullptr}, {"source", none}}},
-          {"carbody_accelerations", {{"limit", nullptr}, {"source", none}}}};
+          {"carbody_accelerations", {{"limit", nullptr}, {"source", none}}},
+          {"Tgamma_N", {{"limit", nullptr}, {"source", "a wear index, no limit in EN 14363"}}}};
 }
 
 nlohmann::json lifts_json(const wagon::RunSummary& S) {
@@ -192,6 +205,8 @@ nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, con
                        {"Q_p99.85_kN", S.Q_p9985_kN},
                        {"Q_p0.15_kN", S.Q_p015_kN},
                        {"YQ_max", S.YQ_max},
+                       {"Tgamma_mean_N", S.Tgamma_mean_N},
+                       {"Tgamma_max_N", S.Tgamma_max_N},
                        {"nadal_limit", nadal},
                        {"lifts", lifts_json(S)},
                        {"limits", limits_json(S, nadal)},
@@ -265,7 +280,9 @@ void run_figure(const wagon::WagonTrace& tr, const std::string& out) {
 }
 
 int run_run(const RunOptions& o) {
-  auto [P, rs] = prepare(o);
+  Prepared prep = prepare(o);
+  auto& [P, rs, geometry] = prep;
+  check_covered(prep, o, rs, std::max(o.duration, o.until_settled_s));
   rs.track.prepare(o.speed / 3.6 * std::max(o.duration, o.until_settled_s) + 100.0);
   const wagon::FreightWagon w(P);
   std::cerr << "uicfit wagon run: " << o.speed << " km/h for " << o.duration << " s on " << o.track
@@ -306,6 +323,7 @@ int run_run(const RunOptions& o) {
   wheels("Q, 99.85 % [kN]", S.Q_p9985_kN);
   wheels("(Y/Q)_2m, 99.85 % [-]", S.YQ_2m);
   wheels("Y/Q largest [-]", S.YQ_max);
+  wheels("wear number T gamma, mean [N]", S.Tgamma_mean_N);
   line("Nadal's limit of Y/Q [-]", v(nadal));
   line("largest unloading dQ/Q0 [-]", v(S.dQ_Q));
   line("wheel lift [s]", S.wheel_lift_s > 0 ? v(S.wheel_lift_s) + " (" + S.wheel_lift_wheels + ")" : std::string("none"));
@@ -424,13 +442,15 @@ void curve_page(const wagon::CurveSummary& C, const report::FigureFiles& f, cons
 }
 
 int run_curve(RunOptions o) {
-  auto [P, rs] = prepare(o);
+  Prepared prep = prepare(o);
+  auto& [P, rs, geometry] = prep;
   const wagon::FreightWagon w(P);
   o.curve.cant = o.cant_mm * 1e-3;
   double V = o.speed / 3.6;
   if (o.cant_deficiency_mm >= 0) V = wagon::speed_for_cant_deficiency(o.curve.radius, o.curve.cant, o.cant_deficiency_mm * 1e-3);
   else if (!(V > 0)) throw Error("wagon curve: give --speed KMH or --cant-deficiency MM");
   rs = wagon::curve_run(rs, o.curve, V, o.settle_s);
+  check_covered(prep, o, rs, rs.duration);
   rs.track.prepare(rs.s_start + V * rs.duration + 100.0);
   std::cerr << "uicfit wagon curve: R = " << o.curve.radius << " m, cant " << o.cant_mm << " mm at " << num::plain(V * 3.6, 4)
             << " km/h, " << num::plain(rs.duration, 3) << " s ...\n";
@@ -503,7 +523,7 @@ void critical_speed_page(const wagon::CriticalSpeedResult& R, const std::string&
 }
 
 int run_critical(RunOptions o) {
-  auto [P, rs] = prepare(o);
+  auto [P, rs, geometry] = prepare(o);
   const wagon::FreightWagon w(P);
   o.cs.disturbance = o.disturbance_mm * 1e-3;
   o.cs.small_disturbance = o.small_mm * 1e-3;
@@ -614,7 +634,7 @@ void eigen_page(const wagon::EigenResult& R, const std::string& params, const st
 }
 
 int run_eigen(RunOptions o) {
-  auto [P, rs] = prepare(o);
+  auto [P, rs, geometry] = prepare(o);
   const wagon::FreightWagon w(P);
   o.es.links = wagon::link_linearisation_named(o.links);
   const auto R = wagon::eigen_study(w, rs, o.es, progress_line);

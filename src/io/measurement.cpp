@@ -61,39 +61,14 @@ io::UnitDef unit_of(const io::TomlDoc& doc, const toml::table& units, size_t c) 
 
 void read_format(const io::TomlDoc& doc, const toml::table& fmt, Sidecar& s) {
   doc.only_keys(fmt, "format", {"type", "file", "delimiter", "decimal", "header_line", "unit_row", "encoding"});
-  auto bad = [&](const char* key, const std::string& v, const std::string& expected) {
-    return Error(doc.where(fmt.get(key), std::string("format.") + key), "unknown " + std::string(key) + " '" + v + "': expected " + expected);
-  };
   if (auto t = doc.string_opt(fmt, "format", "type")) {
     if (*t == "text" || *t == "csv") s.type = DataType::text;
     else if (*t == "hdf5") s.type = DataType::hdf5;
     else if (*t == "mat") s.type = DataType::mat;
-    else throw bad("type", *t, "text | hdf5 | mat");
+    else throw Error(doc.where(fmt.get("type"), "format.type"), "unknown type '" + *t + "': expected text | hdf5 | mat");
   }
   s.file = doc.string_opt(fmt, "format", "file");
-  if (auto d = doc.string_opt(fmt, "format", "delimiter")) {
-    if (*d == "," || *d == ";") s.fmt.delimiter = (*d)[0];
-    else if (*d == "\t" || *d == "\\t" || *d == "tab") s.fmt.delimiter = '\t';
-    else if (*d == "whitespace" || *d == " ") s.fmt.delimiter = ' ';
-    else throw bad("delimiter", *d, "\",\" | \";\" | \"\\t\" | \"whitespace\"");
-  }
-  if (auto d = doc.string_opt(fmt, "format", "decimal")) {
-    if (*d == "." || *d == ",") s.fmt.decimal = (*d)[0];
-    else throw bad("decimal", *d, "\".\" | \",\"");
-  }
-  if (s.fmt.decimal == ',' && s.fmt.delimiter == ',')
-    throw Error(doc.where(fmt.get("decimal"), "format.decimal"), "a decimal comma needs another delimiter (\";\", \"\\t\" or \"whitespace\")");
-  if (auto h = doc.number_opt(fmt, "format", "header_line")) {
-    if (!(*h >= 1) || *h != std::floor(*h) || *h > 1e6)
-      throw Error(doc.where(fmt.get("header_line"), "format.header_line"), "expected a line number >= 1");
-    s.fmt.header_line = static_cast<long>(*h);
-  }
-  if (auto u = doc.boolean_opt(fmt, "format", "unit_row")) s.fmt.unit_row = *u;
-  if (auto e = doc.string_opt(fmt, "format", "encoding")) {
-    if (*e == "utf-8" || *e == "UTF-8" || *e == "utf8") s.fmt.encoding = io::Encoding::utf8;
-    else if (*e == "latin-1" || *e == "latin1" || *e == "iso-8859-1" || *e == "ISO-8859-1") s.fmt.encoding = io::Encoding::latin1;
-    else throw bad("encoding", *e, "\"utf-8\" | \"latin-1\"");
-  }
+  io::read_text_format(doc, fmt, s.fmt);
 }
 
 Sidecar read_sidecar(const fs::path& toml_path) {

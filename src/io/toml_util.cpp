@@ -107,4 +107,33 @@ std::optional<bool> TomlDoc::boolean_opt(const toml::table& t, std::string_view 
   return n->as_boolean()->get();
 }
 
+void read_text_format(const TomlDoc& doc, const toml::table& fmt, TextFormat& f) {
+  auto bad = [&](const char* key, const std::string& v, const std::string& expected) {
+    return Error(doc.where(fmt.get(key), std::string("format.") + key), "unknown " + std::string(key) + " '" + v + "': expected " + expected);
+  };
+  if (auto d = doc.string_opt(fmt, "format", "delimiter")) {
+    if (*d == "," || *d == ";") f.delimiter = (*d)[0];
+    else if (*d == "\t" || *d == "\\t" || *d == "tab") f.delimiter = '\t';
+    else if (*d == "whitespace" || *d == " ") f.delimiter = ' ';
+    else throw bad("delimiter", *d, "\",\" | \";\" | \"\\t\" | \"whitespace\"");
+  }
+  if (auto d = doc.string_opt(fmt, "format", "decimal")) {
+    if (*d == "." || *d == ",") f.decimal = (*d)[0];
+    else throw bad("decimal", *d, "\".\" | \",\"");
+  }
+  if (f.decimal == ',' && f.delimiter == ',')
+    throw Error(doc.where(fmt.get("decimal"), "format.decimal"), "a decimal comma needs another delimiter (\";\", \"\\t\" or \"whitespace\")");
+  if (auto h = doc.number_opt(fmt, "format", "header_line")) {
+    if (!(*h >= 1) || *h != std::floor(*h) || *h > 1e6)
+      throw Error(doc.where(fmt.get("header_line"), "format.header_line"), "expected a line number >= 1");
+    f.header_line = static_cast<long>(*h);
+  }
+  if (auto u = doc.boolean_opt(fmt, "format", "unit_row")) f.unit_row = *u;
+  if (auto e = doc.string_opt(fmt, "format", "encoding")) {
+    if (*e == "utf-8" || *e == "UTF-8" || *e == "utf8") f.encoding = Encoding::utf8;
+    else if (*e == "latin-1" || *e == "latin1" || *e == "iso-8859-1" || *e == "ISO-8859-1") f.encoding = Encoding::latin1;
+    else throw bad("encoding", *e, "\"utf-8\" | \"latin-1\"");
+  }
+}
+
 }  // namespace uicfit::io

@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "common/error.hpp"
+#include "io/dialect.hpp"
 
 namespace uicfit::io {
 
@@ -46,5 +47,10 @@ class TomlDoc {
   std::string file_;
   toml::table root_;
 };
+
+// The text-dialect keys of a sidecar's [format] table (delimiter, decimal, header_line, unit_row,
+// encoding) into `f`, each checked with its key's location; the table's other keys are the
+// caller's to allow (TomlDoc::only_keys). Rig records and track files share it.
+void read_text_format(const TomlDoc& doc, const toml::table& fmt, TextFormat& f);
 
 }  // namespace uicfit::io

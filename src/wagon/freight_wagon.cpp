@@ -477,6 +477,8 @@ WagonTrace FreightWagon::run_from(const RunSettings& rs, Suspension s, std::vect
     for (const char* c : {"F_lat", "F_long", "phase_lat", "phase_long"}) tr.columns.push_back(std::string(c) + "_" + std::to_string(i));
   for (int w = 1; w <= 2; ++w)
     for (const char* c : {"acc_y", "acc_z"}) tr.columns.push_back(std::string(c) + "_" + std::to_string(w));
+  for (const char* wheel : {"1L", "1R", "2L", "2R"})
+    for (const char* c : {"xi_x", "xi_eta", "Fx", "F_eta", "Tgamma"}) tr.columns.push_back(std::string(c) + "_" + wheel);
   std::vector<double> yd(n_states());
   const std::array<std::array<double, 3>, 2> floor = floor_points();
   auto record = [&](double t, const double* y) {
@@ -510,6 +512,20 @@ WagonTrace FreightWagon::run_from(const RunSettings& rs, Suspension s, std::vect
       const auto a = CarBody::point(yd.data() + kQd, floor[w]);
       row.insert(row.end(), {a[1] + run.a_unbalanced(fr, floor[w][0]) + WagonParams::g * y[kQ + kRoll], a[2]});
     }
+    // Per wheel: the creepages weighted by the points' normal forces, the creep forces summed
+    // (longitudinal, lateral in the contact plane; the rail on the wheel) and the wear number
+    //   T gamma = sum over the points |Fx xi_x + F_eta xi_eta|   (N; the spin's part left out)
+    for (size_t w = 0; w < 2; ++w)
+      for (size_t j = 0; j < 2; ++j) {
+        const WheelForces& f = E.contact[w].wheel[j];
+        double N = 0, xi_x = 0, xi_eta = 0, Fx = 0, Fe = 0, Tg = 0;
+        for (const auto& pt : f.p) {
+          if (!(pt.N > 0)) continue;  // an unloaded point has no creepage
+          N += pt.N, xi_x += pt.N * pt.xi_x, xi_eta += pt.N * pt.xi_eta, Fx += pt.Fx, Fe += pt.F_eta;
+          Tg += std::abs(pt.Fx * pt.xi_x + pt.F_eta * pt.xi_eta);
+        }
+        row.insert(row.end(), {N > 0 ? xi_x / N : 0.0, N > 0 ? xi_eta / N : 0.0, Fx, Fe, Tg});
+      }
     tr.rows.push_back(std::move(row));
   };
   const std::vector<double> t_out = output_times(0.0, rs.duration, rs.rate);

@@ -157,6 +157,10 @@ void assess_wheels(const Section& sec, const std::vector<double>& s, double rate
     S.YQ_2m[k] = en14363::yq_2m(Y, Q, s);
     for (size_t i = 0; i < Y.size(); ++i)
       if (Q[i] > 0) S.YQ_max[k] = std::max(S.YQ_max[k], Y[i] / Q[i]);
+    const auto Tg = sec(std::string("Tgamma_") + kWheels[k]);
+    double sum = 0;
+    for (double v : Tg) sum += v, S.Tgamma_max_N[k] = std::max(S.Tgamma_max_N[k], v);
+    S.Tgamma_mean_N[k] = Tg.empty() ? 0.0 : sum / static_cast<double>(Tg.size());
     const auto L = sec(std::string("lift_") + kWheels[k]);
     const auto ts = sec("t");
     for (size_t i = 0; i < L.size();) {  // each lift: where it began and ended, how long

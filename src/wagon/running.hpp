@@ -78,6 +78,9 @@ struct RunSummary {
   std::array<double, 4> Y_p9985_kN{}, Q_p9985_kN{}, Q_p015_kN{}, YQ_2m{}, YQ_max{};
   double YQ_2m_max = 0;
   std::string YQ_2m_wheel;
+  // The wear number T gamma per wheel (N, the trace's Tgamma columns): its mean and its largest
+  // value over the assessed section.
+  std::array<double, 4> Tgamma_mean_N{}, Tgamma_max_N{};
   double dQ_Q = 0;  // -, the largest wheel unloading (Q0 - Q_min) / Q0, Q0 the static wheel load
   // Wheel lift: time over the assessed section with a wheel unloaded to Q = 0 by the roll balance
   // (WheelForces::lifted), and which wheels; any lift fails the verdict (derailment).

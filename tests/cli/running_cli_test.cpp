@@ -69,6 +69,37 @@ TEST(CliRunning, ATrackFileIsReadOrRefusedWithItsLine) {
   ASSERT_EQ(ok.status, 0) << ok.out;
   const auto js = nlohmann::json::parse(slurp(dir / "good-run.json"));
   EXPECT_GT(js["en14363"]["carbody"]["acc_z_rms_m_s2"][0].get<double>(), 0.0);  // the vertical input moves the body
+  // A recording car's German export (Latin-1, ';', decimal comma, km): read, and the run inside it.
+  std::ofstream de(dir / "export.csv", std::ios::binary);
+  de << "Messfahrt 2026-11-03\r\nKm [km];Richtung [mm];H\xF6he [mm];\xDC" "berh\xF6hung [mm]\r\n";
+  for (int i = 0; i <= 800; ++i) {
+    std::string row = std::to_string(0.00025 * i) + ";" + std::to_string(2 * std::sin(i / 28.0)) + ";" + std::to_string(std::sin(i / 44.0)) + ";0.0";
+    for (auto& c : row)
+      if (c == '.') c = ',';
+    de << row << "\r\n";
+  }
+  de.close();
+  const auto german = uicfit("wagon run --params " + params("hbbills311-empty.toml") + " --speed 60 --duration 4 --settle 1 --track-file " +
+                             (dir / "export.csv").string() + " --out " + (dir / "de-run.csv").string());
+  EXPECT_EQ(german.status, 0) << german.out;
+  EXPECT_NE(german.out.find("delimiter ';', decimal ',', header line 2 (1 preamble lines), latin-1, CRLF (detected)"), std::string::npos) << german.out;
+  EXPECT_NE(german.out.find("chainage: column 1 'Km [km]' in km (header cell)"), std::string::npos) << german.out;
+  // The same kilometres under a metre header: refused, and nothing written.
+  std::ofstream km(dir / "km.csv");
+  km << "chainage_m,alignment_mm,vertical_mm,cross_level_mm\n";
+  for (int i = 0; i <= 800; ++i) km << 0.00025 * i << ",1,0,0\n";
+  km.close();
+  const auto in_km = uicfit("wagon run --params " + params("hbbills311-empty.toml") + " --speed 60 --duration 4 --track-file " +
+                            (dir / "km.csv").string() + " --out " + (dir / "km-run.csv").string());
+  EXPECT_EQ(in_km.status, 1) << in_km.out;
+  EXPECT_NE(in_km.out.find("the chainage reads as kilometres, state its unit as km"), std::string::npos) << in_km.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "km-run.csv"));
+  // A run longer than the file: refused with both ranges.
+  const auto longer = uicfit("wagon run --params " + params("hbbills311-empty.toml") + " --speed 100 --duration 10 --track-file " +
+                             (dir / "good.csv").string() + " --out " + (dir / "long-run.csv").string());
+  EXPECT_EQ(longer.status, 1) << longer.out;
+  EXPECT_NE(longer.out.find("the run covers s = 15 to "), std::string::npos) << longer.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "long-run.csv"));
 }
 
 TEST(CliRunning, WagonRunWritesTraceAndSummary) {

@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 
 #include "common/error.hpp"
+#include "common/format.hpp"
 #include "io/track_file.hpp"
 #include "test_util.hpp"
 #include "wagon/track.hpp"
@@ -147,11 +149,87 @@ TEST(Track, MeasuredGeometryIsReadAndInterpolated) {
       EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
     }
   };
-  fails("header.csv", "s,y\n0,1\n", "header.csv:1: ");
-  fails("column.csv", "chainage_m,alignment_mm,vertical_mm,cross_level\n0,0,0,0\n", "column.csv:1:4: column 'cross_level'");
+  fails("header.csv", "s,alignment_mm\n0,1\n1,2\n", "header.csv:1:1: column 's': track geometry: the chainage column states no unit");
+  fails("none.csv", "x,y\n0,1\n1,2\n", "none.csv: track geometry: no header line naming a chainage and an alignment column");
+  fails("column.csv", "chainage_m,alignment_mm,vertical_mm,cross_level\n0,0,0,0\n1,0,0,0\n", "column.csv:1:4: column 'cross_level'");
   fails("number.csv", "chainage_m,alignment_mm,vertical_mm,cross_level_mm\n0,0,0,0\n1,0,x,0\n", "number.csv:3:3: column 'vertical_mm'");
   fails("order.csv", "chainage_m,alignment_mm,vertical_mm,cross_level_mm\n0,0,0,0\n0,0,0,0\n", "must increase");
-  fails("width.csv", "chainage_m,alignment_mm,vertical_mm,cross_level_mm\n0,0,0\n", "expected 4 values");
+  fails("width.csv", "chainage_m,alignment_mm,vertical_mm,cross_level_mm\n0,0,0,0\n1,0,0\n", "short row");
+}
+
+
+// Track files as recording cars write them (issue 49): a German export (Latin-1, ';', decimal
+// comma, a preamble, German names with units in brackets, the chainage in km) reads back to the
+// plain file's samples; a chainage in km under a metre header (a file of 0.2 m) and millimetres
+// under a metre header are refused with what they look like; a sidecar's [units] settles the
+// first; a run outside the file is refused with both ranges.
+TEST(Track, RecordingCarExportsAreReadOrRefusedWithTheirReason) {
+  std::string plain = "chainage_m,alignment_mm,vertical_mm,cross_level_mm,gauge_mm\n";
+  std::string german = "Messwagen RAILab;Strecke 1733\r\nExport vom 03.11.2026\r\nKm [km];Richtung [mm];H\xF6he [mm];\xDC" "berh\xF6hung [mm];Spurweite [mm]\r\n";
+  auto dot = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", v);
+    return std::string(b);
+  };
+  auto comma = [&](double v) {
+    std::string s = dot(v);
+    for (auto& c : s)
+      if (c == '.') c = ',';
+    return s;
+  };
+  for (int i = 0; i <= 400; ++i) {
+    const double s = 12300 + 0.5 * i, a = 2 * std::sin(i / 9.0), z = -1.5 * std::cos(i / 13.0), h = 0.75 * std::sin(i / 5.0), g = 0.25;
+    plain += dot(s) + "," + dot(a) + "," + dot(z) + "," + dot(h) + "," + dot(g) + "\n";
+    german += comma(s / 1000) + ";" + comma(a) + ";" + comma(z) + ";" + comma(h) + ";" + comma(g) + "\r\n";
+  }
+  const std::string clean = plain;
+  const auto P = io::read_track_geometry(write("plain.csv", clean));
+  const auto G = io::read_track_geometry(write("export.csv", german));
+  ASSERT_EQ(G.s.size(), P.s.size());
+  for (size_t i = 0; i < P.s.size(); ++i) {
+    ASSERT_NEAR(G.s[i], P.s[i], 1e-6) << i;  // km -> m
+    EXPECT_NEAR(G.alignment[i], P.alignment[i], 1e-9);
+    EXPECT_NEAR(G.vertical[i], P.vertical[i], 1e-9);
+    EXPECT_NEAR(G.cross_level[i], P.cross_level[i], 1e-9);
+    EXPECT_NEAR(G.gauge[i], P.gauge[i], 1e-9);
+  }
+  std::string notes;
+  for (const auto& n : G.notes) notes += n + "\n";
+  EXPECT_NE(notes.find("chainage: column 1 'Km [km]' in km"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("cross_level: column 4 '\xC3\x9C" "berh\xC3\xB6hung [mm]' in mm"), std::string::npos) << notes;
+  // The run must lie inside the file: 12 300 to 12 500 m.
+  EXPECT_NO_THROW(io::check_track_covers(G, "export.csv", 12310, 12490));
+  try {
+    io::check_track_covers(G, "export.csv", 15, 136);
+    ADD_FAILURE() << "a run outside the file was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the run covers s = 15 to 136 m (both wheelsets), the file " + num::plain(12300) + " to " + num::plain(12500) + " m"),
+              std::string::npos)
+        << e.what();
+  }
+  // The kilometres under a metre header: 0.5 mm between rows, a file of 0.2 m.
+  std::string km = "chainage_m,alignment_mm,vertical_mm,cross_level_mm\n";
+  for (int i = 0; i <= 400; ++i) km += dot(12.3 + 0.0005 * i) + ",1,0,0\n";
+  try {
+    io::read_track_geometry(write("km.csv", km));
+    ADD_FAILURE() << "km under a metre header was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the rows are 0.5 mm apart (median)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the chainage reads as kilometres, state its unit as km"), std::string::npos) << e.what();
+  }
+  // ... settled by the sidecar's [units].
+  const auto km_path = write("km-side.csv", km);
+  std::ofstream(std::filesystem::path(km_path).replace_extension(".toml")) << "[units]\nchainage = \"km\"\n";
+  const auto K = io::read_track_geometry(km_path);
+  EXPECT_NEAR(K.s.front(), 12300.0, 1e-6);
+  EXPECT_NEAR(K.s.back(), 12500.0, 1e-6);
+  // Millimetres under a metre header: a 2 m alignment.
+  try {
+    io::read_track_geometry(write("mm.csv", "chainage_m,alignment_m,vertical_m,cross_level_m\n0,2,0,0\n0.5,1.5,0,0\n1,0,0,0\n"));
+    ADD_FAILURE() << "millimetres under a metre header were accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the alignment reaches " + num::plain(2000) + " mm, more than 0.1 m"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
