@@ -10,6 +10,8 @@
 #include "common/format.hpp"
 #include "common/error.hpp"
 #include "common/param_spec.hpp"
+#include "io/hdf5_write.hpp"
+#include "uicfit/version.hpp"
 #include "io/text_file.hpp"
 #include "io/track_file.hpp"
 #include "report/fit_report.hpp"
@@ -24,7 +26,7 @@ namespace uicfit::cli {
 namespace {
 struct RunOptions {
   std::string params, out, summary, track = "tangent", irregularity = "none", wheel_csv, rail_csv, cache, creep_law;
-  std::string vertical = "none", cross_level = "none", quality = "low", track_file;
+  std::string vertical = "none", cross_level = "none", quality = "low", track_file, hdf5;
   double speed = 100.0, duration = 60.0, radius = 0.0, cant_mm = 0.0, wavelength = 20.0;
   // mm; unset: 5 mm for a bump or a sine, the spectrum's own level for a random alignment
   std::optional<double> amplitude_mm;
@@ -121,6 +123,19 @@ std::filesystem::path out_folder(const RunOptions& o) {
 
 nlohmann::json track_json(const RunOptions& o);
 
+// --hdf5 FILE: the trace as /trace/<column> datasets, each with its SI unit and meaning.
+void write_trace_hdf5(const wagon::WagonTrace& tr, const RunOptions& o, const std::string& verdict) {
+  if (o.hdf5.empty()) return;
+  std::vector<io::Hdf5Column> cols;
+  for (const auto& c : tr.columns) {
+    const auto info = wagon::trace_column_info(c);
+    cols.push_back({c, info.unit, info.description, tr.series(c)});
+  }
+  io::write_hdf5_table(o.hdf5, "trace", cols,
+                       {{"params", o.params}, {"speed_kmh", format_double(o.speed)}, {"verdict", verdict}, {"uicfit_version", kVersion}});
+  std::cerr << "wrote " << o.hdf5 << " (" << cols.size() << " datasets under /trace, each with its unit)\n";
+}
+
 // A run that derailed (RunSettings::stop_at_derailment): the trace up to the instant, a summary
 // with the verdict and Nadal's quotient on the climbing wheelset, the verdict printed; exit 1.
 int write_derailed(const wagon::WagonTrace& tr, const RunOptions& o, const wagon::WagonParams& p, const wagon::RunSettings& rs,
@@ -146,6 +161,7 @@ int write_derailed(const wagon::WagonTrace& tr, const RunOptions& o, const wagon
                             {"mu", p.mu_wr}}},
                           {"trace", csv.filename().string()}};
   io::write_file_atomic(json, js.dump(2) + "\n");
+  write_trace_hdf5(tr, o, D.text);
   std::printf("%s\n", D.text.c_str());
   std::cerr << "wrote " << csv.string() << " (up to the derailment) and " << json.string() << "\n";
   return kExitFailed;
@@ -301,6 +317,7 @@ int run_run(const RunOptions& o) {
   const auto js = o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary);
   const double nadal = wagon::nadal_limit(wagon::flange_contact_angle(*rs.table), P.values().mu_wr);
   io::write_file_atomic(js, summary_json(S, o, P.values(), nadal).dump(2) + "\n");
+  write_trace_hdf5(tr, o, S.verdict);
   // Values by the project's rules (common/format.hpp), the unit in each label.
   auto v = [](double x) { return num::plain(x, 4); };
   auto line = [](const char* label, const std::string& a, const std::string& b = "") {
@@ -487,6 +504,7 @@ int run_curve(RunOptions o) {
                  {"verdict", C.verdict}};
   js["verdict"] = C.verdict;
   io::write_file_atomic(dir / "curve.json", js.dump(2) + "\n");
+  write_trace_hdf5(tr, o, C.verdict);
   const auto f = curve_figure(tr, C, rs.track, dir);
   if (!f.ok) std::cerr << "warning: the curve figure could not be made: " << f.error << "\n";
   curve_page(C, f, o, dir);
@@ -758,6 +776,7 @@ void add_run(CLI::App* wg, const Shared& o, Action& run) {
   irregularity_options(rn, *o);
   rn->add_option("--y0", o->y0_mm, "initial lateral displacement of the leading wheelset [mm]");
   rn->add_option("--out", o->out, "output CSV")->required();
+  rn->add_option("--hdf5", o->hdf5, "also write the trace as HDF5: /trace/<column>, every dataset with its SI unit and meaning as attributes");
   rn->add_option("--summary", o->summary, "summary JSON [default: the output's name with .json]");
   rn->callback([o, &run] { run = [o] { return run_run(*o); }; });
 }
@@ -789,6 +808,7 @@ void add_curve(CLI::App* wg, const Shared& o, Action& run) {
   settle_option(cv, *o);
   irregularity_options(cv, *o);
   cv->add_option("--out", o->out_dir, "output folder")->required();
+  cv->add_option("--hdf5", o->hdf5, "also write the trace as HDF5: /trace/<column>, every dataset with its SI unit and meaning as attributes");
   cv->callback([o, sp, &run] {
     if (!sp->count()) o->speed = -1;  // run_curve takes it from the cant deficiency, or says what is missing
     run = [o] { return run_curve(*o); };

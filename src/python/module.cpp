@@ -19,6 +19,7 @@
 #include "friction/rig.hpp"
 #include "io/measurement.hpp"
 #include "report/running_report.hpp"
+#include "wagon/curving.hpp"
 #include "wagon/running.hpp"
 
 namespace py = pybind11;
@@ -262,9 +263,16 @@ void bind_rig(py::module_& m) {
 void bind_running(py::module_& m) {
   m.def(
       "wagon_run",
-      [](const std::string& params, double speed_kmh, double duration, double y0_mm) {
+      [](const std::string& params, double speed_kmh, double duration, double y0_mm, double radius_m, double cant_mm,
+         std::optional<double> transition_m, double curve_length_m, const std::string& irregularity, int seed, const std::string& quality,
+         bool summary, double settle_s) -> py::object {
+        if (irregularity != "none" && irregularity != "random") throw Error("wagon_run: irregularity '" + irregularity + "': expected none | random");
+        if (quality != "low" && quality != "high") throw Error("wagon_run: quality '" + quality + "': expected low | high");
+        if (transition_m && radius_m == 0) throw Error("wagon_run: transition_m needs radius_m (a curve with transitions)");
         const auto P = wagon::Parameters::read(params);
         wagon::WagonTrace tr;
+        std::optional<wagon::RunSummary> S;
+        std::optional<wagon::CurveSummary> C;
         {
           py::gil_scoped_release nogil;
           const wagon::FreightWagon w(P);
@@ -272,14 +280,49 @@ void bind_running(py::module_& m) {
           rs.speed = wagon::SpeedProfile::constant(speed_kmh / 3.6);
           rs.duration = duration;
           rs.y0 = {y0_mm * 1e-3, 0.0};
+          wagon::CurveLayout L;
+          if (transition_m) {  // as 'uicfit wagon curve'
+            L.radius = radius_m, L.cant = cant_mm * 1e-3, L.transition = *transition_m, L.length = curve_length_m;
+            rs = wagon::curve_run(rs, L, speed_kmh / 3.6, settle_s);
+          } else if (radius_m != 0) {  // as 'uicfit wagon run --track curve': the constant curve from the start
+            rs.track.design = wagon::Alignment(1.0 / radius_m, (radius_m > 0 ? 1.0 : -1.0) * cant_mm * 1e-3 / wagon::kRailSpacing);
+          }
+          if (irregularity == "random") {
+            for (wagon::Irregularity* irr : {&rs.track.irregularity, &rs.track.vertical, &rs.track.cross_level}) irr->kind = wagon::IrregularityKind::random;
+            rs.track.set_seed(seed);
+            rs.track.set_quality(quality == "high" ? wagon::TrackQuality::high : wagon::TrackQuality::low);
+          }
+          // The lengths the CLI prepares (the random track's samples depend on it): 'wagon curve' from
+          // the run's start, 'wagon run' from zero.
+          rs.track.prepare((transition_m ? rs.s_start : 0.0) + speed_kmh / 3.6 * rs.duration + 100.0);
           tr = w.run(rs);
+          if (summary) {
+            if (transition_m) C = wagon::summarise_curve(tr, w, L, rs.track.design, settle_s);
+            else S = wagon::summarise(tr, wagon::static_axle_load(w), 3e-4, settle_s);
+          }
         }
         py::dict d;
         for (const auto& c : tr.columns) d[py::str(c)] = array(tr.series(c));  // series() builds a new vector: moved out
-        return d;
+        if (!summary) return std::move(d);
+        py::dict out;
+        out["trace"] = d;
+        out["summary"] = to_python(report::run_summary_json(C ? C->run : *S));
+        if (C) {
+          py::dict c;
+          c["zone"] = C->zone ? py::object(py::int_(C->zone->zone)) : py::object(py::none());
+          c["zone_note"] = C->zone_note, c["Y_qst_kN"] = C->Y_qst_kN, c["Q_qst_kN"] = C->Q_qst_kN, c["sumY_qst_kN"] = C->sumY_qst_kN;
+          c["cant_deficiency_mm"] = C->cant_deficiency_mm, c["passed"] = C->passed, c["verdict"] = C->verdict;
+          out["curve"] = c;
+        }
+        return std::move(out);
       },
-      py::arg("params"), py::arg("speed_kmh"), py::arg("duration") = 30.0, py::arg("y0_mm") = 0.0,
-      "The wagon at constant speed on ideal tangent track: the trace's columns (as `uicfit wagon run` writes them, SI) as numpy arrays.");
+      py::arg("params"), py::arg("speed_kmh"), py::arg("duration") = 30.0, py::arg("y0_mm") = 0.0, py::arg("radius_m") = 0.0,
+      py::arg("cant_mm") = 0.0, py::arg("transition_m") = py::none(), py::arg("curve_length_m") = 150.0, py::arg("irregularity") = "none",
+      py::arg("seed") = 1, py::arg("quality") = "low", py::arg("summary") = false, py::arg("settle_s") = wagon::kSettleTime,
+      "The wagon at constant speed (km/h, s, mm; SI in the trace): on tangent track, a constant curve (radius_m, cant_mm, as `wagon run "
+      "--track curve`) or a curve with transitions (transition_m, curve_length_m, as `wagon curve`: its own duration), with the ORE "
+      "B176 random irregularities (irregularity='random', seed, quality). Returns the trace's columns as numpy arrays, or with "
+      "summary=True {'trace', 'summary' (the EN 14363 assessment), 'curve' (the quasi-static values, for a curve with transitions)}.");
 
   const wagon::CriticalSpeedSettings cs;  // the defaults of 'wagon critical-speed', declared once
   m.def(

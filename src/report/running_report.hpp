@@ -17,6 +17,11 @@ Panel bifurcation_panel();  // axes only: speed [km/h], amplitude [mm]
 // steps[], bracket_kmh, ramp_critical_kmh (null where absent), ramp_hunting_at_start, verdict.
 nlohmann::json critical_speed_json(const wagon::CriticalSpeedResult& r);
 
+// A run's EN 14363 summary (the Python module's dict; the CLI's summary JSON holds the same values
+// under its own keys): the verdict, the limited quantities and their limits, per wheel the forces,
+// Y/Q, the wear number and the lifts, the carbody accelerations, the limit-cycle diagnostic.
+nlohmann::json run_summary_json(const wagon::RunSummary& S);
+
 // Lateral displacement of wheelset `w` (1 or 2) relative to the track [mm] against time [s].
 Series lateral_series(const wagon::WagonTrace& tr, int w, const std::string& title, int color);
 

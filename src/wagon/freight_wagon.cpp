@@ -356,6 +356,54 @@ void FreightWagon::integrate(Suspension& s, const Running* run, std::vector<doub
   tr.suspension_end = s;
 }
 
+ColumnInfo trace_column_info(const std::string& c) {
+  struct Entry {
+    const char* prefix;
+    const char* unit;
+    const char* what;
+  };
+  // Longest prefixes first where one is the start of another (F_lat before F, Fx before F).
+  static const Entry kEntries[] = {
+      {"t", "s", "time"},
+      {"s", "m", "track position of the car body's reference point"},
+      {"V", "m/s", "speed"},
+      {"body_y", "m", "car body lateral displacement"},
+      {"body_z", "m", "car body vertical displacement"},
+      {"body_x", "m", "car body longitudinal displacement"},
+      {"roll", "rad", "car body roll"},
+      {"yaw", "rad", "car body yaw"},
+      {"pitch", "rad", "car body pitch"},
+      {"ws_yaw_", "rad", "wheelset yaw"},
+      {"ws_y_", "m", "wheelset lateral displacement"},
+      {"ws_u_", "m", "wheelset lateral displacement relative to the track"},
+      {"ws_psi_", "rad", "wheelset yaw relative to the track"},
+      {"sumY_", "N", "track shift force of the wheelset (its force on the track, +y left)"},
+      {"YQ_", "-", "Y/Q of the wheel"},
+      {"Q_", "N", "vertical load of the wheel"},
+      {"Y_", "N", "lateral force of the wheel on the rail, positive outward (EN 14363)"},
+      {"N_", "N", "normal force of the wheel (its points summed)"},
+      {"delta_", "rad", "contact angle of the wheel's point with the larger normal force"},
+      {"lift_", "-", "wheel lifted (1) or not (0)"},
+      {"F_lat_", "N", "lateral link force of the axle box"},
+      {"F_long_", "N", "longitudinal link force of the axle box"},
+      {"phase_lat_", "-", "lateral link phase (0 stick, 1 slip+, -1 slip-)"},
+      {"phase_long_", "-", "longitudinal link phase (0 stick, 1 slip+, -1 slip-)"},
+      {"acc_y_", "m/s^2", "carbody lateral acceleration on the floor above the wheelset"},
+      {"acc_z_", "m/s^2", "carbody vertical acceleration on the floor above the wheelset (without g)"},
+      {"xi_x_", "-", "longitudinal creepage of the wheel (its points weighted by their normal forces)"},
+      {"xi_eta_", "-", "lateral creepage of the wheel in the contact plane (weighted as xi_x)"},
+      {"Fx_", "N", "longitudinal creep force of the rail on the wheel"},
+      {"F_eta_", "N", "lateral creep force of the rail on the wheel in the contact plane"},
+      {"Tgamma_", "N", "wear number T gamma = sum |Fx xi_x + F_eta xi_eta| over the wheel's points"},
+  };
+  for (const auto& e : kEntries) {
+    const std::string p = e.prefix;
+    const bool exact = p.back() != '_';
+    if (exact ? c == p : c.rfind(p, 0) == 0) return {e.unit, std::string(e.what) + (exact ? "" : " " + c.substr(p.size()))};
+  }
+  throw Error("wagon trace: no unit known for column '" + c + "'");
+}
+
 size_t WagonTrace::column(const std::string& name) const {
   for (size_t i = 0; i < columns.size(); ++i)
     if (columns[i] == name) return i;

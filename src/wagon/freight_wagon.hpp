@@ -39,6 +39,13 @@ struct StaticState {
   std::array<double, 8> wheel_load;       // N, Q per wheel (front left, front right, rear left, rear right...)
 };
 
+// The SI unit and meaning of a running trace's column ("Q_1L" -> N, "wheel 1L: vertical load Q"),
+// for the self-describing outputs (HDF5); an Error for a column it does not know.
+struct ColumnInfo {
+  std::string unit, description;
+};
+ColumnInfo trace_column_info(const std::string& column);
+
 struct WagonTrace {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;  // phases as 0 stick, +1 slip+, -1 slip-

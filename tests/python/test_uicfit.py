@@ -228,3 +228,69 @@ def test_profiles_as_devices_write_them():
 def test_a_measurement_says_how_it_was_read():
     m = uicfit.read_measurement(str(SRC / "measurements" / "lat-empty-forced-01.csv"))
     assert m["format"][0].startswith("text: delimiter ';'")
+
+
+def test_an_hdf5_trace_reads_back_with_h5py_and_its_units(tmp_path):
+    """wagon run --hdf5: every trace column a dataset under /trace with its SI unit, the values the
+    CSV's (h5py, an independent reader)."""
+    h5py = pytest.importorskip("h5py")
+    csv, h5 = tmp_path / "run.csv", tmp_path / "run.h5"
+    subprocess.run([BIN, "wagon", "run", "--params", str(SRC / "params" / "hbbills311-empty.toml"), "--speed", "80", "--duration", "4",
+                    "--settle", "1", "--y0", "3", "--out", str(csv), "--hdf5", str(h5)], check=True, capture_output=True)
+    header = csv.read_text().splitlines()[0].split(",")
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    with h5py.File(h5, "r") as f:
+        assert f.attrs["params"].decode() if isinstance(f.attrs["params"], bytes) else f.attrs["params"]
+        g = f["trace"]
+        assert sorted(g.keys()) == sorted(header)
+        def unit(name):
+            u = g[name].attrs["unit"]
+            return u.decode() if isinstance(u, bytes) else str(u)
+        for i, name in enumerate(header):
+            assert unit(name), name
+            np.testing.assert_allclose(g[name][()], data[:, i], rtol=1e-15, atol=0, err_msg=name)
+        expected = {"t": "s", "s": "m", "V": "m/s", "ws_u_1": "m", "roll": "rad", "Q_1L": "N", "YQ_2R": "-", "acc_y_1": "m/s^2",
+                    "xi_x_1L": "-", "Fx_1R": "N", "Tgamma_2L": "N", "phase_lat_3": "-"}
+        for name, u in expected.items():
+            assert unit(name) == u, (name, unit(name))
+    # The wear number is what its creepages and forces say: T gamma >= |Fx xi_x + F_eta xi_eta| of
+    # the wheel's resultants is not an identity with two points, but on the tread (one point) it is.
+    col = {n: data[:, i] for i, n in enumerate(header)}
+    one_point = col["delta_1L"] < 0.1
+    lhs = col["Tgamma_1L"][one_point]
+    rhs = np.abs(col["Fx_1L"] * col["xi_x_1L"] + col["F_eta_1L"] * col["xi_eta_1L"])[one_point]
+    assert one_point.sum() > 10
+    np.testing.assert_allclose(lhs, rhs, rtol=1e-9, atol=1e-9)
+
+
+def test_wagon_run_on_curves_and_irregular_track_equals_the_cli(tmp_path):
+    """wagon_run with summary=True: a curve with transitions on random track gives the CLI's trace
+    and its EN 14363 and quasi-static values to the bit; a constant curve and tangent track too."""
+    params = str(SRC / "params" / "hbbills311-empty.toml")
+    subprocess.run([BIN, "wagon", "curve", "--params", params, "--radius", "500", "--cant", "100", "--speed", "95",
+                    "--transition", "40", "--curve-length", "80", "--irregularity", "random", "--vertical", "random",
+                    "--cross-level", "random", "--seed", "7", "--out", str(tmp_path / "c")], check=True, capture_output=True)
+    cli = json.loads((tmp_path / "c" / "curve.json").read_text())
+    py = uicfit.wagon_run(params, 95, radius_m=500, cant_mm=100, transition_m=40, curve_length_m=80, irregularity="random", seed=7,
+                          summary=True)
+    assert py["curve"]["verdict"] == cli["verdict"]
+    assert py["summary"]["passed"] == cli["en14363"]["passed"]
+    assert py["summary"]["YQ_2m"] == cli["en14363"]["YQ_2m"]
+    assert py["summary"]["Tgamma_mean_N"] == cli["en14363"]["Tgamma_mean_N"]
+    assert py["curve"]["Y_qst_kN"] == cli["curve"]["Y_qst_kN"]
+    assert py["curve"]["zone"] == cli["curve"]["zone"] == 3
+    trace = np.loadtxt(tmp_path / "c" / "curve.csv", delimiter=",", skiprows=1)
+    header = (tmp_path / "c" / "curve.csv").read_text().splitlines()[0].split(",")
+    np.testing.assert_array_equal(py["trace"]["ws_u_1"], trace[:, header.index("ws_u_1")])
+    # A constant curve as 'wagon run --track curve', and the plain trace without summary.
+    subprocess.run([BIN, "wagon", "run", "--params", params, "--speed", "70", "--duration", "6", "--track", "curve", "--radius", "-600",
+                    "--cant", "80", "--irregularity", "random", "--vertical", "random", "--cross-level", "random", "--seed", "3", "--out", str(tmp_path / "r.csv")], check=True, capture_output=True)
+    run = json.loads((tmp_path / "r.json").read_text())
+    py = uicfit.wagon_run(params, 70, duration=6, radius_m=-600, cant_mm=80, irregularity="random", seed=3, summary=True)
+    assert py["summary"]["verdict"] == run["verdict"]
+    assert py["summary"]["Q_p0.15_kN"] == run["en14363"]["Q_p0.15_kN"]
+    assert "curve" not in py
+    plain = uicfit.wagon_run(params, 70, duration=2)
+    assert set(plain) >= {"t", "ws_u_1", "Tgamma_1L"}
+    with pytest.raises(uicfit.Error, match="irregularity 'bumpy'"):
+        uicfit.wagon_run(params, 70, duration=2, irregularity="bumpy")
