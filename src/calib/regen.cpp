@@ -230,6 +230,24 @@ void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string&
                num::ratio(f.residual_rms / f.noise_sigma) + ", " + std::to_string(f.iterations) + " iterations)";
 }
 
+// A link no fit gave, on a set whose freight changed: its values follow the set's static box load,
+// k = N / l and T0 = mu N (the pendulum and Coulomb laws, linear in N), the further branches, the
+// static peak, k1 and c in the same proportion (an assumption, said in the sources), so that the
+// set does not carry one load's link at another load (issue 49).
+void scale_with_load(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, double N_base, double N) {
+  const double ratio = N / N_base;
+  for (const char* key : {"k", "k1", "T0", "c", "k1_2", "T0_2", "k1_3", "T0_3", "k1_4", "T0_4", "T0s"}) {
+    const double old = R.file.get_or_default(schema, slot, key);
+    if (old == 0 || !R.file.get(slot, key)) continue;
+    R.file.set(slot, key, old * ratio);
+    R.file.sources[slot + "." + key] = "scaled with the static box load " + num(N_base) + " N -> " + num(N) + " N (x " + num(ratio) +
+                                       ") from the base's " + num(old) + ": k = N / pendulum_length and T0 = mu N, the others in proportion (assumed)";
+    const ParamSpec* s = find_spec(wagon::kLinkLoadSpecs, key);
+    R.changes.push_back({slot + "." + key, old, old * ratio, s ? std::string(s->unit) : std::string()});
+  }
+  R.notes.push_back(slot + ": no fit, and the freight changed: its link scaled with the static box load (x " + num(ratio) + ")");
+}
+
 // The set's provenance: its description updated in place (its "links not yet fitted" becomes what
 // now holds), the base and the fits by hash, when and by which uicfit.
 void write_meta(RegenResult& R, const io::ParamSchema& schema, const fs::path& base, const std::string& fits_meta) {
@@ -253,6 +271,7 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
   const auto schema = wagon::wagon_schema();
   RegenResult R;
   R.file = io::read_param_file(base, schema);
+  const double N_base = box_load(R.file, schema);
   if (opt.freight_mass) {
     if (!(*opt.freight_mass >= 0)) throw Error("--freight-mass must be >= 0 kg");
     set_freight(R, schema, *opt.freight_mass, "regen --freight-mass " + num(*opt.freight_mass) + " kg");
@@ -279,6 +298,9 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     check_converged_and_identified(R, schema, slot, f, where, opt);
     apply_fit(R, schema, slot, f, in.path, fits_meta);
   }
+  if (const double N = box_load(R.file, schema); std::abs(N / N_base - 1) > 1e-12)
+    for (const std::string slot : {"suspension.lateral", "suspension.longitudinal"})
+      if (!used.count(slot)) scale_with_load(R, schema, slot, N_base, N);
   write_meta(R, schema, base, fits_meta);
   return R;
 }

@@ -6,6 +6,7 @@
 
 #include "cli_util.hpp"
 #include "test_util.hpp"
+#include "wagon/consistency.hpp"
 
 namespace uicfit {
 namespace {
@@ -78,6 +79,18 @@ TEST(CliLoadLaw, ARecordAtAnotherLoadNamesBothWaysOn) {
   ASSERT_EQ(at.status, 0) << at.out;
   // 8391 kg of rig mass is a quarter of the 13563 kg body and 20001 kg of freight.
   EXPECT_NE(at.out.find("freight set to 20" "\u202f" "001 kg"), std::string::npos) << at.out;
+  // The longitudinal link no fit gave follows the new load (issue 49: it kept the empty wagon's
+  // 400 kN/m under 20 t): 400 kN/m x 82 316 / 33 263 N, and the set agrees with its own laws.
+  EXPECT_NE(at.out.find("suspension.longitudinal: no fit, and the freight changed: its link scaled with the static box load"), std::string::npos)
+      << at.out;
+  EXPECT_EQ(at.out.find("contradicts itself"), std::string::npos) << at.out;
+  const auto P = wagon::Parameters::read(dir / "x.toml");
+  const double N = (13563.0 + P.values().freight_mass) * 9.81 / 4, N0 = 13563.0 * 9.81 / 4;
+  EXPECT_NEAR(P.values().longitudinal.main.k, 400e3 * N / N0, 1e-6 * 400e3 * N / N0);
+  EXPECT_NEAR(P.values().longitudinal.main.T0, 3000 * N / N0, 1e-6 * 3000 * N / N0);
+  EXPECT_EQ(wagon::check_consistency(P).warnings(), 0u);
+  const auto ck = test::uicfit("params check " + (dir / "x.toml").string());
+  EXPECT_EQ(ck.status, 0) << ck.out;
   fs::remove_all(dir);
 }
 
