@@ -16,6 +16,7 @@
 #include "io/text_file.hpp"
 #include "report/fit_report.hpp"
 #include "uicfit/version.hpp"
+#include "wagon/consistency.hpp"
 #include "wagon/parameters.hpp"
 
 namespace uicfit::calib {
@@ -29,9 +30,7 @@ std::string num(double v) { return num::plain(v, 6); }
 namespace {
 
 // The set's static box load: a quarter of body and freight, times g.
-double box_load(const io::ParamFile& f, const io::ParamSchema& schema) {
-  return (f.get_or_default(schema, "carbody", "mass") + f.get_or_default(schema, "freight", "mass")) / 4 * kGravity;
-}
+double box_load(const io::ParamFile& f, const io::ParamSchema& schema) { return wagon::static_box_load(f, schema); }
 
 void set_freight(RegenResult& R, const io::ParamSchema& schema, double mass, const std::string& why) {
   const double old = R.file.get_or_default(schema, "freight", "mass");
@@ -234,12 +233,9 @@ void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string&
 // k = N / l and T0 = mu N (the pendulum and Coulomb laws, linear in N), the further branches, the
 // static peak, k1 and c in the same proportion (an assumption, said in the sources), so that the
 // set does not carry one load's link at another load (issue 49).
-void scale_with_load(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, double N_base, double N) {
+void scale_with_load(RegenResult& R, const std::string& slot, double N_base, double N) {
   const double ratio = N / N_base;
-  for (const char* key : {"k", "k1", "T0", "c", "k1_2", "T0_2", "k1_3", "T0_3", "k1_4", "T0_4", "T0s"}) {
-    const double old = R.file.get_or_default(schema, slot, key);
-    if (old == 0 || !R.file.get(slot, key)) continue;
-    R.file.set(slot, key, old * ratio);
+  for (const auto& [key, old] : wagon::scale_link_with_load(R.file, slot, ratio)) {
     R.file.sources[slot + "." + key] = "scaled with the static box load " + num(N_base) + " N -> " + num(N) + " N (x " + num(ratio) +
                                        ") from the base's " + num(old) + ": k = N / pendulum_length and T0 = mu N, the others in proportion (assumed)";
     const ParamSpec* s = find_spec(wagon::kLinkLoadSpecs, key);
@@ -300,7 +296,7 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
   }
   if (const double N = box_load(R.file, schema); std::abs(N / N_base - 1) > 1e-12)
     for (const std::string slot : {"suspension.lateral", "suspension.longitudinal"})
-      if (!used.count(slot)) scale_with_load(R, schema, slot, N_base, N);
+      if (!used.count(slot)) scale_with_load(R, slot, N_base, N);
   write_meta(R, schema, base, fits_meta);
   return R;
 }

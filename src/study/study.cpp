@@ -22,6 +22,7 @@
 #include "friction/element.hpp"
 #include "io/text_file.hpp"
 #include "io/toml_util.hpp"
+#include "wagon/consistency.hpp"
 #include "wagon/freight_wagon.hpp"
 #include "wagon/parameters.hpp"
 #include "wagon/running.hpp"
@@ -297,7 +298,9 @@ std::vector<double> draw_inputs(const Study& s, int i) {
 
 namespace {
 
-void compute(const Study& s, const std::vector<double>& x, const fs::path& cache, SampleResult& R) {
+}  // namespace
+
+io::ParamFile sample_parameters(const Study& s, const std::vector<double>& x) {
   io::ParamFile file = s.base_file;
   const io::ParamSchema schema = wagon::wagon_schema();
   const auto names = s.input_names();
@@ -320,6 +323,26 @@ void compute(const Study& s, const std::vector<double>& x, const fs::path& cache
     col += n;
   }
   for (const auto& [in, c] : laws) apply_law(*in, x.data() + c, file, schema);
+  // A link no input sets, on a sample whose freight differs from the base's, follows the load as
+  // regen scales it (issue 49: the payload study carried the empty wagon's longitudinal link to 20 t).
+  if (const double N0 = wagon::static_box_load(s.base_file, schema), N = wagon::static_box_load(file, schema); std::abs(N / N0 - 1) > 1e-12)
+    for (const std::string slot : {"suspension.lateral", "suspension.longitudinal"}) {
+      auto in_slot = [&](const std::string& name) { return name.rfind(slot + ".", 0) == 0; };
+      bool set = false;
+      for (const auto& in : s.inputs) {
+        if (in.kind == Input::law) set |= in.slot == slot;
+        else if (in.kind == Input::fit) set |= std::any_of(in.names.begin(), in.names.end(), in_slot);
+        else set |= in_slot(in.parameter);
+      }
+      if (!set) wagon::scale_link_with_load(file, slot, N / N0);
+    }
+  return file;
+}
+
+namespace {
+
+void compute(const Study& s, const std::vector<double>& x, const fs::path& cache, SampleResult& R) {
+  const io::ParamFile file = sample_parameters(s, x);
   const wagon::Parameters P = wagon::Parameters::from(file);
   const wagon::FreightWagon w(P);
   wagon::RunSettings base =

@@ -89,6 +89,9 @@ Study read_study(const std::filesystem::path& path);
 
 // Sample i's input values (SI), in input_names() order: a function of (seed, i) only.
 std::vector<double> draw_inputs(const Study& s, int i);
+// Sample x's parameter file: the base with the declared inputs set, the laws at the sample's load,
+// and a link no input sets scaled with the static box load when the freight differs from the base's.
+io::ParamFile sample_parameters(const Study& s, const std::vector<double>& x);
 
 struct SampleResult {
   int index = 0;

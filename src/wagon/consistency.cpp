@@ -129,6 +129,21 @@ ConsistencyReport check_consistency(const Parameters& P) {
   return R;
 }
 
+double static_box_load(const io::ParamFile& f, const io::ParamSchema& schema) {
+  return (f.get_or_default(schema, "carbody", "mass") + f.get_or_default(schema, "freight", "mass")) / 4 * WagonParams::g;
+}
+
+std::vector<std::pair<std::string, double>> scale_link_with_load(io::ParamFile& f, const std::string& slot, double ratio) {
+  std::vector<std::pair<std::string, double>> changed;
+  for (const char* key : {"k", "k1", "T0", "c", "k1_2", "T0_2", "k1_3", "T0_3", "k1_4", "T0_4", "T0s"}) {
+    const auto old = f.get(slot, key);
+    if (!old || *old == 0) continue;
+    f.set(slot, key, *old * ratio);
+    changed.push_back({key, *old});
+  }
+  return changed;
+}
+
 std::vector<std::string> warning_lines(const ConsistencyReport& R) {
   std::vector<std::string> out;
   for (const auto& f : R.findings)

@@ -16,6 +16,7 @@
 // Each finding is a row: what was checked, the set's value, what the law or range gives, and a
 // verdict. A warning means the set contradicts itself (or a stated range); a note is information.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/param_spec.hpp"
@@ -57,6 +58,15 @@ struct ConsistencyReport {
 };
 
 ConsistencyReport check_consistency(const Parameters& P);
+
+// N, the static box load a file's masses give: a quarter of body and freight, times g.
+double static_box_load(const io::ParamFile& f, const io::ParamSchema& schema);
+
+// A link at another load than its values were set for: k = N / l and T0 = mu N are linear in N,
+// so k and T0 scale with the load ratio; k1, c, the further branches and the static peak are
+// scaled in proportion (an assumption the callers state). Returns (key, old value) of each value
+// it changed; keys the file does not set stay at their defaults.
+std::vector<std::pair<std::string, double>> scale_link_with_load(io::ParamFile& f, const std::string& slot, double ratio);
 
 // "suspension.longitudinal.k = 400 kN/m is 59 % below N / pendulum_length = 968 kN/m ...", one line
 // per warning, for the commands that read a set and say so on stderr.

@@ -8,6 +8,7 @@
 #include "fit/load_law.hpp"
 #include "study/study.hpp"
 #include "test_util.hpp"
+#include "wagon/consistency.hpp"
 
 namespace uicfit {
 namespace {
@@ -65,5 +66,34 @@ TEST(StudyLaw, DrawsHaveTheLawsMeanAndCovariance) {
   fs::remove_all(dir);
 }
 
+}  // namespace
+}  // namespace uicfit
+
+namespace uicfit {
+namespace {
+// A payload sweep on the empty base (issue 49): the links no input sets follow each sample's static
+// box load, k and T0 by their laws (so the sample's set agrees with its own laws), and a slot an
+// input sets is left to the study.
+TEST(StudyLaw, LinksNoInputSetsFollowTheSamplesLoad) {
+  const auto dir = test::scratch_dir("study-payload");
+  test::write(dir / "s.toml", "[study]\nbase = \"" + (test::source_dir() / "params/hbbills311-empty.toml").string() +
+                                  "\"\nsamples = 2\n[[input]]\nparameter = \"freight.mass\"\ndistribution = \"grid\"\nvalues = [0, 20000]\n"
+                                  "[[input]]\nparameter = \"suspension.lateral.T0\"\ndistribution = \"grid\"\nvalues = [2000, 2000]\n"
+                                  "[outputs]\ncritical_speed = \"ramp\"\n");
+  const study::Study s = study::read_study(dir / "s.toml");
+  const auto empty = wagon::Parameters::from(study::sample_parameters(s, study::draw_inputs(s, 0)));
+  const auto loaded = wagon::Parameters::from(study::sample_parameters(s, study::draw_inputs(s, 1)));
+  EXPECT_EQ(empty.values().longitudinal.main.k, 400e3);  // the base's load: unchanged
+  const double ratio = (13563.0 + 20000.0) / 13563.0;
+  EXPECT_NEAR(loaded.values().longitudinal.main.k, 400e3 * ratio, 1e-6);
+  EXPECT_NEAR(loaded.values().longitudinal.main.T0, 3000 * ratio, 1e-9);
+  // An input sets the lateral slot: the whole slot is the study's to say, left alone.
+  EXPECT_EQ(loaded.values().lateral.main.T0, 2000.0);
+  EXPECT_EQ(loaded.values().lateral.main.k, 200e3);
+  const auto R = wagon::check_consistency(loaded);
+  for (const auto& f : R.findings)
+    if (f.check.rfind("suspension.longitudinal", 0) == 0) EXPECT_FALSE(f.warning) << f.check << ": " << f.detail;
+  fs::remove_all(dir);
+}
 }  // namespace
 }  // namespace uicfit
