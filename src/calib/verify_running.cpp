@@ -376,25 +376,10 @@ RunningVerifyResult verify_running(const fs::path& params, const RunningVerifyOp
 
 namespace {
 nlohmann::json summary_of(const RunCase& k) {
-  const auto& N = k.run;
-  nlohmann::json j = {{"name", k.name},
-                      {"kind", k.kind},
-                      {"speed_kmh", k.speed_kmh},
-                      {"passed", k.passed},
-                      {"verdict", k.verdict},
-                      {"settle_s", N.settle_s},
-                      {"duration_s", N.duration_s},
-                      {"sumY_rms_100m_max_kN", N.sumY_rms_max_kN},
-                      {"sumY_rms_limit_kN", N.sumY_rms_limit_kN},
-                      {"sumY_2m_kN", N.sumY_2m_kN},
-                      {"sumY_2m_limit_kN", N.sumY_2m_limit_kN},
-                      {"YQ_2m_max", N.YQ_2m_max},
-                      {"YQ_max", N.YQ_max},
-                      {"dQ_Q", N.dQ_Q},
-                      {"acc_y_max_m_s2", N.acc_y_max},
-                      {"acc_z_max_m_s2", N.acc_z_max},
-                      {"limit_cycle", N.hunting},
-                      {"diagnostic", N.diagnostic}};
+  // The run's EN 14363 summary as the Python module gives it, under the case's name and verdict
+  // (a curve's or a twist's verdict is the case's own).
+  nlohmann::json j = report::run_summary_json(k.run);
+  j.update({{"name", k.name}, {"kind", k.kind}, {"speed_kmh", k.speed_kmh}, {"passed", k.passed}, {"verdict", k.verdict}});
   if (k.curve)
     j["curve"] = {{"radius_m", k.curve->radius_m}, {"cant_mm", k.curve->cant_mm}, {"speed_kmh", k.curve->speed_kmh},
                   {"cant_deficiency_mm", k.curve->cant_deficiency_mm}, {"zone", k.curve->zone ? nlohmann::json(k.curve->zone->zone) : nlohmann::json()},

@@ -192,11 +192,27 @@ nlohmann::json limits_json(const wagon::RunSummary& S, double nadal) {
           {"Tgamma_N", {{"limit", nullptr}, {"source", "a wear index, no limit in EN 14363"}}}};
 }
 
-nlohmann::json lifts_json(const wagon::RunSummary& S) {
-  nlohmann::json a = nlohmann::json::array();
-  for (const auto& l : S.lifts)
-    a.push_back({{"wheel", l.wheel}, {"s_from_m", l.s_from}, {"s_to_m", l.s_to}, {"t_from_s", l.t_from}, {"duration_s", l.duration}});
-  return a;
+// The summary's EN 14363 part: the section, the per-wheel quantities (report::wheels_json), the
+// track shift forces, the carbody accelerations, every quantity's limit, the verdict's pass.
+nlohmann::json en14363_json(const wagon::RunSummary& S, double nadal) {
+  nlohmann::json j = report::wheels_json(S);
+  j.update({{"settle_s", S.settle_s},
+            {"assessed_from_m", S.assessed_from_m},
+            {"assessed_m", S.assessed_m},
+            {"nadal_limit", nadal},
+            {"limits", limits_json(S, nadal)},
+            {"sumY_2m_kN", S.sumY_2m_kN},
+            {"sumY_2m_limit_kN", S.sumY_2m_limit_kN},
+            {"sumY_rms_100m_max_kN", S.sumY_rms_max_kN},
+            {"sumY_rms_limit_kN", S.sumY_rms_limit_kN},
+            {"sumY_band_hz", {S.band_lo_hz, S.band_hi_hz}},
+            {"carbody", {{"where", "floor above wheelsets 1 and 2"},
+                         {"band_hz", {wagon::en14363::kAccelerationBand[0], wagon::en14363::kAccelerationBand[1]}},
+                         {"acc_y_max_m_s2", S.acc_y_max}, {"acc_y_rms_m_s2", S.acc_y_rms},
+                         {"acc_z_max_m_s2", S.acc_z_max}, {"acc_z_rms_m_s2", S.acc_z_rms},
+                         {"limits", "not applied: the freight-wagon limits could not be checked against the standard"}}},
+            {"passed", S.passed}});
+  return j;
 }
 
 nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, const wagon::WagonParams& p, double nadal) {
@@ -213,37 +229,7 @@ nlohmann::json summary_json(const wagon::RunSummary& S, const RunOptions& o, con
           {"body_y_max_mm", S.body_y_max_mm},
           {"body_roll_max_mrad", S.body_roll_max_mrad},
           {"body_yaw_max_mrad", S.body_yaw_max_mrad},
-          {"en14363", {{"settle_s", S.settle_s},
-                       {"assessed_from_m", S.assessed_from_m},
-                       {"assessed_m", S.assessed_m},
-                       {"wheels", {"1L", "1R", "2L", "2R"}},
-                       {"Y_p99.85_kN", S.Y_p9985_kN},
-                       {"Q_p99.85_kN", S.Q_p9985_kN},
-                       {"Q_p0.15_kN", S.Q_p015_kN},
-                       {"YQ_max", S.YQ_max},
-                       {"Tgamma_mean_N", S.Tgamma_mean_N},
-                       {"Tgamma_max_N", S.Tgamma_max_N},
-                       {"nadal_limit", nadal},
-                       {"lifts", lifts_json(S)},
-                       {"limits", limits_json(S, nadal)},
-                       {"YQ_2m", S.YQ_2m},
-                       {"YQ_2m_max", S.YQ_2m_max},
-                       {"YQ_2m_wheel", S.YQ_2m_wheel},
-                       {"YQ_2m_limit", wagon::kYQLimit},
-                       {"dQ_Q", S.dQ_Q},
-                       {"wheel_lift_s", S.wheel_lift_s},
-                       {"wheel_lift_wheels", S.wheel_lift_wheels},
-                       {"sumY_2m_kN", S.sumY_2m_kN},
-                       {"sumY_2m_limit_kN", S.sumY_2m_limit_kN},
-                       {"sumY_rms_100m_max_kN", S.sumY_rms_max_kN},
-                       {"sumY_rms_limit_kN", S.sumY_rms_limit_kN},
-                       {"sumY_band_hz", {S.band_lo_hz, S.band_hi_hz}},
-                       {"carbody", {{"where", "floor above wheelsets 1 and 2"},
-                                    {"band_hz", {wagon::en14363::kAccelerationBand[0], wagon::en14363::kAccelerationBand[1]}},
-                                    {"acc_y_max_m_s2", S.acc_y_max}, {"acc_y_rms_m_s2", S.acc_y_rms},
-                                    {"acc_z_max_m_s2", S.acc_z_max}, {"acc_z_rms_m_s2", S.acc_z_rms},
-                                    {"limits", "not applied: the freight-wagon limits could not be checked against the standard"}}},
-                       {"passed", S.passed}}},
+          {"en14363", en14363_json(S, nadal)},
           {"verdict", S.verdict},
           {"dominant_frequency_hz", S.frequency_hz},
           {"limit_cycle", S.hunting},

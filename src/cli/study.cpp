@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "cli/common.hpp"
+#include "wagon/parameters.hpp"
 #include "common/error.hpp"
 #include "contact/table.hpp"
 #include "report/fit_report.hpp"
@@ -70,6 +71,7 @@ int finish(const study::Study& s, const fs::path& out, int computed) {
 
 int run_local(const StudyOptions& o) {
   const study::Study s = study::read_study(o.file);
+  warn_if_inconsistent(wagon::Parameters::from(s.base_file), s.base.string());
   const fs::path out = out_dir(o, s);
   fs::create_directories(out / "samples");
   const fs::path cache = o.cache.empty() ? contact::contact_cache_dir() : fs::path(o.cache);

@@ -41,36 +41,44 @@ Series lateral_series(const wagon::WagonTrace& tr, int w, const std::string& tit
   return s;
 }
 
-nlohmann::json run_summary_json(const wagon::RunSummary& S) {
+nlohmann::json wheels_json(const wagon::RunSummary& S) {
   nlohmann::json lifts = nlohmann::json::array();
   for (const auto& l : S.lifts)
     lifts.push_back({{"wheel", l.wheel}, {"s_from_m", l.s_from}, {"s_to_m", l.s_to}, {"t_from_s", l.t_from}, {"duration_s", l.duration}});
-  return {{"passed", S.passed},
-          {"verdict", S.verdict},
-          {"speed_kmh", S.speed_kmh},
-          {"duration_s", S.duration_s},
-          {"settle_s", S.settle_s},
-          {"wheels", {"1L", "1R", "2L", "2R"}},
+  return {{"wheels", {"1L", "1R", "2L", "2R"}},
           {"Y_p99.85_kN", S.Y_p9985_kN},
           {"Q_p99.85_kN", S.Q_p9985_kN},
           {"Q_p0.15_kN", S.Q_p015_kN},
           {"YQ_2m", S.YQ_2m},
           {"YQ_2m_max", S.YQ_2m_max},
+          {"YQ_2m_wheel", S.YQ_2m_wheel},
           {"YQ_2m_limit", wagon::kYQLimit},
           {"YQ_max", S.YQ_max},
           {"Tgamma_mean_N", S.Tgamma_mean_N},
           {"Tgamma_max_N", S.Tgamma_max_N},
           {"dQ_Q", S.dQ_Q},
-          {"lifts", lifts},
-          {"sumY_2m_kN", S.sumY_2m_kN},
-          {"sumY_2m_limit_kN", S.sumY_2m_limit_kN},
-          {"sumY_rms_100m_max_kN", S.sumY_rms_max_kN},
-          {"sumY_rms_limit_kN", S.sumY_rms_limit_kN},
-          {"acc_y_max_m_s2", S.acc_y_max},
-          {"acc_z_max_m_s2", S.acc_z_max},
-          {"dominant_frequency_hz", S.frequency_hz},
-          {"limit_cycle", S.hunting},
-          {"diagnostic", S.diagnostic}};
+          {"wheel_lift_s", S.wheel_lift_s},
+          {"wheel_lift_wheels", S.wheel_lift_wheels},
+          {"lifts", lifts}};
+}
+
+nlohmann::json run_summary_json(const wagon::RunSummary& S) {
+  nlohmann::json j = wheels_json(S);
+  j.update({{"passed", S.passed},
+            {"verdict", S.verdict},
+            {"speed_kmh", S.speed_kmh},
+            {"duration_s", S.duration_s},
+            {"settle_s", S.settle_s},
+            {"sumY_2m_kN", S.sumY_2m_kN},
+            {"sumY_2m_limit_kN", S.sumY_2m_limit_kN},
+            {"sumY_rms_100m_max_kN", S.sumY_rms_max_kN},
+            {"sumY_rms_limit_kN", S.sumY_rms_limit_kN},
+            {"acc_y_max_m_s2", S.acc_y_max},
+            {"acc_z_max_m_s2", S.acc_z_max},
+            {"dominant_frequency_hz", S.frequency_hz},
+            {"limit_cycle", S.hunting},
+            {"diagnostic", S.diagnostic}});
+  return j;
 }
 
 }  // namespace uicfit::report

@@ -21,6 +21,9 @@ nlohmann::json critical_speed_json(const wagon::CriticalSpeedResult& r);
 // under its own keys): the verdict, the limited quantities and their limits, per wheel the forces,
 // Y/Q, the wear number and the lifts, the carbody accelerations, the limit-cycle diagnostic.
 nlohmann::json run_summary_json(const wagon::RunSummary& S);
+// Its per-wheel part (forces, Y/Q, the wear number, unloading, lifts), which the CLI's summary
+// shares.
+nlohmann::json wheels_json(const wagon::RunSummary& S);
 
 // Lateral displacement of wheelset `w` (1 or 2) relative to the track [mm] against time [s].
 Series lateral_series(const wagon::WagonTrace& tr, int w, const std::string& title, int color);
