@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <nlohmann/json.hpp>
@@ -138,8 +139,29 @@ void write_trace_hdf5(const wagon::WagonTrace& tr, const RunOptions& o, const st
 
 // A run that derailed (RunSettings::stop_at_derailment): the trace up to the instant, a summary
 // with the verdict and Nadal's quotient on the climbing wheelset, the verdict printed; exit 1.
+void run_figure(const wagon::WagonTrace& tr, const std::string& out);
+std::filesystem::path beside(const std::string& out, const std::string& ext);
+
+// The derailed run's page: the verdict, the instant and the climbing wheel, the trace's figure.
+void derailment_page(const wagon::DerailmentVerdict& D, const wagon::WagonTrace& tr, const RunOptions& o, const std::filesystem::path& csv,
+                     const std::filesystem::path& page) {
+  run_figure(tr, csv.string());
+  const std::string name = std::filesystem::path(o.params).stem().string(), fig = csv.stem().string();
+  auto row = [](const std::string& k, const std::string& v) { return "<tr><td class=l>" + k + "</td><td>" + v + "</td></tr>\n"; };
+  std::string body = "<p><a href=\"../index.html\">&larr; index</a></p><h1>Derailment: " + report::html_escape(name) + "</h1>\n<p class=bad>" +
+                     report::html_escape(D.text) + "</p>\n<table id=derailment>" + row("wheelset", std::to_string(tr.derailment->wheelset + 1)) +
+                     row("climbing wheel", D.wheel) + row("time [s]", num::plain(D.t, 5)) + row("track position [m]", num::plain(D.s, 5)) +
+                     row("speed [km/h]", num::plain(D.V_kmh, 4)) + row("Y/Q at the instant [-]", num::plain(D.YQ, 3)) +
+                     row("Y/Q, largest over the last second [-]", num::plain(D.YQ_peak, 3) + " at " + num::with_unit(D.t_peak, "s", 4)) +
+                     row("Nadal's limit [-]", num::plain(D.limit, 3)) + row("flange contact angle [deg]", num::plain(D.gamma * 180 / std::numbers::pi, 3)) +
+                     "</table>\n<p>The run ends where a wheelset reaches the contact table's edge (flange climbing): the trace (<a href=\"" +
+                     csv.filename().string() + "\">CSV</a>) and the summary stop at that instant.</p>\n<figure><img src=\"" + fig +
+                     ".svg\"><figcaption>up to the derailment (<a href=\"" + fig + ".png\">PNG</a>)</figcaption></figure>\n";
+  io::write_file_atomic(page, report::html_page("uicfit derailment: " + name, body));
+}
+
 int write_derailed(const wagon::WagonTrace& tr, const RunOptions& o, const wagon::WagonParams& p, const wagon::RunSettings& rs,
-                   const std::filesystem::path& csv, const std::filesystem::path& json) {
+                   const std::filesystem::path& csv, const std::filesystem::path& json, const std::filesystem::path& page) {
   const auto D = wagon::derailment_verdict(tr, p.mu_wr, wagon::flange_contact_angle(*rs.table));
   io::write_file_atomic(csv, tr.csv());
   const nlohmann::json js{{"params", o.params},
@@ -162,8 +184,9 @@ int write_derailed(const wagon::WagonTrace& tr, const RunOptions& o, const wagon
                           {"trace", csv.filename().string()}};
   io::write_file_atomic(json, js.dump(2) + "\n");
   write_trace_hdf5(tr, o, D.text);
+  derailment_page(D, tr, o, csv, page);
   std::printf("%s\n", D.text.c_str());
-  std::cerr << "wrote " << csv.string() << " (up to the derailment) and " << json.string() << "\n";
+  std::cerr << "wrote " << csv.string() << " (up to the derailment), " << json.string() << " and " << page.string() << "\n";
   return kExitFailed;
 }
 
@@ -295,7 +318,9 @@ int run_run(const RunOptions& o) {
   };
   rs.stop_at_derailment = true;
   const auto tr = o.until_settled_s > 0 ? wagon::run_until_settled(w, rs, o.until_settled_s, 10.0, o.settle_s) : w.run(rs);
-  if (tr.derailment) return write_derailed(tr, o, P.values(), rs, o.out, o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary));
+  if (tr.derailment)
+    return write_derailed(tr, o, P.values(), rs, o.out, o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary),
+                          beside(o.out, ".html"));
   auto S = wagon::summarise(tr, wagon::static_axle_load(w), o.threshold_mm * 1e-3, o.settle_s);
   if (o.irregularity != "none")
     S.diagnostic += " (on irregular track a sustained oscillation may be the forced response, not hunting: check on ideal track)";
@@ -463,7 +488,12 @@ int run_curve(RunOptions o) {
   rs.stop_at_derailment = true;
   const auto tr = w.run(rs);
   const std::filesystem::path dir = out_folder(o);
-  if (tr.derailment) return write_derailed(tr, o, P.values(), rs, dir / "curve.csv", dir / "curve.json");
+  if (tr.derailment) {
+    const int rc = write_derailed(tr, o, P.values(), rs, dir / "curve.csv", dir / "curve.json", dir / "index.html");
+    io::write_file_atomic(dir / "summary.json", nlohmann::json{{"page_title", "Curving: " + std::filesystem::path(o.params).stem().string() +
+                                                                                  " (failed: derailment)"}}.dump(2) + "\n");
+    return rc;
+  }
   const auto C = wagon::summarise_curve(tr, w, o.curve, rs.track.design, o.settle_s, o.threshold_mm * 1e-3);
   io::write_file_atomic(dir / "curve.csv", tr.csv());
   nlohmann::json js = summary_json(C.run, o, P.values(), wagon::nadal_limit(wagon::flange_contact_angle(*rs.table), P.values().mu_wr));

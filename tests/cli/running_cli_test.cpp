@@ -285,6 +285,9 @@ TEST(CliRunning, ADerailingRunIsWrittenUpToTheDerailmentWithItsVerdict) {
   EXPECT_NE(r.out.find("failed: derailment: wheelset "), std::string::npos) << r.out;
   const auto js = nlohmann::json::parse(slurp(dir / "curve.json"));
   EXPECT_FALSE(js.at("passed").get<bool>());
+  // The page up to the derailment, with its figure.
+  EXPECT_NE(slurp(dir / "index.html").find("failed: derailment: wheelset "), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "curve.svg"));
   const auto& d = js.at("derailment");
   std::istringstream csv(slurp(dir / "curve.csv"));
   std::string header, line, last;
