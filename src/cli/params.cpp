@@ -5,6 +5,7 @@
 
 #include "cli/common.hpp"
 #include "common/format.hpp"
+#include "report/running_report.hpp"
 #include "wagon/consistency.hpp"
 
 namespace uicfit::cli {
@@ -21,13 +22,6 @@ struct CheckOptions {
   std::vector<std::string> sets;
   bool json = false;
 };
-
-nlohmann::json to_json(const wagon::ConsistencyReport& R) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (const auto& f : R.findings)
-    rows.push_back({{"check", f.check}, {"value", f.value}, {"expected", f.expected}, {"verdict", f.warning ? "warning" : "ok"}, {"detail", f.detail}});
-  return {{"box_load_N", R.box_load_N}, {"total_mass_kg", R.total_mass_kg}, {"warnings", R.warnings()}, {"findings", rows}};
-}
 
 void print(const std::string& path, const wagon::ConsistencyReport& R) {
   std::cout << path << ": static box load " << num::shown(R.box_load_N, "N", 4) << ", total mass " << num::shown(R.total_mass_kg, "kg", 5)
@@ -48,7 +42,7 @@ int run_check(const CheckOptions& o) {
     const auto R = wagon::check_consistency(wagon::Parameters::read(path));
     warnings += R.warnings();
     if (o.json)
-      all[path] = to_json(R);
+      all[path] = report::consistency_json(R);
     else
       print(path, R);
   }

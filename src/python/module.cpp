@@ -358,6 +358,16 @@ void bind_running(py::module_& m) {
 
 }
 
+// A wagon parameter set held to its own laws, as `uicfit params check` holds it.
+void bind_params(py::module_& m) {
+  m.def(
+      "check_parameters",
+      [](const std::string& params) { return to_python(report::consistency_json(wagon::check_consistency(wagon::Parameters::read(params)))); },
+      py::arg("params"),
+      "The set against its own laws at its static box load (the links' pendulum and Coulomb laws, damping ratios, inertias, masses): "
+      "box_load_N, total_mass_kg, warnings and the findings, as `uicfit params check --json`.");
+}
+
 // A parameter set's wheel-rail contact table.
 void bind_contact(py::module_& m) {
   m.def(
@@ -402,4 +412,5 @@ PYBIND11_MODULE(_uicfit, m) {
   bind_rig(m);
   bind_running(m);
   bind_contact(m);
+  bind_params(m);
 }

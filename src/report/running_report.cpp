@@ -81,4 +81,11 @@ nlohmann::json run_summary_json(const wagon::RunSummary& S) {
   return j;
 }
 
+nlohmann::json consistency_json(const wagon::ConsistencyReport& R) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& f : R.findings)
+    rows.push_back({{"check", f.check}, {"value", f.value}, {"expected", f.expected}, {"verdict", f.warning ? "warning" : "ok"}, {"detail", f.detail}});
+  return {{"box_load_N", R.box_load_N}, {"total_mass_kg", R.total_mass_kg}, {"warnings", R.warnings()}, {"findings", rows}};
+}
+
 }  // namespace uicfit::report

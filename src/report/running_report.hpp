@@ -6,6 +6,7 @@
 #include <string>
 
 #include "report/gnuplot.hpp"
+#include "wagon/consistency.hpp"
 #include "wagon/running.hpp"
 
 namespace uicfit::report {
@@ -24,6 +25,10 @@ nlohmann::json run_summary_json(const wagon::RunSummary& S);
 // Its per-wheel part (forces, Y/Q, the wear number, unloading, lifts), which the CLI's summary
 // shares.
 nlohmann::json wheels_json(const wagon::RunSummary& S);
+
+// A parameter set's check against its own laws (wagon/consistency.hpp): box_load_N, total_mass_kg,
+// warnings and each finding (check, value, expected, verdict, detail); the CLI's and Python's.
+nlohmann::json consistency_json(const wagon::ConsistencyReport& R);
 
 // Lateral displacement of wheelset `w` (1 or 2) relative to the track [mm] against time [s].
 Series lateral_series(const wagon::WagonTrace& tr, int w, const std::string& title, int color);

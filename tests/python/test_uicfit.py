@@ -294,3 +294,16 @@ def test_wagon_run_on_curves_and_irregular_track_equals_the_cli(tmp_path):
     assert set(plain) >= {"t", "ws_u_1", "Tgamma_1L"}
     with pytest.raises(uicfit.Error, match="irregularity 'bumpy'"):
         uicfit.wagon_run(params, 70, duration=2, irregularity="bumpy")
+
+
+def test_check_parameters_equals_the_cli(tmp_path):
+    """uicfit.check_parameters is `uicfit params check --json`; the old loaded set is caught."""
+    path = str(SRC / "params" / "hbbills311-h2o.toml")
+    cli = json.loads(subprocess.run([BIN, "params", "check", "--json", path], check=True, capture_output=True, text=True).stdout)
+    assert uicfit.check_parameters(path) == cli[path]
+    assert cli[path]["warnings"] == 0
+    old = (SRC / "params" / "hbbills311-h2o.toml").read_text().replace("\nk = 968000.0 ", "\nk = 400000.0 ")
+    (tmp_path / "old.toml").write_text(old)
+    r = uicfit.check_parameters(str(tmp_path / "old.toml"))
+    assert r["warnings"] == 1
+    assert [f["check"] for f in r["findings"] if f["verdict"] == "warning"] == ["suspension.longitudinal.k against N / pendulum_length"]
