@@ -11,6 +11,9 @@ const ParamSpec& range(std::string_view name) {
   throw std::logic_error("no plausibility range named " + std::string(name));
 }
 
+bool applies_to_forced(std::string_view name) { return name != "rig.mass" && name != "damping_ratio" && name != "stick_frequency"; }
+bool applies_to_decay(std::string_view name) { return name != "c"; }
+
 std::string span_text(const ParamSpec& s) {
   char b[96];
   std::snprintf(b, sizeof b, "%g to %g %s", s.min, s.max, std::string(s.unit).c_str());

@@ -25,7 +25,13 @@ inline constexpr ParamSpec kRanges[] = {
     {"T0", "N", "slider limit of the dry-friction branch", 2000.0, 50.0, 1e5},
     {"damping_ratio", "-", "viscous damping ratio c / (2 sqrt((k + k1) m)) in stick", 0.01, 0.0, 0.5},
     {"stick_frequency", "Hz", "natural frequency sqrt((k + k1) / m) / (2 pi) of the stuck link", 3.6, 0.3, 30.0},
+    {"c", "N s/m", "viscous damping as a force per velocity (forced tests: their model has no mass)", 1000.0, 0.0, 1e6},
 };
+// Which rows judge which test (the fit's plausibility, issue 45): a decay's model carries the rig
+// mass (its stick frequency and damping ratio are the mass's); a forced test's model,
+// F = k x + f + c xdot, has none, so it is judged by k, k1, T0 and c as a force per velocity.
+bool applies_to_forced(std::string_view name);
+bool applies_to_decay(std::string_view name);
 
 // The declaration named `name` (a logic error when there is none).
 const ParamSpec& range(std::string_view name);

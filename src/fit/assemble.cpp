@@ -22,7 +22,9 @@ namespace uicfit::fit {
 namespace {
 
 // Samples whose residual exceeds 6 noise sigmas (p ~ 2e-9 each for Gaussian noise): isolated
-// outliers or bursts (flagged samples at most 2 apart), named with their times.
+// outliers or bursts (flagged samples at most 2 apart), named with their times; beyond this share
+// of the record they are the model's mismatch and said so.
+constexpr double kMismatchShare = 0.10;
 std::optional<std::string> outlier_warning(const Block& B, const std::vector<double>& r, const std::string& loss, size_t& count) {
   std::vector<std::pair<size_t, size_t>> bursts;  // first, last sample
   for (size_t i = 0; i < r.size(); ++i) {
@@ -31,20 +33,23 @@ std::optional<std::string> outlier_warning(const Block& B, const std::vector<dou
     else bursts.push_back({i, i});
   }
   if (bursts.empty()) return std::nullopt;
-  count += bursts.size();
   size_t samples = 0;
+  for (const auto& b : bursts) samples += b.second - b.first + 1;
+  // Beyond a tenth of the record the "outliers" are the model's misfit, not the record's: a robust
+  // loss would only hide that (issue 45).
+  const double share = static_cast<double>(samples) / static_cast<double>(r.size());
+  if (share > kMismatchShare)
+    return std::to_string(samples) + " of " + std::to_string(r.size()) + " samples (" + num::plain(100 * share, 3) +
+           " %) lie beyond 6 noise sigma: that is model mismatch, not outliers (the element does not describe the record there), "
+           "and a robust loss would hide it rather than fit it";
+  count += bursts.size();
+  const std::vector<double>& tt = B.kind == TestKind::decay ? B.t : B.forced_t;
   std::string times;
-  for (size_t k = 0; k < bursts.size(); ++k) {
-    samples += bursts[k].second - bursts[k].first + 1;
-    if (k < 12) {
-      char b[48];
-      std::snprintf(b, sizeof b, "%s%.3f", k ? ", " : "", B.kind == TestKind::decay ? B.t[bursts[k].first] : static_cast<double>(bursts[k].first));
-      times += b;
-    }
-  }
+  for (size_t k = 0; k < bursts.size() && k < 12; ++k)
+    times += (k ? ", " : "") + (bursts[k].first < tt.size() ? num::plain(tt[bursts[k].first], 5) : std::to_string(bursts[k].first));
   if (bursts.size() > 12) times += ", ...";
-  std::string msg = std::to_string(bursts.size()) + " outlier burst(s) (" + std::to_string(samples) +
-                    " samples beyond 6 noise sigma) at " + (B.kind == TestKind::decay ? "t = " + times + " s" : "samples " + times);
+  std::string msg = std::to_string(bursts.size()) + " outlier burst(s) (" + std::to_string(samples) + " samples beyond 6 noise sigma) at " +
+                    (tt.empty() ? "samples " + times : "t = " + times + " s");
   msg += loss == "none" ? ": they pull the estimate and inflate the standard errors; refit with --loss huber:3"
                         : ": down-weighted by the robust loss (" + loss + ")";
   return msg;

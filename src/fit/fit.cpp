@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/format.hpp"
 #include "common/param_spec.hpp"
 #include "fit/element_fit.hpp"
 #include "fit/load_law.hpp"
@@ -72,8 +73,8 @@ void check_option_names(const FitOptions& opt) {
       throw Error("--" + option + " " + n + ": not a parameter of element " + e.name() + " (" + spec_names(specs) + ")");
 }
 
-// The fit of the element chosen by --element (auto: by BIC) as the result, the coulomb fit's
-// plausibility and profile-free checks carried over; coulomb chosen: R as it is.
+// The fit of the element chosen by --element (auto: by BIC) as the result, judged plausible by its
+// own parameters; coulomb chosen: R as it is.
 FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests, const std::vector<RunOutput>& runs, size_t best,
                            const FitOptions& opt, FitResult R) {
   const Choice C = choose_element(S.P, runs[best], element_candidates(opt), opt, R, opt.element == "auto");
@@ -83,15 +84,12 @@ FitResult fit_with_element(const Setup& S, const std::vector<Measurement>& tests
   FitResult E = assemble_element(S.P, tests, runs, best, opt, *it);
   if (opt.profile) profile_element_intervals(S.P, *it, opt, E);
   E.element_candidates = R.element_candidates, E.element_chosen = R.element_chosen, E.element_delta_bic = R.element_delta_bic;
-  E.loads = R.loads, E.force_checks = R.force_checks, E.implausible = R.implausible;
-  E.optimizer_converged = E.converged;
-  if (!R.implausible.empty()) {
-    E.converged = false;
-    E.termination = R.termination;
-    E.warnings.insert(E.warnings.begin(), "not converged: " + R.termination);
-  }
+  E.loads = R.loads;
+  // Plausible as the element that is reported, by its own parameters (issue 45), not the
+  // coulomb fit's it started from.
+  check_plausibility(E, tests);
   if (const double q = robust_over_noise(S.P, runs[best]); q > kFarAboveNoise)
-    E.warnings.push_back("the coulomb fit it started from had residuals " + format_double(q) + " x the noise level");
+    E.warnings.push_back("the coulomb fit it started from had residuals " + num::plain(q, 4) + " x the noise level");
   return E;
 }
 

@@ -1,5 +1,7 @@
 #include "fit/plausibility.hpp"
 
+#include <stdexcept>
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -27,6 +29,7 @@ std::string hint(const std::string& name, bool low, bool forced) {
                : "a force channel in N declared kN, or a displacement in m declared mm?";
   if (forced && name == "T0") return low ? "a force channel in kN declared N?" : "a force channel in N declared kN?";
   if (forced && name == "damping_ratio") return low ? "" : "a record in s declared ms, or a force channel in N declared kN?";
+  if (name == "c") return low ? "" : "a force channel in N declared kN, or a record in s declared ms?";
   if (name == "rig.mass") return low ? "a mass in tonnes? [rig] mass is in kg" : "a mass in grams?";
   if (name == "sample_rate") return low ? "a record in ms declared s? did you mean ms?" : "a record in s declared ms?";
   if (name == "duration") return low ? "a record in s declared ms?" : "a record in ms declared s? did you mean ms?";
@@ -90,19 +93,39 @@ std::string likely_unit_slip(double a) {
 void check_plausibility(FitResult& R, const std::vector<Measurement>& tests) {
   R.optimizer_converged = R.converged;
   std::vector<std::string> out;
-  const double k = R.params[0].value, k1 = R.params[1].value, T0 = R.params[2].value, c = R.params[3].value;
+  // The reported element's own parameters, by name (issue 45: an element result was judged by its
+  // first four slots, which are not k, k1, T0, c for every element): the slider limit is the
+  // kinetic one, the stick stiffness k plus every branch's series spring.
+  auto param = [&](std::string_view n) -> const ParamEstimate* {
+    for (const auto& p : R.params)
+      if (p.name == n) return &p;
+    return nullptr;
+  };
+  const ParamEstimate* pT0 = param("T0") ? param("T0") : param("T0k");
+  const ParamEstimate *pk = param("k"), *pk1 = param("k1"), *pc = param("c");
+  if (!pk || !pk1 || !pT0 || !pc) throw std::logic_error("check_plausibility: a result without k, k1, T0 and c");
+  double k1_all = 0;
+  for (const auto& p : R.params)
+    if (p.name == "k1" || p.name.rfind("k1_", 0) == 0) k1_all += p.value;
+  const double k = pk->value, k1 = k1_all, T0 = pT0->value, c = pc->value;
   const bool forced = !tests.empty() && tests[0].kind == TestKind::forced;
+  // Each test by its own model's rows (common/plausibility.hpp): a forced test's has no mass.
+  auto judged = [&](const Measurement& m, std::string_view name) {
+    return m.kind == TestKind::forced ? plausible::applies_to_forced(name) : plausible::applies_to_decay(name);
+  };
   for (const auto& m : tests) {
     const std::string who = tests.size() > 1 ? m.name + ": " : "";
-    check(out, who, "rig.mass", m.mass, forced);
-    check(out, who, "sample_rate", m.sample_rate, forced);
-    check(out, who, "duration", m.duration(), forced);
-    check(out, who, "stick_frequency", std::sqrt((k + k1) / m.mass) / (2 * std::numbers::pi), forced);
-    check(out, who, "damping_ratio", c / (2 * std::sqrt((k + k1) * m.mass)), forced);
+    const bool f = m.kind == TestKind::forced;
+    if (judged(m, "rig.mass")) check(out, who, "rig.mass", m.mass, f);
+    check(out, who, "sample_rate", m.sample_rate, f);
+    check(out, who, "duration", m.duration(), f);
+    if (judged(m, "stick_frequency")) check(out, who, "stick_frequency", std::sqrt((k + k1) / m.mass) / (2 * std::numbers::pi), f);
+    if (judged(m, "damping_ratio")) check(out, who, "damping_ratio", c / (2 * std::sqrt((k + k1) * m.mass)), f);
+    if (judged(m, "c") && pc->identifiable) check(out, who, "c", c, f);
   }
-  if (R.params[0].identifiable) check(out, "", "k", k, forced);
-  if (R.params[1].identifiable) check(out, "", "k1", k1, forced);
-  if (R.params[2].identifiable) check(out, "", "T0", T0, forced);
+  if (pk->identifiable) check(out, "", "k", k, forced);
+  if (pk1->identifiable) check(out, "", "k1", pk1->value, forced);
+  if (pT0->identifiable) check(out, "", "T0", T0, forced);
   for (size_t i = 0; i < tests.size(); ++i) {
     const Measurement& m = tests[i];
     if (m.kind != TestKind::decay || m.force.empty()) continue;

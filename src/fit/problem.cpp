@@ -133,6 +133,7 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     const ForcedInput in = prepare_forced(m);
     b.x = in.x, b.v = in.v;
     b.F = m.force;
+    b.forced_t = m.t;
     b.sigma = std::max(noise_sigma_second_differences(m.force), 1e-6);
     double F_off;
     phys_start = forced_start(b, F_off);

@@ -30,6 +30,7 @@ struct Block {
   double mass = 0;
   double sigma = 1;                  // noise level, data unit
   std::vector<double> t, x, v, F;    // decay: t, x; forced: x (smoothed), v, F
+  std::vector<double> forced_t;      // s, forced: each sample's time (for messages; the model has no time)
   std::vector<double> nuis_scale;    // per nuisance parameter
   std::vector<double> nuis_start;    // SI
   std::vector<bool> nuis_fixed;

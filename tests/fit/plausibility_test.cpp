@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 #include "calib/regen.hpp"
 #include "common/error.hpp"
 #include "fit/fit.hpp"
@@ -104,6 +107,85 @@ TEST(Plausibility, AForcedTestsForceUnitSlipIsCaught) {
   toml.replace(toml.find("force = \"kN\""), 12, "force = \"N\"");
   test::write(dir / "forced-N.toml", toml);
   expect_caught(csv, "a force channel in kN declared N");
+  fs::remove_all(dir);
+}
+
+// A forced test's model has no mass (issue 45): a damper-like link (c = 30 kN s/m) tested with a
+// declared 300 kg, whose "damping ratio" c / (2 sqrt((k + k1) m)) would be 0.66, is plausible
+// (it was implausible, "not converged", before), and the same record with any declared mass fits
+// to the same values with the same verdict. c itself is held as a force per velocity.
+TEST(Plausibility, AForcedTestIsJudgedByItsOwnModel) {
+  const auto dir = test::scratch_dir("plaus-forced-mass");
+  test::SynthCase c{"forced-damper", 300.0, {2.0e5, 1.5e6, 2000.0, 30000.0}, 0.0, 60.0};
+  c.duration = 40.0;
+  c.rate = 100.0;
+  const fs::path csv = test::write_forced(dir, c, 0.02, 0.25, 3);
+  const fit::FitResult light = fit::fit_tests({read_measurement(csv)}, {});
+  EXPECT_TRUE(light.converged) << light.termination;
+  EXPECT_TRUE(light.implausible.empty()) << light.implausible.front();
+  EXPECT_GT(light.params[3].value / (2 * std::sqrt((light.params[0].value + light.params[1].value) * 300.0)), 0.5);  // what it would have judged
+  std::string toml = test::slurp(dir / "forced-damper.toml");
+  toml.replace(toml.find("mass = 300"), 10, "mass = 30000");
+  test::write(dir / "forced-damper.toml", toml);
+  const fit::FitResult heavy = fit::fit_tests({read_measurement(csv)}, {});
+  EXPECT_EQ(heavy.converged, light.converged);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(heavy.params[i].value, light.params[i].value) << heavy.params[i].name;
+  // c as a force per velocity: a force channel in N declared kN makes it 1000 times too large.
+  EXPECT_NE(fit::implausible("c", 3e7, true).find("a force channel in N declared kN"), std::string::npos) << fit::implausible("c", 3e7, true);
+  EXPECT_EQ(fit::implausible("c", 3e4, true), "");
+  fs::remove_all(dir);
+}
+
+// An element's result is judged by its own parameters, by name (issue 45): a sliders:2 fit's slots
+// are k, k1, T0, k1_2, T0_2, c, so reading the fourth as c made k1_2 a "damping" (here a ratio of
+// 3.9 instead of 0.005: "not converged"), and the stick stiffness is k plus both series springs.
+TEST(Plausibility, AnElementIsJudgedByItsOwnParameters) {
+  fit::FitResult R;
+  for (auto [n, v] : {std::pair{"k", 2.0e5}, std::pair{"k1", 1.0e6}, std::pair{"T0", 1500.0}, std::pair{"k1_2", 5.0e5}, std::pair{"T0_2", 800.0},
+                      std::pair{"c", 900.0}}) {
+    fit::ParamEstimate p;
+    p.name = n, p.value = v;
+    R.params.push_back(p);
+  }
+  R.converged = true;
+  Measurement m;
+  m.kind = TestKind::decay, m.mass = 3391.0, m.sample_rate = 200.0;
+  for (int i = 0; i <= 4000; ++i) m.t.push_back(i / 200.0);
+  fit::check_plausibility(R, {m});
+  EXPECT_TRUE(R.implausible.empty()) << R.implausible.front();
+  EXPECT_TRUE(R.converged);
+  // c itself out of range is caught, under its own name's ratio: 2e6 / (2 sqrt(1.7e6 x 3391)) = 13.
+  R.params[5].value = 2e6;
+  fit::check_plausibility(R, {m});
+  ASSERT_FALSE(R.implausible.empty());
+  EXPECT_NE(R.implausible.front().find("damping_ratio = 13.17"), std::string::npos) << R.implausible.front();
+}
+
+// Most samples beyond 6 noise sigma are the model's mismatch, not outlier bursts (issue 45): a
+// forced record whose force has a strong third harmonic no link element makes is reported as
+// mismatch, without the advice of a robust loss (it said "N outlier bursts ... refit with --loss
+// huber:3" for 14 039 of 14 337 samples of a measured damper).
+TEST(Plausibility, MismatchIsNotReportedAsOutlierBursts) {
+  const auto dir = test::scratch_dir("plaus-mismatch");
+  std::string csv = "t,x,F\n";
+  for (int i = 0; i <= 4000; ++i) {
+    const double t = i / 100.0, w = 2 * 3.14159265358979 * 0.5;
+    const double x = 0.02 * std::sin(w * t), F = 2e5 * x + 2000 * (std::cos(w * t) > 0 ? 1 : -1) + 1500 * std::sin(3 * w * t);
+    char row[96];
+    std::snprintf(row, sizeof row, "%.2f,%.5f,%.1f\n", t, x * 1e3, F);
+    csv += row;
+  }
+  test::write(dir / "odd.csv", csv);
+  test::write(dir / "odd.toml", "[test]\nname = \"odd\"\nkind = \"forced\"\ndirection = \"lateral\"\n[rig]\nmass = 3391\n"
+                                "[channels]\ntime = \"t\"\ndisplacement = \"x\"\nforce = \"F\"\n[units]\ntime = \"s\"\ndisplacement = \"mm\"\nforce = \"N\"\n");
+  const fit::FitResult r = fit::fit_tests({read_measurement(dir / "odd.csv")}, {});
+  bool mismatch = false;
+  for (const auto& w : r.warnings) {
+    EXPECT_EQ(w.find("outlier burst"), std::string::npos) << w;
+    mismatch = mismatch || w.find("lie beyond 6 noise sigma: that is model mismatch, not outliers") != std::string::npos;
+  }
+  EXPECT_TRUE(mismatch);
+  EXPECT_EQ(r.termination.find("huber"), std::string::npos) << r.termination;
   fs::remove_all(dir);
 }
 
