@@ -38,14 +38,6 @@ constexpr double kTangentMax = 120.0;     // s, the tangent runs continue to set
 constexpr double kRandomDuration = 60.0;  // s, each random section
 constexpr int kRandomSeeds[] = {1, 1001, 2001};
 
-// The random track of the check: the three irregularities at the ORE B176 low level.
-void random_track(wagon::Track& T, int seed, double length) {
-  for (wagon::Irregularity* irr : {&T.irregularity, &T.vertical, &T.cross_level}) irr->kind = wagon::IrregularityKind::random;
-  T.set_seed(seed);
-  T.set_quality(wagon::TrackQuality::low);
-  T.prepare(length);
-}
-
 // A test zone's curve: its radius, cant and cant deficiency; zone 2's cant is the one that gives the
 // admissible cant deficiency at v_adm (never below 0).
 struct ZoneCurve {
@@ -53,8 +45,7 @@ struct ZoneCurve {
   double radius, cant, deficiency;  // m, m, m
 };
 std::vector<ZoneCurve> zone_curves(double v_adm_kmh) {
-  const double V = v_adm_kmh / 3.6, R2 = 600.0;
-  const double h2 = std::max(0.0, wagon::kRailSpacing * V * V / (wagon::WagonParams::g * R2) - wagon::kAdmissibleCantDeficiency);
+  const double R2 = 600.0, h2 = std::max(0.0, wagon::cant_deficiency(v_adm_kmh / 3.6, R2, 0.0) - wagon::kAdmissibleCantDeficiency);
   return {{2, R2, h2, wagon::kAdmissibleCantDeficiency}, {3, 500.0, 0.100, 0.100}, {4, 300.0, 0.100, 0.100}};
 }
 constexpr double kTwistRadius = 250.0, kTwistCant = 0.150, kTwistRamp = 50.0, kTwistSpeed = 20.0;  // m, m, m, km/h
@@ -65,59 +56,71 @@ wagon::CurveLayout layout(double R, double cant, double transition = 60.0) {
   return L;
 }
 
+// What the runs of one set's check share: the wagon, its running settings, the options, the static
+// axle load, and the contact table's steepest flange angle (found once: Nadal's limit and every
+// derailment's verdict read it).
+struct Bench {
+  const wagon::FreightWagon& w;
+  const wagon::RunSettings& rs;
+  const RunningVerifyOptions& o;
+  double axle, gamma;  // N, rad
+  double nadal() const { return wagon::nadal_limit(gamma, w.params().mu_wr); }
+};
+
 // A run that derails is a failed case with its verdict, not an error.
-bool derailed(RunCase& c, const wagon::WagonTrace& tr, const wagon::RunSettings& rs, double mu) {
+bool derailed(RunCase& c, const Bench& b, const wagon::WagonTrace& tr) {
   if (!tr.derailment) return false;
   c.passed = false;
-  c.verdict = wagon::derailment_verdict(tr, mu, wagon::flange_contact_angle(*rs.table)).text;
+  c.verdict = wagon::derailment_verdict(tr, b.w.params().mu_wr, b.gamma).text;
   return true;
 }
 
-RunCase tangent_case(const wagon::FreightWagon& w, const wagon::RunSettings& rs, double v, const RunningVerifyOptions& o, double axle,
-                     wagon::WagonTrace* trace) {
+// A tangent or random run's case: derailed, or its EN 14363 summary.
+void assess(RunCase& c, const Bench& b, const wagon::WagonTrace& tr) {
+  if (derailed(c, b, tr)) return;
+  c.run = wagon::summarise(tr, b.axle, b.o.critical.threshold);
+  c.passed = c.run.passed, c.verdict = c.run.verdict;
+}
+
+RunCase tangent_case(const Bench& b, double v, wagon::WagonTrace* trace) {
   RunCase c{"tangent at " + num::with_unit(v, "km/h", 4), "tangent", v, {}, std::nullopt, false, ""};
-  wagon::RunSettings r = wagon::at_speed(rs, v, o.nominal_duration_s, 0.006, 100.0);
+  wagon::RunSettings r = wagon::at_speed(b.rs, v, b.o.nominal_duration_s, 0.006, 100.0);
   r.stop_at_derailment = true;
-  wagon::WagonTrace tr = wagon::run_until_settled(w, r, std::max(kTangentMax, o.nominal_duration_s));
-  if (derailed(c, tr, r, w.params().mu_wr)) return c;
-  c.run = wagon::summarise(tr, axle, o.critical.threshold);
-  c.passed = c.run.passed, c.verdict = c.run.verdict;
-  if (trace) *trace = std::move(tr);
+  wagon::WagonTrace tr = wagon::run_until_settled(b.w, r, std::max(kTangentMax, b.o.nominal_duration_s));
+  assess(c, b, tr);
+  if (trace && !tr.derailment) *trace = std::move(tr);
   return c;
 }
 
-RunCase random_case(const wagon::FreightWagon& w, const wagon::RunSettings& rs, double v, int seed, const RunningVerifyOptions& o, double axle) {
+RunCase random_case(const Bench& b, double v, int seed) {
   RunCase c{"random, seed " + std::to_string(seed), "random", v, {}, std::nullopt, false, ""};
-  wagon::RunSettings r = wagon::at_speed(rs, v, kRandomDuration, 0.0, 100.0);
-  random_track(r.track, seed, r.s_start + v / 3.6 * kRandomDuration + 100.0);
+  wagon::RunSettings r = wagon::at_speed(b.rs, v, kRandomDuration, 0.0, 100.0);
+  r.track.set_random(static_cast<std::uint64_t>(seed), wagon::TrackQuality::low);  // the ORE B176 low level
+  r.track.prepare(r.s_start + v / 3.6 * kRandomDuration + 100.0);
   r.stop_at_derailment = true;
-  const wagon::WagonTrace tr = w.run(r);
-  if (derailed(c, tr, r, w.params().mu_wr)) return c;
-  c.run = wagon::summarise(tr, axle, o.critical.threshold);
-  c.passed = c.run.passed, c.verdict = c.run.verdict;
+  assess(c, b, b.w.run(r));
   return c;
 }
 
-RunCase curve_case(const wagon::FreightWagon& w, const wagon::RunSettings& rs, const std::string& name, const wagon::CurveLayout& L, double V,
-                   const RunningVerifyOptions& o) {
+RunCase curve_case(const Bench& b, const std::string& name, const wagon::CurveLayout& L, double V) {
   RunCase c{name, "curve", V * 3.6, {}, std::nullopt, false, ""};
-  wagon::RunSettings r = wagon::curve_run(rs, L, V);
+  wagon::RunSettings r = wagon::curve_run(b.rs, L, V);
   r.stop_at_derailment = true;
-  const wagon::WagonTrace tr = w.run(r);
-  if (derailed(c, tr, r, w.params().mu_wr)) return c;
-  c.curve = wagon::summarise_curve(tr, w, L, r.track.design, wagon::kSettleTime, o.critical.threshold);
+  const wagon::WagonTrace tr = b.w.run(r);
+  if (derailed(c, b, tr)) return c;
+  c.curve = wagon::summarise_curve(tr, b.w, L, r.track.design, wagon::kSettleTime, b.o.critical.threshold);
   c.run = c.curve->run;
   c.passed = c.curve->passed, c.verdict = c.curve->verdict;
   return c;
 }
 
 // The twist: Y/Q against Nadal's limit on every wheel, and no lift.
-RunCase twist_case(const wagon::FreightWagon& w, const wagon::RunSettings& rs, const RunningVerifyOptions& o, double nadal) {
-  RunCase c = curve_case(w, rs, "twist", layout(kTwistRadius, kTwistCant, kTwistRamp), kTwistSpeed / 3.6, o);
+RunCase twist_case(const Bench& b) {
+  RunCase c = curve_case(b, "twist", layout(kTwistRadius, kTwistCant, kTwistRamp), kTwistSpeed / 3.6);
   c.kind = "twist";
   if (!c.curve) return c;  // derailed
   const auto& S = c.run;
-  const double yq = *std::max_element(S.YQ_max.begin(), S.YQ_max.end());
+  const double yq = *std::max_element(S.YQ_max.begin(), S.YQ_max.end()), nadal = b.nadal();
   const bool ok = yq <= nadal && S.wheel_lift_s == 0;
   c.passed = ok;
   c.verdict = std::string("twist (R = ") + num::with_unit(kTwistRadius, "m") + ", " + num::with_unit(kTwistCant * 1e3, "mm") + " cant over " +
@@ -133,12 +136,12 @@ RunCase twist_case(const wagon::FreightWagon& w, const wagon::RunSettings& rs, c
 // the branch from above.
 std::vector<std::string> limit_cycles(const RunningCheck& c) {
   std::vector<std::string> out;
-  for (const auto& k : c.cases)
-    if (k.kind == "tangent" && k.speed_kmh <= c.nominal_kmh + 1e-9 && k.run.hunting)
-    {
-      const std::string d = k.run.diagnostic, prefix = "limit cycle: ";
-      out.push_back("the tangent run at " + num::with_unit(k.speed_kmh, "km/h", 4) + ": " + (d.rfind(prefix, 0) == 0 ? d.substr(prefix.size()) : d));
-    }
+  const std::string prefix = "limit cycle: ";
+  for (const auto& k : c.cases) {
+    if (k.kind != "tangent" || k.speed_kmh > c.nominal_kmh + 1e-9 || !k.run.hunting) continue;
+    const std::string& d = k.run.diagnostic;
+    out.push_back("the tangent run at " + num::with_unit(k.speed_kmh, "km/h", 4) + ": " + (d.rfind(prefix, 0) == 0 ? d.substr(prefix.size()) : d));
+  }
   for (const auto& b : c.critical.steps)
     if (b.speed_kmh <= c.nominal_kmh + 1e-9 && b.hunting_from_above && b.settled_from_above)
       out.push_back("the branch from above hunts at " + num::with_unit(b.speed_kmh, "km/h", 4) + " (" + num::with_unit(b.amplitude_from_above_mm, "mm", 3) +
@@ -156,26 +159,27 @@ RunningCheck check(const fs::path& params, const RunningVerifyOptions& o, const 
   c.nominal_kmh = c.loaded ? 100.0 : 120.0;
   c.test_kmh = kTestSpeedFactor * c.nominal_kmh;
   const wagon::RunSettings rs = wagon::running_settings(P.values(), wagon::contact_table_for(P.values(), {}, o.cache_dir, o.threads));
-  c.nadal_limit = wagon::nadal_limit(wagon::flange_contact_angle(*rs.table), P.values().mu_wr);
+  const Bench b{w, rs, o, axle, wagon::flange_contact_angle(*rs.table)};
+  c.nadal_limit = b.nadal();
   auto tell = [&](const std::string& m) {
     if (say) say(params.string() + ": " + m);
   };
   for (double v : {c.nominal_kmh, c.test_kmh}) {
     tell("tangent track at " + num::with_unit(v, "km/h", 4) + " from a 6 mm disturbance, until settled (at most " + num::with_unit(kTangentMax, "s") + ") ...");
-    c.cases.push_back(tangent_case(w, rs, v, o, axle, c.cases.empty() ? &c.nominal_trace : nullptr));
+    c.cases.push_back(tangent_case(b, v, c.cases.empty() ? &c.nominal_trace : nullptr));
   }
   for (int seed : kRandomSeeds) {
     tell("random track (ORE B176 low level, seed " + std::to_string(seed) + ") for " + num::with_unit(kRandomDuration, "s") + " ...");
-    c.cases.push_back(random_case(w, rs, c.nominal_kmh, seed, o, axle));
+    c.cases.push_back(random_case(b, c.nominal_kmh, seed));
   }
   for (const auto& z : zone_curves(c.nominal_kmh)) {
     const double V = wagon::speed_for_cant_deficiency(z.radius, z.cant, z.deficiency);
     tell("curve, zone " + std::to_string(z.zone) + ": R = " + num::with_unit(z.radius, "m") + ", cant " + num::with_unit(z.cant * 1e3, "mm", 3) +
          " at " + num::with_unit(V * 3.6, "km/h", 4) + " ...");
-    c.cases.push_back(curve_case(w, rs, "curve, zone " + std::to_string(z.zone), layout(z.radius, z.cant), V, o));
+    c.cases.push_back(curve_case(b, "curve, zone " + std::to_string(z.zone), layout(z.radius, z.cant), V));
   }
   tell("twist ...");
-  c.cases.push_back(twist_case(w, rs, o, c.nadal_limit));
+  c.cases.push_back(twist_case(b));
   tell("critical speed ...");
   c.critical = wagon::critical_speed(w, rs, o.critical, [&](const std::string& m) {
     if (say) say("  " + m);
@@ -260,13 +264,17 @@ double judged_floor(const std::string& unit) {
   return 5.0;  // km/h
 }
 
+// |fitted - base| as a share of what it is judged against: the limit, or the larger value where no
+// limit is applied.
+double difference_share(const Compared& c) {
+  return std::abs(c.fitted - *c.base) / (c.limit > 0 ? c.limit : std::max(std::abs(c.fitted), std::abs(*c.base)));
+}
+
 // Judged: beyond kBaseTolerance of the limit (of the larger value where there is no limit, and
 // above the unit's floor), and outside the study's spread when there is one.
 void judge(Compared& c) {
   if (!c.base || !std::isfinite(c.fitted) || !std::isfinite(*c.base)) return;
-  const double d = std::abs(c.fitted - *c.base);
-  const bool far = c.limit > 0 ? d > kBaseTolerance * c.limit
-                               : d > kBaseTolerance * std::max(std::abs(c.fitted), std::abs(*c.base)) && d > judged_floor(c.unit);
+  const bool far = difference_share(c) > kBaseTolerance && (c.limit > 0 || std::abs(c.fitted - *c.base) > judged_floor(c.unit));
   c.beyond_tolerance = far && !(c.base_inside && *c.base_inside);
 }
 
@@ -278,8 +286,8 @@ std::vector<Compared> compare(const RunningVerifyResult& R, const nlohmann::json
     judge(c);
     out.push_back(std::move(c));
   };
+  // A derailed case (no summary) keeps its rows, its values unknown ('-') beside the base's.
   for (const auto& k : R.fitted.cases) {
-    if (!k.curve && k.kind != "tangent" && k.kind != "random" && !k.passed && k.run.duration_s == 0) continue;  // derailed: no quantities
     const RunCase* b = R.base ? case_named(*R.base, k.name) : nullptr;
     for (const auto& spec : row_specs(k, R.fitted.nadal_limit, &k == &R.fitted.cases.front())) {
       std::optional<double> base;
@@ -346,9 +354,7 @@ RunningVerifyResult verify_running(const fs::path& params, const RunningVerifyOp
   for (const auto& c : R.compared)
     if (c.beyond_tolerance)
       differences.push_back(c.run + ", " + c.quantity + ": fitted " + num::plain(c.fitted, 4) + " against base " + num::plain(*c.base, 4) + " " + c.unit +
-                            (c.limit > 0 ? " (" + num::plain(100 * std::abs(c.fitted - *c.base) / c.limit, 3) + " % of the limit)"
-                                         : " (" + num::plain(100 * std::abs(c.fitted - *c.base) / std::max(std::abs(c.fitted), std::abs(*c.base)), 3) +
-                                               " % of the larger; no limit applied)"));
+                            " (" + num::plain(100 * difference_share(c), 3) + (c.limit > 0 ? " % of the limit)" : " % of the larger; no limit applied)"));
   for (const auto& d : differences) R.findings.push_back("fitted - base beyond tolerance: " + d);
   const bool cycles = !R.fitted.limit_cycles.empty(), waived = cycles && !R.waiver.empty();
   R.passed = R.fitted.runs_pass() && (!cycles || waived);

@@ -31,9 +31,7 @@ std::string wrap(const std::string& s) {
   }
   return out + line;
 }
-}  // namespace
 
-namespace {
 struct RegenOptions {
   std::string base, out, report_dir;
   std::vector<std::string> fits;
@@ -85,7 +83,7 @@ int run_regen(const RegenOptions& o) {
   const auto r = calib::regenerate(o.base, in, ro);
   io::write_param_file(o.out, r.file, wagon::wagon_schema());
   std::cout << "regenerated " << o.out << " from " << o.base << ":\n" << calib::format_changes(r);
-  warn_if_inconsistent(wagon::Parameters::read(o.out), o.out);
+  warn_if_inconsistent(wagon::Parameters::from(r.file), o.out);
   if (!o.report_dir.empty()) {
     const std::string stem = std::filesystem::path(o.out).stem().string();
     const auto dir = std::filesystem::path(o.report_dir) / ("regen-" + stem);

@@ -54,6 +54,8 @@ struct Prepared {
   wagon::Parameters P;
   wagon::RunSettings rs;
   std::optional<io::TrackGeometry> track_file;  // --track-file's geometry, for the coverage check
+  double flange_angle = 0;                      // rad, the table's steepest flange angle (Nadal's limit)
+  double nadal() const { return wagon::nadal_limit(flange_angle, P.values().mu_wr); }
 };
 
 // A measured track file must cover the positions of both wheelsets over the whole run (rs as it
@@ -102,8 +104,7 @@ Prepared prepare(const RunOptions& o) {
   std::cerr << note << "\n";
   if (o.track == "curve") {
     if (o.radius == 0) throw Error("--track curve needs --radius M (positive: curving left, negative: right)");
-    // The outer rail raised: the right one on a left curve.
-    rs.track.design = wagon::Alignment(1.0 / o.radius, (o.radius > 0 ? 1.0 : -1.0) * o.cant_mm * 1e-3 / wagon::kRailSpacing);
+    rs.track.design = wagon::Alignment(1.0 / o.radius, wagon::cant_angle(o.radius, o.cant_mm * 1e-3));
   }
   auto geometry = set_irregularities(o, rs.track);
   rs.speed = wagon::SpeedProfile::constant(o.speed / 3.6);
@@ -111,7 +112,8 @@ Prepared prepare(const RunOptions& o) {
   rs.rate = o.rate;
   rs.velocity_atol_rate = o.velocity_atol_rate;
   rs.y0 = {o.y0_mm * 1e-3, 0.0};
-  return {std::move(P), std::move(rs), std::move(geometry)};
+  const double gamma = wagon::flange_contact_angle(*rs.table);
+  return {std::move(P), std::move(rs), std::move(geometry), gamma};
 }
 
 // A study's progress on stderr, indented under the command's own lines.
@@ -120,74 +122,6 @@ void progress_line(const std::string& m) { std::cerr << "  " << m << "\n"; }
 std::filesystem::path out_folder(const RunOptions& o) {
   std::filesystem::create_directories(o.out_dir);
   return o.out_dir;
-}
-
-nlohmann::json track_json(const RunOptions& o);
-
-// --hdf5 FILE: the trace as /trace/<column> datasets, each with its SI unit and meaning.
-void write_trace_hdf5(const wagon::WagonTrace& tr, const RunOptions& o, const std::string& verdict) {
-  if (o.hdf5.empty()) return;
-  std::vector<io::Hdf5Column> cols;
-  for (const auto& c : tr.columns) {
-    const auto info = wagon::trace_column_info(c);
-    cols.push_back({c, info.unit, info.description, tr.series(c)});
-  }
-  io::write_hdf5_table(o.hdf5, "trace", cols,
-                       {{"params", o.params}, {"speed_kmh", format_double(o.speed)}, {"verdict", verdict}, {"uicfit_version", kVersion}});
-  std::cerr << "wrote " << o.hdf5 << " (" << cols.size() << " datasets under /trace, each with its unit)\n";
-}
-
-// A run that derailed (RunSettings::stop_at_derailment): the trace up to the instant, a summary
-// with the verdict and Nadal's quotient on the climbing wheelset, the verdict printed; exit 1.
-void run_figure(const wagon::WagonTrace& tr, const std::string& out);
-std::filesystem::path beside(const std::string& out, const std::string& ext);
-
-// The derailed run's page: the verdict, the instant and the climbing wheel, the trace's figure.
-void derailment_page(const wagon::DerailmentVerdict& D, const wagon::WagonTrace& tr, const RunOptions& o, const std::filesystem::path& csv,
-                     const std::filesystem::path& page) {
-  run_figure(tr, csv.string());
-  const std::string name = std::filesystem::path(o.params).stem().string(), fig = csv.stem().string();
-  auto row = [](const std::string& k, const std::string& v) { return "<tr><td class=l>" + k + "</td><td>" + v + "</td></tr>\n"; };
-  std::string body = "<p><a href=\"../index.html\">&larr; index</a></p><h1>Derailment: " + report::html_escape(name) + "</h1>\n<p class=bad>" +
-                     report::html_escape(D.text) + "</p>\n<table id=derailment>" + row("wheelset", std::to_string(tr.derailment->wheelset + 1)) +
-                     row("climbing wheel", D.wheel) + row("time [s]", num::plain(D.t, 5)) + row("track position [m]", num::plain(D.s, 5)) +
-                     row("speed [km/h]", num::plain(D.V_kmh, 4)) + row("Y/Q at the instant [-]", num::plain(D.YQ, 3)) +
-                     row("Y/Q, largest over the last second [-]", num::plain(D.YQ_peak, 3) + " at " + num::with_unit(D.t_peak, "s", 4)) +
-                     row("Nadal's limit [-]", num::plain(D.limit, 3)) + row("flange contact angle [deg]", num::plain(D.gamma * 180 / std::numbers::pi, 3)) +
-                     "</table>\n<p>The run ends where a wheelset reaches the contact table's edge (flange climbing): the trace (<a href=\"" +
-                     csv.filename().string() + "\">CSV</a>) and the summary stop at that instant.</p>\n<figure><img src=\"" + fig +
-                     ".svg\"><figcaption>up to the derailment (<a href=\"" + fig + ".png\">PNG</a>)</figcaption></figure>\n";
-  io::write_file_atomic(page, report::html_page("uicfit derailment: " + name, body));
-}
-
-int write_derailed(const wagon::WagonTrace& tr, const RunOptions& o, const wagon::WagonParams& p, const wagon::RunSettings& rs,
-                   const std::filesystem::path& csv, const std::filesystem::path& json, const std::filesystem::path& page) {
-  const auto D = wagon::derailment_verdict(tr, p.mu_wr, wagon::flange_contact_angle(*rs.table));
-  io::write_file_atomic(csv, tr.csv());
-  const nlohmann::json js{{"params", o.params},
-                          {"speed_kmh", o.speed},
-                          {"track", track_json(o)},
-                          {"passed", false},
-                          {"verdict", D.text},
-                          {"derailment",
-                           {{"wheelset", tr.derailment->wheelset + 1},
-                            {"wheel", D.wheel},
-                            {"t_s", D.t},
-                            {"s_m", D.s},
-                            {"speed_kmh", D.V_kmh},
-                            {"YQ", D.YQ},
-                            {"YQ_peak_last_second", D.YQ_peak},
-                            {"t_peak_s", D.t_peak},
-                            {"contact_angle_rad", D.gamma},
-                            {"nadal_limit", D.limit},
-                            {"mu", p.mu_wr}}},
-                          {"trace", csv.filename().string()}};
-  io::write_file_atomic(json, js.dump(2) + "\n");
-  write_trace_hdf5(tr, o, D.text);
-  derailment_page(D, tr, o, csv, page);
-  std::printf("%s\n", D.text.c_str());
-  std::cerr << "wrote " << csv.string() << " (up to the derailment), " << json.string() << " and " << page.string() << "\n";
-  return kExitFailed;
 }
 
 nlohmann::json track_json(const RunOptions& o) {
@@ -304,9 +238,75 @@ void run_figure(const wagon::WagonTrace& tr, const std::string& out) {
   if (!f.ok) std::cerr << "warning: the run figure could not be made: " << f.error << "\n";
 }
 
+// --hdf5 FILE: the trace as /trace/<column> datasets, each with its SI unit and meaning.
+void write_trace_hdf5(const wagon::WagonTrace& tr, const RunOptions& o, const std::string& verdict) {
+  if (o.hdf5.empty()) return;
+  std::vector<io::Hdf5Column> cols;
+  for (const auto& c : tr.columns) {
+    const auto info = wagon::trace_column_info(c);
+    cols.push_back({c, info.unit, info.description, tr.series(c)});
+  }
+  io::write_hdf5_table(o.hdf5, "trace", cols,
+                       {{"params", o.params}, {"speed_kmh", format_double(o.speed)}, {"verdict", verdict}, {"uicfit_version", kVersion}});
+  std::cerr << "wrote " << o.hdf5 << " (" << cols.size() << " datasets under /trace, each with its unit)\n";
+}
+
+// The derailed run's page: the verdict, the instant and the climbing wheel, the trace's figure.
+void derailment_page(const wagon::DerailmentVerdict& D, const wagon::WagonTrace& tr, const RunOptions& o, const std::filesystem::path& csv,
+                     const std::filesystem::path& page) {
+  run_figure(tr, csv.string());
+  const std::string name = std::filesystem::path(o.params).stem().string(), fig = csv.stem().string();
+  auto row = [](const std::string& k, const std::string& v) { return "<tr><td class=l>" + k + "</td><td>" + v + "</td></tr>\n"; };
+  std::string body = "<p><a href=\"../index.html\">&larr; index</a></p><h1>Derailment: " + report::html_escape(name) + "</h1>\n<p class=bad>" +
+                     report::html_escape(D.text) + "</p>\n<table id=derailment>" + row("wheelset", std::to_string(tr.derailment->wheelset + 1)) +
+                     row("climbing wheel", D.wheel) + row("time [s]", num::plain(D.t, 5)) + row("track position [m]", num::plain(D.s, 5)) +
+                     row("speed [km/h]", num::plain(D.V_kmh, 4)) + row("Y/Q at the instant [-]", num::plain(D.YQ, 3)) +
+                     row("Y/Q, largest over the last second [-]", num::plain(D.YQ_peak, 3) + " at " + num::with_unit(D.t_peak, "s", 4)) +
+                     row("Nadal's limit [-]", num::plain(D.limit, 3)) + row("flange contact angle [deg]", num::plain(D.gamma * 180 / std::numbers::pi, 3)) +
+                     "</table>\n<p>The run ends where a wheelset reaches the contact table's edge (flange climbing): the trace (<a href=\"" +
+                     csv.filename().string() + "\">CSV</a>) and the summary stop at that instant.</p>\n<figure><img src=\"" + fig +
+                     ".svg\"><figcaption>up to the derailment (<a href=\"" + fig + ".png\">PNG</a>)</figcaption></figure>\n";
+  io::write_file_atomic(page, report::html_page("uicfit derailment: " + name, body));
+}
+
+// A run that derailed (RunSettings::stop_at_derailment): the trace up to the instant, a summary
+// with the verdict and Nadal's quotient on the climbing wheelset, the page, the verdict printed;
+// exit 1.
+int write_derailed(const wagon::WagonTrace& tr, const RunOptions& o, const Prepared& prep, const std::filesystem::path& csv,
+                   const std::filesystem::path& json, const std::filesystem::path& page) {
+  const wagon::WagonParams& p = prep.P.values();
+  const auto D = wagon::derailment_verdict(tr, p.mu_wr, prep.flange_angle);
+  io::write_file_atomic(csv, tr.csv());
+  const nlohmann::json js{{"params", o.params},
+                          {"speed_kmh", o.speed},
+                          {"track", track_json(o)},
+                          {"passed", false},
+                          {"verdict", D.text},
+                          {"derailment",
+                           {{"wheelset", tr.derailment->wheelset + 1},
+                            {"wheel", D.wheel},
+                            {"t_s", D.t},
+                            {"s_m", D.s},
+                            {"speed_kmh", D.V_kmh},
+                            {"YQ", D.YQ},
+                            {"YQ_peak_last_second", D.YQ_peak},
+                            {"t_peak_s", D.t_peak},
+                            {"contact_angle_rad", D.gamma},
+                            {"nadal_limit", D.limit},
+                            {"mu", p.mu_wr}}},
+                          {"trace", csv.filename().string()}};
+  io::write_file_atomic(json, js.dump(2) + "\n");
+  write_trace_hdf5(tr, o, D.text);
+  derailment_page(D, tr, o, csv, page);
+  std::printf("%s\n", D.text.c_str());
+  std::cerr << "wrote " << csv.string() << " (up to the derailment), " << json.string() << " and " << page.string() << "\n";
+  return kExitFailed;
+}
+
 int run_run(const RunOptions& o) {
   Prepared prep = prepare(o);
-  auto& [P, rs, geometry] = prep;
+  auto& P = prep.P;
+  auto& rs = prep.rs;
   check_covered(prep, o, rs, std::max(o.duration, o.until_settled_s));
   rs.track.prepare(o.speed / 3.6 * std::max(o.duration, o.until_settled_s) + 100.0);
   const wagon::FreightWagon w(P);
@@ -319,14 +319,13 @@ int run_run(const RunOptions& o) {
   rs.stop_at_derailment = true;
   const auto tr = o.until_settled_s > 0 ? wagon::run_until_settled(w, rs, o.until_settled_s, 10.0, o.settle_s) : w.run(rs);
   if (tr.derailment)
-    return write_derailed(tr, o, P.values(), rs, o.out, o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary),
-                          beside(o.out, ".html"));
+    return write_derailed(tr, o, prep, o.out, o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary), beside(o.out, ".html"));
   auto S = wagon::summarise(tr, wagon::static_axle_load(w), o.threshold_mm * 1e-3, o.settle_s);
   if (o.irregularity != "none")
     S.diagnostic += " (on irregular track a sustained oscillation may be the forced response, not hunting: check on ideal track)";
   io::write_file_atomic(o.out, tr.csv());
   const auto js = o.summary.empty() ? beside(o.out, ".json") : std::filesystem::path(o.summary);
-  const double nadal = wagon::nadal_limit(wagon::flange_contact_angle(*rs.table), P.values().mu_wr);
+  const double nadal = prep.nadal();
   io::write_file_atomic(js, summary_json(S, o, P.values(), nadal).dump(2) + "\n");
   write_trace_hdf5(tr, o, S.verdict);
   // Values by the project's rules (common/format.hpp), the unit in each label.
@@ -388,7 +387,7 @@ report::FigureFiles curve_figure(const wagon::WagonTrace& tr, const wagon::Curve
   };
   report::Panel design{"design at the car body's centre, each as a share of its full-curve value (the full curve's section between the dashed lines)",
                        "track position s [m]", "share of the full curve [-]", "", {}, false, 0.6};
-  const double k_full = 1.0 / C.radius_m, c_full = C.cant_mm * 1e-3 / wagon::kRailSpacing * (C.radius_m > 0 ? 1.0 : -1.0);
+  const double k_full = 1.0 / C.radius_m, c_full = wagon::cant_angle(C.radius_m, C.cant_mm * 1e-3);
   std::vector<double> k(s.size()), c(s.size());
   for (size_t i = 0; i < s.size(); ++i)
     k[i] = track.design.kappa(s[i]) / k_full, c[i] = c_full != 0 ? track.design.cant(s[i]) / c_full : 0.0;
@@ -471,7 +470,8 @@ void curve_page(const wagon::CurveSummary& C, const report::FigureFiles& f, cons
 
 int run_curve(RunOptions o) {
   Prepared prep = prepare(o);
-  auto& [P, rs, geometry] = prep;
+  auto& P = prep.P;
+  auto& rs = prep.rs;
   const wagon::FreightWagon w(P);
   o.curve.cant = o.cant_mm * 1e-3;
   double V = o.speed / 3.6;
@@ -489,14 +489,14 @@ int run_curve(RunOptions o) {
   const auto tr = w.run(rs);
   const std::filesystem::path dir = out_folder(o);
   if (tr.derailment) {
-    const int rc = write_derailed(tr, o, P.values(), rs, dir / "curve.csv", dir / "curve.json", dir / "index.html");
+    const int rc = write_derailed(tr, o, prep, dir / "curve.csv", dir / "curve.json", dir / "index.html");
     io::write_file_atomic(dir / "summary.json", nlohmann::json{{"page_title", "Curving: " + std::filesystem::path(o.params).stem().string() +
                                                                                   " (failed: derailment)"}}.dump(2) + "\n");
     return rc;
   }
   const auto C = wagon::summarise_curve(tr, w, o.curve, rs.track.design, o.settle_s, o.threshold_mm * 1e-3);
   io::write_file_atomic(dir / "curve.csv", tr.csv());
-  nlohmann::json js = summary_json(C.run, o, P.values(), wagon::nadal_limit(wagon::flange_contact_angle(*rs.table), P.values().mu_wr));
+  nlohmann::json js = summary_json(C.run, o, P.values(), prep.nadal());
   js["track"].update({{"kind", "curve with transitions"}, {"radius_m", C.radius_m}, {"cant_mm", C.cant_mm},
                       {"transition_m", o.curve.transition}, {"curve_length_m", o.curve.length}});
   js["curve"] = {{"speed_kmh", C.speed_kmh},
@@ -557,7 +557,9 @@ void critical_speed_page(const wagon::CriticalSpeedResult& R, const std::string&
 }
 
 int run_critical(RunOptions o) {
-  auto [P, rs, geometry] = prepare(o);
+  Prepared prep = prepare(o);
+  auto& P = prep.P;
+  auto& rs = prep.rs;
   const wagon::FreightWagon w(P);
   o.cs.disturbance = o.disturbance_mm * 1e-3;
   o.cs.small_disturbance = o.small_mm * 1e-3;
@@ -668,7 +670,9 @@ void eigen_page(const wagon::EigenResult& R, const std::string& params, const st
 }
 
 int run_eigen(RunOptions o) {
-  auto [P, rs, geometry] = prepare(o);
+  Prepared prep = prepare(o);
+  auto& P = prep.P;
+  auto& rs = prep.rs;
   const wagon::FreightWagon w(P);
   o.es.links = wagon::link_linearisation_named(o.links);
   const auto R = wagon::eigen_study(w, rs, o.es, progress_line);
@@ -756,6 +760,10 @@ void irregularity_options(CLI::App* s, RunOptions& o) {
   s->add_option("--seed", o.seed, "seed of the random irregularities");
 }
 
+void hdf5_option(CLI::App* s, RunOptions& o) {
+  s->add_option("--hdf5", o.hdf5, "also write the trace as HDF5: /trace/<column>, every dataset with its SI unit and meaning as attributes");
+}
+
 void settle_option(CLI::App* s, RunOptions& o) {
   s->add_option("--settle", o.settle_s, "start of the run excluded from the EN 14363 statistics [s] (the start-up transient)")
       ->capture_default_str()
@@ -792,7 +800,7 @@ void add_run(CLI::App* wg, const Shared& o, Action& run) {
   irregularity_options(rn, *o);
   rn->add_option("--y0", o->y0_mm, "initial lateral displacement of the leading wheelset [mm]");
   rn->add_option("--out", o->out, "output CSV")->required();
-  rn->add_option("--hdf5", o->hdf5, "also write the trace as HDF5: /trace/<column>, every dataset with its SI unit and meaning as attributes");
+  hdf5_option(rn, *o);
   rn->add_option("--summary", o->summary, "summary JSON [default: the output's name with .json]");
   rn->callback([o, &run] { run = [o] { return run_run(*o); }; });
 }
@@ -824,7 +832,7 @@ void add_curve(CLI::App* wg, const Shared& o, Action& run) {
   settle_option(cv, *o);
   irregularity_options(cv, *o);
   cv->add_option("--out", o->out_dir, "output folder")->required();
-  cv->add_option("--hdf5", o->hdf5, "also write the trace as HDF5: /trace/<column>, every dataset with its SI unit and meaning as attributes");
+  hdf5_option(cv, *o);
   cv->callback([o, sp, &run] {
     if (!sp->count()) o->speed = -1;  // run_curve takes it from the cant deficiency, or says what is missing
     run = [o] { return run_curve(*o); };

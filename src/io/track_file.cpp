@@ -8,6 +8,7 @@
 
 #include "common/error.hpp"
 #include "common/format.hpp"
+#include "common/strings.hpp"
 #include "io/dialect.hpp"
 #include "io/text_file.hpp"
 #include "io/toml_util.hpp"
@@ -32,39 +33,34 @@ const std::vector<std::string>& aliases(int c) {
   return a[static_cast<size_t>(c)];
 }
 
-// Lower case for ASCII and the German capitals (UTF-8 'Ä' 'Ö' 'Ü' -> 'ä' 'ö' 'ü').
-std::string lower(std::string s) {
-  for (size_t i = 0; i < s.size(); ++i) {
-    const auto u = static_cast<unsigned char>(s[i]);
-    if (u < 0x80) s[i] = static_cast<char>(std::tolower(u));
-    else if (u == 0xC3 && i + 1 < s.size()) {
+// Lower case for ASCII (lower_ascii) and the German capitals (UTF-8 'Ä' 'Ö' 'Ü' -> 'ä' 'ö' 'ü').
+std::string lower(std::string_view text) {
+  std::string s = lower_ascii(text);
+  for (size_t i = 0; i + 1 < s.size(); ++i)
+    if (static_cast<unsigned char>(s[i]) == 0xC3) {
       const auto v = static_cast<unsigned char>(s[i + 1]);
       if (v == 0x84 || v == 0x96 || v == 0x9C) s[i + 1] = static_cast<char>(v + 0x20);
       ++i;
     }
-  }
   return s;
 }
 
-std::optional<int> column_kind(const std::string& name) {
-  const std::string n = lower(name);
+// The column a header cell names: by its name without the unit, or the whole cell when it is all name.
+std::optional<int> column_kind(const HeaderCell& cell) {
+  const std::string n = lower(cell.name.empty() ? cell.text : cell.name);
   for (int c = 0; c < kCols; ++c)
     for (const auto& a : aliases(c))
       if (n == a) return c;
   return std::nullopt;
 }
 
-// SI factor of a unit as a track file writes it: the chainage in m or km, the rest in mm or m.
+// SI factor of a unit as a track file writes it: the chainage in m or km, the rest in mm or m, the
+// lengths' factors and spellings from the units' one declaration (io/units.hpp), km beside them.
 std::optional<double> factor(int c, const std::string& unit) {
-  const std::string u = lower(unit);
-  if (c == kChainage) {
-    if (u == "m") return 1.0;
-    if (u == "km") return 1e3;
-    return std::nullopt;
-  }
-  if (u == "mm") return 1e-3;
-  if (u == "m") return 1.0;
-  return std::nullopt;
+  if (c == kChainage && lower(unit) == "km") return 1e3;
+  const auto u = find_unit(Quantity::length, unit);
+  if (!u || (u->name != "m" && (c == kChainage || u->name != "mm"))) return std::nullopt;
+  return u->to_si;
 }
 std::string units_of(int c) { return c == kChainage ? "m | km" : "mm | m"; }
 
@@ -109,7 +105,7 @@ Columns find_columns(const std::vector<HeaderCell>& header, const std::vector<st
                      long header_line, std::vector<std::string>& notes) {
   Columns C;
   for (size_t i = 0; i < header.size(); ++i) {
-    const auto k = column_kind(header[i].name.empty() ? header[i].text : header[i].name);
+    const auto k = column_kind(header[i]);
     if (!k) continue;
     const auto c = static_cast<size_t>(*k);
     if (C.index[c])
@@ -180,7 +176,7 @@ Detected detect(const TextLines& text, const std::string& file, std::vector<std:
       for (const auto& c : split_cells(text.lines[k], d)) h.push_back(parse_header_cell(c));
       bool chainage = false, alignment = false;
       for (const auto& c : h) {
-        const auto kind = column_kind(c.name.empty() ? c.text : c.name);
+        const auto kind = column_kind(c);
         chainage |= kind == kChainage, alignment |= kind == kAlignment;
       }
       if (!chainage || !alignment) continue;
@@ -190,7 +186,7 @@ Detected detect(const TextLines& text, const std::string& file, std::vector<std:
       if (data < text.lines.size()) {
         const auto cells = split_cells(text.lines[data], d);
         const bool units = std::all_of(cells.begin(), cells.end(), [](const std::string& c) {
-          return !parse_number(c, '.') && !parse_number(c, ',') && (c.empty() || c == "-" || any_unit(c) || c == "km" || c == "mm" || c == "m");
+          return !parse_number(c, '.') && !parse_number(c, ',') && (c.empty() || c == "-" || any_unit(c) || lower(c) == "km");
         });
         if (units && !cells.empty()) D.format.unit_row = true, D.unit_row = cells, ++data;
       }
@@ -263,7 +259,7 @@ void check_track_covers(const TrackGeometry& g, const fs::path& path, double s0,
   if (s0 >= g.s.front() && s1 <= g.s.back()) return;
   throw Error(Location{path.string()}, "track geometry: the run covers s = " + num::plain(s0, 6) + " to " + num::with_unit(s1, "m", 6) +
                                            " (both wheelsets), the file " + num::plain(g.s.front(), 6) + " to " + num::with_unit(g.s.back(), "m", 6) +
-                                           ": start the run inside the file (--start) or shorten it");
+                                           ": shorten the run (--duration) or give a file that covers it");
 }
 
 }  // namespace uicfit::io

@@ -285,13 +285,9 @@ void bind_running(py::module_& m) {
             L.radius = radius_m, L.cant = cant_mm * 1e-3, L.transition = *transition_m, L.length = curve_length_m;
             rs = wagon::curve_run(rs, L, speed_kmh / 3.6, settle_s);
           } else if (radius_m != 0) {  // as 'uicfit wagon run --track curve': the constant curve from the start
-            rs.track.design = wagon::Alignment(1.0 / radius_m, (radius_m > 0 ? 1.0 : -1.0) * cant_mm * 1e-3 / wagon::kRailSpacing);
+            rs.track.design = wagon::Alignment(1.0 / radius_m, wagon::cant_angle(radius_m, cant_mm * 1e-3));
           }
-          if (irregularity == "random") {
-            for (wagon::Irregularity* irr : {&rs.track.irregularity, &rs.track.vertical, &rs.track.cross_level}) irr->kind = wagon::IrregularityKind::random;
-            rs.track.set_seed(seed);
-            rs.track.set_quality(quality == "high" ? wagon::TrackQuality::high : wagon::TrackQuality::low);
-          }
+          if (irregularity == "random") rs.track.set_random(seed, quality == "high" ? wagon::TrackQuality::high : wagon::TrackQuality::low);
           // The lengths the CLI prepares (the random track's samples depend on it): 'wagon curve' from
           // the run's start, 'wagon run' from zero.
           rs.track.prepare((transition_m ? rs.s_start : 0.0) + speed_kmh / 3.6 * rs.duration + 100.0);

@@ -51,12 +51,13 @@ Finding in_range(const std::string& what, double v, std::string_view name, const
   return {what, show(v), show(s.min) + " to " + show(s.max), !ok, how + (ok ? "" : ": outside the stated range (" + std::string(s.doc) + ")")};
 }
 
-void check_damping(ConsistencyReport& R, const WagonParams& p, const StaticState& S, double N) {
+void check_damping(ConsistencyReport& R, const FreightWagon& w, const StaticState& S, double N) {
+  const WagonParams& p = w.params();
   const double m_b = N / WagonParams::g;
-  // The vertical spring's tangent stiffness at the static deflection (the parabolic spring's
-  // second stage once loaded past its knee).
-  const VerticalSpring v{p.vertical, p.kz, p.cz, p.kz2, p.knee, p.k_env, p.F_c, p.beta};
-  const double delta = std::accumulate(S.deflection.begin(), S.deflection.end(), 0.0) / 4, kt = v.loading_slope(delta);
+  // The wagon's vertical spring's tangent stiffness at the static deflection (the parabolic
+  // spring's second stage once loaded past its knee).
+  const double delta = std::accumulate(S.deflection.begin(), S.deflection.end(), 0.0) / 4;
+  const double kt = w.suspension().vertical.loading_slope(delta);
   R.findings.push_back(in_range("suspension.vertical.c as a damping ratio", p.cz / (2 * std::sqrt(kt * m_b)), "vertical_damping_ratio",
                                 "c_z / (2 sqrt(k_t m_b)) with k_t = " + num::shown(kt, "N/m", 4) + " at the static deflection " +
                                     num::shown(delta, "m", 3) + ", m_b = " + num::shown(m_b, "kg", 4)));
@@ -92,10 +93,10 @@ void check_inertia(ConsistencyReport& R, const std::string& who, const Inertia& 
   }
 }
 
-void check_masses(ConsistencyReport& R, const WagonParams& p, const StaticState& S) {
-  const Inertia empty = loaded_inertia(p, 0, p.freight_density), loaded = loaded_inertia(p, p.freight_mass, p.freight_density);
-  check_inertia(R, "car body", empty, p);
-  if (p.freight_mass > 0) check_inertia(R, "loaded body", loaded, p);
+void check_masses(ConsistencyReport& R, const FreightWagon& w, const StaticState& S) {
+  const WagonParams& p = w.params();
+  check_inertia(R, "car body", loaded_inertia(p, 0, p.freight_density), p);
+  if (p.freight_mass > 0) check_inertia(R, "loaded body", w.body().inertia(), p);
   const double H = p.floor_height + p.max_height;
   const bool inside = p.com_x >= 0 && p.com_x <= p.floor_length && p.com_y >= 0 && p.com_y <= p.floor_width && p.com_z >= 0 && p.com_z <= H;
   R.findings.push_back({"car body centre of mass inside the body", "(" + num::plain(p.com_x, 4) + ", " + num::plain(p.com_y, 4) + ", " + num::plain(p.com_z, 4) + ") m",
@@ -119,13 +120,14 @@ size_t ConsistencyReport::warnings() const {
 ConsistencyReport check_consistency(const Parameters& P) {
   const WagonParams& p = P.values();
   ConsistencyReport R;
-  const StaticState S = FreightWagon(P).static_equilibrium();
+  const FreightWagon w(P);
+  const StaticState S = w.static_equilibrium();
   R.box_load_N = std::accumulate(S.box_load.begin(), S.box_load.end(), 0.0) / 4;
   R.total_mass_kg = p.body_mass + p.freight_mass + 2 * p.wheelset_mass;
   check_link(R, "lateral", p.lateral, R.box_load_N);
   check_link(R, "longitudinal", p.longitudinal, R.box_load_N);
-  check_damping(R, p, S, R.box_load_N);
-  check_masses(R, p, S);
+  check_damping(R, w, S, R.box_load_N);
+  check_masses(R, w, S);
   return R;
 }
 

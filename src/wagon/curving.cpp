@@ -17,14 +17,14 @@ double speed_for_cant_deficiency(double R, double h, double I) {
   return std::sqrt(WagonParams::g * std::abs(R) * (h + I) / kRailSpacing);
 }
 
+double cant_angle(double R, double h) { return (R > 0 ? 1.0 : -1.0) * h / kRailSpacing; }
+
 RunSettings curve_run(const RunSettings& base, const CurveLayout& L, double V, double settle_s) {
   if (!(V > 0)) throw Error("curve: the speed must be > 0");
   RunSettings r = base;
   const double lead = L.lead >= 0 ? L.lead : V * settle_s + 10.0;
   const double start = r.s_start + lead;
-  // The cant raises the outer rail: the right one on a left curve (positive cant angle).
-  const double phi = (L.radius > 0 ? 1.0 : -1.0) * L.cant / kRailSpacing;
-  r.track.design = Alignment::curve(start, L.transition, L.length, L.radius, phi);
+  r.track.design = Alignment::curve(start, L.transition, L.length, L.radius, cant_angle(L.radius, L.cant));
   r.speed = SpeedProfile::constant(V);
   r.duration = (lead + 2 * L.transition + L.length + L.tail) / V;
   return r;
@@ -121,9 +121,7 @@ CurveSummary summarise_curve(const WagonTrace& tr, const FreightWagon& w, const 
   const bool y_assessed = C.zone && C.zone->Y_qst, q_assessed = C.zone && C.zone->Q_qst;
   const bool y_ok = !y_assessed || C.Y_qst_max_kN <= C.Y_qst_limit, q_ok = !q_assessed || C.Q_qst_max_kN <= C.Q_qst_limit;
   // The run's criteria, less (sum Y)_2m where the zone does not assess it (zone 4).
-  const RunSummary& S = C.run;
-  const bool sumY_ok = (C.zone && !C.zone->sumY_2m) || S.sumY_2m_kN <= S.sumY_2m_limit_kN;
-  const bool run_ok = S.sumY_rms_max_kN <= S.sumY_rms_limit_kN && S.YQ_2m_max <= kYQLimit && S.wheel_lift_s == 0 && sumY_ok;
+  const bool run_ok = C.zone && !C.zone->sumY_2m ? C.run.passed_without_sumY_2m : C.run.passed;
   C.passed = run_ok && y_ok && q_ok;
   auto used = [](double v, double limit) { return " (" + percent_of_limit(v, limit) + ")"; };
   auto quasi = [&](const char* name, double v, double limit, bool assessed, bool ok, const std::string& wheel) {

@@ -24,6 +24,9 @@ inline constexpr double kRailSpacing = 1.5;  // m, 2 b0: cant and cant deficienc
 
 double cant_deficiency(double V, double R, double cant_height);      // m, for V (m/s), R (m), cant h (m)
 double speed_for_cant_deficiency(double R, double cant_height, double I);  // m/s
+// rad, the cant angle of cant height h (m) on a curve of radius R: it raises the outer rail, the
+// right one on a left curve (R > 0, positive angle).
+double cant_angle(double R, double cant_height);
 
 struct CurveLayout {
   double radius = 0;       // m, positive curving left

@@ -308,6 +308,14 @@ void FreightWagon::integrate(Suspension& s, const Running* run, std::vector<doub
     root_directions(dirs.data(), s, run != nullptr);
     cv.set_root_directions(dirs);
   };
+  // The run's end, at the last output time or where a wheelset derailed: the integrator's work over
+  // every restart (CVODE's own counter restarts with each), the state and the sliders to go on from.
+  auto finish = [&](std::span<const double> y) {
+    tr.cvode = cv.stats();
+    tr.steps = tr.cvode.steps;
+    tr.y_end.assign(y.begin(), y.end());
+    tr.suspension_end = s;
+  };
   restart(0.0, y0);
   double next_progress = 1.0;
   for (const double t : t_out) {
@@ -331,10 +339,7 @@ void FreightWagon::integrate(Suspension& s, const Running* run, std::vector<doub
       if (w >= 0 && run->rs.stop_at_derailment) {
         record(r.t, y.data());
         tr.derailment = WagonTrace::Derailment{static_cast<size_t>(w), r.t, run->s_ref(r.t) + ws_[static_cast<size_t>(w)].x, run->rs.speed.V(r.t)};
-        tr.cvode = cv.stats();
-        tr.steps = tr.cvode.steps;
-        tr.y_end = y;
-        tr.suspension_end = s;
+        finish(y);
         return;
       }
       if (w >= 0)
@@ -350,10 +355,7 @@ void FreightWagon::integrate(Suspension& s, const Running* run, std::vector<doub
       next_progress = std::floor(t) + 1.0;
     }
   }
-  tr.cvode = cv.stats();
-  tr.steps = tr.cvode.steps;  // over every restart (CVODE's own counter restarts with each)
-  tr.y_end.assign(cv.state().begin(), cv.state().end());
-  tr.suspension_end = s;
+  finish(cv.state());
 }
 
 ColumnInfo trace_column_info(const std::string& c) {
@@ -362,7 +364,8 @@ ColumnInfo trace_column_info(const std::string& c) {
     const char* unit;
     const char* what;
   };
-  // Longest prefixes first where one is the start of another (F_lat before F, Fx before F).
+  // An entry without a trailing '_' is a whole name; one with it, a prefix before the wheel,
+  // wheelset or box ("Q_" for Q_1L ... Q_2R). No prefix starts another, so the order is free.
   static const Entry kEntries[] = {
       {"t", "s", "time"},
       {"s", "m", "track position of the car body's reference point"},

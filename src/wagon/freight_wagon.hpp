@@ -39,7 +39,7 @@ struct StaticState {
   std::array<double, 8> wheel_load;       // N, Q per wheel (front left, front right, rear left, rear right...)
 };
 
-// The SI unit and meaning of a running trace's column ("Q_1L" -> N, "wheel 1L: vertical load Q"),
+// The SI unit and meaning of a running trace's column ("Q_1L" -> N, "vertical load of the wheel 1L"),
 // for the self-describing outputs (HDF5); an Error for a column it does not know.
 struct ColumnInfo {
   std::string unit, description;

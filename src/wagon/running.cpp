@@ -145,6 +145,7 @@ constexpr const char* kWheels[4] = {"1L", "1R", "2L", "2R"};
 // The wheels' EN 14363 forces over the section: Y, Q, ratios and unloading (see RunSummary).
 void assess_wheels(const Section& sec, const std::vector<double>& s, double rate, double axle_load, RunSummary& S) {
   const double Q0 = 0.5 * axle_load;
+  const auto ts = sec("t");
   for (size_t k = 0; k < 4; ++k) {
     const auto Y = en14363::standard_low_pass(sec(std::string("Y_") + kWheels[k]), rate);
     const auto Q = en14363::standard_low_pass(sec(std::string("Q_") + kWheels[k]), rate);
@@ -162,7 +163,7 @@ void assess_wheels(const Section& sec, const std::vector<double>& s, double rate
     for (double v : Tg) sum += v, S.Tgamma_max_N[k] = std::max(S.Tgamma_max_N[k], v);
     S.Tgamma_mean_N[k] = Tg.empty() ? 0.0 : sum / static_cast<double>(Tg.size());
     const auto L = sec(std::string("lift_") + kWheels[k]);
-    const auto ts = sec("t");
+    size_t lifted = 0;  // this wheel's lifted samples
     for (size_t i = 0; i < L.size();) {  // each lift: where it began and ended, how long
       if (L[i] != 1.0) {
         ++i;
@@ -171,20 +172,27 @@ void assess_wheels(const Section& sec, const std::vector<double>& s, double rate
       size_t j = i;
       while (j + 1 < L.size() && L[j + 1] == 1.0) ++j;
       S.lifts.push_back({kWheels[k], s[i], s[j], ts[i], (static_cast<double>(j - i) + 1) / rate});
+      lifted += j - i + 1;
       i = j + 1;
     }
-    const double lifted_s = static_cast<double>(std::count(L.begin(), L.end(), 1.0)) / rate;
+    const double lifted_s = static_cast<double>(lifted) / rate;
     if (lifted_s > 0) S.wheel_lift_wheels += (S.wheel_lift_wheels.empty() ? "" : " ") + std::string(kWheels[k]);
     S.wheel_lift_s = std::max(S.wheel_lift_s, lifted_s);
     if (S.YQ_2m[k] > S.YQ_2m_max || S.YQ_2m_wheel.empty()) S.YQ_2m_max = S.YQ_2m[k], S.YQ_2m_wheel = kWheels[k];
   }
 }
 
-// The wheelsets' track shift forces: (sum Y)_2m and the band-passed 100 m sliding RMS.
-void assess_track_shift(const Section& sec, const std::vector<double>& s, double rate, double axle_load, RunSummary& S) {
-  const double f0 = S.frequency_hz > 0 ? S.frequency_hz : 2.0;  // no motion: any band gives a zero RMS
+// The stability band about the leading wheelset's frequency f0 +- kBandHalfWidth (any band when
+// there is no motion: it gives a zero RMS), below the rate's Nyquist margin.
+void set_stability_band(RunSummary& S, double rate) {
+  const double f0 = S.frequency_hz > 0 ? S.frequency_hz : 2.0;
   S.band_lo_hz = std::max(f0 - en14363::kBandHalfWidth, en14363::kBandLowest);
   S.band_hi_hz = std::min(f0 + en14363::kBandHalfWidth, 0.45 * rate);
+}
+
+// The wheelsets' track shift forces: (sum Y)_2m and the band-passed 100 m sliding RMS.
+void assess_track_shift(const Section& sec, const std::vector<double>& s, double rate, double axle_load, RunSummary& S) {
+  set_stability_band(S, rate);
   for (int w = 1; w <= 2; ++w) {
     const auto H = sec("sumY_" + std::to_string(w));
     const auto m = en14363::sliding_mean(en14363::standard_low_pass(H, rate), s);
@@ -228,7 +236,8 @@ void assess_verdict(RunSummary& S) {
   const bool rms = S.sumY_rms_max_kN <= S.sumY_rms_limit_kN, peak = S.sumY_2m_kN <= S.sumY_2m_limit_kN,
              ratio = S.YQ_2m_max <= kYQLimit;
   const bool lift = S.wheel_lift_s > 0;
-  S.passed = rms && peak && ratio && !lift;
+  S.passed_without_sumY_2m = rms && ratio && !lift;
+  S.passed = S.passed_without_sumY_2m && peak;
   // How near each is: the value in per cent of its limit.
   auto used = [](double v, double limit) { return " (" + percent_of_limit(v, limit) + ")"; };
   S.criteria = "(sum Y 100 m RMS " + rounded(S.sumY_rms_max_kN, 0.01) +
@@ -332,10 +341,8 @@ void diagnose_section(RunSummary& S, const WagonTrace& tr, double t0, double t1,
   S.frequency_hz = dominant_frequency({u[lead].begin() + static_cast<long>(q2), u[lead].end()}, rate, 0.3, 10.0);
   S.cycle = check_limit_cycle(t, u[lead], t.front());
   // The stability band about the section's own frequency, on sum Y filtered over the whole run.
-  const double f0 = S.frequency_hz > 0 ? S.frequency_hz : 2.0;
   const double rate_all = static_cast<double>(t_all.size() - 1) / (t_all.back() - t_all.front());
-  S.band_lo_hz = std::max(f0 - en14363::kBandHalfWidth, en14363::kBandLowest);
-  S.band_hi_hz = std::min(f0 + en14363::kBandHalfWidth, 0.45 * rate_all);
+  set_stability_band(S, rate_all);
   S.sumY_rms_max_kN = 0;
   const auto s = slice(tr.series("s"));
   for (int w = 1; w <= 2; ++w)

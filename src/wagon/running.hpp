@@ -88,7 +88,7 @@ struct RunSummary {
   std::string wheel_lift_wheels;
   struct Lift {
     std::string wheel;            // "1L" ... "2R"
-    double s_from, s_to;          // m, track position of the wheelset where the lift began and ended
+    double s_from, s_to;          // m, track position of the car body's reference point where the lift began and ended
     double t_from, duration;      // s
   };
   std::vector<Lift> lifts;        // every lift over the assessed section
@@ -103,6 +103,7 @@ struct RunSummary {
   // for freight wagons could not be checked against the standard here.
   std::array<double, 2> acc_y_max{}, acc_y_rms{}, acc_z_max{}, acc_z_rms{};
   bool passed = false;
+  bool passed_without_sumY_2m = false;     // every criterion but (sum Y)_2m holds (a curve zone that does not assess it)
   std::string criteria;                    // each criterion against its limit, in parentheses
   std::string verdict;                     // "EN 14363: passed " or "failed " and the criteria
   double frequency_hz = 0;                 // dominant frequency of the leading wheelset, last half
@@ -128,8 +129,8 @@ struct DerailmentVerdict {
   double YQ_peak = 0, t_peak = 0;       // -, s: that wheel's largest Y/Q over the last second before it
   std::string text;                    // "failed: derailment ..."
 };
-// gamma: the flange's contact angle (rad) where the run ended, flange_contact_angle of its table
-// (the trace's delta columns are the load-weighted angle of the wheel's two points).
+// gamma: the flange angle (rad) of Nadal's limit, flange_contact_angle of the run's table (the
+// trace's delta columns are the angle of the wheel's more loaded point, not the flange's).
 DerailmentVerdict derailment_verdict(const WagonTrace& tr, double mu, double gamma);
 
 // rad, the steepest loaded contact angle over the whole table (the flange's steepest point that the

@@ -243,6 +243,12 @@ void Track::set_seed(std::uint64_t seed) {
 
 void Track::set_quality(TrackQuality q) { irregularity.quality = vertical.quality = cross_level.quality = q; }
 
+void Track::set_random(std::uint64_t seed, TrackQuality q) {
+  for (Irregularity* irr : {&irregularity, &vertical, &cross_level}) irr->kind = IrregularityKind::random;
+  set_seed(seed);
+  set_quality(q);
+}
+
 void Track::prepare(double length) {
   irregularity.prepare(length);
   vertical.prepare(length);

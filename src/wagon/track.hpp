@@ -147,6 +147,8 @@ struct Track {
   // alignment's `seed`, the vertical's seed + 1000, the cross-level's seed + 2000.
   void set_seed(std::uint64_t seed);
   void set_quality(TrackQuality q);  // every random irregularity's spectrum level
+  // All three irregularities random (alignment, vertical, cross-level) at level q from `seed`.
+  void set_random(std::uint64_t seed, TrackQuality q);
   // Prepares every irregularity over `length` m of track (Irregularity::prepare).
   void prepare(double length);
 };
