@@ -78,6 +78,12 @@ Layout read_layout(const fs::path& path) {
   if (side == path || !fs::exists(side)) return L;
   L.sidecar = side;
   const auto doc = TomlDoc::parse_file(side);
+  // A rig record given as a track file brings its own sidecar: say what it is, not which key is unknown.
+  for (const char* rig : {"test", "rig", "channels"})
+    if (doc.root().contains(rig))
+      throw Error(Location{side.string()}, std::string("track geometry: this sidecar has a [") + rig +
+                                               "] table: it is a rig record's, and " + path.filename().string() +
+                                               " a rig recording, not a track file (a track file's sidecar holds only [format] and [units])");
   doc.only_tables({"format", "units"});
   if (const auto* f = doc.table_opt("format")) {
     doc.only_keys(*f, "format", {"delimiter", "decimal", "header_line", "unit_row", "encoding"});
@@ -163,7 +169,7 @@ void check_plausible(const TrackGeometry& g, const std::string& file, const Colu
 // The dialect from the file, tolerant of bad rows (they are refused later with their line): the
 // header is the first line that, split at ',' ';' or tab, names a chainage and an alignment column;
 // the decimal mark is ',' when the delimiter is not and a data cell reads only with it; a unit row
-// is a line under the header whose cells are units, not numbers.
+// is a line under the header with no number and at least one unit.
 struct Detected {
   TextFormat format;
   std::vector<HeaderCell> header;
@@ -185,9 +191,11 @@ Detected detect(const TextLines& text, const std::string& file, std::vector<std:
       size_t data = k + 1;
       if (data < text.lines.size()) {
         const auto cells = split_cells(text.lines[data], d);
-        const bool units = std::all_of(cells.begin(), cells.end(), [](const std::string& c) {
-          return !parse_number(c, '.') && !parse_number(c, ',') && (c.empty() || c == "-" || any_unit(c) || lower(c) == "km");
-        });
+        // No cell a number and some cell a unit: a unit row, its cells each checked as its column's
+        // unit later (an unknown one, "inch", is refused there by name, not taken for no unit).
+        const auto is_unit = [](const std::string& c) { return any_unit(c) || lower(c) == "km"; };
+        const bool units = std::none_of(cells.begin(), cells.end(), [](const std::string& c) { return parse_number(c, '.') || parse_number(c, ','); }) &&
+                           std::any_of(cells.begin(), cells.end(), is_unit);
         if (units && !cells.empty()) D.format.unit_row = true, D.unit_row = cells, ++data;
       }
       for (size_t r = data; r < text.lines.size() && r < data + 20 && d != ','; ++r)

@@ -223,6 +223,24 @@ TEST(Track, RecordingCarExportsAreReadOrRefusedWithTheirReason) {
   const auto K = io::read_track_geometry(km_path);
   EXPECT_NEAR(K.s.front(), 12300.0, 1e-6);
   EXPECT_NEAR(K.s.back(), 12500.0, 1e-6);
+  // A unit row with a unit the track reader does not take: refused by its name, with the column.
+  std::string inch = "Station;Richtung;H\xF6he;\xDC" "berh\xF6hung\nkm;inch;mm;mm\n";
+  for (int i = 0; i <= 400; ++i) inch += comma(0.0005 * i) + ";1,0;0;0\n";
+  try {
+    io::read_track_geometry(write("inch.csv", inch));
+    ADD_FAILURE() << "an alignment in inches was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("column 'Richtung': track geometry: 'inch' is not a unit of the alignment (expected mm | m)"), std::string::npos)
+        << e.what();
+  }
+  // A rig recording given as a track file, with its sidecar beside it: named as what it is.
+  try {
+    io::read_track_geometry(test::source_dir() / "measurements/lat-empty-decay-01.csv");
+    ADD_FAILURE() << "a rig recording was read as a track file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("it is a rig record's, and lat-empty-decay-01.csv a rig recording, not a track file"), std::string::npos)
+        << e.what();
+  }
   // Millimetres under a metre header: a 2 m alignment.
   try {
     io::read_track_geometry(write("mm.csv", "chainage_m,alignment_m,vertical_m,cross_level_m\n0,2,0,0\n0.5,1.5,0,0\n1,0,0,0\n"));
