@@ -88,7 +88,7 @@ endif()
 
 file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
      src/common/*.cpp src/friction/*.cpp src/solve/*.cpp src/io/*.cpp
-     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp src/study/*.cpp)
+     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp src/study/*.cpp src/design/*.cpp)
 add_library(uicfit_core STATIC ${UICFIT_LIB_SOURCES})
 add_library(uicfit::uicfit ALIAS uicfit_core)
 target_sources(uicfit_core PRIVATE ${UICFIT_CONTACT_HASH})

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "design/design.hpp"
 #include "common/allocator.hpp"
 #include "fit/batch.hpp"
 #include "fit/fit.hpp"
@@ -286,3 +287,19 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   return 0;
 }
+
+// #48: a design over 50 candidate tests (40 decays of 2 to 48 mm, 10 forced sines), the search for
+// the smallest plan meeting T0 = 1 %, k1 = 5 %, k = 5 % included (target: under a second).
+void BM_Design50Candidates(benchmark::State& st) {
+  design::Setup s;
+  s.element = Element::parse("coulomb");
+  s.link = {207951.0, 1550050.0, 2049.6, 850.14};
+  s.link_source = "bench";
+  s.mass = 3391, s.noise_x = 0.068e-3, s.noise_F = 30;
+  std::vector<design::Candidate> c;
+  for (int i = 0; i < 40; ++i) c.push_back(design::Candidate::parse_decay(std::to_string(2.0 + 46.0 * i / 39) + "@" + std::to_string(4 + i % 5)));
+  for (int i = 0; i < 10; ++i) c.push_back(design::Candidate::parse_forced(std::to_string(2.0 + 3.0 * i) + "@0.5@6"));
+  const auto targets = design::parse_targets("T0=1%,k1=5%,k=5%", s.element);
+  for (auto _ : st) benchmark::DoNotOptimize(design::run_design(s, c, targets));
+}
+BENCHMARK(BM_Design50Candidates)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -31,6 +31,7 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_WagonRun60sSliders2": (None, "#30: the same 60 s tangent run with a two-branch lateral link (target: <= 1.5x BM_WagonRun60s/0/1)"),
     "BM_WagonRun60sOneAtol/0": (None, "#17: 60 s elastic, one atol for positions and velocities (before #17's per-state atol)"),
     "BM_WagonRun60sOneAtol/1": (None, "#17: the same with the random irregularity"),
+    "BM_Design50Candidates": (1000.0, "#48: uicfit design over 50 candidate tests, with the plan search <= 1 s"),
 }
 UNIT = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
 

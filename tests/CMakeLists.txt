@@ -69,6 +69,8 @@ list(FILTER FIT_TESTS EXCLUDE REGEX "(coverage|element_fit)_test\\.cpp$")
 uicfit_test(test_fit ${FIT_TESTS})
 # The statistical studies over seeds: interval coverage, the element choice.
 uicfit_test(test_fit_coverage fit/coverage_test.cpp fit/element_fit_test.cpp SLOW)
+uicfit_test(test_design design/design_test.cpp)
+uicfit_test(test_design_study design/design_study_test.cpp SLOW)
 file(GLOB REPORT_TESTS CONFIGURE_DEPENDS report/*.cpp)
 if(REPORT_TESTS)
   uicfit_test(test_report ${REPORT_TESTS})

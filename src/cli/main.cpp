@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   add_wagon(app, run);
   add_calib(app, run);
   add_contact(app, run);
+  add_design(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -136,6 +136,43 @@ void check_reached_data(const Problem& P, const RunOutput& run, FitResult& R) {
     R.termination += "; the record has outlier bursts (see the warnings): --loss huber:3 may reach it";
   R.warnings.insert(R.warnings.begin(), std::string("not converged: ") + b);
 }
+
+// The values layout of decay_slips (problem.hpp): the physical parameters, then each block's nuisances, SI.
+std::vector<double> run_values(const Problem& P, const RunOutput& run) {
+  std::vector<double> v;
+  for (int i = 0; i < 4; ++i) v.push_back(run.theta[i] * P.scale[i]);
+  for (size_t b = 0; b < P.blocks.size(); ++b)
+    for (size_t j = 0; j < run.nuis[b].size(); ++j) v.push_back(run.nuis[b][j] * P.blocks[b].nuis_scale[j]);
+  return v;
+}
+
+// Decays in which the physics saw no slip are explained by the stuck link (k + k1 and c). A run that
+// slips just inside the record's excursion fits the noise a little better: one fit in five of a
+// 1 mm pull-out below T0 / k1 = 1.3 mm did so and reported k, k1 and T0 as identified
+// (tests/design/design_study_test.cpp). A slip is kept only when it lowers the sum of squared
+// residuals (noise sigmas) by more than chi^2_2(0.999) = 13.8 (two parameters more than the stuck
+// link's) against the same run re-solved with its slider limit beyond reach. Asked only where the
+// fitted slip displacement T0 / k1 is more than a third of the largest excursion (the physics
+// start's slip detection sees such slips in noise too), so a record that slips over most of its
+// travel costs no second solve.
+inline constexpr double kSlipEvidence = 13.8, kMarginalSlip = 3.0;
+void prefer_stuck_link(const Problem& P, const FitOptions& opt, std::vector<RunOutput>& runs, size_t& best) {
+  if (std::any_of(P.blocks.begin(), P.blocks.end(), [](const Block& b) { return b.kind != TestKind::decay; })) return;
+  if (P.fixed[2] || !decay_slips(P, run_values(P, runs[best]))) return;
+  double reach = 0;  // m, the largest excursion
+  for (const auto& b : P.blocks) reach = std::max(reach, b.amplitude);
+  const double r = runs[best].theta[2] * P.scale[2] / (runs[best].theta[1] * P.scale[1]);  // m, fitted T0 / k1
+  if (reach > kMarginalSlip * r) return;  // a slip over most of the excursion: the records demand it
+  RunOutput stuck = runs[best];
+  const double T0 = std::min(P.bounds[2].second, 3 * std::max(runs[best].theta[2] * P.scale[2], stuck.theta[1] * P.scale[1] * reach));
+  stuck.theta[2] = T0 / P.scale[2];
+  stuck = solve_from(P, stuck, opt);
+  stuck.outcome.start = runs[best].outcome.start;
+  if (!std::isfinite(stuck.outcome.cost) || decay_slips(P, run_values(P, stuck))) return;
+  if (2 * (stuck.outcome.cost - runs[best].outcome.cost) > kSlipEvidence) return;
+  runs.push_back(std::move(stuck));
+  best = runs.size() - 1;
+}
 }  // namespace
 
 FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& asked) {
@@ -151,6 +188,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& ask
   const double first = robust_over_noise(S.P, runs[best]);
   const bool decays = tests[0].kind == TestKind::decay;
   const std::string widened = decays && first > kFarAboveNoise && !opt.fix.size() ? widen_search(S, tests[0].mass, first, opt, runs, best) : "";
+  if (decays) prefer_stuck_link(S.P, opt, runs, best);
   // The iteration limit is no verdict on a start that was still descending: one continuation.
   if (!runs[best].outcome.converged && runs[best].outcome.termination.rfind("NO_CONVERGENCE", 0) == 0) {
     RunOutput more = solve_from(S.P, runs[best], opt);

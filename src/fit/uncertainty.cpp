@@ -1,14 +1,17 @@
 #include "fit/uncertainty.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace uicfit::fit {
 
-Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
-                                const std::vector<double>& scales, const std::vector<bool>& fixed,
-                                const std::vector<double>& values, const std::vector<double>* psi_prime,
-                                const std::vector<double>* psi_sq) {
+namespace {
+
+// known_s2: the residual variance when the noise is known (a planned test); else |r|^2 / (N - rank).
+Uncertainty analyse(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, const std::vector<double>& scales, const std::vector<bool>& fixed,
+                    const std::vector<double>& values, const std::vector<double>* psi_prime, const std::vector<double>* psi_sq,
+                    std::optional<double> known_s2) {
   const long P = J.cols(), N = J.rows();
   std::vector<long> free;
   for (long j = 0; j < P; ++j)
@@ -37,7 +40,10 @@ Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd&
   Uncertainty U;
   U.rank = rank;
   const double dof = std::max<double>(1.0, static_cast<double>(N - rank));
-  U.residual_variance = r.squaredNorm() / dof;
+  U.residual_variance = known_s2 ? *known_s2 : r.squaredNorm() / dof;
+  U.null_space = Vn;
+  U.free_columns = free;
+  U.scales = scales;
   Eigen::MatrixXd Cf = U.residual_variance * Vr * sinv2.asDiagonal() * Vr.transpose();
   if (psi_prime && psi_sq) {
     // In the identifiable subspace: Cov = Vr A_r^-1 B_r A_r^-1 Vr^T.
@@ -88,6 +94,30 @@ Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd&
     }
   }
   return U;
+}
+
+}  // namespace
+
+Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, const std::vector<double>& scales,
+                                const std::vector<bool>& fixed, const std::vector<double>& values, const std::vector<double>* psi_prime,
+                                const std::vector<double>* psi_sq) {
+  return analyse(J, r, scales, fixed, values, psi_prime, psi_sq, std::nullopt);
+}
+
+Uncertainty predicted_uncertainty(const Eigen::MatrixXd& J, const std::vector<double>& scales, const std::vector<bool>& fixed,
+                                  const std::vector<double>& values) {
+  return analyse(J, Eigen::VectorXd::Zero(J.rows()), scales, fixed, values, nullptr, nullptr, 1.0);
+}
+
+std::optional<double> Uncertainty::function_se(const Eigen::VectorXd& g) const {
+  const long P = covariance.rows();
+  Eigen::VectorXd gs = Eigen::VectorXd::Zero(P), gt = Eigen::VectorXd::Zero(static_cast<long>(free_columns.size()));
+  for (long i = 0; i < std::min(P, g.size()); ++i) gs[i] = g[i];
+  for (size_t a = 0; a < free_columns.size(); ++a) gt[static_cast<long>(a)] = gs[free_columns[a]] * scales[static_cast<size_t>(free_columns[a])];
+  for (long i = 0; i < P; ++i)
+    if (gs[i] != 0 && std::find(free_columns.begin(), free_columns.end(), i) == free_columns.end()) gs[i] = 0;  // a fixed column: no error
+  if (null_space.cols() && (null_space.transpose() * gt).norm() > 1e-6 * gt.norm()) return std::nullopt;
+  return std::sqrt(std::max(0.0, gs.dot(covariance * gs)));
 }
 
 TestDiagnostics residual_diagnostics(const std::vector<double>& r, const std::vector<double>& t, double noise_sigma,

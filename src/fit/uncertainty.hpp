@@ -8,6 +8,7 @@
 // identifiable; a linear combination with gradient g is identifiable when g is orthogonal to
 // that null space, and its variance is g^T Cov g.
 #include <Eigen/Dense>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,14 @@ struct Uncertainty {
   int rank = 0;
   double residual_variance = 0;   // s^2 (residuals in noise sigmas)
   std::vector<Combination> combinations;  // of the four link parameters
+  // The parameters' null space in the free columns' scaled coordinates (free_columns: which
+  // columns are free), for functions of the parameters beyond the named combinations.
+  Eigen::MatrixXd null_space;
+  std::vector<long> free_columns;
+  std::vector<double> scales;
+  // The standard error of a function with SI gradient g over the columns (zero beyond g's
+  // size), or none when g has a component in the null space (the function is not identified).
+  std::optional<double> function_se(const Eigen::VectorXd& g) const;
 };
 
 // psi_prime, psi_sq (per residual, both or neither): the sandwich A^+ B A^+ of an M-estimate
@@ -31,6 +40,11 @@ Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J_scaled, const Eigen::Ve
                                 const std::vector<double>& scales, const std::vector<bool>& fixed,
                                 const std::vector<double>& values, const std::vector<double>* psi_prime = nullptr,
                                 const std::vector<double>* psi_sq = nullptr);
+
+// The same for a planned test (design/): the noise known, so s^2 = 1 with the residuals in noise
+// sigmas, and no residuals needed; J_scaled may be any factor R with R^T R the information.
+Uncertainty predicted_uncertainty(const Eigen::MatrixXd& J_scaled, const std::vector<double>& scales, const std::vector<bool>& fixed,
+                                  const std::vector<double>& values);
 
 // Residual checks for systematic misfit.
 // - Over the whole record: Wald-Wolfowitz runs test on the signs (white: z ~ N(0,1), a missed

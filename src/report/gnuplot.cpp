@@ -66,6 +66,8 @@ std::string plot_commands(const Figure& fig, const std::string& data_file) {
     else g << "set xrange [*:*]\n";
     if (p.yrange) g << "set yrange [" << format_double(p.yrange->first) << ":" << format_double(p.yrange->second) << "]\n";
     else g << "set yrange [*:*]\n";
+    if (p.logx) g << "set logscale x\n";
+    if (p.logy) g << "set logscale y\n";
     if (p.three_d) g << "set zlabel " << quote(p.zlabel) << " rotate parallel\nset view 60,30\nset ticslevel 0\n";
     g << (p.three_d ? "splot " : "plot ");
     for (size_t i = 0; i < p.series.size(); ++i) {
@@ -75,6 +77,7 @@ std::string plot_commands(const Figure& fig, const std::string& data_file) {
     }
     g << "\n";
     if (p.three_d) g << "unset zlabel\n";
+    if (p.logx || p.logy) g << "unset logscale\n";
     top -= h;
   }
   g << "unset multiplot\n";

@@ -25,6 +25,7 @@ struct Panel {
   double height = 1.0;  // relative
   std::optional<std::pair<double, double>> xrange = {}, yrange = {};
   std::string key = "top right box opaque";  // gnuplot "set key" placement
+  bool logx = false, logy = false;           // logarithmic axes (every value positive)
 };
 
 struct Figure {

@@ -1,0 +1,107 @@
+#include "design/expected_link.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <map>
+
+#include "common/error.hpp"
+#include "common/strings.hpp"
+#include "fit/result_read.hpp"
+#include "wagon/consistency.hpp"
+#include "wagon/parameters.hpp"
+
+namespace uicfit::design {
+
+namespace fs = std::filesystem;
+
+ExpectedLink link_from_values(const std::string& text, const Element& element) {
+  std::map<std::string, double> given;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t end = std::min(text.find(',', start), text.size());
+    const std::string item(trim_view(std::string_view(text).substr(start, end - start)));
+    start = end + 1;
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw Error("--link '" + item + "': expected NAME=VALUE in SI units (N/m, N, N s/m, m), a fit's JSON or a parameter set");
+    const std::string name(trim_view(std::string_view(item).substr(0, eq))), value(trim_view(std::string_view(item).substr(eq + 1)));
+    double v = 0;
+    const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+    if (value.empty() || ec != std::errc() || p != value.data() + value.size())
+      throw Error("--link '" + item + "': '" + value + "' is not a number (SI units, as in a fit's JSON)");
+    given[name] = v;
+  }
+  ExpectedLink L;
+  L.element = element;
+  std::string names;
+  for (const auto& s : element.specs()) {
+    names += (names.empty() ? "" : ", ") + std::string(s.name) + " [" + std::string(s.unit) + "]";
+    const auto it = given.find(std::string(s.name));
+    if (it == given.end()) throw Error("--link: the element " + element.name() + " needs " + std::string(s.name) + " [" + std::string(s.unit) + "] (" + std::string(s.doc) + ")");
+    if (!s.admits(it->second))
+      throw Error("--link: " + std::string(s.name) + " = " + std::to_string(it->second) + " " + std::string(s.unit) + " is outside " + s.range_text());
+    L.values.push_back(it->second);
+    given.erase(it);
+  }
+  if (!given.empty()) throw Error("--link: the element " + element.name() + " has no parameter '" + given.begin()->first + "' (it has " + names + ")");
+  element.check(L.values);
+  L.source = "values given";
+  return L;
+}
+
+ExpectedLink link_from_fit(const fs::path& path) {
+  const fit::FitResult R = fit::read_fit(path);
+  ExpectedLink L;
+  L.element = Element::parse(R.element);
+  for (const auto& p : R.params) L.values.push_back(p.value);
+  if (L.values.size() != L.element.size())
+    throw Error(Location{path.string()}, "the fit holds " + std::to_string(L.values.size()) + " parameters, its element " + R.element + " has " +
+                                             std::to_string(L.element.size()));
+  L.element.check(L.values);
+  L.source = "fit " + path.string();
+  if (!R.masses.empty()) L.mass = R.masses.front();
+  if (R.noise_sigma > 0) (R.kind == "forced" ? L.noise_F : L.noise_x) = R.noise_sigma;
+  return L;
+}
+
+ExpectedLink link_from_set(const fs::path& path, const std::string& direction) {
+  if (direction != "lateral" && direction != "longitudinal")
+    throw Error("--direction '" + direction + "': expected lateral or longitudinal (the parameter set's link to plan for)");
+  const wagon::Parameters P = wagon::Parameters::read(path);
+  const wagon::LinkSet& S = direction == "lateral" ? P.values().lateral : P.values().longitudinal;
+  double k = S.main.k, load_ratio = 1;
+  if (S.load_dependent) {
+    const double N = wagon::static_box_load(P.file(), wagon::wagon_schema());
+    k = N / S.pendulum_length;
+    load_ratio = S.mu * N / S.main.T0;
+  }
+  ExpectedLink L;
+  if (!S.extra_branches.empty()) {
+    L.element = Element::parse("sliders:" + std::to_string(1 + S.extra_branches.size()));
+    L.values = {k, S.main.k1, S.main.T0 * load_ratio};
+    for (const auto& [k1, T0] : S.extra_branches) L.values.push_back(k1), L.values.push_back(T0 * load_ratio);
+    L.values.push_back(S.main.c);
+  } else if (S.breakaway != 1) {
+    L.element = Element::parse("two-level");
+    L.values = {k, S.main.k1, S.breakaway * S.main.T0 * load_ratio, S.main.T0 * load_ratio, S.main.c};
+  } else if (std::isfinite(S.x_p)) {
+    L.element = Element::parse("progressive");
+    L.values = {k, S.main.k1, S.main.T0 * load_ratio, S.main.c, S.x_p};
+  } else {
+    L.values = {k, S.main.k1, S.main.T0 * load_ratio, S.main.c};
+  }
+  L.element.check(L.values);
+  L.source = "parameter set " + path.string() + " [suspension." + direction + "]" + (S.load_dependent ? " at its static box load" : "");
+  return L;
+}
+
+ExpectedLink read_expected_link(const std::string& text, const Element& element, const std::string& direction) {
+  const fs::path p(text);
+  if (p.extension() == ".json" || p.extension() == ".toml") {
+    if (!fs::exists(p)) throw Error("--link " + text + ": no such file");
+    return p.extension() == ".json" ? link_from_fit(p) : link_from_set(p, direction);
+  }
+  return link_from_values(text, element);
+}
+
+}  // namespace uicfit::design

@@ -1,0 +1,30 @@
+#pragma once
+// Where a design's expected link comes from (uicfit design --link): a fit's JSON (its element,
+// values, rig mass and noise), a wagon parameter set's link (lateral or longitudinal, at the set's
+// static box load for a load-dependent link), or values typed as name=value in SI.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "friction/element.hpp"
+
+namespace uicfit::design {
+
+struct ExpectedLink {
+  Element element;
+  std::vector<double> values;  // SI, element.specs() order
+  std::string source;
+  std::optional<double> mass;            // kg, a fit's first record's rig mass
+  std::optional<double> noise_x, noise_F;  // m (a decay fit's noise), N (a forced fit's)
+};
+
+// "k=310000,k1=2.2e6,T0=3400,c=1100" for `element`: Error naming a missing, unknown or
+// out-of-range parameter.
+ExpectedLink link_from_values(const std::string& text, const Element& element);
+ExpectedLink link_from_fit(const std::filesystem::path& fit_json);
+ExpectedLink link_from_set(const std::filesystem::path& set_toml, const std::string& direction);
+// A path ending in .json or .toml is read as a file, anything else as values.
+ExpectedLink read_expected_link(const std::string& text, const Element& element, const std::string& direction);
+
+}  // namespace uicfit::design
