@@ -18,6 +18,7 @@
 #include "design/design.hpp"
 #include "fit/fit.hpp"
 #include "../fit/element_sim.hpp"
+#include "empty_link.hpp"
 #include "test_util.hpp"
 
 namespace uicfit {
@@ -25,18 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The bundled empty lateral link (fits/lat-empty-decay-joint.json) on its rig.
-design::Setup empty_link() {
-  design::Setup s;
-  s.element = Element::parse("coulomb");
-  s.link = {207951.0, 1550050.0, 2049.6, 850.14};
-  s.link_source = "the bundled empty lateral link";
-  s.mass = 3391;
-  s.noise_x = 0.068e-3;
-  s.rate = 200;
-  s.hold = 0.5;
-  return s;
-}
+using test::empty_link;
 
 struct Record {
   std::vector<double> t, x;  // s, m: the clean record

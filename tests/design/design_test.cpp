@@ -13,21 +13,13 @@
 #include "design/expected_link.hpp"
 #include "fit/result_read.hpp"
 #include "friction/loop_quantities.hpp"
+#include "empty_link.hpp"
 #include "test_util.hpp"
 
 namespace uicfit {
 namespace {
 
-design::Setup empty_link() {
-  design::Setup s;
-  s.element = Element::parse("coulomb");
-  s.link = {207951.0, 1550050.0, 2049.6, 850.14};
-  s.link_source = "test";
-  s.mass = 3391;
-  s.noise_x = 0.068e-3;
-  s.noise_F = 30;
-  return s;
-}
+using test::empty_link;
 
 TEST(LoopQuantities, CoulombAndTwoSlidersFollowMasingsClosedForm) {
   const double p[4] = {2e5, 1.5e6, 2000, 800};  // r = 1.333 mm
