@@ -15,35 +15,14 @@ namespace uicfit::cli {
 namespace {
 
 struct DesignCli {
-  std::string link, element = "coulomb", direction = "lateral", target, out;
-  std::vector<std::string> decays, forced;
-  std::vector<double> loop_amplitudes_mm{1, 2, 5, 10, 20};
-  double mass = 0, noise_mm = 0, force_noise = 0, rate = 200, hold = 0.5;
-  int max_tests = 4;
+  design::Request r;
+  std::string out;
   bool json = false, no_drift = false;
 };
 
-int run_design_cli(const DesignCli& c) {
-  const design::ExpectedLink L = design::read_expected_link(c.link, Element::parse(c.element), c.direction);
-  design::Setup s;
-  s.element = L.element;
-  s.link = L.values;
-  s.link_source = L.source;
-  s.mass = c.mass > 0 ? c.mass : L.mass.value_or(0);
-  s.noise_x = c.noise_mm > 0 ? c.noise_mm * 1e-3 : L.noise_x.value_or(0);
-  s.noise_F = c.force_noise > 0 ? c.force_noise : L.noise_F.value_or(0);
-  s.rate = c.rate;
-  s.hold = c.hold;
-  s.fit_drift = !c.no_drift;
-  s.loop_amplitudes.clear();
-  for (double a : c.loop_amplitudes_mm) s.loop_amplitudes.push_back(a * 1e-3);
-  std::vector<design::Candidate> cands;
-  for (const auto& d : c.decays) cands.push_back(design::Candidate::parse_decay(d));
-  for (const auto& f : c.forced) cands.push_back(design::Candidate::parse_forced(f));
-  if (c.max_tests < 1) throw Error("--max-tests: at least 1");
-  design::SearchOptions so;
-  so.max_tests = c.max_tests;
-  const design::Design d = design::run_design(s, cands, design::parse_targets(c.target, s.element), so);
+int run_design_cli(DesignCli c) {
+  c.r.fit_drift = !c.no_drift;
+  const design::Design d = design::run_request(c.r);
   const nlohmann::json js = design::design_json(d);
   if (c.json) std::cout << js.dump(2) << "\n";
   else std::cout << design::design_table(d);
@@ -72,22 +51,22 @@ void add_design(CLI::App& app, Action& run) {
       "per cycle and secant stiffness at --loop-amplitudes. Exit status 1 when targets are not met.\n"
       "Example: uicfit design --link k=310000,k1=2.2e6,T0=3400,c=1100 --mass 4200 --noise 0.05\n"
       "  --rate 200 --decay 48@8 --decay 10@8 --forced 25@0.5@6 --target T0=1%,k1=5%");
-  sc->add_option("--link", c->link,
+  sc->add_option("--link", c->r.link,
                  "the expected link: NAME=VALUE,... in SI as a fit's JSON writes them (k=310000,k1=2.2e6,T0=3400,c=1100),\n"
                  "a fit's JSON (its element, values, rig mass and noise), or a wagon parameter set (TOML, see --direction)")
       ->required();
-  sc->add_option("--element", c->element, "the element of values given with --link: " + element_names());
-  sc->add_option("--direction", c->direction, "a parameter set's link: lateral or longitudinal");
-  sc->add_option("--mass", c->mass, "rig moving mass [kg] (default: a fit's first record's)");
-  sc->add_option("--noise", c->noise_mm, "displacement noise of a decay record, 1 sigma [mm] (default: a decay fit's)");
-  sc->add_option("--force-noise", c->force_noise, "force noise of a forced record, 1 sigma [N] (default: a forced fit's)");
-  sc->add_option("--rate", c->rate, "sampling rate [Hz]");
-  sc->add_option("--hold", c->hold, "time the link is held pulled out before the release, inside the record [s]");
-  sc->add_option("--decay", c->decays, "candidate decay: PULL_OUT_MM@RECORD_S (the record's length, the hold included); repeatable");
-  sc->add_option("--forced", c->forced, "candidate forced sine: AMPLITUDE_MM@FREQUENCY_HZ@CYCLES; repeatable");
-  sc->add_option("--target", c->target, "target standard errors: NAME=PERCENT% or NAME=VALUE (SI), comma-separated, e.g. T0=1%,k1=5%");
-  sc->add_option("--max-tests", c->max_tests, "the largest plan the search builds (a test may be repeated)");
-  sc->add_option("--loop-amplitudes", c->loop_amplitudes_mm, "amplitudes of the loop quantities [mm]")->delimiter(',');
+  sc->add_option("--element", c->r.element, "the element of values given with --link: " + element_names());
+  sc->add_option("--direction", c->r.direction, "a parameter set's link: lateral or longitudinal");
+  sc->add_option("--mass", c->r.mass, "rig moving mass [kg] (default: a fit's first record's)");
+  sc->add_option("--noise", c->r.noise_mm, "displacement noise of a decay record, 1 sigma [mm] (default: a decay fit's)");
+  sc->add_option("--force-noise", c->r.force_noise, "force noise of a forced record, 1 sigma [N] (default: a forced fit's)");
+  sc->add_option("--rate", c->r.rate, "sampling rate [Hz]");
+  sc->add_option("--hold", c->r.hold, "time the link is held pulled out before the release, inside the record [s]");
+  sc->add_option("--decay", c->r.decays, "candidate decay: PULL_OUT_MM@RECORD_S (the record's length, the hold included); repeatable");
+  sc->add_option("--forced", c->r.forced, "candidate forced sine: AMPLITUDE_MM@FREQUENCY_HZ@CYCLES; repeatable");
+  sc->add_option("--target", c->r.target, "target standard errors: NAME=PERCENT% or NAME=VALUE (SI), comma-separated, e.g. T0=1%,k1=5%");
+  sc->add_option("--max-tests", c->r.max_tests, "the largest plan the search builds (a test may be repeated)");
+  sc->add_option("--loop-amplitudes", c->r.loop_amplitudes_mm, "amplitudes of the loop quantities [mm]")->delimiter(',');
   sc->add_flag("--no-drift", c->no_drift, "the fit will hold the decays' drift at zero (fit --no-drift)");
   sc->add_flag("--json", c->json, "print the design as JSON (each candidate's and the plan's std_error per parameter)");
   sc->add_option("--out", c->out, "write a page with figures (and design.json) into this folder");

@@ -104,4 +104,27 @@ ExpectedLink read_expected_link(const std::string& text, const Element& element,
   return link_from_values(text, element);
 }
 
+Design run_request(const Request& c) {
+  const ExpectedLink L = read_expected_link(c.link, Element::parse(c.element), c.direction);
+  Setup s;
+  s.element = L.element;
+  s.link = L.values;
+  s.link_source = L.source;
+  s.mass = c.mass > 0 ? c.mass : L.mass.value_or(0);
+  s.noise_x = c.noise_mm > 0 ? c.noise_mm * 1e-3 : L.noise_x.value_or(0);
+  s.noise_F = c.force_noise > 0 ? c.force_noise : L.noise_F.value_or(0);
+  s.rate = c.rate;
+  s.hold = c.hold;
+  s.fit_drift = c.fit_drift;
+  s.loop_amplitudes.clear();
+  for (double a : c.loop_amplitudes_mm) s.loop_amplitudes.push_back(a * 1e-3);
+  std::vector<Candidate> cands;
+  for (const auto& d : c.decays) cands.push_back(Candidate::parse_decay(d));
+  for (const auto& f : c.forced) cands.push_back(Candidate::parse_forced(f));
+  if (c.max_tests < 1) throw Error("--max-tests: at least 1");
+  SearchOptions so;
+  so.max_tests = c.max_tests;
+  return run_design(s, cands, parse_targets(c.target, s.element), so);
+}
+
 }  // namespace uicfit::design

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "design/design.hpp"
 #include "friction/element.hpp"
 
 namespace uicfit::design {
@@ -26,5 +27,18 @@ ExpectedLink link_from_fit(const std::filesystem::path& fit_json);
 ExpectedLink link_from_set(const std::filesystem::path& set_toml, const std::string& direction);
 // A path ending in .json or .toml is read as a file, anything else as values.
 ExpectedLink read_expected_link(const std::string& text, const Element& element, const std::string& direction);
+
+// A design as the CLI and Python ask for it: the options as typed (units at the edge: mm, N, Hz,
+// s), one place that turns them into a Setup and runs it.
+struct Request {
+  std::string link, element = "coulomb", direction = "lateral", target;
+  std::vector<std::string> decays, forced;        // "48@8", "25@0.5@6"
+  std::vector<double> loop_amplitudes_mm{1, 2, 5, 10, 20};
+  double mass = 0, noise_mm = 0, force_noise = 0;  // 0: from the fit, when --link is one
+  double rate = 200, hold = 0.5;
+  int max_tests = 4;
+  bool fit_drift = true;
+};
+Design run_request(const Request& r);
 
 }  // namespace uicfit::design

@@ -12,6 +12,7 @@
 
 #include "common/error.hpp"
 #include "contact/profile_files.hpp"
+#include "design/expected_link.hpp"
 #include "fit/fit.hpp"
 #include "friction/element.hpp"
 #include "fit/result_json.hpp"
@@ -364,6 +365,33 @@ void bind_params(py::module_& m) {
       "box_load_N, total_mass_kg, warnings and the findings, as `uicfit params check --json`.");
 }
 
+// uicfit design: the same request and JSON as the CLI's --json.
+void bind_design(py::module_& m) {
+  m.def(
+      "design",
+      [](const std::string& link, const std::vector<std::string>& decays, const std::vector<std::string>& forced, const std::string& target,
+         const std::string& element, const std::string& direction, double mass, double noise_mm, double force_noise, double rate, double hold,
+         int max_tests, const std::vector<double>& loop_amplitudes_mm, bool drift) {
+        design::Request r;
+        r.link = link, r.decays = decays, r.forced = forced, r.target = target, r.element = element, r.direction = direction;
+        r.mass = mass, r.noise_mm = noise_mm, r.force_noise = force_noise, r.rate = rate, r.hold = hold, r.max_tests = max_tests;
+        r.loop_amplitudes_mm = loop_amplitudes_mm, r.fit_drift = drift;
+        nlohmann::json j;
+        {
+          py::gil_scoped_release release;
+          j = design::design_json(design::run_request(r));
+        }
+        return to_python(j);
+      },
+      py::arg("link"), py::arg("decays") = std::vector<std::string>{}, py::arg("forced") = std::vector<std::string>{}, py::arg("target") = "",
+      py::arg("element") = "coulomb", py::arg("direction") = "lateral", py::arg("mass") = 0.0, py::arg("noise_mm") = 0.0, py::arg("force_noise") = 0.0,
+      py::arg("rate") = 200.0, py::arg("hold") = 0.5, py::arg("max_tests") = 4, py::arg("loop_amplitudes") = std::vector<double>{1, 2, 5, 10, 20},
+      py::arg("drift") = true,
+      "Plan a rig test (uicfit design): link as values 'k=...,k1=...' (SI), a fit's JSON or a parameter set; decays as 'X0_MM@RECORD_S', "
+      "forced as 'A_MM@F_HZ@CYCLES'; target 'T0=1%,k1=5%'; mass kg, noise_mm mm (the CLI's units, as its candidate strings), force_noise N (0: from the fit), rate Hz, hold s. Returns the "
+      "same dict as `uicfit design --json` (candidates, together, plan with std_error per parameter).");
+}
+
 // A parameter set's wheel-rail contact table.
 void bind_contact(py::module_& m) {
   m.def(
@@ -409,4 +437,5 @@ PYBIND11_MODULE(_uicfit, m) {
   bind_running(m);
   bind_contact(m);
   bind_params(m);
+  bind_design(m);
 }
