@@ -299,7 +299,7 @@ void BM_Design50Candidates(benchmark::State& st) {
   std::vector<design::Candidate> c;
   for (int i = 0; i < 40; ++i) c.push_back(design::Candidate::parse_decay(std::to_string(2.0 + 46.0 * i / 39) + "@" + std::to_string(4 + i % 5)));
   for (int i = 0; i < 10; ++i) c.push_back(design::Candidate::parse_forced(std::to_string(2.0 + 3.0 * i) + "@0.5@6"));
-  const auto targets = design::parse_targets("T0=1%,k1=5%,k=5%", s.element);
+  const auto targets = design::parse_targets("T0=1%,k1=5%,k=5%", s);
   for (auto _ : st) benchmark::DoNotOptimize(design::run_design(s, c, targets));
 }
 BENCHMARK(BM_Design50Candidates)->Unit(benchmark::kMillisecond)->UseRealTime();

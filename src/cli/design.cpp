@@ -62,11 +62,18 @@ void add_design(CLI::App& app, Action& run) {
   sc->add_option("--force-noise", c->r.force_noise, "force noise of a forced record, 1 sigma [N] (default: a forced fit's)");
   sc->add_option("--rate", c->r.rate, "sampling rate [Hz]");
   sc->add_option("--hold", c->r.hold, "time the link is held pulled out before the release, inside the record [s]");
-  sc->add_option("--decay", c->r.decays, "candidate decay: PULL_OUT_MM@RECORD_S (the record's length, the hold included); repeatable");
-  sc->add_option("--forced", c->r.forced, "candidate forced sine: AMPLITUDE_MM@FREQUENCY_HZ@CYCLES; repeatable");
+  sc->add_option("--decay", c->r.decays,
+                 "candidate decay: PULL_OUT_MM@RECORD_S (the record's length, the hold included), for a load law's plan\n"
+                 "@LOAD_KN[@MASS_KG] after it; repeatable");
+  sc->add_option("--forced", c->r.forced, "candidate forced sine: AMPLITUDE_MM@FREQUENCY_HZ@CYCLES[@LOAD_KN]; repeatable");
   sc->add_option("--target", c->r.target, "target standard errors: NAME=PERCENT% or NAME=VALUE (SI), comma-separated, e.g. T0=1%,k1=5%");
   sc->add_option("--max-tests", c->r.max_tests, "the largest plan the search builds (a test may be repeated)");
   sc->add_option("--loop-amplitudes", c->r.loop_amplitudes_mm, "amplitudes of the loop quantities [mm]")->delimiter(',');
+  sc->add_option("--link-load", c->r.link_load_kn,
+                 "a load law's plan: the vertical load at which --link's values hold [kN] (default: the fit's records', the law's N_ref,\n"
+                 "the set's static box load)");
+  sc->add_option("--exponents", c->r.exponents, "a load law's plan: the expected exponents, e.g. k1=0.867,c=0.996 (default: the law's, else 1)");
+  sc->add_flag("--free-exponents", c->r.free_exponents, "a load law's plan: k's and T0's exponents fitted too (fit --load-law --free-exponents)");
   sc->add_flag("--no-drift", c->no_drift, "the fit will hold the decays' drift at zero (fit --no-drift)");
   sc->add_flag("--json", c->json, "print the design as JSON (each candidate's and the plan's std_error per parameter)");
   sc->add_option("--out", c->out, "write a page with figures (and design.json) into this folder");

@@ -134,11 +134,16 @@ nlohmann::json optional_number(const std::optional<double>& v) { return v ? nloh
 
 Candidate Candidate::parse_decay(const std::string& text) {
   const auto parts = split(text, '@');
-  if (parts.size() != 2) throw Error("--decay '" + text + "': expected PULL_OUT_MM@RECORD_S, for example 48@8");
+  if (parts.size() < 2 || parts.size() > 4)
+    throw Error("--decay '" + text + "': expected PULL_OUT_MM@RECORD_S[@LOAD_KN[@MASS_KG]], for example 48@8 or 48@8@82.3@8391");
   Candidate c;
   c.kind = TestKind::decay;
   c.x0 = number(parts[0], "--decay '" + text + "' pull-out [mm]") * 1e-3;
   c.length = number(parts[1], "--decay '" + text + "' record length [s]");
+  if (parts.size() > 2) c.load = number(parts[2], "--decay '" + text + "' vertical load [kN]") * 1e3;
+  if (parts.size() > 3) c.mass = number(parts[3], "--decay '" + text + "' moving mass [kg]");
+  if (parts.size() > 2 && !(c.load > 0)) throw Error("--decay '" + text + "': the vertical load must be positive (kN)");
+  if (parts.size() > 3 && !(c.mass > 0)) throw Error("--decay '" + text + "': the moving mass must be positive (kg)");
   if (!(c.x0 > 0)) throw Error("--decay '" + text + "': the pull-out must be positive (mm)");
   if (!(c.length > 0)) throw Error("--decay '" + text + "': the record length must be positive (s)");
   return c;
@@ -146,51 +151,79 @@ Candidate Candidate::parse_decay(const std::string& text) {
 
 Candidate Candidate::parse_forced(const std::string& text) {
   const auto parts = split(text, '@');
-  if (parts.size() != 3) throw Error("--forced '" + text + "': expected AMPLITUDE_MM@FREQUENCY_HZ@CYCLES, for example 25@0.5@6");
+  if (parts.size() < 3 || parts.size() > 4)
+    throw Error("--forced '" + text + "': expected AMPLITUDE_MM@FREQUENCY_HZ@CYCLES[@LOAD_KN], for example 25@0.5@6");
   Candidate c;
   c.kind = TestKind::forced;
   c.amplitude = number(parts[0], "--forced '" + text + "' amplitude [mm]") * 1e-3;
   c.frequency = number(parts[1], "--forced '" + text + "' frequency [Hz]");
   c.cycles = number(parts[2], "--forced '" + text + "' cycles");
+  if (parts.size() > 3) c.load = number(parts[3], "--forced '" + text + "' vertical load [kN]") * 1e3;
+  if (parts.size() > 3 && !(c.load > 0)) throw Error("--forced '" + text + "': the vertical load must be positive (kN)");
   if (!(c.amplitude > 0) || !(c.frequency > 0) || !(c.cycles >= 1))
     throw Error("--forced '" + text + "': amplitude (mm) and frequency (Hz) must be positive and at least one cycle recorded");
   return c;
 }
 
 std::string Candidate::label() const {
-  if (kind == TestKind::decay) return "decay " + num::shown(x0, "m") + ", " + num::with_unit(length, "s");
-  return "forced " + num::shown(amplitude, "m") + " at " + num::with_unit(frequency, "Hz") + ", " + num::plain(cycles) + " cycles";
+  const std::string at = load > 0 ? " at " + num::shown(load, "N") + (mass > 0 ? ", " + num::with_unit(mass, "kg") : "") : "";
+  if (kind == TestKind::decay) return "decay " + num::shown(x0, "m") + ", " + num::with_unit(length, "s") + at;
+  return "forced " + num::shown(amplitude, "m") + " at " + num::with_unit(frequency, "Hz") + ", " + num::plain(cycles) + " cycles" + at;
 }
 
 std::string Candidate::spec() const {
-  if (kind == TestKind::decay) return num::plain(x0 * 1e3) + "@" + num::plain(length);
-  return num::plain(amplitude * 1e3) + "@" + num::plain(frequency) + "@" + num::plain(cycles);
+  const std::string at = load > 0 ? "@" + num::plain(load * 1e-3) + (mass > 0 && kind == TestKind::decay ? "@" + num::plain(mass) : "") : "";
+  if (kind == TestKind::decay) return num::plain(x0 * 1e3) + "@" + num::plain(length) + at;
+  return num::plain(amplitude * 1e3) + "@" + num::plain(frequency) + "@" + num::plain(cycles) + at;
 }
 
 double Candidate::duration() const { return kind == TestKind::decay ? length : cycles / frequency; }
 
+std::vector<std::string> Setup::parameter_names() const {
+  std::vector<std::string> out;
+  for (const auto& p : element.specs()) out.emplace_back(p.name);
+  if (!law) return out;
+  for (const char* a : {"k", "k1", "T0", "c"})
+    if (free_exponents || std::string(a) == "k1" || std::string(a) == "c") out.push_back(std::string("alpha_") + a);
+  return out;
+}
+
+Setup Setup::at(const Candidate& c) const {
+  Setup s = *this;
+  if (c.mass > 0) s.mass = c.mass;
+  if (law && c.load > 0)
+    for (size_t j = 0; j < s.link.size(); ++j) s.link[j] *= std::pow(c.load / link_load, exponents[j]);
+  return s;
+}
+
 void Setup::check() const {
   element.check(link);
+  if (law && element.kind != ElementKind::coulomb)
+    throw Error("design: a load law's plan is coulomb's (as fit --load-law); the link is " + element.name());
+  if (law && !(link_load > 0))
+    throw Error("design: candidates at a vertical load need the load of the expected link (--link-load KN, or a fit or law that states it)");
+  if (law && exponents.size() != link.size()) throw Error("design: the law needs one exponent per link parameter");
   if (!(rate > 0)) throw Error("--rate: the sampling rate must be positive (Hz)");
   if (!(hold >= 0)) throw Error("--hold: the hold before the release must not be negative (s)");
   for (double A : loop_amplitudes)
     if (!(A > 0)) throw Error("--loop-amplitudes: every amplitude must be positive (mm)");
 }
 
-std::vector<Target> parse_targets(const std::string& text, const Element& e) {
+std::vector<Target> parse_targets(const std::string& text, const Setup& s) {
   std::vector<Target> out;
   if (trim_view(text).empty()) return out;
-  const auto specs = e.specs();
+  const auto names_list = s.parameter_names();
   for (const auto& item : split(text, ',')) {
     const auto eq = item.find('=');
     if (eq == std::string::npos) throw Error("--target '" + item + "': expected NAME=PERCENT% or NAME=VALUE (SI), for example T0=1%");
     Target t;
     t.param = std::string(trim_view(std::string_view(item).substr(0, eq)));
     std::string v(trim_view(std::string_view(item).substr(eq + 1)));
-    if (std::none_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == t.param; })) {
+    if (std::find(names_list.begin(), names_list.end(), t.param) == names_list.end()) {
       std::string names;
-      for (const auto& p : specs) names += (names.empty() ? "" : ", ") + std::string(p.name);
-      throw Error("--target '" + item + "': the element " + e.name() + " has no parameter '" + t.param + "' (it has " + names + ")");
+      for (const auto& p : names_list) names += (names.empty() ? "" : ", ") + p;
+      throw Error("--target '" + item + "': the " + (s.law ? "load law of " : "element ") + s.element.name() + " has no parameter '" + t.param +
+                  "' (it has " + names + ")");
     }
     t.relative = !v.empty() && v.back() == '%';
     if (t.relative) v.pop_back();
@@ -213,9 +246,12 @@ double slip_displacement(const Element& e, const std::vector<double>& p) {
   }
 }
 
-TestInformation information(const Setup& s, const Candidate& c) {
+TestInformation information(const Setup& base, const Candidate& c) {
+  const Setup s = base.at(c);
   TestInformation I;
   I.test = c;
+  I.link = s.link;
+  I.load = base.law ? (c.load > 0 ? c.load : base.link_load) : 0;
   const fit::Block b = planned_block(s, c);
   I.samples = b.n();
   if (c.kind == TestKind::decay && !(c.length > s.hold + 2.0 / s.rate))
@@ -268,36 +304,62 @@ LoopGradients loop_gradients(const Setup& s) {
 Prediction predict(const Setup& s, const std::vector<TestInformation>& info, const std::vector<size_t>& plan, const std::vector<Target>& targets,
                    const LoopGradients& loops) {
   const long np = static_cast<long>(s.link.size());
-  Eigen::MatrixXd stacked(np * static_cast<long>(plan.size()), np);
   Prediction out;
   out.tests = plan;
+  out.names = s.parameter_names();
+  for (const auto& p : s.element.specs()) out.units.emplace_back(p.unit);
+  out.values = s.link;
+  // A law's columns: log p_ref (as p_ref scaled by itself), then the free exponents; each record's
+  // rows R_i M_i with d log p_i / d log p_ref = 1 and d log p_i / d alpha_j = ln(N_i / N_ref).
+  std::vector<int> alpha;  // the link parameter of each exponent column
+  if (s.law) {
+    double lg = 0;
+    for (size_t i : plan) lg += std::log(info[i].load);
+    out.N_ref = std::exp(lg / static_cast<double>(plan.size()));
+    for (long j = 0; j < np; ++j) out.values[static_cast<size_t>(j)] = s.link[static_cast<size_t>(j)] * std::pow(out.N_ref / s.link_load, s.exponents[static_cast<size_t>(j)]);
+    for (int j = 0; j < np; ++j)
+      if (s.free_exponents || j == 1 || j == 3) alpha.push_back(j), out.values.push_back(s.exponents[static_cast<size_t>(j)]), out.units.emplace_back("-");
+  }
+  const long nc = np + static_cast<long>(alpha.size());
+  Eigen::MatrixXd stacked(np * static_cast<long>(plan.size()), nc);
   for (size_t i = 0; i < plan.size(); ++i) {
-    stacked.middleRows(np * static_cast<long>(i), np) = info[plan[i]].factor;
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(np, nc);
+    M.leftCols(np).setIdentity();
+    for (size_t a = 0; a < alpha.size(); ++a) M(alpha[a], np + static_cast<long>(a)) = std::log(info[plan[i]].load / out.N_ref);
+    stacked.middleRows(np * static_cast<long>(i), np) = info[plan[i]].factor * M;
     out.rig_time += info[plan[i]].test.duration();
   }
-  std::vector<double> scale(s.link.size());
-  for (size_t i = 0; i < scale.size(); ++i) scale[i] = std::abs(s.link[i]) > 0 ? std::abs(s.link[i]) : 1.0;
-  const fit::Uncertainty U = fit::predicted_uncertainty(stacked, scale, std::vector<bool>(s.link.size(), false), s.link);
-  for (long j = 0; j < np; ++j)
+  std::vector<double> scale(out.values.size());
+  for (size_t i = 0; i < scale.size(); ++i) scale[i] = i < static_cast<size_t>(np) && std::abs(out.values[i]) > 0 ? std::abs(out.values[i]) : 1.0;
+  const fit::Uncertainty U = fit::predicted_uncertainty(stacked, scale, std::vector<bool>(out.values.size(), false), out.values);
+  for (long j = 0; j < nc; ++j)
     out.std_error.push_back(U.identifiable[static_cast<size_t>(j)] ? std::optional<double>(U.std_error[static_cast<size_t>(j)]) : std::nullopt);
   // The named combinations are coulomb's (k, k1, T0, c): the richer elements' slots differ.
   if (s.element.kind == ElementKind::coulomb) out.combinations = U.combinations;
+  // The loop quantities at the expected link's load: for a law, p(N_link) = p_ref (N_link / N_ref)^alpha.
   for (size_t i = 0; i < loops.rows.size(); ++i) {
     QuantityError q = loops.rows[i];
-    q.std_error = U.function_se(loops.gradient[i]);
+    Eigen::VectorXd g = loops.gradient[i];
+    if (s.law) {
+      Eigen::VectorXd gl = Eigen::VectorXd::Zero(nc);
+      for (long j = 0; j < np; ++j) gl[j] = g[j] * s.link[static_cast<size_t>(j)] / out.values[static_cast<size_t>(j)];
+      for (size_t a = 0; a < alpha.size(); ++a)
+        gl[np + static_cast<long>(a)] = g[alpha[a]] * s.link[static_cast<size_t>(alpha[a])] * std::log(s.link_load / out.N_ref);
+      g = gl;
+    }
+    q.std_error = U.function_se(g);
     out.loops.push_back(q);
   }
-  const auto specs = s.element.specs();
   out.meets = !targets.empty();
   double worst = 0;
   bool all_identified = true;
   for (const auto& t : targets) {
-    const size_t j = static_cast<size_t>(std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == t.param; }) - specs.begin());
+    const size_t j = static_cast<size_t>(std::find(out.names.begin(), out.names.end(), t.param) - out.names.begin());
     if (!out.std_error[j]) {
       all_identified = false, out.meets = false, out.worst_param = t.param;
       continue;
     }
-    const double ratio = *out.std_error[j] / t.standard_error(s.link[j]);
+    const double ratio = *out.std_error[j] / t.standard_error(out.values[j]);
     if (ratio > 1) out.meets = false;
     if (all_identified && ratio > worst) worst = ratio, out.worst_param = t.param;
   }
@@ -333,20 +395,28 @@ int slip_phases(const Setup& s, const Candidate& c) {
 void check_linearity(const Setup& s, const std::vector<Candidate>& candidates, Prediction& p) {
   double worst = 0;
   std::vector<int> phases;
-  for (size_t i : p.tests) phases.push_back(slip_phases(s, candidates[i]));
+  for (size_t i : p.tests) phases.push_back(slip_phases(s.at(candidates[i]), candidates[i]));
   // A record that slips only just: its errors are not the linearisation's even where the
   // linearisation barely moves (tests/design/design_study_test.cpp: 10 mm + 2 mm pull-outs with
   // T0 / k1 = 1.3 mm spread 1.8 times the prediction, 10 mm + 4 mm within 8 %).
-  const double r = slip_displacement(s.element, s.link);
   for (size_t i : p.tests) {
+    const Setup at = s.at(candidates[i]);
+    const double r = slip_displacement(at.element, at.link);
     const double reach = candidates[i].kind == TestKind::decay ? candidates[i].x0 : candidates[i].amplitude;
     if (reach > r && reach < kMinSlipMargin * r) worst = std::numeric_limits<double>::infinity();
   }
-  for (size_t j = 0; j < s.link.size(); ++j) {
+  const size_t np = s.link.size();
+  for (size_t j = 0; j < p.values.size(); ++j) {
     if (!p.std_error[j]) continue;
     for (double side : {-2.0, 2.0}) {
+      // Two errors along parameter j: a link parameter moves with its reference value, an exponent by itself.
       Setup moved = s;
-      moved.link[j] += side * *p.std_error[j];
+      if (j < np) moved.link[j] *= 1 + side * *p.std_error[j] / p.values[j];
+      if (j >= np) {
+        const std::string which = p.names[j].substr(6);  // alpha_NAME
+        for (size_t k = 0; k < np; ++k)
+          if (s.parameter_names()[k] == which) moved.exponents[k] += side * *p.std_error[j];
+      }
       std::vector<TestInformation> info;
       try {
         moved.element.check(moved.link);
@@ -359,9 +429,9 @@ void check_linearity(const Setup& s, const std::vector<Candidate>& candidates, P
       for (size_t i = 0; i < plan.size(); ++i) plan[i] = i;
       // A slip phase that appears or vanishes within the errors: the residuals have a kink there.
       for (size_t i = 0; i < p.tests.size(); ++i)
-        if (slip_phases(moved, candidates[p.tests[i]]) != phases[i]) worst = std::numeric_limits<double>::infinity();
+        if (slip_phases(moved.at(candidates[p.tests[i]]), candidates[p.tests[i]]) != phases[i]) worst = std::numeric_limits<double>::infinity();
       const Prediction q = predict(moved, info, plan, {}, {});
-      for (size_t k = 0; k < s.link.size(); ++k) {
+      for (size_t k = 0; k < p.values.size(); ++k) {
         if (!p.std_error[k]) continue;
         if (!q.std_error[k]) {
           worst = std::numeric_limits<double>::infinity();
@@ -381,11 +451,13 @@ std::string Design::criterion() {
          "tests (a test may be repeated) evaluated, larger plans by a beam search that extends the best plans of each size by one test";
 }
 
-Design run_design(const Setup& s, const std::vector<Candidate>& candidates, const std::vector<Target>& targets, const SearchOptions& search) {
+Design run_design(const Setup& asked, const std::vector<Candidate>& candidates, const std::vector<Target>& targets, const SearchOptions& search) {
+  Setup s = asked;
+  s.law = s.law || std::any_of(candidates.begin(), candidates.end(), [](const Candidate& c) { return c.load > 0; });
   s.check();
   if (candidates.empty()) throw Error("design: no candidate tests (give --decay X0@LENGTH or --forced A@F@CYCLES)");
-  if (s.mass <= 0 && std::any_of(candidates.begin(), candidates.end(), [](const Candidate& c) { return c.kind == TestKind::decay; }))
-    throw Error("design: decay candidates need the rig's moving mass (--mass KG)");
+  if (s.mass <= 0 && std::any_of(candidates.begin(), candidates.end(), [](const Candidate& c) { return c.kind == TestKind::decay && !(c.mass > 0); }))
+    throw Error("design: decay candidates need the rig's moving mass (--mass KG, or @LOAD_KN@MASS_KG on each decay)");
   for (const auto& c : candidates) {
     if (c.kind == TestKind::decay && !(s.noise_x > 0))
       throw Error("design: decay candidates need the displacement noise (--noise MM, or a decay fit's noise through --link FIT.json)");
@@ -476,7 +548,6 @@ Design run_design(const Setup& s, const std::vector<Candidate>& candidates, cons
 namespace {
 
 nlohmann::json prediction_json(const Design& d, const Prediction& p) {
-  const auto specs = d.setup.element.specs();
   nlohmann::json j;
   j["tests"] = nlohmann::json::array();
   for (size_t i : p.tests) j["tests"].push_back(d.candidates[i].spec());
@@ -485,13 +556,15 @@ nlohmann::json prediction_json(const Design& d, const Prediction& p) {
   j["std_error"] = nlohmann::json::object();
   j["relative_std_error"] = nlohmann::json::object();
   j["identifiable"] = nlohmann::json::object();
-  for (size_t k = 0; k < specs.size(); ++k) {
-    const std::string name(specs[k].name);
+  j["values"] = nlohmann::json::object();
+  for (size_t k = 0; k < p.names.size(); ++k) {
+    const std::string& name = p.names[k];
+    j["values"][name] = p.values[k];
     j["std_error"][name] = optional_number(p.std_error[k]);
-    j["relative_std_error"][name] =
-        p.std_error[k] && d.setup.link[k] != 0 ? nlohmann::json(*p.std_error[k] / std::abs(d.setup.link[k])) : nlohmann::json(nullptr);
+    j["relative_std_error"][name] = p.std_error[k] && p.values[k] != 0 ? nlohmann::json(*p.std_error[k] / std::abs(p.values[k])) : nlohmann::json(nullptr);
     j["identifiable"][name] = p.std_error[k].has_value();
   }
+  if (d.setup.law) j["N_ref_n"] = p.N_ref;
   j["identifiable_combinations"] = nlohmann::json::array();
   for (const auto& c : p.combinations)
     j["identifiable_combinations"].push_back({{"name", c.name}, {"unit", c.unit}, {"value", c.value}, {"std_error", c.std_error}});
@@ -518,6 +591,7 @@ nlohmann::json design_json(const Design& d) {
   const auto specs = s.element.specs();
   for (size_t k = 0; k < specs.size(); ++k) j["link"][std::string(specs[k].name)] = {{"value", s.link[k]}, {"unit", std::string(specs[k].unit)}};
   j["link_source"] = s.link_source;
+  if (s.law) j["law"] = {{"link_load_n", s.link_load}, {"exponents", s.exponents}, {"free_exponents", s.free_exponents}};
   j["slip_displacement_m"] = slip_displacement(s.element, s.link);
   j["rig"] = {{"mass_kg", s.mass}, {"noise_displacement_m", s.noise_x}, {"noise_force_n", s.noise_F}, {"rate_hz", s.rate}, {"hold_s", s.hold},
               {"fit_drift", s.fit_drift}};
@@ -555,14 +629,24 @@ std::string design_table(const Design& d) {
   std::ostringstream o;
   o << "expected link (" << s.element.name() << ", " << s.link_source << "):";
   for (size_t k = 0; k < specs.size(); ++k) o << " " << specs[k].name << " = " << num::with_unit(s.link[k], specs[k].unit);
-  o << "\n  slips beyond T0 / k1 = " << num::shown(slip_displacement(s.element, s.link), "m") << "; rig mass " << num::with_unit(s.mass, "kg")
+  o << "\n  slips beyond T0 / k1 = " << num::shown(slip_displacement(s.element, s.link), "m") << "; rig mass " << (s.mass > 0 ? num::with_unit(s.mass, "kg") : std::string("each test's own"))
     << ", noise " << num::shown(s.noise_x, "m") << " (decays), " << num::with_unit(s.noise_F, "N") << " (forced), " << num::with_unit(s.rate, "Hz")
     << ", hold " << num::with_unit(s.hold, "s") << "\n";
+  if (s.law) {
+    o << "  load law p(N) = p (N / " << num::shown(s.link_load, "N") << ")^alpha, expected exponents";
+    for (size_t k = 0; k < specs.size(); ++k) o << " " << specs[k].name << " " << num::plain(s.exponents[k], 4);
+    o << (s.free_exponents ? " (all four fitted)" : " (k1's and c's fitted, k's and T0's held at theirs)") << "\n";
+  }
   o << "predicted standard error (relative to the expected value):\n";
   auto row = [&](const std::string& label, const Prediction& p) {
     o << "  " << label;
-    for (size_t k = 0; k < specs.size(); ++k)
-      o << "  " << specs[k].name << " " << (p.std_error[k] ? num::plain(100 * *p.std_error[k] / std::abs(s.link[k]), 2) + " %" : "not identified");
+    for (size_t k = 0; k < p.names.size(); ++k) {
+      o << "  " << p.names[k] << " ";
+      if (!p.std_error[k]) o << "not identified";
+      else if (p.units[k] == "-") o << "± " << num::plain(*p.std_error[k], 2);  // an exponent: its error itself
+      else o << num::plain(100 * *p.std_error[k] / std::abs(p.values[k]), 2) << " %";
+    }
+    if (s.law) o << "  (at N_ref = " << num::shown(p.N_ref, "N") << ")";
     o << "\n";
     if (!p.reliable())
       o << "      not reliable: two standard errors away the errors change by " << (std::isfinite(*p.nonlinearity) ? num::plain(100 * *p.nonlinearity, 2) + " %" : "more than the prediction holds")

@@ -36,8 +36,11 @@ struct Candidate {
   double amplitude = 0;  // m, forced: sine amplitude
   double frequency = 0;  // Hz, forced
   double cycles = 0;     // forced: number of cycles recorded
+  double load = 0;       // N, vertical load of the test (0: the expected link's own), for a load law
+  double mass = 0;       // kg, moving mass at that load (0: the rig's, Setup::mass)
   // "48@8": pull-out in mm @ record length in s; "25@0.5@6": amplitude in mm @ frequency in Hz @
-  // cycles. Error naming the option and what is expected.
+  // cycles; either followed by "@LOAD_KN" (and a decay's "@MASS_KG") for a load law's plan.
+  // Error naming the option and what is expected.
   static Candidate parse_decay(const std::string& text);
   static Candidate parse_forced(const std::string& text);
   std::string label() const;  // "decay 48 mm, 8 s"
@@ -57,6 +60,19 @@ struct Setup {
   double hold = 0.5;         // s, held before the release
   bool fit_drift = true;     // the fit's drift nuisance (fit --no-drift: held at 0)
   std::vector<double> loop_amplitudes{1e-3, 2e-3, 5e-3, 10e-3, 20e-3};  // m
+  // A load law's plan (fit --load-law; coulomb only), on when a candidate names its load: the link
+  // at load N is p(N) = link (N / link_load)^exponent, the plan's parameters the law's, each
+  // p_ref at N_ref (the geometric mean of the plan's loads, as the law's fit takes it) and the free
+  // exponents (k1's and c's; with free_exponents k's and T0's too).
+  bool law = false;
+  double link_load = 0;                      // N, the load at which `link` holds
+  std::vector<double> exponents{1, 1, 1, 1};  // the expected law's, per link parameter
+  bool free_exponents = false;
+  // The parameters a prediction reports: the element's, or the law's (k, k1, T0, c at N_ref, then
+  // alpha_k1, alpha_c, or all four alpha_*).
+  std::vector<std::string> parameter_names() const;
+  // The setup at candidate c's load and mass (the link by the law).
+  Setup at(const Candidate& c) const;
   void check() const;  // Error naming the value that is out of range
 };
 
@@ -67,12 +83,14 @@ struct Target {
   bool relative = true;
   double standard_error(double estimate) const { return relative ? value * std::abs(estimate) : value; }
 };
-// "T0=1%,k1=5%", "T0=20" (SI): Error naming a parameter the element does not have.
-std::vector<Target> parse_targets(const std::string& text, const Element& e);
+// "T0=1%,k1=5%", "T0=20" (SI): Error naming a parameter the plan does not have (Setup::parameter_names).
+std::vector<Target> parse_targets(const std::string& text, const Setup& s);
 
 // One candidate's information on the link parameters, its nuisances profiled out.
 struct TestInformation {
   Candidate test;
+  std::vector<double> link;  // SI, the expected link at the test's load
+  double load = 0;           // N, the test's load (law plans)
   Eigen::MatrixXd factor;  // R_pp: factor^T factor the information in the scaled coordinates p / |p|
   bool slips = true;       // a branch slips in the expected record
   size_t samples = 0;
@@ -93,7 +111,10 @@ struct QuantityError {
 
 struct Prediction {
   std::vector<size_t> tests;  // candidate indices, repeats allowed (a test run twice)
-  std::vector<std::optional<double>> std_error;  // per link parameter (SI); none: not identifiable
+  std::vector<std::string> names, units;         // the parameters (Setup::parameter_names)
+  std::vector<double> values;                    // their expected values (a law's: at N_ref)
+  double N_ref = 0;                              // N, a law plan's reference load
+  std::vector<std::optional<double>> std_error;  // per parameter (SI); none: not identifiable
   std::vector<fit::Combination> combinations;    // identifiable where a parameter is not
   std::vector<QuantityError> loops;
   double rig_time = 0;          // s, the records' lengths summed

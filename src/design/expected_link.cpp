@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <map>
 
 #include "common/error.hpp"
 #include "common/strings.hpp"
+#include "fit/load_law.hpp"
 #include "fit/result_read.hpp"
 #include "wagon/consistency.hpp"
 #include "wagon/parameters.hpp"
@@ -50,6 +53,16 @@ ExpectedLink link_from_values(const std::string& text, const Element& element) {
 }
 
 ExpectedLink link_from_fit(const fs::path& path) {
+  if (fit::is_load_law_file(path)) {
+    const fit::LoadLawResult law = fit::read_load_law(path);
+    ExpectedLink L;
+    L.element = Element::parse("coulomb");
+    L.exponents.emplace();
+    for (const auto& p : law.params) L.values.push_back(p.ref), L.exponents->push_back(p.exponent);
+    L.load = law.N_ref;
+    L.source = "load law " + path.string() + " at N_ref";
+    return L;
+  }
   const fit::FitResult R = fit::read_fit(path);
   ExpectedLink L;
   L.element = Element::parse(R.element);
@@ -61,6 +74,11 @@ ExpectedLink link_from_fit(const fs::path& path) {
   L.source = "fit " + path.string();
   if (!R.masses.empty()) L.mass = R.masses.front();
   if (R.noise_sigma > 0) (R.kind == "forced" ? L.noise_F : L.noise_x) = R.noise_sigma;
+  if (!R.loads.empty()) {
+    double lg = 0;
+    for (double N : R.loads) lg += std::log(N);
+    L.load = std::exp(lg / static_cast<double>(R.loads.size()));
+  }
   return L;
 }
 
@@ -76,6 +94,7 @@ ExpectedLink link_from_set(const fs::path& path, const std::string& direction) {
     load_ratio = S.mu * N / S.main.T0;
   }
   ExpectedLink L;
+  L.load = wagon::static_box_load(P.file(), wagon::wagon_schema());
   if (!S.extra_branches.empty()) {
     L.element = Element::parse("sliders:" + std::to_string(1 + S.extra_branches.size()));
     L.values = {k, S.main.k1, S.main.T0 * load_ratio};
@@ -122,9 +141,33 @@ Design run_request(const Request& c) {
   for (const auto& d : c.decays) cands.push_back(Candidate::parse_decay(d));
   for (const auto& f : c.forced) cands.push_back(Candidate::parse_forced(f));
   if (c.max_tests < 1) throw Error("--max-tests: at least 1");
+  s.law = std::any_of(cands.begin(), cands.end(), [](const Candidate& k) { return k.load > 0; });
+  s.link_load = c.link_load_kn > 0 ? c.link_load_kn * 1e3 : L.load.value_or(0);
+  s.free_exponents = c.free_exponents;
+  if (L.exponents) s.exponents = *L.exponents;
+  if (!c.exponents.empty()) {
+    if (s.element.kind != ElementKind::coulomb) throw Error("--exponents: a load law's plan is coulomb's (as fit --load-law)");
+    size_t start = 0;
+    while (start <= c.exponents.size()) {
+      const size_t end = std::min(c.exponents.find(',', start), c.exponents.size());
+      const std::string item(trim_view(std::string_view(c.exponents).substr(start, end - start)));
+      start = end + 1;
+      if (item.empty()) continue;
+      const auto eq = item.find('=');
+      const std::string name = eq == std::string::npos ? item : item.substr(0, eq);
+      const auto specs = s.element.specs();
+      const auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == name; });
+      if (eq == std::string::npos || it == specs.end())
+        throw Error("--exponents '" + item + "': expected NAME=EXPONENT with NAME one of k, k1, T0, c");
+      char* endp = nullptr;
+      const double v = std::strtod(item.c_str() + eq + 1, &endp);
+      if (endp == item.c_str() + eq + 1 || *endp != '\0' || !std::isfinite(v)) throw Error("--exponents '" + item + "': not a number");
+      s.exponents[static_cast<size_t>(it - specs.begin())] = v;
+    }
+  }
   SearchOptions so;
   so.max_tests = c.max_tests;
-  return run_design(s, cands, parse_targets(c.target, s.element), so);
+  return run_design(s, cands, parse_targets(c.target, s), so);
 }
 
 }  // namespace uicfit::design

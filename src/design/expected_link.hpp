@@ -18,12 +18,14 @@ struct ExpectedLink {
   std::string source;
   std::optional<double> mass;            // kg, a fit's first record's rig mass
   std::optional<double> noise_x, noise_F;  // m (a decay fit's noise), N (a forced fit's)
+  std::optional<double> load;              // N, where the values hold: a fit's records' (geometric mean), a law's N_ref, a set's box load
+  std::optional<std::vector<double>> exponents;  // a load law's (k, k1, T0, c)
 };
 
 // "k=310000,k1=2.2e6,T0=3400,c=1100" for `element`: Error naming a missing, unknown or
 // out-of-range parameter.
 ExpectedLink link_from_values(const std::string& text, const Element& element);
-ExpectedLink link_from_fit(const std::filesystem::path& fit_json);
+ExpectedLink link_from_fit(const std::filesystem::path& fit_json);  // a fit's or a load law's JSON
 ExpectedLink link_from_set(const std::filesystem::path& set_toml, const std::string& direction);
 // A path ending in .json or .toml is read as a file, anything else as values.
 ExpectedLink read_expected_link(const std::string& text, const Element& element, const std::string& direction);
@@ -38,6 +40,11 @@ struct Request {
   double rate = 200, hold = 0.5;
   int max_tests = 4;
   bool fit_drift = true;
+  // A load law's plan (candidates with a load): where the link holds (kN; 0: from the link), the
+  // expected exponents ("k1=0.867,c=0.996"; default the law's, else 1), all four exponents fitted.
+  double link_load_kn = 0;
+  std::string exponents;
+  bool free_exponents = false;
 };
 Design run_request(const Request& r);
 

@@ -15,8 +15,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string pct(const std::optional<double>& se, double value) {
+// A parameter's predicted error: relative, or an exponent's (unit "-") as itself.
+std::string pct(const std::optional<double>& se, double value, const std::string& unit) {
   if (!se) return "not identified";
+  if (unit == "-") return "&plusmn; " + html_number(*se, 2);
   return html_number(100 * *se / std::abs(value), 3) + " %";
 }
 
@@ -64,14 +66,15 @@ Figure sweep_figure(const design::Design& d, TestKind kind) {
     const auto P = design::predict(s, {I}, {0}, {}, {});
     for (size_t k = 0; k < specs.size(); ++k)
       if (P.std_error[k]) {
-        const double y = 100 * *P.std_error[k] / std::abs(s.link[k]);
+        const double y = 100 * *P.std_error[k] / std::abs(P.values[k]);
         curves[k].x.push_back(size_of(c) * 1e3), curves[k].y.push_back(y);
         ymin = std::min(ymin, y), ymax = std::max(ymax, y);
       }
   }
   for (size_t i : idx)
     for (size_t k = 0; k < specs.size(); ++k)
-      if (d.each[i].std_error[k]) points[k].x.push_back(size_of(d.candidates[i]) * 1e3), points[k].y.push_back(100 * *d.each[i].std_error[k] / std::abs(s.link[k]));
+      if (d.each[i].std_error[k])
+        points[k].x.push_back(size_of(d.candidates[i]) * 1e3), points[k].y.push_back(100 * *d.each[i].std_error[k] / std::abs(d.each[i].values[k]));
   for (auto& c : curves) p.series.push_back(c);
   for (auto& c : points) p.series.push_back(c);
   if (ymax > 0) {
@@ -93,7 +96,7 @@ Figure sweep_figure(const design::Design& d, TestKind kind) {
 
 void prediction_rows(std::ostringstream& o, const design::Design& d, const std::string& label, const design::Prediction& P, bool mark) {
   o << "<tr" << (mark ? " class=\"plan\"" : "") << "><td class=\"l\">" << html_escape(label) << (P.reliable() ? "" : " <small class=\"warn\">(not reliable: barely slips)</small>") << "</td><td>" << html_number(P.rig_time, 3) << "</td>";
-  for (size_t k = 0; k < d.setup.link.size(); ++k) o << "<td>" << pct(P.std_error[k], d.setup.link[k]) << "</td>";
+  for (size_t k = 0; k < P.names.size(); ++k) o << "<td>" << pct(P.std_error[k], P.values[k], P.units[k]) << "</td>";
   std::string combos;
   if (std::any_of(P.std_error.begin(), P.std_error.end(), [](const auto& v) { return !v; }))
     for (const auto& c : P.combinations) combos += (combos.empty() ? "" : "; ") + c.name + " = " + num::pm(c.value, c.std_error, c.unit);
@@ -109,9 +112,15 @@ fs::path write_design_report(const design::Design& d, const fs::path& dir) {
   o << "<h1>Test plan for a " << html_escape(s.element.name()) << " link</h1>\n<p>Expected link (" << html_escape(s.link_source) << "): ";
   for (size_t k = 0; k < specs.size(); ++k) o << (k ? ", " : "") << specs[k].name << " = " << html_escape(num::with_unit(s.link[k], specs[k].unit));
   o << "; it slips beyond T0 / k1 = " << html_escape(num::shown(design::slip_displacement(s.element, s.link), "m")) << ". Rig: moving mass "
-    << html_escape(num::with_unit(s.mass, "kg")) << ", displacement noise " << html_escape(num::shown(s.noise_x, "m")) << ", force noise "
+    << (s.mass > 0 ? html_escape(num::with_unit(s.mass, "kg")) : std::string("each test's own")) << ", displacement noise " << html_escape(num::shown(s.noise_x, "m")) << ", force noise "
     << html_escape(num::with_unit(s.noise_F, "N")) << ", sampling at " << html_escape(num::with_unit(s.rate, "Hz")) << ", decays held "
     << html_escape(num::with_unit(s.hold, "s")) << " before the release.</p>\n";
+  if (s.law) {
+    o << "<p>A load law's plan: p(N) = p (N / " << html_escape(num::shown(s.link_load, "N")) << ")<sup>&alpha;</sup>, expected exponents";
+    for (size_t k = 0; k < specs.size(); ++k) o << " " << specs[k].name << " " << html_number(s.exponents[k], 4);
+    o << "; the parameters are the law's at N_ref (the plan's geometric mean load) and its free exponents"
+      << (s.free_exponents ? " (all four)" : " (k1's and c's)") << ".</p>\n";
+  }
   o << "<p>The standard errors are what <code>uicfit fit</code> will report on records of these tests (white noise at the stated level), "
        "from the information matrix of the exact model's derivatives with the fit's nuisances (release, zero offset, release time, drift; "
        "force offset and initial branch state) profiled out.</p>\n";
@@ -130,7 +139,7 @@ fs::path write_design_report(const design::Design& d, const fs::path& dir) {
     }
   }
   o << "<table id=\"candidates\"><tr><th class=\"l\">test</th><th>record [s]</th>";
-  for (const auto& p : specs) o << "<th>" << p.name << "</th>";
+  for (const auto& p : s.parameter_names()) o << "<th>" << html_escape(p) << "</th>";
   o << "<th class=\"l\">identified combinations</th></tr>\n";
   for (size_t i = 0; i < d.candidates.size(); ++i) prediction_rows(o, d, d.candidates[i].label(), d.each[i], false);
   for (const auto& P : d.together) prediction_rows(o, d, std::string("all ") + to_string(d.candidates[P.tests[0]].kind) + " candidates", P, false);

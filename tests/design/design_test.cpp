@@ -11,6 +11,7 @@
 
 #include "design/design.hpp"
 #include "design/expected_link.hpp"
+#include "fit/load_law.hpp"
 #include "fit/result_read.hpp"
 #include "friction/loop_quantities.hpp"
 #include "empty_link.hpp"
@@ -113,6 +114,41 @@ TEST(Design, PredictsTheBundledFitsOwnErrors) {
   }
 }
 
+// The bundled load law (fits/lat-decay-law-free.json: three empty decays at 33 kN and a loaded one
+// at 82 kN, all four exponents free) has its errors from its own Jacobian on the measured records;
+// the law's plan of the same four tests, each with its own noise, mass, pull-out, length and hold
+// from its own fit, predicts them.
+TEST(Design, PredictsTheBundledLoadLawsErrors) {
+  const auto law_path = test::source_dir() / "fits" / "lat-decay-law-free.json";
+  const design::ExpectedLink L = design::link_from_fit(law_path);
+  design::Setup law;
+  law.element = L.element, law.link = L.values, law.link_source = L.source;
+  law.law = true, law.link_load = *L.load, law.exponents = *L.exponents, law.free_exponents = true;
+  std::vector<design::TestInformation> info;
+  for (const char* name : {"lat-empty-decay-01", "lat-empty-decay-02", "lat-empty-decay-03", "lat-loaded-decay-01"}) {
+    const fit::FitResult R = fit::read_fit(test::source_dir() / "fits" / (std::string(name) + ".json"));
+    const Measurement m = read_measurement(test::source_dir() / "measurements" / (std::string(name) + ".csv"));
+    design::Setup s = law;
+    s.noise_x = R.noise_sigma, s.hold = R.nuisance[0].get("release_time"), s.rate = 1.0 / (m.t[1] - m.t[0]);
+    design::Candidate c;
+    c.x0 = R.nuisance[0].get("x0"), c.length = m.t.back() - m.t.front(), c.load = R.loads[0], c.mass = R.masses[0];
+    info.push_back(design::information(s, c));
+  }
+  const design::Prediction P = design::predict(law, info, {0, 1, 2, 3}, {}, {});
+  const fit::LoadLawResult F = fit::read_load_law(law_path);
+  EXPECT_NEAR(P.N_ref, F.N_ref, 1e-6 * F.N_ref);
+  for (size_t j = 0; j < 4; ++j) {
+    EXPECT_NEAR(P.values[j], F.params[j].ref, 1e-9 * F.params[j].ref);
+    std::printf("%s_ref predicted %.4g, the law fit's %.4g; alpha predicted %.3g, the law fit's %.3g\n", F.params[j].name.c_str(),
+                *P.std_error[j], F.params[j].ref_se, *P.std_error[4 + j], F.params[j].exponent_se);
+    EXPECT_NEAR(*P.std_error[j] / F.params[j].ref_se, 1.0, 0.15) << F.params[j].name;
+    EXPECT_NEAR(*P.std_error[4 + j] / F.params[j].exponent_se, 1.0, 0.15) << "alpha_" << F.params[j].name;
+  }
+  // One load identifies no exponent.
+  const design::Prediction one = design::predict(law, info, {0, 1, 2}, {}, {});
+  for (size_t j = 4; j < 8; ++j) EXPECT_FALSE(one.std_error[j].has_value()) << one.names[j];
+}
+
 TEST(Design, InformationAddsUp) {
   const design::Setup s = empty_link();
   const auto c = design::Candidate::parse_decay("10@8");
@@ -125,7 +161,7 @@ TEST(Design, PullOutsBelowTheSlipDisplacementDoNotSeparateK1AndT0) {
   const design::Setup s = empty_link();  // T0 / k1 = 1.32 mm
   std::vector<design::Candidate> c;
   for (const char* x : {"0.5@8", "1@8", "1.2@8"}) c.push_back(design::Candidate::parse_decay(x));
-  const design::Design d = design::run_design(s, c, design::parse_targets("T0=1%,k1=5%", s.element));
+  const design::Design d = design::run_design(s, c, design::parse_targets("T0=1%,k1=5%", s));
   ASSERT_EQ(d.together.size(), 1u);
   const auto& all = d.together[0];
   EXPECT_FALSE(all.std_error[0] || all.std_error[1] || all.std_error[2]) << "k, k1 and T0 separated by tests that never slip";
@@ -141,7 +177,7 @@ TEST(Design, SearchFindsTheSmallestPlanThatMeetsTheTargets) {
   const design::Setup s = empty_link();
   std::vector<design::Candidate> c;
   for (const char* x : {"10@8", "6@8", "4@8", "3@8", "2@8", "1@8"}) c.push_back(design::Candidate::parse_decay(x));
-  const auto targets = design::parse_targets("T0=1%,k1=5%,k=5%", s.element);
+  const auto targets = design::parse_targets("T0=1%,k1=5%,k=5%", s);
   const design::Design d = design::run_design(s, c, targets);
   ASSERT_TRUE(d.targets_met && d.plan);
   // No single candidate meets them (checked here, not taken from the search), and the plan does.
@@ -172,7 +208,7 @@ TEST(Design, RefusesBadInputByName) {
   EXPECT_NE(message([] { design::Candidate::parse_decay("48"); }).find("PULL_OUT_MM@RECORD_S"), std::string::npos);
   EXPECT_NE(message([] { design::Candidate::parse_decay("48@x"); }).find("record length [s]"), std::string::npos);
   EXPECT_NE(message([] { design::Candidate::parse_forced("25@0.5"); }).find("AMPLITUDE_MM@FREQUENCY_HZ@CYCLES"), std::string::npos);
-  EXPECT_NE(message([&] { design::parse_targets("T1=1%", e); }).find("has no parameter 'T1'"), std::string::npos);
+  EXPECT_NE(message([&] { design::parse_targets("T1=1%", empty_link()); }).find("has no parameter 'T1'"), std::string::npos);
   EXPECT_NE(message([&] { design::link_from_values("k=1,k1=2,T0=3", e); }).find("needs c"), std::string::npos);
   design::Setup s = empty_link();
   s.noise_x = 0;
