@@ -11,7 +11,9 @@
 
 #include "design/design.hpp"
 #include "design/expected_link.hpp"
+#include "fit/fit.hpp"
 #include "fit/load_law.hpp"
+#include "fit/result_json.hpp"
 #include "fit/result_read.hpp"
 #include "friction/loop_quantities.hpp"
 #include "empty_link.hpp"
@@ -92,12 +94,21 @@ TEST(Design, InformationMatchesAFiniteDifferenceJacobian) {
     for (int b = 0; b < 4; ++b) EXPECT_NEAR(info(a, b), Spp(a, b), 1e-4 * std::sqrt(Spp(a, a) * Spp(b, b))) << a << "," << b;
 }
 
+// A bundled record's fit as `uicfit fit` writes it (fits/ is the main job's output, not in the
+// repository), read back.
+fit::FitResult bundled_fit(const std::filesystem::path& dir, const std::string& name) {
+  fit::FitResult R = fit::fit_tests({read_measurement(test::source_dir() / "measurements" / (name + ".csv"))}, {});
+  fit::write_fit(R, dir);
+  return fit::read_fit(dir / (name + ".json"));
+}
+
 // The bundled fits' Wald errors come from their own Jacobians on the measured records; the design
 // of the same test (pull-out, length and hold from the fit's nuisances) predicts them.
 TEST(Design, PredictsTheBundledFitsOwnErrors) {
+  const auto dir = test::scratch_dir("design-bundled-fits");
   for (const char* name : {"lat-empty-decay-01", "lat-empty-decay-small"}) {
-    const auto path = test::source_dir() / "fits" / (std::string(name) + ".json");
-    const fit::FitResult R = fit::read_fit(path);
+    const fit::FitResult R = bundled_fit(dir, name);
+    const auto path = dir / (std::string(name) + ".json");
     const design::ExpectedLink L = design::link_from_fit(path);
     design::Setup s;
     s.element = L.element, s.link = L.values, s.link_source = L.source, s.mass = *L.mass, s.noise_x = *L.noise_x;
@@ -119,14 +130,23 @@ TEST(Design, PredictsTheBundledFitsOwnErrors) {
 // the law's plan of the same four tests, each with its own noise, mass, pull-out, length and hold
 // from its own fit, predicts them.
 TEST(Design, PredictsTheBundledLoadLawsErrors) {
-  const auto law_path = test::source_dir() / "fits" / "lat-decay-law-free.json";
+  const auto dir = test::scratch_dir("design-bundled-law");
+  const std::vector<std::string> names{"lat-empty-decay-01", "lat-empty-decay-02", "lat-empty-decay-03", "lat-loaded-decay-01"};
+  std::vector<Measurement> records;
+  for (const auto& n : names) records.push_back(read_measurement(test::source_dir() / "measurements" / (n + ".csv")));
+  fit::LawOptions lo;
+  lo.free_exponents = true;
+  fit::LoadLawResult law_fit = fit::fit_load_law(records, lo);
+  law_fit.name = "lat-decay-law-free";
+  fit::write_load_law(law_fit, dir);
+  const auto law_path = dir / "lat-decay-law-free.json";
   const design::ExpectedLink L = design::link_from_fit(law_path);
   design::Setup law;
   law.element = L.element, law.link = L.values, law.link_source = L.source;
   law.law = true, law.link_load = *L.load, law.exponents = *L.exponents, law.free_exponents = true;
   std::vector<design::TestInformation> info;
-  for (const char* name : {"lat-empty-decay-01", "lat-empty-decay-02", "lat-empty-decay-03", "lat-loaded-decay-01"}) {
-    const fit::FitResult R = fit::read_fit(test::source_dir() / "fits" / (std::string(name) + ".json"));
+  for (const auto& name : names) {
+    const fit::FitResult R = bundled_fit(dir, name);
     const Measurement m = read_measurement(test::source_dir() / "measurements" / (std::string(name) + ".csv"));
     design::Setup s = law;
     s.noise_x = R.noise_sigma, s.hold = R.nuisance[0].get("release_time"), s.rate = 1.0 / (m.t[1] - m.t[0]);

@@ -311,15 +311,15 @@ def test_check_parameters_equals_the_cli(tmp_path):
 
 def test_design_equals_the_cli():
     """uicfit.design is `uicfit design --json`: the worked example of docs/design.md, its plan and refusals."""
-    fit = str(SRC / "fits" / "lat-empty-decay-joint.json")
+    link = "k=207951,k1=1550050,T0=2049.6,c=850.14"  # the bundled empty link (fits/lat-empty-decay-joint.json)
     decays = ["10@8", "6@8", "4@8", "3@8", "2@8", "1@8"]
-    args = [BIN, "design", "--link", fit, "--target", "T0=1%,k1=5%,k=5%", "--json"]
+    args = [BIN, "design", "--link", link, "--mass", "3391", "--noise", "0.068", "--target", "T0=1%,k1=5%,k=5%", "--json"]
     for d in decays:
         args += ["--decay", d]
     cli = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
-    py = uicfit.design(fit, decays=decays, target="T0=1%,k1=5%,k=5%")
+    py = uicfit.design(link, decays=decays, target="T0=1%,k1=5%,k=5%", mass=3391, noise_mm=0.068)
     assert py == cli
     assert py["targets_met"] and py["plan"]["tests"] == ["10@8", "4@8"]
     assert py["candidates"][5]["identifiable"] == {"k": False, "k1": False, "T0": False, "c": True}
     with pytest.raises(uicfit.Error, match="PULL_OUT_MM@RECORD_S"):
-        uicfit.design(fit, decays=["48"])
+        uicfit.design(link, decays=["48"], mass=3391, noise_mm=0.068)
