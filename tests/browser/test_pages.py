@@ -46,6 +46,8 @@ def reports(tmp_path_factory):
         '[[input]]\nfit = "fits/lat-empty-decay-01.json"\n\n'
         '[outputs]\ncritical_speed = "none"\nnominal_speed = 100\nnominal_duration = 3\nnominal_settle = 1\n')
     run("study", "study.toml", "--out", "reports/study-pages", cwd=work)
+    run("design", "--link", "fits/lat-empty-decay-01.json", "--decay", "48@8", "--decay", "10@8", "--decay", "1@8",
+        "--target", "T0=1%", "--out", "reports/design-pages", cwd=work)
     run("report", "fits/lat-empty-decay-01.json", "fits/lat-empty-forced-01.json", "--out", "reports", cwd=work)
     return work / "reports"
 
@@ -115,7 +117,7 @@ def table_ids(browser):
 def test_index_and_every_linked_page_render_cleanly(reports, browser):
     index = reports / "index.html"
     pages = linked_pages(index)
-    assert len(pages) >= 5, pages  # two fits, regen, verify, study
+    assert len(pages) >= 6, pages  # two fits, regen, verify, study, design
     report = {str(p.relative_to(reports)): problems(browser, p) for p in [index, *pages]}
     bad = {k: v for k, v in report.items() if v}
     assert not bad, json.dumps(bad, indent=1)
@@ -129,6 +131,7 @@ def test_the_main_tables_are_there(reports, browser):
         "regen-empty-fitted/index.html": {"changes"},
         "verify-empty-fitted-lat-empty-decay-01/index.html": {"compare-lat-empty-decay-01"},
         "study-pages/index.html": {"study-outputs"},
+        "design-pages/index.html": {"candidates", "loops"},
     }
     for page, ids in expect.items():
         browser.get((reports / page).as_uri())
