@@ -77,6 +77,8 @@ Figure sweep_figure(const design::Design& d, TestKind kind) {
         points[k].x.push_back(size_of(d.candidates[i]) * 1e3), points[k].y.push_back(100 * *d.each[i].std_error[k] / std::abs(d.each[i].values[k]));
   for (auto& c : curves) p.series.push_back(c);
   for (auto& c : points) p.series.push_back(c);
+  // Errors beyond 10 000 % say only "not identified in practice": the axis stops there.
+  ymax = std::min(ymax, 1e4);
   if (ymax > 0) {
     Series slip{"T0 / k1", {r * 1e3, r * 1e3}, {ymin / 3, ymax * 3}, {}, "lines dt 2", 7};
     p.series.push_back(slip);
