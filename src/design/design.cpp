@@ -451,22 +451,25 @@ std::string Design::criterion() {
          "tests (a test may be repeated) evaluated, larger plans by a beam search that extends the best plans of each size by one test";
 }
 
-Design run_design(const Setup& asked, const std::vector<Candidate>& candidates, const std::vector<Target>& targets, const SearchOptions& search) {
+Design run_design(const Setup& asked, const std::vector<Candidate>& asked_candidates, const std::vector<Target>& targets, const SearchOptions& search) {
   Setup s = asked;
-  s.law = s.law || std::any_of(candidates.begin(), candidates.end(), [](const Candidate& c) { return c.load > 0; });
+  s.law = s.law || std::any_of(asked_candidates.begin(), asked_candidates.end(), [](const Candidate& c) { return c.load > 0; });
   s.check();
-  if (candidates.empty()) throw Error("design: no candidate tests (give --decay X0@LENGTH or --forced A@F@CYCLES)");
-  if (s.mass <= 0 && std::any_of(candidates.begin(), candidates.end(), [](const Candidate& c) { return c.kind == TestKind::decay && !(c.mass > 0); }))
+  if (asked_candidates.empty()) throw Error("design: no candidate tests (give --decay X0@LENGTH or --forced A@F@CYCLES)");
+  if (s.mass <= 0 && std::any_of(asked_candidates.begin(), asked_candidates.end(), [](const Candidate& c) { return c.kind == TestKind::decay && !(c.mass > 0); }))
     throw Error("design: decay candidates need the rig's moving mass (--mass KG, or @LOAD_KN@MASS_KG on each decay)");
-  for (const auto& c : candidates) {
-    if (c.kind == TestKind::decay && !(s.noise_x > 0))
-      throw Error("design: decay candidates need the displacement noise (--noise MM, or a decay fit's noise through --link FIT.json)");
-    if (c.kind == TestKind::forced && !(s.noise_F > 0))
-      throw Error("design: forced candidates need the force noise (--force-noise N, or a forced fit's noise through --link FIT.json)");
-  }
+  // A kind whose noise is not known cannot be planned: its candidates are set aside, said why.
   Design d;
+  for (const auto& c : asked_candidates) {
+    if (c.kind == TestKind::decay && !(s.noise_x > 0))
+      d.skipped.push_back(c.spec() + ": a decay needs the displacement noise (--noise MM, or a decay fit's noise through --link FIT.json)");
+    else if (c.kind == TestKind::forced && !(s.noise_F > 0))
+      d.skipped.push_back(c.spec() + ": a forced test needs the force noise (--force-noise N, or a forced fit's noise through --link FIT.json)");
+    else d.candidates.push_back(c);
+  }
+  if (d.candidates.empty()) throw Error("design: no candidate can be planned: " + d.skipped.front());
   d.setup = s;
-  d.candidates = candidates;
+  const std::vector<Candidate>& candidates = d.candidates;
   d.targets = targets;
   d.info.resize(candidates.size());
   parallel_for(candidates.size(), 0, [&](size_t i) { d.info[i] = information(s, candidates[i]); });
@@ -618,6 +621,7 @@ nlohmann::json design_json(const Design& d) {
     j["targets_met"] = d.targets_met;
     if (!d.limit.empty()) j["limit"] = d.limit;
   }
+  j["skipped"] = d.skipped;
   j["plans_evaluated"] = d.plans_evaluated;
   j["plans_refused_as_nonlinear"] = d.unreliable;
   return j;
@@ -630,7 +634,8 @@ std::string design_table(const Design& d) {
   o << "expected link (" << s.element.name() << ", " << s.link_source << "):";
   for (size_t k = 0; k < specs.size(); ++k) o << " " << specs[k].name << " = " << num::with_unit(s.link[k], specs[k].unit);
   o << "\n  slips beyond T0 / k1 = " << num::shown(slip_displacement(s.element, s.link), "m") << "; rig mass " << (s.mass > 0 ? num::with_unit(s.mass, "kg") : std::string("each test's own"))
-    << ", noise " << num::shown(s.noise_x, "m") << " (decays), " << num::with_unit(s.noise_F, "N") << " (forced), " << num::with_unit(s.rate, "Hz")
+    << ", noise " << (s.noise_x > 0 ? num::shown(s.noise_x, "m") : std::string("not given")) << " (decays), "
+    << (s.noise_F > 0 ? num::with_unit(s.noise_F, "N") : std::string("not given")) << " (forced), " << num::with_unit(s.rate, "Hz")
     << ", hold " << num::with_unit(s.hold, "s") << "\n";
   if (s.law) {
     o << "  load law p(N) = p (N / " << num::shown(s.link_load, "N") << ")^alpha, expected exponents";
@@ -658,6 +663,7 @@ std::string design_table(const Design& d) {
     row(d.candidates[i].label(), d.each[i]);
     for (const auto& n : d.info[i].notes) o << "      " << n << "\n";
   }
+  for (const auto& k : d.skipped) o << "  not planned: " << k << "\n";
   for (const auto& p : d.together) row(std::string("all ") + to_string(d.candidates[p.tests[0]].kind) + " candidates together", p);
   if (d.plan) {
     std::string tests;

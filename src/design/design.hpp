@@ -154,7 +154,8 @@ struct SearchOptions {
 
 struct Design {
   Setup setup;
-  std::vector<Candidate> candidates;
+  std::vector<Candidate> candidates;  // those planned
+  std::vector<std::string> skipped;   // candidates of a kind whose noise is not known, with the option that gives it
   std::vector<TestInformation> info;
   std::vector<Target> targets;
   std::vector<Prediction> each;      // each candidate alone

@@ -114,8 +114,8 @@ fs::path write_design_report(const design::Design& d, const fs::path& dir) {
   o << "<h1>Test plan for a " << html_escape(s.element.name()) << " link</h1>\n<p>Expected link (" << html_escape(s.link_source) << "): ";
   for (size_t k = 0; k < specs.size(); ++k) o << (k ? ", " : "") << specs[k].name << " = " << html_escape(num::with_unit(s.link[k], specs[k].unit));
   o << "; it slips beyond T0 / k1 = " << html_escape(num::shown(design::slip_displacement(s.element, s.link), "m")) << ". Rig: moving mass "
-    << (s.mass > 0 ? html_escape(num::with_unit(s.mass, "kg")) : std::string("each test's own")) << ", displacement noise " << html_escape(num::shown(s.noise_x, "m")) << ", force noise "
-    << html_escape(num::with_unit(s.noise_F, "N")) << ", sampling at " << html_escape(num::with_unit(s.rate, "Hz")) << ", decays held "
+    << (s.mass > 0 ? html_escape(num::with_unit(s.mass, "kg")) : std::string("each test's own")) << ", displacement noise " << (s.noise_x > 0 ? html_escape(num::shown(s.noise_x, "m")) : std::string("not given")) << ", force noise "
+    << (s.noise_F > 0 ? html_escape(num::with_unit(s.noise_F, "N")) : std::string("not given")) << ", sampling at " << html_escape(num::with_unit(s.rate, "Hz")) << ", decays held "
     << html_escape(num::with_unit(s.hold, "s")) << " before the release.</p>\n";
   if (s.law) {
     o << "<p>A load law's plan: p(N) = p (N / " << html_escape(num::shown(s.link_load, "N")) << ")<sup>&alpha;</sup>, expected exponents";
@@ -147,6 +147,7 @@ fs::path write_design_report(const design::Design& d, const fs::path& dir) {
   for (const auto& P : d.together) prediction_rows(o, d, std::string("all ") + to_string(d.candidates[P.tests[0]].kind) + " candidates", P, false);
   if (d.plan) prediction_rows(o, d, d.targets_met ? "recommended plan" : "nearest plan", *d.plan, true);
   o << "</table>\n<p><small>Predicted standard error in % of the expected value.</small></p>\n";
+  for (const auto& k : d.skipped) o << "<p class=\"warn\">not planned: " << html_escape(k) << "</p>\n";
   for (size_t i = 0; i < d.candidates.size(); ++i)
     for (const auto& n : d.info[i].notes) o << "<p class=\"warn\">" << html_escape(d.candidates[i].label()) << ": " << html_escape(n) << "</p>\n";
   if (d.plan) {
