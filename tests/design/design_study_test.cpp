@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 
 #include "design/design.hpp"
@@ -29,7 +30,8 @@ namespace fs = std::filesystem;
 using test::empty_link;
 
 struct Record {
-  std::vector<double> t, x;  // s, m: the clean record
+  TestKind kind = TestKind::decay;
+  std::vector<double> t, x, F;  // s, m, N: the clean record (F: a forced test's force)
 };
 
 // The clean record of a decay: held at x0 + offset, released at the hold (0.3 ms off the grid, as
@@ -45,7 +47,41 @@ Record clean_decay(const design::Setup& s, const design::Candidate& c) {
   return r;
 }
 
+// The clean record of a forced sine from the relaxed state: the independent simulator's link force
+// (20 substeps a sample, explicit stick and slide), a load cell offset of 150 N.
+Record clean_forced(const design::Setup& s, const design::Candidate& c) {
+  Record r;
+  r.kind = TestKind::forced;
+  const size_t n = static_cast<size_t>(std::floor(c.duration() * s.rate + 1e-9)) + 1;
+  const double w = 2 * std::numbers::pi * c.frequency;
+  std::vector<double> v;
+  for (size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / s.rate;
+    r.t.push_back(t), r.x.push_back(c.amplitude * std::sin(w * t)), v.push_back(c.amplitude * w * std::cos(w * t));
+  }
+  r.F = test::simulate_forced(s.link[0], s.link[3], {{s.link[1], s.link[2], s.link[2]}}, r.x, v, 0.0);
+  for (double& F : r.F) F += 150.0;
+  return r;
+}
+
+fs::path write_forced(const fs::path& dir, const std::string& name, const Record& r, double noise, std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, noise);
+  std::string csv = "time;disp;force\n";
+  char buf[96];
+  for (size_t i = 0; i < r.t.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.5f;%.7f;%.7f\n", r.t[i], r.x[i] * 1e3, (r.F[i] + n(rng)) * 1e-3);
+    csv += buf;
+  }
+  test::write(dir / (name + ".csv"), csv);
+  test::write(dir / (name + ".toml"), "[test]\nname = \"" + name +
+                                          "\"\nkind = \"forced\"\ndirection = \"lateral\"\n\n[rig]\nmass = 3391.0\n\n[channels]\ntime = \"time\"\n"
+                                          "displacement = \"disp\"\nforce = \"force\"\n\n[units]\ntime = \"s\"\ndisplacement = \"mm\"\nforce = \"kN\"\n\n"
+                                          "[format]\ndelimiter = \";\"\n");
+  return dir / (name + ".csv");
+}
+
 fs::path write_record(const fs::path& dir, const std::string& name, const Record& r, double noise, std::mt19937_64& rng) {
+  if (r.kind == TestKind::forced) return write_forced(dir, name, r, noise, rng);
   std::normal_distribution<double> n(0.0, noise);
   std::string csv = "t,x\n";
   char buf[64];
@@ -71,7 +107,7 @@ void study(const std::string& name, const std::vector<design::Candidate>& plan, 
   const design::Design d = design::run_design(s, plan, {});
   const design::Prediction& P = d.together.empty() ? d.each[0] : d.together[0];
   std::vector<Record> clean;
-  for (const auto& c : plan) clean.push_back(clean_decay(s, c));
+  for (const auto& c : plan) clean.push_back(c.kind == TestKind::decay ? clean_decay(s, c) : clean_forced(s, c));
   const auto dir = test::scratch_dir("design-" + name);
   const int runs = test::study_size(200, 200);
   std::mt19937_64 rng(4800 + plan.size());
@@ -83,7 +119,8 @@ void study(const std::string& name, const std::vector<design::Candidate>& plan, 
   for (int i = 0; i < runs; ++i) {
     std::vector<Measurement> tests;
     for (size_t j = 0; j < plan.size(); ++j)
-      tests.push_back(read_measurement(write_record(dir, name + "-" + std::to_string(j), clean[j], s.noise_x, rng)));
+      tests.push_back(read_measurement(
+          write_record(dir, name + "-" + std::to_string(j), clean[j], clean[j].kind == TestKind::decay ? s.noise_x : s.noise_F, rng)));
     const fit::FitResult R = fit::fit_tests(tests, {});
     converged += R.converged;
     bool same = true;
@@ -137,6 +174,9 @@ void study(const std::string& name, const std::vector<design::Candidate>& plan, 
 }
 
 TEST(DesignStudy, ASingleLargePullOut) { study("large", {design::Candidate::parse_decay("48@8")}); }
+
+// A forced sine (not one of the issue's three plans; the forced tests' prediction checked too).
+TEST(DesignStudy, AForcedSine) { study("forced", {design::Candidate::parse_forced("10@0.5@6")}); }
 
 TEST(DesignStudy, ASmallPullOutBelowTheSlipDisplacement) { study("small", {design::Candidate::parse_decay("1@8")}); }
 
