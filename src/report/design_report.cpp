@@ -96,7 +96,7 @@ Figure sweep_figure(const design::Design& d, TestKind kind) {
   return f;
 }
 
-void prediction_rows(std::ostringstream& o, const design::Design& d, const std::string& label, const design::Prediction& P, bool mark) {
+void prediction_rows(std::ostringstream& o, const std::string& label, const design::Prediction& P, bool mark) {
   o << "<tr" << (mark ? " class=\"plan\"" : "") << "><td class=\"l\">" << html_escape(label) << (P.reliable() ? "" : " <small class=\"warn\">(not reliable: barely slips)</small>") << "</td><td>" << html_number(P.rig_time, 3) << "</td>";
   for (size_t k = 0; k < P.names.size(); ++k) o << "<td>" << pct(P.std_error[k], P.values[k], P.units[k]) << "</td>";
   std::string combos;
@@ -143,9 +143,9 @@ fs::path write_design_report(const design::Design& d, const fs::path& dir) {
   o << "<table id=\"candidates\"><tr><th class=\"l\">test</th><th>record [s]</th>";
   for (const auto& p : s.parameter_names()) o << "<th>" << html_escape(p) << "</th>";
   o << "<th class=\"l\">identified combinations</th></tr>\n";
-  for (size_t i = 0; i < d.candidates.size(); ++i) prediction_rows(o, d, d.candidates[i].label(), d.each[i], false);
-  for (const auto& P : d.together) prediction_rows(o, d, std::string("all ") + to_string(d.candidates[P.tests[0]].kind) + " candidates", P, false);
-  if (d.plan) prediction_rows(o, d, d.targets_met ? "recommended plan" : "nearest plan", *d.plan, true);
+  for (size_t i = 0; i < d.candidates.size(); ++i) prediction_rows(o, d.candidates[i].label(), d.each[i], false);
+  for (const auto& P : d.together) prediction_rows(o, std::string("all ") + to_string(d.candidates[P.tests[0]].kind) + " candidates", P, false);
+  if (d.plan) prediction_rows(o, d.targets_met ? "recommended plan" : "nearest plan", *d.plan, true);
   o << "</table>\n<p><small>Predicted standard error in % of the expected value.</small></p>\n";
   for (const auto& k : d.skipped) o << "<p class=\"warn\">not planned: " << html_escape(k) << "</p>\n";
   for (size_t i = 0; i < d.candidates.size(); ++i)
