@@ -163,8 +163,9 @@ void prefer_stuck_link(const Problem& P, const FitOptions& opt, std::vector<RunO
   for (const auto& b : P.blocks) reach = std::max(reach, b.amplitude);
   const double r = runs[best].theta[2] * P.scale[2] / (runs[best].theta[1] * P.scale[1]);  // m, fitted T0 / k1
   if (reach > kMarginalSlip * r) return;  // a slip over most of the excursion: the records demand it
+  // The stuck link from the best run's values with the slider limit beyond reach.
+  const double T0 = std::min(P.bounds[2].second, 3 * std::max(runs[best].theta[2] * P.scale[2], runs[best].theta[1] * P.scale[1] * reach));
   RunOutput stuck = runs[best];
-  const double T0 = std::min(P.bounds[2].second, 3 * std::max(runs[best].theta[2] * P.scale[2], stuck.theta[1] * P.scale[1] * reach));
   stuck.theta[2] = T0 / P.scale[2];
   stuck = solve_from(P, stuck, opt);
   stuck.outcome.start = runs[best].outcome.start;

@@ -133,6 +133,8 @@ void study(const std::string& name, const std::vector<design::Candidate>& plan, 
     if (!same || !R.converged) {
       std::printf("  run %d: %s;", i, R.converged ? "converged" : "not converged");
       for (const auto& p : R.params) std::printf(" %s = %.6g (%s)", p.name.c_str(), p.value, p.identifiable ? "identified" : "not identified");
+      std::printf("; release at %.4f s (truth %.4f)", R.nuisance[0].get("release_time"), s.hold + 0.0003);
+      for (const auto& b : R.active_bounds) std::printf(", at its bound: %s", b.c_str());
       std::printf("\n");
       continue;  // the spread is that of the fits that identify what the design says they will
     }
