@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "common/format.hpp"
 #include "common/param_spec.hpp"
@@ -155,19 +156,34 @@ std::vector<double> run_values(const Problem& P, const RunOutput& run) {
 // fitted slip displacement T0 / k1 is more than a third of the largest excursion (the physics
 // start's slip detection sees such slips in noise too), so a record that slips over most of its
 // travel costs no second solve.
-inline constexpr double kSlipEvidence = 13.8, kMarginalSlip = 3.0;
+inline constexpr double kSlipEvidence = 13.8, kMarginalSlip = 3.0, kNegligibleSlider = 0.01;
 void prefer_stuck_link(const Problem& P, const FitOptions& opt, std::vector<RunOutput>& runs, size_t& best) {
   if (std::any_of(P.blocks.begin(), P.blocks.end(), [](const Block& b) { return b.kind != TestKind::decay; })) return;
   if (P.fixed[2] || !decay_slips(P, run_values(P, runs[best]))) return;
   double reach = 0;  // m, the largest excursion
   for (const auto& b : P.blocks) reach = std::max(reach, b.amplitude);
   const double r = runs[best].theta[2] * P.scale[2] / (runs[best].theta[1] * P.scale[1]);  // m, fitted T0 / k1
-  if (reach > kMarginalSlip * r) return;  // a slip over most of the excursion: the records demand it
-  // The stuck link from the best run's values with the slider limit beyond reach.
+  const double T0_fit = runs[best].theta[2] * P.scale[2], stuck_k = (runs[best].theta[0] * P.scale[0] + runs[best].theta[1] * P.scale[1]);
+  // A slip over most of the excursion with a slider that carries its share: the records demand it.
+  // (A slider of a hundredth of the stuck spring's force at the excursion that slips throughout
+  // is the stuck link in disguise.)
+  if (reach > kMarginalSlip * r && T0_fit > kNegligibleSlider * stuck_k * reach) return;
+  // The stuck link from the best run's values with the slider limit beyond reach, its release times
+  // moved by up to 15 ms: a slip at the release trades against an early release time (8 of the
+  // 200 records above), and from that release the stuck link's descent does not find the later one.
   const double T0 = std::min(P.bounds[2].second, 3 * std::max(runs[best].theta[2] * P.scale[2], runs[best].theta[1] * P.scale[1] * reach));
-  RunOutput stuck = runs[best];
-  stuck.theta[2] = T0 / P.scale[2];
-  stuck = solve_from(P, stuck, opt);
+  RunOutput stuck;
+  stuck.outcome.cost = std::numeric_limits<double>::infinity();
+  for (double shift : {0.0, -0.015, -0.0075, 0.0075, 0.015}) {  // s
+    RunOutput from = runs[best];
+    from.theta[2] = T0 / P.scale[2];
+    for (size_t b = 0; b < P.blocks.size(); ++b) {
+      const auto& B = P.blocks[b];
+      const double t = std::clamp(from.nuis[b][2] * B.nuis_scale[2] + shift, B.nuis_bounds[2].first, B.nuis_bounds[2].second);
+      from.nuis[b][2] = t / B.nuis_scale[2];
+    }
+    if (RunOutput run = solve_from(P, from, opt); run.outcome.cost < stuck.outcome.cost) stuck = std::move(run);
+  }
   stuck.outcome.start = runs[best].outcome.start;
   if (!std::isfinite(stuck.outcome.cost) || decay_slips(P, run_values(P, stuck))) return;
   if (2 * (stuck.outcome.cost - runs[best].outcome.cost) > kSlipEvidence) return;

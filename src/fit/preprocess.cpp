@@ -75,12 +75,16 @@ std::vector<bool> mark_saturation(const Measurement& m, double sigma_all, double
 
 // The release instant from a parabola x - hold = -a/2 (t - tr)^2 through the departure, where
 // sqrt|x - hold| is linear in t; the samples span the departure up to 30 noise sigma (at least 6),
-// so that the fit sees the curve whatever the sample rate. `fallback` (the last held sample)
-// stands when the line does not cross before the departure.
-double refined_release(const Measurement& m, size_t dep, double fallback, double hold_level, double noise_sigma) {
+// so that the fit sees the curve whatever the sample rate, and no further than 0.6 of the
+// pull-out `reach` (|hold - final level|): beyond, the swing's cosine is no parabola (a 1 mm
+// pull-out in 0.07 mm noise placed its release 58 ms early, outside the fit's bounds on the
+// release time, and the fit explained the rest by a slip: tests/design/design_study_test.cpp).
+// `fallback` (the last held sample) stands when the line does not cross before the departure.
+double refined_release(const Measurement& m, size_t dep, double fallback, double hold_level, double noise_sigma, double reach) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int n = 0;
-  for (size_t i = dep; i < m.x.size() && (n < 6 || std::abs(m.x[i] - hold_level) < 30 * noise_sigma) && n < 5000; ++i) {
+  const double window = std::min(30 * noise_sigma, 0.6 * reach);
+  for (size_t i = dep; i < m.x.size() && (n < 6 || std::abs(m.x[i] - hold_level) < window) && n < 5000; ++i) {
     const double y = std::sqrt(std::abs(m.x[i] - hold_level));
     sx += m.t[i], sy += y, sxx += m.t[i] * m.t[i], sxy += m.t[i] * y, ++n;
   }
@@ -149,7 +153,7 @@ PreparedDecay prepare_decay(const Measurement& m) {
   if (p.held_samples < 20) p.warnings.push_back("held segment shorter than 20 samples: the hold gives no noise estimate");
   if (!(p.noise_sigma > 0)) p.noise_sigma = 1e-9;  // quantised noiseless data
   // The release instant from a parabola through the departure.
-  const double tr = refined_release(m, dep, m.t[last_hold], p.hold_level, p.noise_sigma);
+  const double tr = refined_release(m, dep, m.t[last_hold], p.hold_level, p.noise_sigma, std::abs(p.hold_level - p.final_mean));
   p.release_time = tr;
   DecayFeatures& features = p.features;
   try {

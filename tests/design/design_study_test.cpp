@@ -146,10 +146,11 @@ void study(const std::string& name, const std::vector<design::Candidate>& plan, 
   const char* names[4] = {"k", "k1", "T0", "c"};
   std::printf("design study %s, %d realisations, %d converged, %d with the predicted identification (the spreads over the %d that are both):\n",
               name.c_str(), runs, converged, same_identification, int(stuck.n));
-  // A record below T0 / k1 can still be fitted with a slip that explains noise (issue #48 taught the
-  // fit to prefer the stuck link then: 156 of 200 agreed before, 189 after); the rest is in the note.
+  // A record below T0 / k1 could be fitted with a slip (issue #48 taught the fit to prefer the stuck
+  // link and to place a small pull-out's release: 156 of 200 agreed before, 197 after); the rest
+  // is in docs/validation.md.
   EXPECT_GE(converged, 0.97 * runs);
-  EXPECT_GE(same_identification, 0.93 * runs);
+  EXPECT_GE(same_identification, 0.97 * runs);
   for (size_t k = 0; k < 4; ++k) {
     if (!P.std_error[k]) {
       std::printf("  %-3s not identified (predicted and fitted)\n", names[k]);
