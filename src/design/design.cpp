@@ -132,20 +132,26 @@ nlohmann::json optional_number(const std::optional<double>& v) { return v ? nloh
 
 }  // namespace
 
+namespace {
+// Field i of a candidate's text, a positive number times `factor` (to SI).
+double positive_field(const std::vector<std::string>& parts, size_t i, const std::string& option, const std::string& text, const std::string& what,
+                      double factor) {
+  const double v = number(parts[i], option + " '" + text + "' " + what);
+  if (!(v > 0)) throw Error(option + " '" + text + "': the " + what + " must be positive");
+  return v * factor;
+}
+}  // namespace
+
 Candidate Candidate::parse_decay(const std::string& text) {
   const auto parts = split(text, '@');
   if (parts.size() < 2 || parts.size() > 4)
     throw Error("--decay '" + text + "': expected PULL_OUT_MM@RECORD_S[@LOAD_KN[@MASS_KG]], for example 48@8 or 48@8@82.3@8391");
   Candidate c;
   c.kind = TestKind::decay;
-  c.x0 = number(parts[0], "--decay '" + text + "' pull-out [mm]") * 1e-3;
-  c.length = number(parts[1], "--decay '" + text + "' record length [s]");
-  if (parts.size() > 2) c.load = number(parts[2], "--decay '" + text + "' vertical load [kN]") * 1e3;
-  if (parts.size() > 3) c.mass = number(parts[3], "--decay '" + text + "' moving mass [kg]");
-  if (parts.size() > 2 && !(c.load > 0)) throw Error("--decay '" + text + "': the vertical load must be positive (kN)");
-  if (parts.size() > 3 && !(c.mass > 0)) throw Error("--decay '" + text + "': the moving mass must be positive (kg)");
-  if (!(c.x0 > 0)) throw Error("--decay '" + text + "': the pull-out must be positive (mm)");
-  if (!(c.length > 0)) throw Error("--decay '" + text + "': the record length must be positive (s)");
+  c.x0 = positive_field(parts, 0, "--decay", text, "pull-out [mm]", 1e-3);
+  c.length = positive_field(parts, 1, "--decay", text, "record length [s]", 1.0);
+  if (parts.size() > 2) c.load = positive_field(parts, 2, "--decay", text, "vertical load [kN]", 1e3);
+  if (parts.size() > 3) c.mass = positive_field(parts, 3, "--decay", text, "moving mass [kg]", 1.0);
   return c;
 }
 
@@ -155,13 +161,11 @@ Candidate Candidate::parse_forced(const std::string& text) {
     throw Error("--forced '" + text + "': expected AMPLITUDE_MM@FREQUENCY_HZ@CYCLES[@LOAD_KN], for example 25@0.5@6");
   Candidate c;
   c.kind = TestKind::forced;
-  c.amplitude = number(parts[0], "--forced '" + text + "' amplitude [mm]") * 1e-3;
-  c.frequency = number(parts[1], "--forced '" + text + "' frequency [Hz]");
-  c.cycles = number(parts[2], "--forced '" + text + "' cycles");
-  if (parts.size() > 3) c.load = number(parts[3], "--forced '" + text + "' vertical load [kN]") * 1e3;
-  if (parts.size() > 3 && !(c.load > 0)) throw Error("--forced '" + text + "': the vertical load must be positive (kN)");
-  if (!(c.amplitude > 0) || !(c.frequency > 0) || !(c.cycles >= 1))
-    throw Error("--forced '" + text + "': amplitude (mm) and frequency (Hz) must be positive and at least one cycle recorded");
+  c.amplitude = positive_field(parts, 0, "--forced", text, "amplitude [mm]", 1e-3);
+  c.frequency = positive_field(parts, 1, "--forced", text, "frequency [Hz]", 1.0);
+  c.cycles = positive_field(parts, 2, "--forced", text, "number of cycles", 1.0);
+  if (c.cycles < 1) throw Error("--forced '" + text + "': at least one cycle must be recorded");
+  if (parts.size() > 3) c.load = positive_field(parts, 3, "--forced", text, "vertical load [kN]", 1e3);
   return c;
 }
 

@@ -188,9 +188,8 @@ TEST(DesignStudy, ASmallPullOutBelowTheSlipDisplacement) { study("small", {desig
 // linear, and spread 1.8 times its prediction), which must also meet its targets in the simulation.
 TEST(DesignStudy, TheRecommendedPlanMeetsItsTargets) {
   const design::Setup s = empty_link();
-  std::vector<design::Candidate> cands;
-  for (const char* c : {"10@8", "6@8", "4@8", "3@8", "2@8", "1@8"}) cands.push_back(design::Candidate::parse_decay(c));
-  const auto targets = design::parse_targets("T0=1%,k1=5%,k=5%", s);
+  const std::vector<design::Candidate> cands = test::worked_example_candidates();
+  const auto targets = design::parse_targets(test::kWorkedExampleTargets, s);
   const design::Design d = design::run_design(s, cands, targets);
   ASSERT_TRUE(d.targets_met);
   std::vector<design::Candidate> plan;

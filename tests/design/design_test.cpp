@@ -195,9 +195,8 @@ TEST(Design, PullOutsBelowTheSlipDisplacementDoNotSeparateK1AndT0) {
 
 TEST(Design, SearchFindsTheSmallestPlanThatMeetsTheTargets) {
   const design::Setup s = empty_link();
-  std::vector<design::Candidate> c;
-  for (const char* x : {"10@8", "6@8", "4@8", "3@8", "2@8", "1@8"}) c.push_back(design::Candidate::parse_decay(x));
-  const auto targets = design::parse_targets("T0=1%,k1=5%,k=5%", s);
+  const std::vector<design::Candidate> c = test::worked_example_candidates();
+  const auto targets = design::parse_targets(test::kWorkedExampleTargets, s);
   const design::Design d = design::run_design(s, c, targets);
   ASSERT_TRUE(d.targets_met && d.plan);
   // No single candidate meets them (checked here, not taken from the search), and the plan does.

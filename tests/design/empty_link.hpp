@@ -17,4 +17,12 @@ inline design::Setup empty_link() {
   return s;
 }
 
+// docs/design.md's worked example: the rig allows 10 mm of travel, 8 s records; its targets.
+inline std::vector<design::Candidate> worked_example_candidates() {
+  std::vector<design::Candidate> c;
+  for (const char* x : {"10@8", "6@8", "4@8", "3@8", "2@8", "1@8"}) c.push_back(design::Candidate::parse_decay(x));
+  return c;
+}
+inline constexpr const char* kWorkedExampleTargets = "T0=1%,k1=5%,k=5%";
+
 }  // namespace uicfit::test
