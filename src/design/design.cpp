@@ -110,12 +110,6 @@ Eigen::MatrixXd planned_jacobian(const Setup& s, const fit::Block& b, std::vecto
   return J;
 }
 
-bool same_kind(const std::vector<Candidate>& c, const std::vector<size_t>& plan) {
-  for (size_t i : plan)
-    if (c[i].kind != c[plan[0]].kind) return false;
-  return true;
-}
-
 // Plan order for ties: fewer tests, then less rig time, then the lower worst ratio.
 bool better(const Prediction& a, const Prediction& b) {
   if (a.meets != b.meets) return a.meets;
@@ -141,6 +135,13 @@ double positive_field(const std::vector<std::string>& parts, size_t i, const std
   return v * factor;
 }
 }  // namespace
+
+// "decay", "forced", or "decay+forced" for a plan of both (uicfit fit --joint fits them together).
+std::string plan_kind(const std::vector<Candidate>& c, const std::vector<size_t>& plan) {
+  for (size_t i : plan)
+    if (c[i].kind != c[plan[0]].kind) return "decay+forced";
+  return to_string(c[plan[0]].kind);
+}
 
 Candidate Candidate::parse_decay(const std::string& text) {
   const auto parts = split(text, '@');
@@ -449,8 +450,8 @@ void check_linearity(const Setup& s, const std::vector<Candidate>& candidates, P
 }
 
 std::string Design::criterion() {
-  return "the fewest tests of one kind (uicfit fit joins records of one kind) whose predicted standard errors meet every "
-         "target, then the least rig time; plans compared by their worst ratio of standard error to target (a minimax, "
+  return "the fewest tests (decays and forced tests alike: uicfit fit --joint fits records of both kinds together) whose predicted "
+         "standard errors meet every target, then the least rig time; plans compared by their worst ratio of standard error to target (a minimax, "
          "A-type criterion weighted by the targets: each target must be met, so the worst one binds); every plan of one and two "
          "tests (a test may be repeated) evaluated, larger plans by a beam search that extends the best plans of each size by one test";
 }
@@ -493,6 +494,13 @@ Design run_design(const Setup& asked, const std::vector<Candidate>& asked_candid
       check_linearity(s, candidates, d.together.back());
     }
   }
+  // Both kinds: all candidates together too (a joint fit of decays and forced tests).
+  if (std::any_of(candidates.begin(), candidates.end(), [&](const Candidate& c) { return c.kind != candidates[0].kind; })) {
+    std::vector<size_t> all(candidates.size());
+    for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+    d.together.push_back(eval(all));
+    check_linearity(s, candidates, d.together.back());
+  }
   if (targets.empty()) return d;
 
   // Plans of each kind by size: every multiset of one and two candidates, then the beam.
@@ -511,7 +519,7 @@ Design run_design(const Setup& asked, const std::vector<Candidate>& asked_candid
           std::vector<size_t> plan = p.tests;
           plan.push_back(i);
           std::sort(plan.begin(), plan.end());
-          if (!same_kind(candidates, plan) || !seen.insert(plan).second) continue;
+          if (!seen.insert(plan).second) continue;
           level.push_back(eval(plan));
         }
     }
@@ -558,7 +566,7 @@ nlohmann::json prediction_json(const Design& d, const Prediction& p) {
   nlohmann::json j;
   j["tests"] = nlohmann::json::array();
   for (size_t i : p.tests) j["tests"].push_back(d.candidates[i].spec());
-  j["kind"] = to_string(d.candidates[p.tests[0]].kind);
+  j["kind"] = plan_kind(d.candidates, p.tests);
   j["rig_time_s"] = p.rig_time;
   j["std_error"] = nlohmann::json::object();
   j["relative_std_error"] = nlohmann::json::object();
@@ -668,7 +676,7 @@ std::string design_table(const Design& d) {
     for (const auto& n : d.info[i].notes) o << "      " << n << "\n";
   }
   for (const auto& k : d.skipped) o << "  not planned: " << k << "\n";
-  for (const auto& p : d.together) row(std::string("all ") + to_string(d.candidates[p.tests[0]].kind) + " candidates together", p);
+  for (const auto& p : d.together) row("all " + plan_kind(d.candidates, p.tests) + " candidates together", p);
   if (d.plan) {
     std::string tests;
     for (size_t i : d.plan->tests) tests += (tests.empty() ? "" : " + ") + d.candidates[i].spec();

@@ -48,6 +48,9 @@ struct Candidate {
   double duration() const;    // s, the record's length
 };
 
+// "decay", "forced", or "decay+forced" for a plan of both kinds (uicfit fit --joint fits them together).
+std::string plan_kind(const std::vector<Candidate>& candidates, const std::vector<size_t>& plan);
+
 // The expected link, the rig and the acquisition.
 struct Setup {
   Element element;
@@ -159,7 +162,7 @@ struct Design {
   std::vector<TestInformation> info;
   std::vector<Target> targets;
   std::vector<Prediction> each;      // each candidate alone
-  std::vector<Prediction> together;  // all candidates of one kind together (one per kind present)
+  std::vector<Prediction> together;  // all candidates of one kind together (one per kind present), then all of both kinds
   std::optional<Prediction> plan;    // the recommended plan (with targets), or the nearest
   bool targets_met = false;
   std::string limit;                 // with targets unmet: what limits the plan

@@ -70,10 +70,13 @@ void describe_run(FitResult& R, const Problem& P, const std::vector<Measurement>
   for (const auto& B : P.blocks)
     for (const auto& w : B.warnings) R.warnings.push_back(B.name + ": " + w);
   R.name = opt.name.empty() ? tests[0].name : opt.name;
-  R.kind = to_string(tests[0].kind);
+  // Records of both kinds (a joint fit of decays and forced tests): residuals pooled in noise sigmas.
+  const bool mixed = std::any_of(tests.begin(), tests.end(), [&](const Measurement& t) { return t.kind != tests[0].kind; });
+  R.kind = mixed ? "decay+forced" : to_string(tests[0].kind);
   R.direction = to_string(tests[0].direction);
-  R.data_unit = tests[0].kind == TestKind::decay ? "m" : "N";
-  R.zero_shift = tests[0].kind == TestKind::decay ? to_string(opt.zero_shift) : "n/a";
+  R.data_unit = mixed ? "sigma" : tests[0].kind == TestKind::decay ? "m" : "N";
+  const bool any_decay = std::any_of(tests.begin(), tests.end(), [](const Measurement& t) { return t.kind == TestKind::decay; });
+  R.zero_shift = any_decay ? to_string(opt.zero_shift) : "n/a";
   R.loss = opt.loss;
   R.starts = static_cast<int>(runs.size());
   for (const auto& r : runs) R.start_outcomes.push_back(r.outcome);
@@ -333,8 +336,10 @@ void per_test_results(FitResult& R, const Problem& P, const AtOptimum& A, const 
     if (auto w = outlier_warning(Bk, r, opt.loss, R.outlier_bursts)) R.warnings.push_back(Bk.name + ": " + *w);
     const UsedResiduals used = used_residuals(Bk, r);
     R.diagnostics.push_back(test_diagnostics(R, Bk, windows[b], used));
-    for (double v : used.r) ss += v * v;
-    ssn += Bk.sigma * Bk.sigma * static_cast<double>(used.r.size());
+    // Pooled in the data unit, or in noise sigmas when the records' units differ.
+    const double unit = R.data_unit == "sigma" ? 1.0 / Bk.sigma : 1.0;
+    for (double v : used.r) ss += v * v * unit * unit;
+    ssn += Bk.sigma * Bk.sigma * unit * unit * static_cast<double>(used.r.size());
     ntot += used.r.size();
   }
   for (const auto& d : R.diagnostics) R.model_mismatch = R.model_mismatch || d.systematic_misfit;

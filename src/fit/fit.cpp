@@ -203,8 +203,11 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& ask
   std::vector<RunOutput> runs = run_starts(S.P, S.start, opt, start_design(S.start, std::max(opt.starts, 1)), true);
   size_t best = best_run(runs);
   const double first = robust_over_noise(S.P, runs[best]);
-  const bool decays = tests[0].kind == TestKind::decay;
-  const std::string widened = decays && first > kFarAboveNoise && !opt.fix.size() ? widen_search(S, tests[0].mass, first, opt, runs, best) : "";
+  // With records of both kinds (a joint fit), the decays' checks run and a decay's mass scales the search.
+  const auto first_decay = std::find_if(tests.begin(), tests.end(), [](const Measurement& m) { return m.kind == TestKind::decay; });
+  const bool decays = first_decay != tests.end();
+  const std::string widened =
+      decays && first > kFarAboveNoise && !opt.fix.size() ? widen_search(S, first_decay->mass, first, opt, runs, best) : "";
   if (decays) prefer_stuck_link(S.P, opt, runs, best);
   // The iteration limit is no verdict on a start that was still descending: one continuation.
   if (!runs[best].outcome.converged && runs[best].outcome.termination.rfind("NO_CONVERGENCE", 0) == 0) {

@@ -240,9 +240,6 @@ Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt
     if (t.direction != tests[0].direction)
       throw Error("cannot fit '" + t.name + "' (" + to_string(t.direction) + ") jointly with '" + tests[0].name +
                   "' (" + to_string(tests[0].direction) + "): tests of different direction do not share parameters");
-    if (t.kind != tests[0].kind)
-      throw Error("cannot fit '" + t.name + "' (" + to_string(t.kind) + ") jointly with '" + tests[0].name + "' (" +
-                  to_string(tests[0].kind) + "): join tests of one kind");
   }
   validate_loss(opt.loss);
   if (opt.profile && opt.loss != "none")
@@ -270,7 +267,13 @@ Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt
   }
   // Scales and bounds (SI): k, k1, T0 > 0; c >= 0.
   double K_ref = start[0] + start[1];
+  // The damping scale's mass: a decay's (a forced test's model has none), else the first record's.
   double m_ref = P.blocks[0].mass;
+  for (const auto& b : P.blocks)
+    if (b.kind == TestKind::decay && b.mass > 0) {
+      m_ref = b.mass;
+      break;
+    }
   for (int i = 0; i < 4; ++i) P.scale[i] = std::max(std::abs(start[i]), i == 3 ? 0.02 * 2 * std::sqrt(K_ref * m_ref) : 1e-6);
   for (int i = 0; i < 4; ++i) {
     P.bounds[i] = {i == 3 ? 0.0 : 1e-4 * P.scale[i], std::numeric_limits<double>::infinity()};

@@ -61,7 +61,7 @@ struct RunOutput {
   StartOutcome outcome;
 };
 
-// The problem of a fit of `tests` (one kind, one direction): validation, one block per test,
+// The problem of a fit of `tests` (one direction, decays and forced tests alike): validation, one block per test,
 // the joint physics start (SI), scales and bounds. Defined in problem.cpp.
 struct Setup {
   Problem P;

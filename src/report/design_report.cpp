@@ -82,10 +82,11 @@ Figure sweep_figure(const design::Design& d, TestKind kind) {
   if (ymax > 0) {
     Series slip{"T0 / k1", {r * 1e3, r * 1e3}, {ymin / 3, ymax * 3}, {}, "lines dt 2", 7};
     p.series.push_back(slip);
-    if (d.plan && d.candidates[d.plan->tests[0]].kind == kind) {
+    if (d.plan) {
       Series plan{"recommended plan's tests", {}, {}, {}, "points pt 6 ps 2.5", 6};
-      for (size_t i : d.plan->tests) plan.x.push_back(size_of(d.candidates[i]) * 1e3), plan.y.push_back(ymax * 1.5);
-      p.series.push_back(plan);
+      for (size_t i : d.plan->tests)
+        if (d.candidates[i].kind == kind) plan.x.push_back(size_of(d.candidates[i]) * 1e3), plan.y.push_back(ymax * 1.5);
+      if (!plan.x.empty()) p.series.push_back(plan);
     }
     p.yrange = std::pair{ymin / 3, ymax * 3};
   }
@@ -144,7 +145,7 @@ fs::path write_design_report(const design::Design& d, const fs::path& dir) {
   for (const auto& p : s.parameter_names()) o << "<th>" << html_escape(p) << "</th>";
   o << "<th class=\"l\">identified combinations</th></tr>\n";
   for (size_t i = 0; i < d.candidates.size(); ++i) prediction_rows(o, d.candidates[i].label(), d.each[i], false);
-  for (const auto& P : d.together) prediction_rows(o, std::string("all ") + to_string(d.candidates[P.tests[0]].kind) + " candidates", P, false);
+  for (const auto& P : d.together) prediction_rows(o, "all " + design::plan_kind(d.candidates, P.tests) + " candidates", P, false);
   if (d.plan) prediction_rows(o, d.targets_met ? "recommended plan" : "nearest plan", *d.plan, true);
   o << "</table>\n<p><small>Predicted standard error in % of the expected value.</small></p>\n";
   for (const auto& k : d.skipped) o << "<p class=\"warn\">not planned: " << html_escape(k) << "</p>\n";

@@ -240,7 +240,7 @@ std::string diagnostics_html(const fit::FitResult& r) {
     << "<tr><td class=l>active bounds</td><td class=l>" << (r.active_bounds.empty() ? "none" : "") ;
   for (const auto& b : r.active_bounds) o << b << " ";
   const double to_display = r.data_unit == "m" ? 1e6 : 1.0;
-  const char* data_unit = r.data_unit == "m" ? "µm" : "N";
+  const char* data_unit = r.data_unit == "m" ? "µm" : r.data_unit == "sigma" ? "noise sigmas" : "N";
   o << "</td></tr><tr><td class=l>residual RMS / noise</td><td class=l>" << num::ratio(r.residual_rms / r.noise_sigma) << " ("
     << num::with_unit(r.residual_rms * to_display, data_unit, 3) << " / " << num::with_unit(r.noise_sigma * to_display, data_unit, 3)
     << ")</td></tr>"

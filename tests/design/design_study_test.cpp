@@ -181,6 +181,11 @@ TEST(DesignStudy, ASingleLargePullOut) { study("large", {design::Candidate::pars
 // A forced sine (not one of the three plans; the forced tests' prediction checked too).
 TEST(DesignStudy, AForcedSine) { study("forced", {design::Candidate::parse_forced("10@0.5@6")}); }
 
+// A plan of both kinds, fitted jointly (uicfit fit --joint of a decay and a forced test).
+TEST(DesignStudy, ADecayAndAForcedSineJointly) {
+  study("mixed", {design::Candidate::parse_decay("10@8"), design::Candidate::parse_forced("10@0.5@6")});
+}
+
 TEST(DesignStudy, ASmallPullOutBelowTheSlipDisplacement) { study("small", {design::Candidate::parse_decay("1@8")}); }
 
 // The plan the search recommends for the rig limited to 10 mm of travel (docs/design.md's worked

@@ -94,6 +94,31 @@ TEST(Fit, ForcedLoopsRecoverTheLink) {
   fs::remove_all(dir);
 }
 
+// A decay and a forced test of the same link fitted jointly (issue #48: a test plan of both kinds):
+// the link recovered, the residuals pooled in noise sigmas, each record its own nuisances; the
+// joint errors no larger than either record's alone.
+TEST(Fit, JoinsADecayAndAForcedTest) {
+  const auto dir = test::scratch_dir("decay-and-forced");
+  const SynthCase d{"j-decay", 3391, {2.0e5, 1.5e6, 2000, 800}, 0.05, 50e-6, 2e-3, 0.0, 0.5, 200, 6.0};
+  const SynthCase f{"j-forced", 3391, {2.0e5, 1.5e6, 2000, 800}, 0.0, 30.0, 0, 0, 0, 100, 20.0};
+  const Measurement md = read_measurement(test::write_decay(dir, d, 11)), mf = read_measurement(test::write_forced(dir, f, 0.025, 0.25, 12));
+  const fit::FitResult r = fit::fit_tests({md, mf}, {}), rd = fit::fit_tests({md}, {}), rf = fit::fit_tests({mf}, {});
+  ASSERT_TRUE(r.converged) << r.termination;
+  EXPECT_EQ(r.kind, "decay+forced");
+  EXPECT_EQ(r.data_unit, "sigma");
+  EXPECT_NEAR(r.residual_rms / r.noise_sigma, 1.0, 0.1);
+  ASSERT_EQ(r.nuisance.size(), 2u);
+  EXPECT_EQ(r.nuisance[0].values.size(), 4u);  // x0, offset, release time, drift
+  EXPECT_EQ(r.nuisance[1].values.size(), 2u);  // force offset, initial branch state
+  const double truth[4] = {2.0e5, 1.5e6, 2000, 800};
+  const char* names[4] = {"k", "k1", "T0", "c"};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(param(r, names[i]).value / truth[i], 1.0, i == 3 ? 0.1 : 0.02) << names[i];
+    EXPECT_LE(*param(r, names[i]).std_error, 1.001 * std::min(*param(rd, names[i]).std_error, *param(rf, names[i]).std_error)) << names[i];
+  }
+  fs::remove_all(dir);
+}
+
 fit::FitResult fit_bundled(const std::string& name, const fit::FitOptions& o = {}) {
   return fit::fit_tests({read_measurement(test::source_dir() / "measurements" / (name + ".csv"))}, o);
 }
