@@ -290,18 +290,10 @@ TestInformation information(const Setup& base, const Candidate& c) {
 }
 
 LoopGradients loop_gradients(const Setup& s) {
-  using Jet = ceres::Jet<double, 10>;  // the family's largest element: sliders:4, 10 parameters
-  const size_t n = s.link.size();
-  if (n > 10) throw Error("design: the element " + s.element.name() + " has more parameters than the loop quantities' derivatives carry");
-  std::vector<Jet> p(n);
-  for (size_t i = 0; i < n; ++i) p[i] = Jet(s.link[i], static_cast<int>(i));
   LoopGradients L;
-  for (double A : s.loop_amplitudes) {
-    const LoopQuantities<Jet> q = loop_quantities<Jet>(s.element, p.data(), A);
-    L.rows.push_back({"energy per cycle", "J", A, q.energy.a, std::nullopt});
-    L.gradient.push_back(q.energy.v.head(static_cast<long>(n)));
-    L.rows.push_back({"secant stiffness", "N/m", A, q.secant.a, std::nullopt});
-    L.gradient.push_back(q.secant.v.head(static_cast<long>(n)));
+  for (auto& row : loop_quantity_rows(s.element, s.link, s.loop_amplitudes)) {
+    L.rows.push_back({row.name, row.unit, row.amplitude, row.value, std::nullopt});
+    L.gradient.push_back(std::move(row.gradient));
   }
   return L;
 }

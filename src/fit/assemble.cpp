@@ -14,6 +14,7 @@
 #include "fit/problem.hpp"
 #include "fit/signal.hpp"
 #include "fit/uncertainty.hpp"
+#include "friction/loop_quantities.hpp"
 #include "friction/uic_link.hpp"
 #include "io/text_file.hpp"
 
@@ -348,6 +349,29 @@ void per_test_results(FitResult& R, const Problem& P, const AtOptimum& A, const 
   R.residual_count = ntot;
 }
 
+// The loop quantities of element e at the fitted values (the first n_phys of A.values), their
+// errors by the delta method on the fit's covariance (the named combinations' rule: none where the
+// gradient reaches into the null space), at the standard amplitudes and the records' largest.
+inline constexpr double kLoopAmplitudes[] = {1e-3, 2e-3, 5e-3, 10e-3, 20e-3};  // m, the running range and beyond
+void loop_results(FitResult& R, const Problem& P, const Element& e, const AtOptimum& A, const Uncertainty& U) {
+  const std::vector<double> p(A.values.begin(), A.values.begin() + static_cast<long>(A.n_phys));
+  std::vector<double> amplitudes(std::begin(kLoopAmplitudes), std::end(kLoopAmplitudes));
+  double own = 0;  // m, the records' largest excursion
+  for (const auto& b : P.blocks)
+    own = std::max(own, b.kind == TestKind::decay ? b.amplitude : std::max(*std::max_element(b.x.begin(), b.x.end()), -*std::min_element(b.x.begin(), b.x.end())));
+  if (own > 0 && std::none_of(amplitudes.begin(), amplitudes.end(), [&](double a) { return std::abs(a - own) < 1e-6; })) amplitudes.push_back(own);
+  std::vector<LoopQuantityRow> rows = loop_quantity_rows(e, p, amplitudes);
+  rows.push_back(breakout_force_row(e, p));
+  // A link that never slipped in the records bounds its slip displacement from below only: beyond
+  // the records' own excursion its loop is not known (zero derivatives there say nothing).
+  const bool never_slipped = R.params.size() > 2 && !R.params[2].identifiable && !R.params[2].fixed;
+  for (const auto& row : rows) {
+    std::optional<double> se = U.function_se(row.gradient);
+    if (never_slipped && row.amplitude > own * (1 + 1e-9)) se.reset();
+    R.loops.push_back({row.name, row.unit, row.amplitude, row.value, se});
+  }
+}
+
 }  // namespace
 
 // The result at the best start: estimates, uncertainty and identifiability from the Jacobian,
@@ -363,6 +387,7 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
     if (!A.fixed[i]) R.gradient_norm = std::max(R.gradient_norm, std::abs(A.grad[i]));
   link_estimates(R, P, A, U);
   per_test_results(R, P, A, opt, active_windows(P, A.values));
+  loop_results(R, P, Element::parse("coulomb"), A, U);
   return R;
 }
 
@@ -382,6 +407,7 @@ FitResult assemble_element(const Problem& P, const std::vector<Measurement>& tes
   // Where the friction is exercised is read from the coulomb fit (its release, its last slip).
   AtOptimum C = evaluate_at(P, runs[best]);
   per_test_results(R, P, A, opt, active_windows(P, C.values));
+  loop_results(R, P, f.element, A, U);
   return R;
 }
 

@@ -33,6 +33,16 @@ struct ParamEstimate {
   std::vector<ProfilePoint> profile;  // sorted by value
 };
 
+// A loop quantity of the fitted element (friction/loop_quantities.hpp): energy per cycle and secant
+// stiffness at an amplitude, or the breakout force, with its delta-method standard error from the
+// fit's covariance (none where the fit does not identify it).
+struct LoopResult {
+  std::string name, unit;
+  double amplitude = 0;  // m (0: the breakout force)
+  double value = 0;      // SI
+  std::optional<double> std_error;
+};
+
 struct Combination {  // an identifiable function of the parameters, e.g. k + k1
   std::string name, unit;
   double value = 0, std_error = 0;
@@ -123,6 +133,9 @@ struct FitResult {
   std::vector<double> masses;  // kg, per test
   std::vector<double> loads;   // N, per test: the vertical load it was tested at (vertical_load, else mass x g)
   bool model_mismatch = false;
+  // The loop quantities the wagon feels (issue #45): at 1, 2, 5, 10 and 20 mm and the records' own
+  // largest amplitude, and the breakout force.
+  std::vector<LoopResult> loops;
   // Physical plausibility (fit/plausibility.hpp): what is outside the declared ranges or
   // disagrees with the record's force channel, with the slip it most likely is. Non-empty:
   // not converged, whatever the optimiser said (optimizer_converged).

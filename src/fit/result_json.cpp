@@ -54,6 +54,12 @@ void combinations_json(const FitResult& r, json& j) {
   for (const auto& c : r.combinations)
     comb.push_back({{"name", c.name}, {"unit", c.unit}, {"value", c.value}, {"std_error", num(c.std_error)}});
   j["identifiable_combinations"] = comb;
+  // The loop quantities (issue #45), null standard error where the fit does not identify them.
+  json loops = json::array();
+  for (const auto& q : r.loops)
+    loops.push_back({{"name", q.name}, {"unit", q.unit}, {"amplitude_m", q.amplitude}, {"value", num(q.value)},
+                     {"std_error", q.std_error ? num(*q.std_error) : json(nullptr)}});
+  j["loop_quantities"] = loops;
   json pcs = json::array();
   for (const auto& c : r.profiled_combinations) {
     json pts = json::array();

@@ -187,6 +187,11 @@ FitResult read_fit(const std::filesystem::path& path) {
     if (j.contains("identifiable_combinations"))
       for (const auto& c : j["identifiable_combinations"])
         r.combinations.push_back({c["name"], c["unit"], c["value"], num(c["std_error"], file, "combination")});
+    if (j.contains("loop_quantities"))  // fits written before issue #45's loop quantities have none
+      for (const auto& q : j["loop_quantities"])
+        r.loops.push_back({q.at("name"), q.at("unit"), num(q.at("amplitude_m"), file, "loop_quantities.amplitude_m"),
+                           num(q.at("value"), file, "loop_quantities.value"),
+                           q.at("std_error").is_null() ? std::nullopt : std::optional<double>(num(q.at("std_error"), file, "loop_quantities.std_error"))});
     r.nuisance = read_nuisance(need(j, "nuisance", file, ""), r.tests, file, "nuisance.");
     read_model_selection(j, r, file);
     const json& corr = need(j, "correlation", file, "");

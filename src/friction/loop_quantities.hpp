@@ -11,7 +11,11 @@
 // the scalar so that a design's delta method takes the derivatives by Jets.
 #include <cmath>
 #include <numbers>
+#include <span>
+#include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "friction/element.hpp"
 
@@ -43,5 +47,18 @@ LoopQuantities<T> loop_quantities(const Element& e, const T* p, double A, int st
   if (std::abs(value_of(W)) < 1e-12 * std::abs(value_of(secant)) * A * A) W = T(0.0);
   return {W, secant};
 }
+
+// The loop quantities at each amplitude (m) with their gradients over the element's parameters
+// (SI, by Jets), energy per cycle then secant stiffness per amplitude; and the breakout force, the
+// force at which the stuck element first slips through (coulomb and progressive: T0; sliders: the
+// sum of the limits; two-level: the static T0s), whose gradient is a sum of unit vectors.
+struct LoopQuantityRow {
+  std::string name, unit;  // "energy per cycle" J, "secant stiffness" N/m, "breakout force" N
+  double amplitude = 0;    // m (0 for the breakout force)
+  double value = 0;        // SI
+  Eigen::VectorXd gradient;
+};
+std::vector<LoopQuantityRow> loop_quantity_rows(const Element& e, std::span<const double> p, std::span<const double> amplitudes);
+LoopQuantityRow breakout_force_row(const Element& e, std::span<const double> p);
 
 }  // namespace uicfit

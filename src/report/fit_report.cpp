@@ -199,6 +199,22 @@ std::string param_table(const fit::FitResult& r) {
     for (const auto& c : r.combinations) o << "<tr><td class=l>" << c.name << "</td><td>" << num::shown_pm(c.value, c.std_error, c.unit) << "</td></tr>\n";
     o << "</table>\n";
   }
+  if (!r.loops.empty()) {
+    // Loop quantities of the fitted element (friction/loop_quantities.hpp), 95 % = 1.96 SE.
+    o << "<p>Loop quantities of the fitted " << html_escape(r.element)
+      << " link (quasi-static steady cycles; the damper adds &pi; c &omega; A<sup>2</sup> per cycle at &omega;):</p>"
+         "<table id=loops><tr><th class=l>quantity</th><th>amplitude [mm]</th><th>value &plusmn; std. error</th><th>95 % interval</th></tr>\n";
+    for (const auto& q : r.loops) {
+      o << "<tr><td class=l>" << q.name << "</td><td>" << (q.amplitude > 0 ? num::plain(q.amplitude * 1e3, 4) : std::string("&ndash;")) << "</td><td>";
+      if (q.std_error)
+        o << num::shown_pm(q.value, *q.std_error, q.unit) << "</td><td>" << num::shown(q.value - 1.96 * *q.std_error, q.unit) << " &hellip; "
+          << num::shown(q.value + 1.96 * *q.std_error, q.unit);
+      else
+        o << num::shown(q.value, q.unit) << "</td><td>not identified by the records";
+      o << "</td></tr>\n";
+    }
+    o << "</table>\n";
+  }
   o << "<p>Correlation matrix (identified parameters):</p><table id=correlation><tr><th>[-]</th>";
   for (const auto& n : r.corr_names) o << "<th>" << n << "</th>";
   o << "</tr>\n";

@@ -119,7 +119,44 @@ TEST(Fit, JoinsADecayAndAForcedTest) {
   fs::remove_all(dir);
 }
 
-fit::FitResult fit_bundled(const std::string& name, const fit::FitOptions& o = {}) {
+fit::FitResult fit_bundled(const std::string& name, const fit::FitOptions& o = {});
+
+// The loop quantities of a fit (issue #45) against Masing's closed form for coulomb at the fitted
+// values, E = 4 T0 (A - T0/k1) and K = k + T0/A beyond T0/k1, with errors by the delta method
+// on the covariance rebuilt from the reported standard errors and correlations (analytic
+// gradients, not the Jets); a record that never slipped leaves the loop beyond its excursion
+// unidentified.
+TEST(Fit, LoopQuantitiesFollowMasingAndTheCovariance) {
+  const fit::FitResult r = fit_bundled("lat-empty-decay-01");
+  const double k = param(r, "k").value, k1 = param(r, "k1").value, T0 = param(r, "T0").value;
+  Eigen::Matrix3d C;
+  const char* names[3] = {"k", "k1", "T0"};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) C(a, b) = r.correlation[static_cast<size_t>(a)][static_cast<size_t>(b)] * *param(r, names[a]).std_error * *param(r, names[b]).std_error;
+  ASSERT_FALSE(r.loops.empty());
+  int checked = 0;
+  for (const auto& q : r.loops) {
+    Eigen::Vector3d g;
+    double value;
+    if (q.name == "breakout force") value = T0, g = {0, 0, 1};
+    else if (q.amplitude <= T0 / k1) continue;
+    else if (q.name == "energy per cycle") value = 4 * T0 * (q.amplitude - T0 / k1), g = {0, 4 * T0 * T0 / (k1 * k1), 4 * (q.amplitude - 2 * T0 / k1)};
+    else value = k + T0 / q.amplitude, g = {1, 0, 1 / q.amplitude};
+    ASSERT_TRUE(q.std_error.has_value()) << q.name << " " << q.amplitude;
+    EXPECT_NEAR(q.value, value, 1e-5 * std::abs(value)) << q.name << " " << q.amplitude;
+    // The trapezoid's derivative errs by O(1 / steps) in the step where the slip starts: 0.14 % at 5 mm.
+    EXPECT_NEAR(*q.std_error, std::sqrt(g.dot(C * g)), 3e-3 * std::sqrt(g.dot(C * g))) << q.name << " " << q.amplitude;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 13 - 2);  // 1 mm is below T0/k1 = 1.32 mm
+  const fit::FitResult small = fit_bundled("lat-empty-decay-small");
+  for (const auto& q : small.loops) {
+    if (q.name == "breakout force" || q.amplitude > 1.2e-3) EXPECT_FALSE(q.std_error.has_value()) << q.name << " " << q.amplitude;
+    if (q.name == "secant stiffness" && q.amplitude < 1.08e-3) EXPECT_TRUE(q.std_error.has_value());  // stuck: k + k1
+  }
+}
+
+fit::FitResult fit_bundled(const std::string& name, const fit::FitOptions& o) {
   return fit::fit_tests({read_measurement(test::source_dir() / "measurements" / (name + ".csv"))}, o);
 }
 
