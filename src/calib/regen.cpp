@@ -199,6 +199,21 @@ void restate_law(RegenResult& R, const io::ParamSchema& schema, const std::strin
   }
 }
 
+// The fit's loop quantities (issue #45) in one line for the slider limit's source: what the set's
+// link dissipates and how stiff it is at each amplitude, with the fit's errors.
+std::string loop_summary(const fit::FitResult& f) {
+  std::string E, K, B;
+  auto item = [](const fit::LoopResult& q) { return q.std_error ? num::pm(q.value, *q.std_error, q.unit) : num::with_unit(q.value, q.unit) + " (not identified)"; };
+  for (const auto& q : f.loops) {
+    const std::string at = num::shown(q.amplitude, "m");
+    if (q.name == "energy per cycle") E += (E.empty() ? "" : ", ") + at + " " + item(q);
+    else if (q.name == "secant stiffness") K += (K.empty() ? "" : ", ") + at + " " + item(q);
+    else B = item(q);
+  }
+  if (E.empty()) return "";
+  return "; its loop: energy per cycle " + E + "; secant stiffness " + K + "; breakout force " + B;
+}
+
 // The fit's values into the slot, each with its provenance: the fit file and the records, by hash.
 void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const fs::path& path,
                std::string& fits_meta) {
@@ -221,7 +236,7 @@ void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string&
     if (p.std_error) src += " +/- " + num(*p.std_error) + " (1 sigma)";
     if (p.ci95) src += ", 95 % [" + num((*p.ci95)[0]) + ", " + num((*p.ci95)[1]) + "]";
     if (p.fixed) src += " (fixed in the fit)";
-    R.file.sources[key] = src + "; tests:" + tests;
+    R.file.sources[key] = src + "; tests:" + tests + (name == "T0" ? loop_summary(f) : "");
     R.changes.push_back({key, old, p.value, p.unit});
   }
   restate_law(R, schema, slot, f, where);
