@@ -1,8 +1,8 @@
 #include "design/design.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -26,23 +26,8 @@ namespace uicfit::design {
 namespace {
 
 double number(std::string_view text, const std::string& what) {
-  const std::string_view t = trim_view(text);
-  double v = 0;
-  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (t.empty() || ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v))
-    throw Error(what + ": '" + std::string(text) + "' is not a number");
-  return v;
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char ch : s) {
-    if (ch == sep) out.push_back(cur), cur.clear();
-    else cur += ch;
-  }
-  out.push_back(cur);
-  return out;
+  if (const auto v = parse_finite(text)) return *v;
+  throw Error(what + ": '" + std::string(text) + "' is not a number");
 }
 
 // The nuisances `uicfit fit` gives a record (fit/problem.cpp's make_block): names, scales and
@@ -58,9 +43,6 @@ fit::Block planned_block(const Setup& s, const Candidate& c) {
     b.sigma = s.noise_x;
     for (size_t i = 0; i < n; ++i) b.t.push_back(static_cast<double>(i) / s.rate);
     b.x.assign(n, 0.0);  // the data do not enter the Jacobian
-    b.nuis_names = {"x0", "offset", "release_time", "drift"};
-    b.nuis_scale = {0.01, 0.01, 0.1, 1e-3};
-    b.nuis_fixed = {false, false, false, !s.fit_drift};
     b.nuis_start = {c.x0, 0.0, s.hold, 0.0};
   } else {
     b.sigma = s.noise_F;
@@ -72,11 +54,10 @@ fit::Block planned_block(const Setup& s, const Candidate& c) {
       b.v.push_back(c.amplitude * w * std::cos(w * t));
     }
     b.F.assign(n, 0.0);
-    b.nuis_names = {"force_offset", "f_init_fraction"};
-    b.nuis_scale = {std::max(s.element.lumped(s.link).T0, 1.0), 1.0};
-    b.nuis_fixed = {false, false};
     b.nuis_start = {0.0, 0.0};
   }
+  // The fit's own declaration (its default: offset and drift fitted; --no-drift holds the drift).
+  fit::declare_nuisances(b, true, s.fit_drift, std::max(s.element.lumped(s.link).T0, 1.0));
   return b;
 }
 
@@ -102,12 +83,9 @@ Eigen::MatrixXd planned_jacobian(const Setup& s, const fit::Block& b, std::vecto
   ceres::CRSMatrix crs;
   if (!pb.Evaluate(eo, &cost, nullptr, nullptr, &crs))
     throw NumericalError("design: the model of '" + b.name + "' cannot be evaluated at the expected link (" + s.link_source + ")");
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
   nuis_free.clear();
   for (bool fixed : b.nuis_fixed) nuis_free.push_back(!fixed);
-  return J;
+  return fit::dense(crs);
 }
 
 // Plan order for ties: fewer tests, then less rig time, then the lower worst ratio.
@@ -124,9 +102,6 @@ bool better(const Prediction& a, const Prediction& b) {
 
 nlohmann::json optional_number(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
-}  // namespace
-
-namespace {
 // Field i of a candidate's text, a positive number times `factor` (to SI).
 double positive_field(const std::vector<std::string>& parts, size_t i, const std::string& option, const std::string& text, const std::string& what,
                       double factor) {
@@ -246,8 +221,7 @@ double slip_displacement(const Element& e, const std::vector<double>& p) {
       for (int b = 0; b < e.branches; ++b) r = std::min(r, p[2 + 2 * b] / p[1 + 2 * b]);
       return r;
     }
-    case ElementKind::two_level: return p[2] / p[1];
-    default: return p[2] / p[1];
+    default: return p[2] / p[1];  // coulomb, progressive: T0 / k1; two-level: the static T0s / k1
   }
 }
 
@@ -289,17 +263,10 @@ TestInformation information(const Setup& base, const Candidate& c) {
   return I;
 }
 
-LoopGradients loop_gradients(const Setup& s) {
-  LoopGradients L;
-  for (auto& row : loop_quantity_rows(s.element, s.link, s.loop_amplitudes)) {
-    L.rows.push_back({row.name, row.unit, row.amplitude, row.value, std::nullopt});
-    L.gradient.push_back(std::move(row.gradient));
-  }
-  return L;
-}
+std::vector<LoopQuantityRow> loop_gradients(const Setup& s) { return loop_quantity_rows(s.element, s.link, s.loop_amplitudes); }
 
 Prediction predict(const Setup& s, const std::vector<TestInformation>& info, const std::vector<size_t>& plan, const std::vector<Target>& targets,
-                   const LoopGradients& loops) {
+                   const std::vector<LoopQuantityRow>& loops) {
   const long np = static_cast<long>(s.link.size());
   Prediction out;
   out.tests = plan;
@@ -334,9 +301,9 @@ Prediction predict(const Setup& s, const std::vector<TestInformation>& info, con
   // The named combinations are coulomb's (k, k1, T0, c): the richer elements' slots differ.
   if (s.element.kind == ElementKind::coulomb) out.combinations = U.combinations;
   // The loop quantities at the expected link's load: for a law, p(N_link) = p_ref (N_link / N_ref)^alpha.
-  for (size_t i = 0; i < loops.rows.size(); ++i) {
-    QuantityError q = loops.rows[i];
-    Eigen::VectorXd g = loops.gradient[i];
+  for (const auto& row : loops) {
+    QuantityError q{row.name, row.unit, row.amplitude, row.value, std::nullopt};
+    Eigen::VectorXd g = row.gradient;
     if (s.law) {
       Eigen::VectorXd gl = Eigen::VectorXd::Zero(nc);
       for (long j = 0; j < np; ++j) gl[j] = g[j] * s.link[static_cast<size_t>(j)] / out.values[static_cast<size_t>(j)];
@@ -392,12 +359,12 @@ int slip_phases(const Setup& s, const Candidate& c) {
 void check_linearity(const Setup& s, const std::vector<Candidate>& candidates, Prediction& p) {
   double worst = 0;
   std::vector<int> phases;
-  for (size_t i : p.tests) phases.push_back(slip_phases(s.at(candidates[i]), candidates[i]));
-  // A record that slips only just: its errors are not the linearisation's even where the
-  // linearisation barely moves (tests/design/design_study_test.cpp: 10 mm + 2 mm pull-outs with
-  // T0 / k1 = 1.3 mm spread 1.8 times the prediction, 10 mm + 4 mm within 8 %).
   for (size_t i : p.tests) {
     const Setup at = s.at(candidates[i]);
+    phases.push_back(slip_phases(at, candidates[i]));
+    // A record that slips only just: its errors are not the linearisation's even where the
+    // linearisation barely moves (tests/design/design_study_test.cpp: 10 mm + 2 mm pull-outs with
+    // T0 / k1 = 1.3 mm spread 1.8 times the prediction, 10 mm + 4 mm within 8 %).
     const double r = slip_displacement(at.element, at.link);
     const double reach = candidates[i].kind == TestKind::decay ? candidates[i].x0 : candidates[i].amplitude;
     if (reach > r && reach < kMinSlipMargin * r) worst = std::numeric_limits<double>::infinity();
@@ -409,10 +376,9 @@ void check_linearity(const Setup& s, const std::vector<Candidate>& candidates, P
       // Two errors along parameter j: a link parameter moves with its reference value, an exponent by itself.
       Setup moved = s;
       if (j < np) moved.link[j] *= 1 + side * *p.std_error[j] / p.values[j];
-      if (j >= np) {
-        const std::string which = p.names[j].substr(6);  // alpha_NAME
-        for (size_t k = 0; k < np; ++k)
-          if (s.parameter_names()[k] == which) moved.exponents[k] += side * *p.std_error[j];
+      if (j >= np) {  // alpha_NAME: the exponent of link parameter NAME
+        const auto k = static_cast<size_t>(std::find(p.names.begin(), p.names.begin() + static_cast<long>(np), p.names[j].substr(6)) - p.names.begin());
+        moved.exponents[k] += side * *p.std_error[j];
       }
       std::vector<TestInformation> info;
       try {
@@ -470,32 +436,30 @@ Design run_design(const Setup& asked, const std::vector<Candidate>& asked_candid
   d.targets = targets;
   d.info.resize(candidates.size());
   parallel_for(candidates.size(), 0, [&](size_t i) { d.info[i] = information(s, candidates[i]); });
-  const LoopGradients loops = loop_gradients(s);
+  const std::vector<LoopQuantityRow> loops = loop_gradients(s);
   auto eval = [&](const std::vector<size_t>& plan) {
     ++d.plans_evaluated;
     return predict(s, d.info, plan, targets, loops);
   };
   for (size_t i = 0; i < candidates.size(); ++i) d.each.push_back(eval({i}));
   parallel_for(candidates.size(), 0, [&](size_t i) { check_linearity(s, candidates, d.each[i]); });
+  // Each kind's candidates together, then all of both kinds (a joint fit of decays and forced tests).
+  std::vector<size_t> all(candidates.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+  std::vector<std::vector<size_t>> groups;
   for (TestKind kind : {TestKind::decay, TestKind::forced}) {
-    std::vector<size_t> all;
-    for (size_t i = 0; i < candidates.size(); ++i)
-      if (candidates[i].kind == kind) all.push_back(i);
-    if (all.size() > 1) {
-      d.together.push_back(eval(all));
-      check_linearity(s, candidates, d.together.back());
-    }
+    std::vector<size_t> g;
+    std::copy_if(all.begin(), all.end(), std::back_inserter(g), [&](size_t i) { return candidates[i].kind == kind; });
+    if (g.size() > 1) groups.push_back(std::move(g));
   }
-  // Both kinds: all candidates together too (a joint fit of decays and forced tests).
-  if (std::any_of(candidates.begin(), candidates.end(), [&](const Candidate& c) { return c.kind != candidates[0].kind; })) {
-    std::vector<size_t> all(candidates.size());
-    for (size_t i = 0; i < all.size(); ++i) all[i] = i;
-    d.together.push_back(eval(all));
+  if (plan_kind(candidates, all) == "decay+forced") groups.push_back(all);
+  for (const auto& g : groups) {
+    d.together.push_back(eval(g));
     check_linearity(s, candidates, d.together.back());
   }
   if (targets.empty()) return d;
 
-  // Plans of each kind by size: every multiset of one and two candidates, then the beam.
+  // Plans by size: every multiset of one and two candidates, then the beam.
   std::optional<Prediction> best;
   std::vector<Prediction> level;
   for (size_t i = 0; i < candidates.size(); ++i) level.push_back(d.each[i]);

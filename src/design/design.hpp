@@ -24,6 +24,7 @@
 
 #include "fit/result.hpp"
 #include "friction/element.hpp"
+#include "friction/loop_quantities.hpp"
 #include "io/measurement.hpp"
 
 namespace uicfit::design {
@@ -140,15 +141,12 @@ inline constexpr double kMinSlipMargin = 3.0;
 // Prediction::nonlinearity of plan p, in place.
 void check_linearity(const Setup& s, const std::vector<Candidate>& candidates, Prediction& p);
 
-// The loop quantities' values and SI gradients at the expected link, once per design.
-struct LoopGradients {
-  std::vector<QuantityError> rows;        // values, no errors
-  std::vector<Eigen::VectorXd> gradient;  // per row, over the link parameters
-};
-LoopGradients loop_gradients(const Setup& s);
+// The loop quantities' values and SI gradients at the expected link (friction/loop_quantities.hpp),
+// once per design.
+std::vector<LoopQuantityRow> loop_gradients(const Setup& s);
 
 Prediction predict(const Setup& s, const std::vector<TestInformation>& info, const std::vector<size_t>& plan,
-                   const std::vector<Target>& targets, const LoopGradients& loops);
+                   const std::vector<Target>& targets, const std::vector<LoopQuantityRow>& loops);
 
 struct SearchOptions {
   int max_tests = 4;  // the largest plan the search builds

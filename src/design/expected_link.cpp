@@ -1,9 +1,7 @@
 #include "design/expected_link.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <cstdlib>
 #include <map>
 
 #include "common/error.hpp"
@@ -17,23 +15,36 @@ namespace uicfit::design {
 
 namespace fs = std::filesystem;
 
-ExpectedLink link_from_values(const std::string& text, const Element& element) {
-  std::map<std::string, double> given;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t end = std::min(text.find(',', start), text.size());
-    const std::string item(trim_view(std::string_view(text).substr(start, end - start)));
-    start = end + 1;
+namespace {
+
+// "name=value,name=value" as typed: each item's name and number, the item for messages. `expected`
+// says what an item without '=' should have been, `number` what a bad value should be.
+struct NamedValue {
+  std::string name, item;
+  double value;
+};
+std::vector<NamedValue> named_values(const std::string& text, const std::string& option, const std::string& expected, const std::string& number) {
+  std::vector<NamedValue> out;
+  for (const auto& piece : split(text, ',')) {
+    const std::string item(trim_view(piece));
     if (item.empty()) continue;
     const auto eq = item.find('=');
-    if (eq == std::string::npos) throw Error("--link '" + item + "': expected NAME=VALUE in SI units (N/m, N, N s/m, m), a fit's JSON or a parameter set");
+    if (eq == std::string::npos) throw Error(option + " '" + item + "': expected " + expected);
     const std::string name(trim_view(std::string_view(item).substr(0, eq))), value(trim_view(std::string_view(item).substr(eq + 1)));
-    double v = 0;
-    const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-    if (value.empty() || ec != std::errc() || p != value.data() + value.size())
-      throw Error("--link '" + item + "': '" + value + "' is not a number (SI units, as in a fit's JSON)");
-    given[name] = v;
+    const auto v = parse_finite(value);
+    if (!v) throw Error(option + " '" + item + "': '" + value + "' is not a number" + number);
+    out.push_back({name, item, *v});
   }
+  return out;
+}
+
+}  // namespace
+
+ExpectedLink link_from_values(const std::string& text, const Element& element) {
+  std::map<std::string, double> given;
+  for (const auto& nv : named_values(text, "--link", "NAME=VALUE in SI units (N/m, N, N s/m, m), a fit's JSON or a parameter set",
+                                     " (SI units, as in a fit's JSON)"))
+    given[nv.name] = nv.value;
   ExpectedLink L;
   L.element = element;
   std::string names;
@@ -147,22 +158,11 @@ Design run_request(const Request& c) {
   if (L.exponents) s.exponents = *L.exponents;
   if (!c.exponents.empty()) {
     if (s.element.kind != ElementKind::coulomb) throw Error("--exponents: a load law's plan is coulomb's (as fit --load-law)");
-    size_t start = 0;
-    while (start <= c.exponents.size()) {
-      const size_t end = std::min(c.exponents.find(',', start), c.exponents.size());
-      const std::string item(trim_view(std::string_view(c.exponents).substr(start, end - start)));
-      start = end + 1;
-      if (item.empty()) continue;
-      const auto eq = item.find('=');
-      const std::string name = eq == std::string::npos ? item : item.substr(0, eq);
-      const auto specs = s.element.specs();
-      const auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == name; });
-      if (eq == std::string::npos || it == specs.end())
-        throw Error("--exponents '" + item + "': expected NAME=EXPONENT with NAME one of k, k1, T0, c");
-      char* endp = nullptr;
-      const double v = std::strtod(item.c_str() + eq + 1, &endp);
-      if (endp == item.c_str() + eq + 1 || *endp != '\0' || !std::isfinite(v)) throw Error("--exponents '" + item + "': not a number");
-      s.exponents[static_cast<size_t>(it - specs.begin())] = v;
+    const auto specs = s.element.specs();
+    for (const auto& nv : named_values(c.exponents, "--exponents", "NAME=EXPONENT with NAME one of k, k1, T0, c", "")) {
+      const auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == nv.name; });
+      if (it == specs.end()) throw Error("--exponents '" + nv.item + "': expected NAME=EXPONENT with NAME one of k, k1, T0, c");
+      s.exponents[static_cast<size_t>(it - specs.begin())] = nv.value;
     }
   }
   SearchOptions so;

@@ -106,9 +106,7 @@ void evaluate_jacobian(ceres::Problem& pb, const std::vector<double*>& blocks, A
   ceres::CRSMatrix crs;
   if (!pb.Evaluate(eo, &cost, &A.res, &A.grad, &crs))
     throw NumericalError("fit: evaluating the Jacobian at the optimum failed");
-  A.J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) A.J(r, crs.cols[k]) = crs.values[k];
+  A.J = dense(crs);
 }
 
 // The nuisances' columns after the physical ones: scales, fixed, names and values (SI).

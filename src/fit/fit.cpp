@@ -138,15 +138,6 @@ void check_reached_data(const Problem& P, const RunOutput& run, FitResult& R) {
   R.warnings.insert(R.warnings.begin(), std::string("not converged: ") + b);
 }
 
-// The values layout of decay_slips (problem.hpp): the physical parameters, then each block's nuisances, SI.
-std::vector<double> run_values(const Problem& P, const RunOutput& run) {
-  std::vector<double> v;
-  for (int i = 0; i < 4; ++i) v.push_back(run.theta[i] * P.scale[i]);
-  for (size_t b = 0; b < P.blocks.size(); ++b)
-    for (size_t j = 0; j < run.nuis[b].size(); ++j) v.push_back(run.nuis[b][j] * P.blocks[b].nuis_scale[j]);
-  return v;
-}
-
 // Decays in which the physics saw no slip are explained by the stuck link (k + k1 and c). A run that
 // slips just inside the record's excursion fits the noise a little better: one fit in five of a
 // 1 mm pull-out below T0 / k1 = 1.3 mm did so and reported k, k1 and T0 as identified

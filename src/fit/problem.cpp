@@ -114,10 +114,8 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     const double dt = 1.0 / m.sample_rate;
     double offset = s.offset;
     if (opt.zero_shift == ZeroShift::none) offset = 0.0;
-    b.nuis_names = {"x0", "offset", "release_time", "drift"};
+    declare_nuisances(b, opt.zero_shift == ZeroShift::fit, opt.fit_drift, 0.0);
     b.nuis_start = {p.hold_level - offset, offset, s.t_rel, 0.0};
-    b.nuis_scale = {0.01, 0.01, 0.1, 1e-3};
-    b.nuis_fixed = {false, opt.zero_shift != ZeroShift::fit, false, !opt.fit_drift};
     const double inf = std::numeric_limits<double>::infinity();
     // s: the release estimate's uncertainty is time, not samples; a saturated hold hides the
     // release itself, up to a quarter of the first half cycle before the signal reappears.
@@ -137,10 +135,8 @@ Block make_block(const Measurement& m, const FitOptions& opt, std::array<double,
     b.sigma = std::max(noise_sigma_second_differences(m.force), 1e-6);
     double F_off;
     phys_start = forced_start(b, F_off);
-    b.nuis_names = {"force_offset", "f_init_fraction"};
+    declare_nuisances(b, true, true, std::max(phys_start[2], 1.0));
     b.nuis_start = {F_off, 0.0};
-    b.nuis_scale = {std::max(phys_start[2], 1.0), 1.0};
-    b.nuis_fixed = {false, false};
     const double inf = std::numeric_limits<double>::infinity();
     b.nuis_bounds = {{-inf, inf}, {-1.0, 1.0}};
   }
@@ -157,6 +153,33 @@ void for_each_decay_solution(const Problem& P, const std::vector<double>& values
 }
 
 }  // namespace
+
+void declare_nuisances(Block& b, bool fit_offset, bool fit_drift, double force_scale) {
+  if (b.kind == TestKind::decay) {
+    b.nuis_names = {"x0", "offset", "release_time", "drift"};
+    b.nuis_scale = {0.01, 0.01, 0.1, 1e-3};
+    b.nuis_fixed = {false, !fit_offset, false, !fit_drift};
+  } else {
+    b.nuis_names = {"force_offset", "f_init_fraction"};
+    b.nuis_scale = {force_scale, 1.0};
+    b.nuis_fixed = {false, false};
+  }
+}
+
+Eigen::MatrixXd dense(const ceres::CRSMatrix& crs) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) J(r, crs.cols[k]) = crs.values[k];
+  return J;
+}
+
+std::vector<double> run_values(const Problem& P, const RunOutput& run) {
+  std::vector<double> v;
+  for (int i = 0; i < 4; ++i) v.push_back(run.theta[i] * P.scale[i]);
+  for (size_t b = 0; b < P.blocks.size(); ++b)
+    for (size_t j = 0; j < run.nuis[b].size(); ++j) v.push_back(run.nuis[b][j] * P.blocks[b].nuis_scale[j]);
+  return v;
+}
 
 // One residual block per test, every sample a residual in noise sigmas (times its factor).
 // Robust losses are not Ceres loss functions here: those act on a block's whole squared norm,

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Dense>
 #include <ceres/ceres.h>
 
 #include "fit/fit.hpp"
@@ -68,6 +69,16 @@ struct Setup {
   std::array<double, 4> start{};  // SI
 };
 Setup setup_problem(const std::vector<Measurement>& tests, const FitOptions& opt);
+
+// A block's nuisance parameters as the fit declares them: names, scales and which are held (decay:
+// x0, offset, release time, drift; forced: force offset and the branches' initial fraction, the
+// offset scaled by `force_scale`, N). Start values and bounds are the caller's. The fit's blocks
+// (problem.cpp) and a planned test's (design/) both take them from here.
+void declare_nuisances(Block& b, bool fit_offset, bool fit_drift, double force_scale);
+// A Ceres Jacobian as a dense matrix.
+Eigen::MatrixXd dense(const ceres::CRSMatrix& crs);
+// A run's values in the layout of decay_solution below: the 4 physical parameters, then each block's nuisances (SI).
+std::vector<double> run_values(const Problem& P, const RunOutput& run);
 
 // A block's nuisance parameters in a Ceres problem: bounds, and the fixed ones held (SubsetManifold).
 void configure_nuisances(ceres::Problem& pb, const Block& B, double* nuis);
