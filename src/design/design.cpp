@@ -590,6 +590,7 @@ nlohmann::json design_json(const Design& d) {
     if (!d.limit.empty()) j["limit"] = d.limit;
   }
   j["skipped"] = d.skipped;
+  j["warnings"] = s.warnings;
   j["plans_evaluated"] = d.plans_evaluated;
   j["plans_refused_as_nonlinear"] = d.unreliable;
   return j;
@@ -610,6 +611,7 @@ std::string design_table(const Design& d) {
     for (size_t k = 0; k < specs.size(); ++k) o << " " << specs[k].name << " " << num::plain(s.exponents[k], 4);
     o << (s.free_exponents ? " (all four fitted)" : " (k1's and c's fitted, k's and T0's held at theirs)") << "\n";
   }
+  for (const auto& w : s.warnings) o << "  warning: " << w << "\n";
   o << "predicted standard error (relative to the expected value):\n";
   auto row = [&](const std::string& label, const Prediction& p) {
     o << "  " << label;

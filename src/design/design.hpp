@@ -57,6 +57,7 @@ struct Setup {
   Element element;
   std::vector<double> link;  // SI, in element.specs() order
   std::string link_source;   // where the values came from
+  std::vector<std::string> warnings;  // about the link's source (a fit far from its record)
   double mass = 0;           // kg, moving mass (decays)
   double noise_x = 0;        // m, displacement noise of a decay record (1 sigma)
   double noise_F = 0;        // N, force noise of a forced record (1 sigma)

@@ -5,8 +5,10 @@
 #include <map>
 
 #include "common/error.hpp"
+#include "common/format.hpp"
 #include "common/strings.hpp"
 #include "fit/load_law.hpp"
+#include "fit/problem.hpp"
 #include "fit/result_read.hpp"
 #include "wagon/consistency.hpp"
 #include "wagon/parameters.hpp"
@@ -84,7 +86,7 @@ ExpectedLink link_from_fit(const fs::path& path) {
   L.element.check(L.values);
   L.source = "fit " + path.string();
   if (!R.masses.empty()) L.mass = R.masses.front();
-  if (R.noise_sigma > 0) (R.kind == "forced" ? L.noise_F : L.noise_x) = R.noise_sigma;
+  if (R.noise_sigma > 0) (R.kind == "forced" ? L.noise_F : L.noise_x) = R.noise_sigma, L.residual_over_noise = R.residual_rms / R.noise_sigma;
   if (!R.loads.empty()) {
     double lg = 0;
     for (double N : R.loads) lg += std::log(N);
@@ -143,6 +145,13 @@ Design run_request(const Request& c) {
   s.mass = c.mass > 0 ? c.mass : L.mass.value_or(0);
   s.noise_x = c.noise_mm > 0 ? c.noise_mm * 1e-3 : L.noise_x.value_or(0);
   s.noise_F = c.force_noise > 0 ? c.force_noise : L.noise_F.value_or(0);
+  // A fit whose element misses its record by far (fit/problem.hpp's bar): its noise level understates what a fit of that
+  // element will get, and the plan's errors with it.
+  const bool noise_from_fit = (L.noise_x && !(c.noise_mm > 0)) || (L.noise_F && !(c.force_noise > 0));
+  if (noise_from_fit && L.residual_over_noise > fit::kFarAboveNoise)
+    s.warnings.push_back("the fit's residuals are " + num::plain(L.residual_over_noise, 3) + " times its noise level (its element does not describe "
+                         "the record): errors planned at that noise level are far smaller than a fit of this element will get; give the noise "
+                         "at the residual level (--noise or --force-noise) to plan with the model error");
   s.rate = c.rate;
   s.hold = c.hold;
   s.fit_drift = c.fit_drift;

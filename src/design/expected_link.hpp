@@ -20,6 +20,7 @@ struct ExpectedLink {
   std::optional<double> noise_x, noise_F;  // m (a decay fit's noise), N (a forced fit's)
   std::optional<double> load;              // N, where the values hold: a fit's records' (geometric mean), a law's N_ref, a set's box load
   std::optional<std::vector<double>> exponents;  // a load law's (k, k1, T0, c)
+  double residual_over_noise = 0;  // a fit's residual RMS / noise (0: not a fit)
 };
 
 // "k=310000,k1=2.2e6,T0=3400,c=1100" for `element`: Error naming a missing, unknown or

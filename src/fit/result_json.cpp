@@ -220,10 +220,11 @@ std::string one_line_summary(const FitResult& r) {
     else if (!p.identifiable) line += "not identifiable";
     else line += num::pm(p.value, p.std_error.value_or(NAN), p.unit);
   }
-  // The loop at the records' own amplitude (the last energy row), where the records identify it.
+  // The loop at the records' own amplitude (the last energy row), where the records identify it:
+  // the dry friction's (quasi-static), which a forced record's measured cycles exceed by pi c omega A^2.
   for (auto it = r.loops.rbegin(); it != r.loops.rend(); ++it)
     if (it->name == "energy per cycle") {
-      if (it->std_error) line += "  loop " + num::pm(it->value, *it->std_error, "J") + " per cycle at " + num::shown(it->amplitude, "m");
+      if (it->std_error) line += "  dry-friction loop " + num::pm(it->value, *it->std_error, "J") + " per cycle at " + num::shown(it->amplitude, "m");
       break;
     }
   line += "  rms/noise " + (r.noise_sigma > 0 ? num::ratio(r.residual_rms / r.noise_sigma) : std::string("-")) + "  ";

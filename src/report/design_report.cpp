@@ -149,6 +149,7 @@ fs::path write_design_report(const design::Design& d, const fs::path& dir) {
   if (d.plan) prediction_rows(o, d.targets_met ? "recommended plan" : "nearest plan", *d.plan, true);
   o << "</table>\n<p><small>Predicted standard error in % of the expected value.</small></p>\n";
   for (const auto& k : d.skipped) o << "<p class=\"warn\">not planned: " << html_escape(k) << "</p>\n";
+  for (const auto& w : s.warnings) o << "<p class=\"warn\">" << html_escape(w) << "</p>\n";
   for (size_t i = 0; i < d.candidates.size(); ++i)
     for (const auto& n : d.info[i].notes) o << "<p class=\"warn\">" << html_escape(d.candidates[i].label()) << ": " << html_escape(n) << "</p>\n";
   if (d.plan) {

@@ -169,6 +169,24 @@ TEST(Design, PredictsTheBundledLoadLawsErrors) {
   for (size_t j = 4; j < 8; ++j) EXPECT_FALSE(one.std_error[j].has_value()) << one.names[j];
 }
 
+// A fit far from its record (residuals beyond fit::kFarAboveNoise times its noise) planned at its
+// noise level is warned of; the user's own noise level silences it.
+TEST(Design, WarnsWhenTheFitsNoiseUnderstatesItsModelError) {
+  const auto dir = test::scratch_dir("design-mismatched-fit");
+  fit::FitResult R = bundled_fit(dir, "lat-empty-decay-01");
+  design::Request q;
+  q.link = (dir / "lat-empty-decay-01.json").string();
+  q.decays = {"48@8"};
+  EXPECT_TRUE(design::run_request(q).setup.warnings.empty());
+  R.residual_rms = 30 * R.noise_sigma;  // as the BRFD damper's coulomb fit (125 x)
+  fit::write_fit(R, dir);
+  const auto d = design::run_request(q);
+  ASSERT_EQ(d.setup.warnings.size(), 1u);
+  EXPECT_NE(d.setup.warnings[0].find("30 times its noise level"), std::string::npos) << d.setup.warnings[0];
+  q.noise_mm = 1.0;
+  EXPECT_TRUE(design::run_request(q).setup.warnings.empty());
+}
+
 TEST(Design, InformationAddsUp) {
   const design::Setup s = empty_link();
   const auto c = design::Candidate::parse_decay("10@8");
