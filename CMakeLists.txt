@@ -56,6 +56,10 @@ set(HDF5_PREFER_PARALLEL FALSE)
 find_package(HDF5 REQUIRED COMPONENTS CXX)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# Spreadsheets (.xlsx, a zip of XML parts): libzip opens the archive, expat parses the parts
+# (a streaming parser: a sheet of a million cells is never held as a tree).
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_package(EXPAT REQUIRED)
 
 # The git commit is stamped into every file uicfit writes (provenance).
 execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -102,7 +106,7 @@ target_link_libraries(uicfit_core PUBLIC
   Eigen3::Eigen Ceres::ceres
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
-target_link_libraries(uicfit_core PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO fmt::fmt)
+target_link_libraries(uicfit_core PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT fmt::fmt)
 target_compile_options(uicfit_core PRIVATE -Wall -Wextra -Wpedantic)
 if(UICFIT_SANITIZE)
   # An instrumented library needs the sanitizer runtime in whatever links it, the installed

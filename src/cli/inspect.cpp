@@ -11,6 +11,7 @@
 #include "fit/plausibility.hpp"
 #include "io/measurement.hpp"
 #include "io/sidecar.hpp"
+#include "io/units.hpp"
 
 namespace uicfit::cli {
 
@@ -108,10 +109,15 @@ void add_sidecar(CLI::App& app, Action& run) {
   // Options left empty mean "from the file" (CLI11 fills plain strings).
   auto opt = std::make_shared<std::array<std::string, 6>>();
   auto vl = std::make_shared<double>(0.0);
+  auto rate = std::make_shared<double>(0.0);
+  auto more = std::make_shared<std::array<std::string, 5>>();  // decimal, thousands, sheet, key, encoding
   auto* sub = app.add_subcommand("sidecar",
       "Write a commented sidecar NAME.toml for a recording that has none: text in any dialect (delimiter\n"
-      "',' ';' tab or blanks, decimal comma, preamble lines, a unit row, units in header cells, UTF-8 with or\n"
-      "without BOM or Latin-1, CRLF), HDF5 (.h5) or a MATLAB MAT-file (v5, v7.3). Every detection and\n"
+      "',' ';' tab or blanks, decimal comma, thousands separators, preamble lines, a unit row, units in\n"
+      "header cells, a footer, comment lines, gaps, time stamps or no time column, UTF-8, Latin-1 or\n"
+      "Windows-1250, CRLF, no header), an .xlsx workbook, a JSON array of rows, HDF5 (.h5) or a MATLAB\n"
+      "MAT-file (v5, v7.3). Channels by name (English, German, Polish, Czech, French, Italian, Swedish),\n"
+      "by unit, or by column number. Every detection and\n"
       "guess is printed; a unit the file does not state is taken only when exactly one unit gives a\n"
       "plausible rig record, else the option that settles it is named. Never overwrites a sidecar.\n"
       "Then 'uicfit inspect NAME.csv'.");
@@ -120,12 +126,18 @@ void add_sidecar(CLI::App& app, Action& run) {
   sub->add_option("--direction", r->direction, "lateral | longitudinal")->required();
   sub->add_option("--mass", r->mass, "moving mass of the rig [kg]")->required();
   sub->add_option("--vertical-load", *vl, "vertical load per axle box [N] (optional)");
-  sub->add_option("--time-unit", (*opt)[0], "s | ms (default: from the file, else the one plausible unit)");
-  sub->add_option("--displacement-unit", (*opt)[1], "m | mm | um (default: from the file, else the one plausible unit)");
-  sub->add_option("--force-unit", (*opt)[2], "N | kN (default: from the file, else the one plausible unit)");
-  sub->add_option("--time-channel", (*opt)[3], "the time column / dataset / variable (default: by its name: t, time, zeit)");
-  sub->add_option("--displacement-channel", (*opt)[4], "the displacement channel (default: by its name: x, s, disp..., weg)");
-  sub->add_option("--force-channel", (*opt)[5], "the force channel (default: by its name: F, force, kraft; optional for decays)");
+  sub->add_option("--time-unit", (*opt)[0], io::unit_list(io::Quantity::time) + " (default: from the file, else the one plausible SI multiple)");
+  sub->add_option("--displacement-unit", (*opt)[1], io::unit_list(io::Quantity::length) + " (default: from the file, else the one plausible SI multiple)");
+  sub->add_option("--force-unit", (*opt)[2], io::unit_list(io::Quantity::force) + " (default: from the file, else the one plausible SI multiple)");
+  sub->add_option("--time-channel", (*opt)[3], "the time column (name or column number) / dataset / variable (default: by its name: t, time, zeit, czas, ...)");
+  sub->add_option("--displacement-channel", (*opt)[4], "the displacement channel, name or column number (default: by its name: x, disp..., weg, posun, ...)");
+  sub->add_option("--force-channel", (*opt)[5], "the force channel, name or column number (default: by its name: F, force, kraft, siła, ...; optional for decays)");
+  sub->add_option("--rate", *rate, "sampling rate [Hz] of a file without a time channel (default: from its preamble)");
+  sub->add_option("--decimal", (*more)[0], "the decimal mark, . | , (settles a file whose numbers read two ways)");
+  sub->add_option("--thousands", (*more)[1], "the thousands separator: none | . | , | \"'\" | \" \"");
+  sub->add_option("--sheet", (*more)[2], ".xlsx: the sheet (default: the first)");
+  sub->add_option("--key", (*more)[3], "JSON: the member holding the array of rows (default: the top array, or the only array)");
+  sub->add_option("--encoding", (*more)[4], "text: utf-8 | latin-1 | cp1250 (default: detected)");
   sub->callback([=, &run] {
     run = [=] {
       io::SidecarRequest q = *r;
@@ -135,6 +147,17 @@ void add_sidecar(CLI::App& app, Action& run) {
       set(q.time_unit, (*opt)[0]), set(q.displacement_unit, (*opt)[1]), set(q.force_unit, (*opt)[2]);
       set(q.time_channel, (*opt)[3]), set(q.displacement_channel, (*opt)[4]), set(q.force_channel, (*opt)[5]);
       if (*vl > 0) q.vertical_load = *vl;
+      if (*rate > 0) q.rate = *rate;
+      const auto& [dec, th, sheet, key, enc] = *more;
+      if (!dec.empty()) {
+        if (dec != "." && dec != ",") throw Error("sidecar: --decimal '" + dec + "': expected . or ,");
+        q.decimal = dec[0];
+      }
+      if (!th.empty()) {
+        if (th != "none" && th != "." && th != "," && th != "'" && th != " ") throw Error("sidecar: --thousands '" + th + "': expected none | . | , | ' | ' '");
+        q.thousands = th == "none" ? '\0' : th[0];
+      }
+      set(q.sheet, sheet), set(q.key, key), set(q.encoding, enc);
       std::vector<std::string> notes;
       const auto path = io::write_sidecar_template(*data, q, &notes);
       for (const auto& n : notes) std::cerr << "  " << n << "\n";

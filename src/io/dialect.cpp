@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <iconv.h>
 
 #include "common/error.hpp"
 #include "common/strings.hpp"
@@ -11,7 +12,9 @@
 
 namespace uicfit::io {
 
-const char* to_string(Encoding e) { return e == Encoding::utf8 ? "utf-8" : "latin-1"; }
+const char* to_string(Encoding e) { return e == Encoding::utf8 ? "utf-8" : e == Encoding::latin1 ? "latin-1" : "cp1250"; }
+
+std::string thousands_name(char t) { return t == 0 ? "none" : std::string(1, t); }
 
 std::string delimiter_name(char d) {
   switch (d) {
@@ -48,12 +51,92 @@ std::string latin1_to_utf8(const std::string& s) {
   return o;
 }
 
-bool unit_like(std::string_view cell) {
-  const auto t = trim(cell);
-  return !t.empty() && any_unit(t).has_value();
+// glibc's iconv, for Windows-1250 (a code page with holes, where a hand table would be one more
+// thing to get wrong). An RAII handle: one conversion per call.
+class Iconv {
+ public:
+  explicit Iconv(const char* from) : h_(iconv_open("UTF-8", from)) {}
+  ~Iconv() {
+    if (h_ != reinterpret_cast<iconv_t>(-1)) iconv_close(h_);
+  }
+  Iconv(const Iconv&) = delete;
+  Iconv& operator=(const Iconv&) = delete;
+  bool ok() const { return h_ != reinterpret_cast<iconv_t>(-1); }
+  // The UTF-8 text, or the offset of the first byte that has no character.
+  std::optional<std::string> convert(const std::string& in, size_t* bad = nullptr) {
+    std::string out(in.size() * 3 + 4, '\0');
+    char* src = const_cast<char*>(in.data());
+    size_t left = in.size(), room = out.size();
+    char* dst = out.data();
+    iconv(h_, nullptr, nullptr, nullptr, nullptr);
+    if (iconv(h_, &src, &left, &dst, &room) == static_cast<size_t>(-1)) {
+      if (bad) *bad = static_cast<size_t>(src - in.data());
+      return std::nullopt;
+    }
+    out.resize(out.size() - room);
+    return out;
+  }
+
+ private:
+  iconv_t h_;
+};
+
+// The code point of a one- to three-byte UTF-8 sequence (all a single-byte code page yields).
+unsigned code_point(const std::string& u) {
+  const auto b = [&](size_t i) { return static_cast<unsigned char>(u[i]); };
+  if (u.size() == 1) return b(0);
+  if (u.size() == 2) return ((b(0) & 0x1Fu) << 6) | (b(1) & 0x3Fu);
+  if (u.size() == 3) return ((b(0) & 0x0Fu) << 12) | ((b(1) & 0x3Fu) << 6) | (b(2) & 0x3Fu);
+  return 0;
+}
+
+// A letter of the Latin scripts (Latin-1 Supplement and Latin Extended-A/B), µ and the ordinals.
+bool latin_letter(unsigned cp) {
+  return (cp >= 0xC0 && cp <= 0x24F && cp != 0xD7 && cp != 0xF7) || cp == 0xAA || cp == 0xB5 || cp == 0xBA;
+}
+
+bool ascii_letter(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
+
+// Windows-1250 or Latin-1 for bytes that are not UTF-8: a byte inside a word that one reading
+// makes a letter and the other a symbol or control votes for the first.
+Encoding single_byte_encoding(const std::string& text, std::string& why) {
+  Iconv cp("CP1250");
+  if (!cp.ok() || !cp.convert(text)) return Encoding::latin1;  // a byte cp1250 has no character for
+  std::array<unsigned, 256> cp_of{};
+  for (unsigned b = 0x80; b < 0x100; ++b) {
+    const auto u = cp.convert(std::string(1, static_cast<char>(b)));
+    cp_of[b] = u ? code_point(*u) : 0;
+  }
+  size_t for_cp = 0, for_latin = 0;
+  unsigned example = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    if (b < 0x80) continue;
+    const bool in_word = (i > 0 && (ascii_letter(text[i - 1]) || static_cast<unsigned char>(text[i - 1]) >= 0x80)) ||
+                         (i + 1 < text.size() && (ascii_letter(text[i + 1]) || static_cast<unsigned char>(text[i + 1]) >= 0x80));
+    if (!in_word) continue;
+    const bool l1 = latin_letter(b), c1250 = latin_letter(cp_of[b]);
+    if (c1250 && !l1) ++for_cp, example = example ? example : b;
+    if (l1 && !c1250) ++for_latin;
+  }
+  if (for_cp > 0 && for_latin == 0) {
+    static const char* hex = "0123456789abcdef";
+    why = std::to_string(for_cp) + " byte" + (for_cp > 1 ? "s" : "") + " inside words (0x" + hex[example >> 4] + hex[example & 15] +
+          " first) that Windows-1250 reads as letters and Latin-1 as symbols";
+    return Encoding::cp1250;
+  }
+  return Encoding::latin1;
 }
 
 }  // namespace
+
+std::optional<Encoding> parse_encoding(std::string_view name) {
+  const std::string n = lower_ascii(trim(name));
+  if (n == "utf-8" || n == "utf8") return Encoding::utf8;
+  if (n == "latin-1" || n == "latin1" || n == "iso-8859-1" || n == "iso8859-1") return Encoding::latin1;
+  if (n == "cp1250" || n == "windows-1250" || n == "win1250" || n == "cp-1250") return Encoding::cp1250;
+  return std::nullopt;
+}
 
 TextLines decode_text(const std::string& bytes, const std::string& file, std::optional<Encoding> declared) {
   if (const auto z = bytes.find('\0'); z != std::string::npos)
@@ -82,8 +165,18 @@ TextLines decode_text(const std::string& bytes, const std::string& file, std::op
                       ": a file written as Latin-1 (Windows DAQ programs do) needs [format] encoding = \"latin-1\"");
     out.encoding = Encoding::utf8;
   } else {
-    out.encoding = Encoding::latin1;
-    text = latin1_to_utf8(text);
+    out.encoding = declared ? *declared : single_byte_encoding(text, out.encoding_why);
+    if (out.encoding == Encoding::latin1) {
+      text = latin1_to_utf8(text);
+    } else {
+      Iconv cp("CP1250");
+      size_t bad = 0;
+      auto u = cp.ok() ? cp.convert(text, &bad) : std::nullopt;
+      if (!u)
+        throw Error(Location{file, line_at(text, bad)}, "byte at offset " + std::to_string(bad) +
+                                                            " has no character in Windows-1250: the file is not cp1250 ([format] encoding)");
+      text = std::move(*u);
+    }
   }
   size_t pos = 0;
   while (pos < text.size()) {
@@ -138,20 +231,62 @@ std::vector<std::string> split_cells(std::string_view line, char d) {
   return cells;
 }
 
-std::optional<double> parse_number(std::string_view cell, char decimal) {
-  std::string_view t = trim(cell);
-  if (t.empty()) return std::nullopt;
-  std::string s(t);
-  if (decimal == ',') {
-    if (s.find('.') != std::string::npos) return std::nullopt;  // thousands marks are not read
-    std::replace(s.begin(), s.end(), ',', '.');
+namespace {
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+// The no-break spaces French and SI typography group digits with, as one blank.
+std::string plain_blanks(std::string_view s) {
+  std::string o;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s.compare(i, 2, "\xC2\xA0") == 0) o.push_back(' '), ++i;
+    else if (s.compare(i, 3, "\xE2\x80\xAF") == 0) o.push_back(' '), i += 2;
+    else o.push_back(s[i]);
   }
-  const char* b = s.data();
-  const char* e = b + s.size();
-  if (*b == '+') ++b;
+  return o;
+}
+
+}  // namespace
+
+std::optional<double> parse_number(std::string_view cell, const NumberFormat& f) {
+  const std::string s = f.thousands == ' ' ? plain_blanks(trim_view(cell)) : std::string(trim_view(cell));
+  if (s.empty() || s.size() > 64 || f.decimal == f.thousands) return std::nullopt;
+  std::string norm;  // sign digits . digits e sign digits, for from_chars
+  size_t i = 0;
+  if (s[i] == '+' || s[i] == '-') {
+    if (s[i] == '-') norm.push_back('-');
+    ++i;
+  }
+  // The integer part: plain digits, or groups of three after a first group of one to three.
+  size_t run = 0, groups = 0, int_digits = 0;
+  while (i < s.size()) {
+    if (is_digit(s[i])) {
+      norm.push_back(s[i++]), ++run, ++int_digits;
+    } else if (f.thousands != 0 && s[i] == f.thousands && run > 0 && i + 1 < s.size() && is_digit(s[i + 1])) {
+      if ((groups == 0 && run > 3) || (groups > 0 && run != 3)) return std::nullopt;
+      ++groups, run = 0, ++i;
+    } else {
+      break;
+    }
+  }
+  if (groups > 0 && run != 3) return std::nullopt;
+  size_t frac_digits = 0;
+  if (i < s.size() && s[i] == f.decimal) {
+    norm.push_back('.'), ++i;
+    while (i < s.size() && is_digit(s[i])) norm.push_back(s[i++]), ++frac_digits;
+  }
+  if (int_digits + frac_digits == 0) return std::nullopt;
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    norm.push_back('e'), ++i;
+    if (i < s.size() && (s[i] == '+' || s[i] == '-')) norm.push_back(s[i++]);
+    size_t e = 0;
+    while (i < s.size() && is_digit(s[i])) norm.push_back(s[i++]), ++e;
+    if (e == 0) return std::nullopt;
+  }
+  if (i != s.size()) return std::nullopt;
   double v = 0;
-  const auto [p, ec] = std::from_chars(b, e, v);
-  if (ec != std::errc() || p != e) return std::nullopt;
+  const auto [p, ec] = std::from_chars(norm.data(), norm.data() + norm.size(), v);
+  if (ec != std::errc() || p != norm.data() + norm.size() || !std::isfinite(v)) return std::nullopt;
   return v;
 }
 
@@ -204,48 +339,35 @@ std::optional<Quantity> channel_quantity(std::string_view bare_name) {
       if (n.starts_with(p)) return true;
     return false;
   };
-  if (any_of({"t", "time", "zeit", "timestamp", "zeitstempel", "zeitachse"}, {"time", "zeit"})) return Quantity::time;
-  if (any_of({"x", "s", "d", "u"}, {"disp", "weg", "position", "ausl", "versch", "travel", "stroke", "hub", "lvdt"}))
-    return Quantity::length;
-  if (any_of({"f", "fx", "fy"}, {"force", "kraft", "load", "last", "lastzelle"})) return Quantity::force;
+  // English, German, Polish, Czech, French, Italian, Swedish (UTF-8; the capitals of the
+  // non-ASCII initials written out, since lower_ascii leaves them).
+  auto says = [&]() -> std::optional<Quantity> {
+    if (any_of({"t", "time", "zeit", "timestamp", "zeitstempel", "zeitachse", "czas", "\xc4\x8das", "\xc4\x8cas", "temps", "tempo", "tid",
+                "horodatage", "datetime", "clock", "uhrzeit"},
+               {"time", "zeit", "czas", "\xc4\x8das", "\xc4\x8cas", "temps", "tempo"}))
+      return Quantity::time;
+    if (any_of({"x", "s", "d", "u", "posun", "przesuni\xc4\x99cie", "deplacement", "d\xc3\xa9placement", "course", "corsa"},
+               {"disp", "weg", "position", "ausl", "versch", "travel", "stroke", "hub", "lvdt", "przemieszcz", "przesuni", "posun",
+                "posunut", "d\xc3\xa9placement", "deplacement", "spostamento", "f\xc3\xb6rskjutning", "forskjutning", "f\xc3\xb6rflyttning"}))
+      return Quantity::length;
+    if (any_of({"f", "fx", "fy", "si\xc5\x82a", "s\xc3\xadla", "effort", "forza", "kraft", "sila"},
+               {"force", "kraft", "load", "last", "lastzelle", "si\xc5\x82", "s\xc3\xadl", "effort", "forza", "belastning"}))
+      return Quantity::force;
+    return std::nullopt;
+  };
+  if (auto q = says()) return q;
+  // A qualifier before or after the name: "friction force", "LVDT 1", "Kraft Aktor", "siła tarcia".
+  const std::string whole = n;
+  for (size_t sp = whole.find(' '); sp != std::string::npos; sp = whole.find(' ', sp + 1)) {
+    for (const std::string part : {whole.substr(sp + 1), whole.substr(0, sp)}) {
+      n = part;
+      while (!n.empty() && (std::isdigit(static_cast<unsigned char>(n.back())) || n.back() == '_' || n.back() == ' ')) n.pop_back();
+      if (n.size() < 2) continue;  // a lone letter behind a qualifier names nothing
+      if (auto q = says()) return q;
+    }
+  }
   return std::nullopt;
 }
-
-namespace {
-
-struct Block {
-  size_t first = 0, rows = 0, ncol = 0;  // first data line index (0-based), rows of numbers
-  bool comma_seen = false;
-};
-
-// The block of numeric rows that runs to the end of the file (blank lines skipped).
-Block numeric_tail(const std::vector<std::string>& lines, char d, char dec) {
-  Block b;
-  for (size_t k = lines.size(); k-- > 0;) {
-    if (trim(lines[k]).empty()) continue;
-    const auto cells = split_cells(lines[k], d);
-    if (b.rows == 0) {
-      if (cells.size() < 2) return b;
-      b.ncol = cells.size();
-    }
-    if (cells.size() != b.ncol) break;
-    bool ok = true;
-    for (const auto& c : cells) {
-      const auto v = parse_number(c, dec);
-      if (!v || !std::isfinite(*v)) {
-        ok = false;
-        break;
-      }
-      b.comma_seen |= c.find(',') != std::string::npos;
-    }
-    if (!ok) break;
-    b.first = k;
-    ++b.rows;
-  }
-  return b;
-}
-
-}  // namespace
 
 std::vector<std::string> split_header(std::string_view line, char d, size_t ncol) {
   auto cells = split_cells(line, d);
@@ -264,66 +386,6 @@ std::vector<std::string> split_header(std::string_view line, char d, size_t ncol
   }
   if (!trim(cur).empty()) wide.emplace_back(trim(cur));
   return wide.size() == ncol ? wide : cells;
-}
-
-SniffedText sniff_text(const TextLines& text, const std::string& file) {
-  struct Candidate {
-    char d, dec;
-  };
-  // Preference on equal blocks: the explicit delimiters before blanks, '.' before ','.
-  const Candidate cands[] = {{';', '.'}, {';', ','}, {'\t', '.'}, {'\t', ','}, {',', '.'}, {' ', '.'}, {' ', ','}};
-  Block best;
-  Candidate pick{',', '.'};
-  for (const auto& c : cands) {
-    const Block b = numeric_tail(text.lines, c.d, c.dec);
-    if (c.dec == ',' && !b.comma_seen) continue;  // no decimal comma in sight: '.' says the same
-    if (b.rows > best.rows) best = b, pick = c;
-  }
-  if (best.rows < 3)
-    throw Error(Location{file}, "found no block of rows with at least two numbers each at the end of the file: expected a "
-                                "recording with one sample per row (delimiter ',' ';' tab or blanks, decimal '.' or ',')");
-  SniffedText s;
-  s.format.delimiter = pick.d;
-  s.format.decimal = pick.dec;
-  s.format.encoding = text.encoding;
-  s.data_rows = best.rows;
-  auto above = [&](size_t k) -> std::optional<size_t> {
-    while (k-- > 0)
-      if (!trim(text.lines[k]).empty()) return k;
-    return std::nullopt;
-  };
-  auto h = above(best.first);
-  if (!h)
-    throw Error(Location{file, 1}, "no header row above the data: expected a line naming the channels (time, displacement, "
-                                   "force) before the first row of numbers");
-  const auto first_cells = split_header(text.lines[*h], pick.d, best.ncol);
-  const bool units = std::any_of(first_cells.begin(), first_cells.end(), unit_like) &&
-                     std::all_of(first_cells.begin(), first_cells.end(), [&](const std::string& c) {
-                       return trim(c).empty() || unit_like(c) || c == "-" || (c.size() > 2 && c.front() == '[');
-                     });
-  if (units) {
-    s.unit_row = first_cells;
-    s.format.unit_row = true;
-    s.notes.push_back("unit row on line " + std::to_string(*h + 1) + " (detected)");
-    h = above(*h);
-    if (!h) throw Error(Location{file, 1}, "a unit row but no header row above it: expected a line naming the channels");
-  }
-  for (const auto& c : split_header(text.lines[*h], pick.d, best.ncol)) s.header.push_back(parse_header_cell(c));
-  if (s.header.size() < best.ncol)
-    throw Error(Location{file, static_cast<long>(*h + 1)},
-                "the header row has " + std::to_string(s.header.size()) + " names for " + std::to_string(best.ncol) +
-                    " columns of numbers (delimiter " + delimiter_label(pick.d) + ")");
-  s.format.header_line = static_cast<long>(*h + 1);
-  s.notes.insert(s.notes.begin(), "header line " + std::to_string(*h + 1) + " (detected" +
-                                      (*h == 0 ? std::string(")") : ": " + std::to_string(*h) + " preamble lines above it)"));
-  std::string mark = "decimal mark '";  // appended, not concatenated: GCC 12 warns falsely (-Warray-bounds) on the sum
-  mark += pick.dec;
-  mark += "' (detected)";
-  s.notes.insert(s.notes.begin(), std::move(mark));
-  s.notes.insert(s.notes.begin(), "delimiter " + delimiter_label(pick.d) + " (detected)");
-  s.notes.push_back(std::string("encoding ") + to_string(text.encoding) + (text.bom ? " with BOM" : "") +
-                    (text.crlf ? ", CRLF line ends" : "") + " (detected)");
-  return s;
 }
 
 }  // namespace uicfit::io

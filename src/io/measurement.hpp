@@ -14,6 +14,23 @@ enum class Direction { lateral, longitudinal };
 const char* to_string(TestKind k);
 const char* to_string(Direction d);
 
+// A sample the recorder did not take (an empty cell, NaN, an overload marker): its row is left out
+// of the record (never interpolated), and said where.
+struct Gap {
+  double t = 0;          // s, the row's time on the record's axis
+  long row = 0;          // the file's line (text) or row (sheet, JSON)
+  std::string channel;   // "displacement", "force"
+  std::string marker;    // the cell as written ("", "NaN", "OVL")
+};
+// More gaps than this share of the rows is no record to fit: refused.
+inline constexpr double kMaxGapShare = 0.05;
+
+// A test inside a longer recording: its span on the recording's time axis.
+struct Window {
+  std::string name;
+  double start = 0, end = 0;  // s
+};
+
 struct Measurement {
   std::string name;
   TestKind kind = TestKind::decay;
@@ -29,6 +46,8 @@ struct Measurement {
   // How the file was read: the dialect or binary format, and each channel's column and unit with
   // where the unit came from ("time: column 'Zeit', ms (sidecar; the unit row agrees)").
   std::vector<std::string> format_notes;
+  std::vector<Gap> gaps;               // rows left out (never interpolated)
+  std::vector<Window> windows;         // the sidecar's [[windows]]: several tests in one recording
 
   double duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
 };
@@ -38,5 +57,10 @@ inline constexpr std::size_t kMinSamples = 20;
 // Reads a test from the path of its data file or of its TOML sidecar (same stem, same folder;
 // the sidecar's [format] file names a data file of another name).
 Measurement read_measurement(const std::filesystem::path& path);
+
+// The samples of `m` in [w.start, w.end], as a test of its own named w.name (its gaps with it).
+Measurement cut_window(const Measurement& m, const Window& w);
+// The tests of a recording: one per [[windows]] of its sidecar, else the recording itself.
+std::vector<Measurement> read_tests(const std::filesystem::path& path);
 
 }  // namespace uicfit

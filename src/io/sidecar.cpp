@@ -7,8 +7,12 @@
 
 #include "common/error.hpp"
 #include "common/plausibility.hpp"
+#include "common/strings.hpp"
 #include "io/binary_data.hpp"
 #include "io/dialect.hpp"
+#include "io/grid.hpp"
+#include "io/sheet_files.hpp"
+#include "io/timestamp.hpp"
 #include "io/text_file.hpp"
 #include "io/units.hpp"
 
@@ -51,24 +55,23 @@ std::string quoted(const std::string& s) {
 // One channel the file offers: its label as the sidecar names it, the unit the file writes
 // with it and where, and its values as written.
 struct Column {
-  std::string label;  // header cell / dataset path / variable
+  std::string label;  // header cell / dataset path / variable ("3" for column 3 of a file without header)
   HeaderCell cell;    // the label's name and unit
   std::string file_unit, unit_from;
-  std::vector<double> values;
+  std::vector<double> values;  // the numbers as written (time stamps: seconds from the first)
+  bool stamps = false, serial_days = false;  // a time column of clock stamps / date-formatted cells
 };
 
 struct Offer {
   std::vector<Column> columns;
   std::string format_toml;  // the [format] table
   std::vector<std::string> notes;
+  bool headerless = false;
+  std::optional<StatedRate> rate;  // from the preamble
 };
 
-Offer offer_text(const fs::path& data) {
-  const std::string file = data.string();
-  const TextLines text = decode_text(read_text_file_bytes(data), file, std::nullopt);
-  const SniffedText s = sniff_text(text, file);
-  Offer o;
-  o.notes = s.notes;
+// The columns of a grid under a sniffed layout: values, stamps recognised.
+void fill_columns(const Grid& g, const SniffedLayout& s, const std::string& file, Offer& o) {
   for (size_t i = 0; i < s.header.size(); ++i) {
     Column c;
     c.label = s.header[i].text;
@@ -77,26 +80,84 @@ Offer offer_text(const fs::path& data) {
     if (i < s.unit_row.size() && !s.unit_row[i].empty() && s.unit_row[i] != "-") {
       if (!c.file_unit.empty() && any_unit(c.file_unit) && any_unit(s.unit_row[i]) &&
           any_unit(c.file_unit)->second.name != any_unit(s.unit_row[i])->second.name)
-        throw Error(Location{file, s.format.header_line + 1, c.label, static_cast<long>(i + 1), Named::column},
+        throw Error(Location{file, s.layout.header_row + 1, c.label, static_cast<long>(i + 1), Named::column},
                     "the unit row says '" + s.unit_row[i] + "' where the header cell says '" + c.file_unit + "'");
       c.file_unit = s.unit_row[i], c.unit_from = "unit row";
     }
     o.columns.push_back(std::move(c));
   }
-  const size_t first = static_cast<size_t>(s.format.header_line) + (s.format.unit_row ? 1 : 0);
-  for (size_t k = first; k < text.lines.size(); ++k) {
-    if (text.lines[k].find_first_not_of(" \t") == std::string::npos) continue;
-    const auto cells = split_cells(text.lines[k], s.format.delimiter);
-    for (size_t i = 0; i < o.columns.size() && i < cells.size(); ++i)
-      if (auto v = parse_number(cells[i], s.format.decimal)) o.columns[i].values.push_back(*v);
+  const DataRows d = data_rows(g, s.layout, file);
+  std::vector<std::vector<Stamp>> stamps(o.columns.size());
+  for (size_t k : d.rows)
+    for (size_t i = 0; i < o.columns.size() && i < g.rows[k].size(); ++i) {
+      const Cell& cell = g.rows[k][i];
+      if (auto v = cell_value(cell, s.numbers)) {
+        o.columns[i].values.push_back(*v);
+        o.columns[i].serial_days |= cell.date;
+      } else if (auto st = parse_stamp(cell.text)) {
+        stamps[i].push_back(*st);
+      }
+    }
+  for (size_t i = 0; i < o.columns.size(); ++i) {
+    if (stamps[i].size() > o.columns[i].values.size()) {
+      o.columns[i].values = seconds_from_first(stamps[i]);
+      o.columns[i].stamps = true;
+    } else if (o.columns[i].serial_days && !o.columns[i].values.empty()) {
+      const double d0 = o.columns[i].values.front();
+      for (double& v : o.columns[i].values) v = (v - d0) * kSecondsPerDay;
+    }
   }
+  o.headerless = s.layout.header_row == 0;
+  o.rate = rate_in_preamble(s.preamble);
+  o.notes.insert(o.notes.end(), s.notes.begin(), s.notes.end());
+}
+
+std::string layout_toml(const Layout& l) {
+  std::string t;
+  t += "header_line = " + std::to_string(l.header_row) + "  # line naming the channels; lines above are preamble (0: no header)\n";
+  if (l.header_row == 0) t += "data_line = " + std::to_string(l.data_row) + "  # first line of data\n";
+  t += std::string("unit_row = ") + (l.unit_row ? "true" : "false") + "  # the line under the header names the units\n";
+  if (l.footer_rows > 0) t += "footer_lines = " + std::to_string(l.footer_rows) + "  # lines after the data (a trailer, summary rows)\n";
+  return t;
+}
+
+Offer offer_text(const fs::path& data, const SidecarRequest& r) {
+  const std::string file = data.string();
+  std::optional<Encoding> enc;
+  if (r.encoding) {
+    enc = parse_encoding(*r.encoding);
+    if (!enc) throw Error("sidecar: unknown --encoding '" + *r.encoding + "': expected utf-8 | latin-1 | cp1250");
+  }
+  const TextLines text = decode_text(read_text_file_bytes(data), file, enc);
+  std::optional<NumberFormat> given;
+  if (r.decimal || r.thousands) given = NumberFormat{r.decimal.value_or('.'), r.thousands.value_or(0)};
+  const SniffedText s = sniff_text(text, file, given);
+  Offer o;
+  fill_columns(grid_from_text(text, s.format.delimiter), s.layout, file, o);
   const TextFormat& f = s.format;
   o.format_toml = "\n[format]  # how the file is written (detected by 'uicfit sidecar'; edit if wrong)\ntype = \"text\"\n";
   o.format_toml += "delimiter = " + quoted(delimiter_name(f.delimiter)) + "  # \",\" | \";\" | \"\\t\" | \"whitespace\"\n";
   o.format_toml += "decimal = " + quoted(std::string(1, f.decimal)) + "  # \".\" | \",\"\n";
-  o.format_toml += "header_line = " + std::to_string(f.header_line) + "  # line naming the channels; lines above are preamble\n";
-  o.format_toml += std::string("unit_row = ") + (f.unit_row ? "true" : "false") + "  # the line under the header names the units\n";
-  o.format_toml += "encoding = " + quoted(to_string(f.encoding)) + "  # \"utf-8\" | \"latin-1\"\n";
+  if (f.thousands) o.format_toml += "thousands = " + quoted(std::string(1, f.thousands)) + "  # the thousands separator: \"none\" | \".\" | \",\" | \"'\" | \" \"\n";
+  o.format_toml += layout_toml(s.layout.layout);
+  o.format_toml += "encoding = " + quoted(to_string(f.encoding)) + "  # \"utf-8\" | \"latin-1\" | \"cp1250\"\n";
+  return o;
+}
+
+Offer offer_sheet(const fs::path& data, SheetKind kind, const SidecarRequest& r) {
+  const std::string file = data.string();
+  std::string used;
+  const Grid g = kind == SheetKind::xlsx ? read_xlsx(data, r.sheet, &used) : read_json_rows(data, r.key, &used);
+  const SniffedLayout s = sniff_layout(g, NumberFormat{}, file);
+  Offer o;
+  o.notes.push_back(kind == SheetKind::xlsx ? "xlsx workbook, sheet '" + used + "'" + (r.sheet ? " (--sheet)" : " (the first)")
+                                            : "JSON, rows in " + (used.empty() ? std::string("the top array") : "'" + used + "'"));
+  fill_columns(g, s, file, o);
+  o.format_toml = std::string("\n[format]  # detected by 'uicfit sidecar'; edit if wrong\ntype = \"") + to_string(kind) + "\"\nfile = " +
+                  quoted(data.filename().string()) + "\n";
+  if (kind == SheetKind::xlsx) o.format_toml += "sheet = " + io::quoted(used) + "\n";
+  else if (!used.empty()) o.format_toml += "key = " + io::quoted(used) + "  # the member holding the rows\n";
+  o.format_toml += layout_toml(s.layout);
   return o;
 }
 
@@ -132,19 +193,43 @@ std::optional<size_t> choose(const Offer& o, size_t q, const std::optional<std::
   std::string list;
   for (const auto& l : labels) list += (list.empty() ? "'" : ", '") + l + "'";
   if (option) {
-    const auto i = find_column(labels, *option);
+    auto i = find_column(labels, *option);
+    // A column number: "2" names the second column wherever no column is labelled "2".
+    if (!i && !option->empty() && std::all_of(option->begin(), option->end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      const auto n = parse_finite(*option);
+      if (n && *n >= 1 && *n <= static_cast<double>(labels.size())) i = static_cast<size_t>(*n - 1);
+      else throw Error(Location{data.string()}, std::string(kOption[q]) + " " + *option + ": the file has columns 1 to " + std::to_string(labels.size()));
+    }
     if (!i) throw Error(Location{data.string()}, std::string(kOption[q]) + " '" + *option + "' is not a channel of the file; it has " + list);
     notes.push_back(std::string(to_string(kChannels[q])) + " channel '" + labels[*i] + "' (" + kOption[q] + ")");
     return i;
+  }
+  if (o.headerless) {
+    if (!required) return std::nullopt;
+    throw Error(Location{data.string()}, std::string("the file has no header row naming its channels (columns 1 to ") +
+                                             std::to_string(labels.size()) + "): give the " + to_string(kChannels[q]) + " channel's column number, " +
+                                             kOption[q] + " N");
   }
   std::vector<size_t> hits;
   for (size_t i = 0; i < o.columns.size(); ++i)
     if (channel_quantity(o.columns[i].cell.name) == kChannels[q]) hits.push_back(i);
   if (hits.empty()) {
+    // Names that say nothing ("Kanal 1 [mm]"): the one column whose unit is of the quantity.
+    for (size_t i = 0; i < o.columns.size(); ++i)
+      if (!o.columns[i].file_unit.empty() && find_unit(kChannels[q], o.columns[i].file_unit)) hits.push_back(i);
+    if (q == 0)
+      for (size_t i = 0; i < o.columns.size(); ++i)
+        if (o.columns[i].stamps || o.columns[i].serial_days) hits.push_back(i);
+    if (hits.size() == 1) {
+      notes.push_back(std::string(to_string(kChannels[q])) + " channel '" + labels[hits[0]] + "' (by its unit " + o.columns[hits[0]].file_unit +
+                      (o.columns[hits[0]].stamps ? "clock stamps" : "") + ": its name says nothing; " + kOption[q] + " picks another)");
+      return hits[0];
+    }
     if (!required) return std::nullopt;
     throw Error(Location{data.string()}, std::string("no channel named as a ") + to_string(kChannels[q]) +
-                                             " channel (English or German: t, time, zeit; x, s, disp, weg; F, force, kraft) among " +
-                                             list + ": name it with " + kOption[q]);
+                                             " channel (in English, German, Polish, Czech, French, Italian or Swedish: t, time, zeit, czas, "
+                                             "temps; x, disp, weg, przemieszczenie, posun, déplacement; F, force, kraft, siła, effort, forza) among " +
+                                             list + ": name it with " + kOption[q] + " (a name or a column number)");
   }
   std::string why = "(by its name";
   if (hits.size() > 1) {
@@ -240,6 +325,7 @@ Settled settle_unit(size_t q, const Column& c, const std::optional<std::string>&
   std::vector<UnitDef> ok;
   std::string all;
   for (const auto& u : units_of(Q)) {
+    if (!u.guessed) continue;
     const Reading r = read_as(q, u, cols, to_si);
     all += (all.empty() ? "" : "; ") + r.text;
     if (r.plausible) ok.push_back(u);
@@ -265,14 +351,29 @@ SidecarDraft draft_sidecar(const fs::path& data, const SidecarRequest& r) {
     throw Error("sidecar: --mass " + fmt("%g", r.mass) + " kg: " + w + (r.mass < 300 ? "; --mass is in kg (a mass in tonnes?)" : ""));
   if (!fs::exists(data)) throw Error(Location{data.string()}, "cannot open the recording");
   const auto bkind = binary_kind(data);
-  Offer o = bkind ? offer_binary(data, *bkind) : offer_text(data);
+  const auto skind = bkind ? std::nullopt : sheet_kind(data);
+  Offer o = bkind ? offer_binary(data, *bkind) : skind ? offer_sheet(data, *skind, r) : offer_text(data, r);
   SidecarDraft d;
   d.notes = o.notes;
   const bool forced = kind == "forced";
   const std::array<std::optional<std::string>, 3> ch_opt{r.time_channel, r.displacement_channel, r.force_channel};
   const std::array<std::optional<std::string>, 3> unit_opt{r.time_unit, r.displacement_unit, r.force_unit};
   std::array<std::optional<size_t>, 3> col;
-  for (size_t q = 0; q < 3; ++q) col[q] = choose(o, q, ch_opt[q], data, q < 2 || forced, d.notes);
+  // No time channel: the rate given, else the one the preamble states.
+  std::optional<double> dt;
+  if (r.rate) {
+    if (!(*r.rate > 0)) throw Error("sidecar: --rate must be > 0 Hz");
+    dt = 1.0 / *r.rate;
+  }
+  for (size_t q = 0; q < 3; ++q) {
+    if (q == 0 && dt) continue;
+    col[q] = choose(o, q, ch_opt[q], data, (q == 0 && !o.rate) || q == 1 || forced, d.notes);
+  }
+  if (r.rate) d.notes.push_back("no time channel: " + fmt("%.6g", *r.rate) + " Hz (--rate)");
+  else if (!col[0] && o.rate) {
+    dt = o.rate->dt;
+    d.notes.push_back("no time channel: " + fmt("%.6g", 1.0 / *dt) + " Hz (guessed from the preamble's '" + o.rate->text + "'; --rate overrides)");
+  }
   for (size_t q = 1; q < 3; ++q)
     for (size_t p = 0; p < q; ++p)
       if (col[q] && col[p] && *col[q] == *col[p])
@@ -280,11 +381,21 @@ SidecarDraft draft_sidecar(const fs::path& data, const SidecarRequest& r) {
                                                  " channels are the same column '" + o.columns[*col[q]].label + "': name one with " + kOption[q]);
   std::array<const Column*, 3> cols{};
   for (size_t q = 0; q < 3; ++q) cols[q] = col[q] ? &o.columns[*col[q]] : nullptr;
+  // A time channel of stamps, serial days or none at all is in seconds already.
+  Column rate_time;
+  if (dt) {
+    for (size_t i = 0; i < cols[1]->values.size(); ++i) rate_time.values.push_back(static_cast<double>(i) * *dt);
+    cols[0] = &rate_time;
+  }
+  const bool timed = dt || cols[0]->stamps || cols[0]->serial_days;
   if (cols[0]->values.size() < 3) throw Error(Location{data.string()}, "expected at least 3 samples of the time channel");
+  if (timed && r.time_unit) throw Error("sidecar: --time-unit with a time of clock stamps, serial days or a rate (they are in seconds)");
+  if (cols[0]->stamps) d.notes.push_back("time: clock stamps, taken as seconds from the first sample (detected)");
+  if (cols[0]->serial_days) d.notes.push_back("time: spreadsheet serial days (date-formatted cells), taken as seconds from the first sample (detected)");
   std::array<double, 3> to_si{1, 1, 1};
   std::array<Settled, 3> unit{};
   for (size_t q = 0; q < 3; ++q) {
-    if (!cols[q]) continue;
+    if (!cols[q] || (q == 0 && timed)) continue;
     unit[q] = settle_unit(q, *cols[q], unit_opt[q], cols, to_si, data, d.notes);
     to_si[q] = unit[q].unit.to_si;
   }
@@ -296,16 +407,19 @@ SidecarDraft draft_sidecar(const fs::path& data, const SidecarRequest& r) {
   s += "mass = " + fmt("%.6g", r.mass) + "  # kg, moving mass\n";
   if (r.vertical_load) s += "vertical_load = " + fmt("%.6g", *r.vertical_load) + "  # N per axle box\n";
   else s += "# vertical_load = 33265.7  # N per axle box (optional)\n";
-  s += "\n[channels]  # as the file names them\n";
+  s += o.headerless ? "\n[channels]  # column numbers (the file has no header)\n" : "\n[channels]  # as the file names them\n";
   for (size_t q = 0; q < 3; ++q)
-    if (cols[q]) s += std::string(to_string(kChannels[q])) + " = " + quoted(cols[q]->label) + "\n";
+    if (col[q]) s += std::string(to_string(kChannels[q])) + " = " + (o.headerless ? std::to_string(*col[q] + 1) : quoted(cols[q]->label)) + "\n";
   s += "\n[units]  # " + std::string("time: ") + unit_list(Quantity::time) + "; displacement: " + unit_list(Quantity::length) +
        "; force: " + unit_list(Quantity::force) + "\n";
   for (size_t q = 0; q < 3; ++q) {
-    if (!cols[q]) continue;
+    if (!col[q] || (q == 0 && timed)) continue;
     s += std::string(to_string(kChannels[q])) + " = " + quoted(std::string(unit[q].unit.name)) + "  # " + unit[q].from + "\n";
   }
   s += o.format_toml;
+  if (dt) s += "rate = " + fmt("%.10g", 1.0 / *dt) + "  # Hz: the file has no time channel\n";
+  else if (cols[0]->stamps) s += "time = \"stamps\"  # clock stamps, seconds from the first sample\n";
+  else if (cols[0]->serial_days) s += "time = \"serial-days\"  # spreadsheet dates, seconds from the first sample\n";
   d.toml = s;
   return d;
 }

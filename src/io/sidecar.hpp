@@ -19,7 +19,12 @@ struct SidecarRequest {
   double mass = 0;        // kg
   std::optional<double> vertical_load;  // N per axle box
   std::optional<std::string> time_unit, displacement_unit, force_unit;           // else from the file or guessed
-  std::optional<std::string> time_channel, displacement_channel, force_channel;  // else by name
+  std::optional<std::string> time_channel, displacement_channel, force_channel;  // else by name; "2" a column number
+  std::optional<double> rate;             // Hz, a record without a time channel (else from its preamble)
+  std::optional<char> decimal, thousands;  // settle a number format the file leaves open (thousands 0: none)
+  std::optional<std::string> sheet;       // .xlsx: the sheet (default the first)
+  std::optional<std::string> key;         // JSON: the member holding the rows
+  std::optional<std::string> encoding;    // text: utf-8 | latin-1 | cp1250 (else detected)
 };
 
 struct SidecarDraft {

@@ -107,6 +107,14 @@ std::optional<bool> TomlDoc::boolean_opt(const toml::table& t, std::string_view 
   return n->as_boolean()->get();
 }
 
+std::optional<std::variant<std::string, long>> TomlDoc::name_or_number(const toml::table& t, std::string_view path, std::string_view key) const {
+  const toml::node* n = t.get(key);
+  if (!n) return std::nullopt;
+  if (n->is_string()) return std::variant<std::string, long>(n->as_string()->get());
+  if (n->is_integer() && n->as_integer()->get() >= 1) return std::variant<std::string, long>(static_cast<long>(n->as_integer()->get()));
+  throw Error(where(n, std::string(path) + "." + std::string(key)), "expected a channel's name (a string) or its column number (an integer >= 1)");
+}
+
 void read_text_format(const TomlDoc& doc, const toml::table& fmt, TextFormat& f) {
   auto bad = [&](const char* key, const std::string& v, const std::string& expected) {
     return Error(doc.where(fmt.get(key), std::string("format.") + key), "unknown " + std::string(key) + " '" + v + "': expected " + expected);
@@ -123,16 +131,32 @@ void read_text_format(const TomlDoc& doc, const toml::table& fmt, TextFormat& f)
   }
   if (f.decimal == ',' && f.delimiter == ',')
     throw Error(doc.where(fmt.get("decimal"), "format.decimal"), "a decimal comma needs another delimiter (\";\", \"\\t\" or \"whitespace\")");
-  if (auto h = doc.number_opt(fmt, "format", "header_line")) {
-    if (!(*h >= 1) || *h != std::floor(*h) || *h > 1e6)
-      throw Error(doc.where(fmt.get("header_line"), "format.header_line"), "expected a line number >= 1");
-    f.header_line = static_cast<long>(*h);
+  if (auto t = doc.string_opt(fmt, "format", "thousands")) {
+    if (*t == "none" || t->empty()) f.thousands = 0;
+    else if (*t == "." || *t == "," || *t == "'" || *t == " ") f.thousands = (*t)[0];
+    else throw bad("thousands", *t, "\"none\" | \".\" | \",\" | \"'\" | \" \"");
   }
+  if (f.thousands != 0 && f.thousands == f.decimal)
+    throw Error(doc.where(fmt.get("thousands"), "format.thousands"), "the thousands separator cannot be the decimal mark");
+  if (f.thousands != 0 && f.thousands == f.delimiter)
+    throw Error(doc.where(fmt.get("thousands"), "format.thousands"), "the thousands separator cannot be the delimiter");
+  auto line_no = [&](const char* key, long& out, long lo) {
+    if (auto h = doc.number_opt(fmt, "format", key)) {
+      if (!(*h >= static_cast<double>(lo)) || *h != std::floor(*h) || *h > 1e7)
+        throw Error(doc.where(fmt.get(key), std::string("format.") + key), "expected a whole number >= " + std::to_string(lo));
+      out = static_cast<long>(*h);
+    }
+  };
+  line_no("header_line", f.header_line, 0);
+  line_no("data_line", f.data_line, 1);
+  line_no("footer_lines", f.footer_lines, 0);
+  if (f.header_line == 0 && f.data_line == 0) f.data_line = 1;
   if (auto u = doc.boolean_opt(fmt, "format", "unit_row")) f.unit_row = *u;
+  if (f.unit_row && f.header_line == 0)
+    throw Error(doc.where(fmt.get("unit_row"), "format.unit_row"), "a unit row needs a header line (header_line = 0 says there is none)");
   if (auto e = doc.string_opt(fmt, "format", "encoding")) {
-    if (*e == "utf-8" || *e == "UTF-8" || *e == "utf8") f.encoding = Encoding::utf8;
-    else if (*e == "latin-1" || *e == "latin1" || *e == "iso-8859-1" || *e == "ISO-8859-1") f.encoding = Encoding::latin1;
-    else throw bad("encoding", *e, "\"utf-8\" | \"latin-1\"");
+    if (auto enc = parse_encoding(*e)) f.encoding = *enc;
+    else throw bad("encoding", *e, "\"utf-8\" | \"latin-1\" | \"cp1250\"");
   }
 }
 

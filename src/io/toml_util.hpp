@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <variant>
 
 #include <toml++/toml.h>
 
@@ -41,6 +42,8 @@ class TomlDoc {
   std::optional<double> number_opt(const toml::table& t, std::string_view path,
                                    std::string_view key) const;
   std::optional<bool> boolean_opt(const toml::table& t, std::string_view path, std::string_view key) const;
+  // A channel named by its column number (a TOML integer) or its name (a string).
+  std::optional<std::variant<std::string, long>> name_or_number(const toml::table& t, std::string_view path, std::string_view key) const;
 
  private:
   TomlDoc(std::string file, toml::table root) : file_(std::move(file)), root_(std::move(root)) {}
@@ -48,8 +51,8 @@ class TomlDoc {
   toml::table root_;
 };
 
-// The text-dialect keys of a sidecar's [format] table (delimiter, decimal, header_line, unit_row,
-// encoding) into `f`, each checked with its key's location; the table's other keys are the
+// The text-dialect keys of a sidecar's [format] table (delimiter, decimal, thousands, header_line
+// (0: no header), data_line, footer_lines, unit_row, encoding) into `f`, each checked with its key's location; the table's other keys are the
 // caller's to allow (TomlDoc::only_keys). Rig records and track files share it.
 void read_text_format(const TomlDoc& doc, const toml::table& fmt, TextFormat& f);
 

@@ -20,6 +20,11 @@ struct UnitDef {
   std::string_view name;   // as written in sidecars ("ms", "µm")
   double to_si;            // factor: value [unit] * to_si = value [SI]
   std::span<const std::string_view> aliases;  // other spellings accepted in files
+  // Tried when a file states no unit (io/sidecar.hpp): the SI multiples only. A unit ten or
+  // 25.4 times another (daN beside N, in beside mm) would leave two plausible readings of
+  // nearly every record, so the others are taken only where the file or an option names them.
+  bool guessed = true;
+  std::string_view doc = "";  // "international inch", for the units table of docs/data.md
 };
 
 std::span<const UnitDef> units_of(Quantity q);
@@ -31,7 +36,7 @@ const char* si_unit(Quantity q);     // "s", "m", "N"
 std::optional<UnitDef> find_unit(Quantity q, std::string_view text);
 // The quantity and unit `text` names, when it names a unit of any quantity.
 std::optional<std::pair<Quantity, UnitDef>> any_unit(std::string_view text);
-// "s | ms" for help and error texts.
+// "s | ms | µs | min" for help and error texts.
 std::string unit_list(Quantity q);
 
 }  // namespace uicfit::io

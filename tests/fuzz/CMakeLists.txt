@@ -3,12 +3,13 @@
 add_library(uicfit_fuzz_io STATIC
   ${CMAKE_SOURCE_DIR}/src/common/param_spec.cpp ${CMAKE_SOURCE_DIR}/src/common/plausibility.cpp
   ${CMAKE_SOURCE_DIR}/src/io/measurement.cpp ${CMAKE_SOURCE_DIR}/src/io/dialect.cpp ${CMAKE_SOURCE_DIR}/src/io/units.cpp
+  ${CMAKE_SOURCE_DIR}/src/io/grid.cpp ${CMAKE_SOURCE_DIR}/src/io/sheet_files.cpp ${CMAKE_SOURCE_DIR}/src/io/timestamp.cpp
   ${CMAKE_SOURCE_DIR}/src/io/binary_data.cpp ${CMAKE_SOURCE_DIR}/src/io/sidecar.cpp
   ${CMAKE_SOURCE_DIR}/src/io/text_file.cpp ${CMAKE_SOURCE_DIR}/src/io/toml_util.cpp
   ${CMAKE_SOURCE_DIR}/src/io/param_file.cpp ${CMAKE_SOURCE_DIR}/src/wagon/parameters.cpp
   ${CMAKE_SOURCE_DIR}/src/contact/profiles.cpp ${CMAKE_SOURCE_DIR}/src/contact/profile_files.cpp)
 target_include_directories(uicfit_fuzz_io PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(uicfit_fuzz_io PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenSSL::Crypto hdf5::hdf5_cpp PkgConfig::MATIO)
+target_link_libraries(uicfit_fuzz_io PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json OpenSSL::Crypto hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT)
 target_compile_options(uicfit_fuzz_io PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
 foreach(h measurement_fuzz param_file_fuzz dialect_fuzz binary_fuzz profile_fuzz)
   add_executable(${h} ${h}.cpp)
@@ -32,7 +33,7 @@ add_dependencies(uicfit_fuzz_all uicfit_contact_hash)
 target_include_directories(uicfit_fuzz_all PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(uicfit_fuzz_all PUBLIC Eigen3::Eigen Ceres::ceres SUNDIALS::cvode SUNDIALS::nvecserial
   SUNDIALS::sunmatrixdense tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto
-  hdf5::hdf5_cpp PkgConfig::MATIO fmt::fmt)
+  hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT fmt::fmt)
 target_compile_options(uicfit_fuzz_all PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
 add_executable(study_fuzz study_fuzz.cpp)
 target_link_libraries(study_fuzz PRIVATE uicfit_fuzz_all)

@@ -140,8 +140,8 @@ TEST(MeasurementErrors, UnknownDirection) {
                {"t1.toml:4", "unknown direction 'vertical'"});
 }
 TEST(MeasurementErrors, UnknownUnit) {
-  expect_error(replace(kDecayToml, "displacement = \"mm\"", "displacement = \"inch\""), decay_csv(),
-               {"t1.toml:16", "unknown unit 'inch'", "m | mm"});
+  expect_error(replace(kDecayToml, "displacement = \"mm\"", "displacement = \"furlong\""), decay_csv(),
+               {"t1.toml:16", "unknown unit 'furlong'", "m | mm"});
 }
 TEST(MeasurementErrors, MassMissingZeroNegative) {
   expect_error(replace(kDecayToml, "mass = 3391.0\n", ""), decay_csv(), {"t1.toml", "missing key 'mass'"});
@@ -155,14 +155,13 @@ TEST(MeasurementErrors, CellNotANumber) {
   expect_error(kDecayToml, replace(decay_csv(), "0.015000,10.300000", "0.015000,10.3a"),
                {"t1.csv:5", "column 'x'", "'10.3a' is not a number"});
 }
+// Issue 46: a NaN sample is a gap (its row left out and listed); a time that is not there is an error.
 TEST(MeasurementErrors, NanAndInf) {
-  expect_error(kDecayToml, replace(decay_csv(), "0.015000,10.300000", "0.015000,nan"),
-               {"t1.csv:5", "column 'x'", "NaN or Inf"});
   expect_error(kDecayToml, replace(decay_csv(), "0.010000,10.200000", "inf,10.2"),
-               {"t1.csv:4", "column 't'", "NaN or Inf"});
+               {"t1.csv:4", "column 't'", "time of this sample is missing"});
 }
 TEST(MeasurementErrors, ShortRow) {
-  expect_error(kDecayToml, replace(decay_csv(), "0.015000,10.300000", "0.015000"), {"t1.csv:5", "short row"});
+  expect_error(kDecayToml, replace(decay_csv(), "0.015000,10.300000", "0.015000"), {"t1.csv:5", "short line"});
 }
 TEST(MeasurementErrors, EmptyFileAndTooFewSamples) {
   expect_error(kDecayToml, "", {"t1.csv", "empty file"});
