@@ -17,6 +17,7 @@ inline constexpr int kExitOk = 0, kExitFailed = 1, kExitUsage = 2;
 using Action = std::function<int()>;
 void add_inspect(CLI::App& app, Action& run);
 void add_sidecar(CLI::App& app, Action& run);
+void add_split(CLI::App& app, Action& run);
 void add_study(CLI::App& app, Action& run);
 void add_rig(CLI::App& app, Action& run);
 void add_fit(CLI::App& app, Action& run);

@@ -80,7 +80,7 @@ int run_fit(const FitCli& c) {
   std::vector<Measurement> ms;
   for (const auto& p : c.paths) {
     try {
-      ms.push_back(read_measurement(p));
+      for (auto& m : read_tests(p)) ms.push_back(std::move(m));  // a sidecar's [[windows]]: one test each
     } catch (const Error& e) {
       std::cerr << "uicfit: error: " << e.what() << "\n";
       rc = kExitFailed;

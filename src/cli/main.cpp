@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   Action run;
   add_inspect(app, run);
   add_sidecar(app, run);
+  add_split(app, run);
   add_study(app, run);
   add_rig(app, run);
   add_fit(app, run);

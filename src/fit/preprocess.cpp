@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "common/error.hpp"
+#include "common/format.hpp"
 #include "fit/noise.hpp"
 #include "fit/signal.hpp"
 
@@ -99,6 +100,19 @@ double refined_release(const Measurement& m, size_t dep, double fallback, double
   return fallback;
 }
 
+// The hold pins x0 and the release instant, the first swing the slider limit: a sample missing
+// there is not left out but refused (issue 46).
+void refuse_gaps_at_release(const Measurement& m, double release) {
+  constexpr double kAfterRelease = 0.1;  // s: the first swing of a link in stick at 0.3 to 30 Hz begins here
+  for (const auto& g : m.gaps)
+    if (g.t <= release + kAfterRelease)
+      throw Error(Location{m.csv_path.string(), g.row},
+                  "a gap in the " + g.channel + " at t = " + num::plain(g.t, 6) + " s ('" + g.marker + "') lies " +
+                      (g.t < release ? "in the hold" : "across the release") + " (released at " + num::plain(release, 6) +
+                      " s): the hold and the first " + num::plain(kAfterRelease * 1e3, 3) +
+                      " ms after the release carry the start of the decay; a record with a gap there cannot be fitted");
+}
+
 }  // namespace
 
 PreparedDecay prepare_decay(const Measurement& m) {
@@ -155,6 +169,7 @@ PreparedDecay prepare_decay(const Measurement& m) {
   // The release instant from a parabola through the departure.
   const double tr = refined_release(m, dep, m.t[last_hold], p.hold_level, p.noise_sigma, std::abs(p.hold_level - p.final_mean));
   p.release_time = tr;
+  refuse_gaps_at_release(m, tr);
   DecayFeatures& features = p.features;
   try {
     features = decay_features(m.t, m.x, tr, p.noise_sigma);

@@ -11,6 +11,7 @@
 #include "fit/costs.hpp"
 #include "fit/forced_input.hpp"
 #include "fit/problem.hpp"
+#include "fit/tests_in_record.hpp"
 #include "fit/signal.hpp"
 #include "friction/uic_link.hpp"
 
@@ -89,6 +90,7 @@ void decimate(Block& b, const PreparedDecay& p) {
 }
 
 Block make_block(const Measurement& m, const FitOptions& opt, std::array<double, 4>& phys_start) {
+  refuse_several_tests(m);
   Block b;
   b.name = m.name;
   b.kind = m.kind;

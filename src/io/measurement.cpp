@@ -569,12 +569,12 @@ Measurement read_measurement(const fs::path& path) {
   m.t = scaled(0), m.x = scaled(1), m.force = scaled(2);
   for (auto& g : m.gaps) g.t *= sc.time != TimeMode::seconds ? 1.0 : sc.ch[0].unit.to_si;
   if (!m.gaps.empty()) {
-    std::string n = std::to_string(m.gaps.size()) + " row" + (m.gaps.size() > 1 ? "s" : "") + " with a gap left out (never interpolated):";
+    std::string n = std::to_string(m.gaps.size()) + " row" + (m.gaps.size() > 1 ? "s" : "") + " with a gap left out of the record and the residuals (never interpolated):";
     for (size_t i = 0; i < m.gaps.size() && i < 12; ++i)
       n += (i ? "," : "") + std::string(" ") + m.gaps[i].channel + " at " + format_time(m.gaps[i].t) + " s (line " + std::to_string(m.gaps[i].row) +
            ", '" + m.gaps[i].marker + "')";
     if (m.gaps.size() > 12) n += ", ...";
-    m.format_notes.push_back(n);
+    m.warnings.push_back(file + ": " + n);
   }
   m.windows = sc.windows;
   check_time_axis(m, file, lines);
