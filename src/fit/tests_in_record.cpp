@@ -19,7 +19,10 @@ struct Run {
 // Blocks of about 0.1 s, still or moving, merged into runs.
 std::vector<Run> runs_of(const Measurement& m, double sigma) {
   const size_t n = m.x.size();
-  const size_t w = std::max<size_t>(10, static_cast<size_t>(std::lround(0.1 * m.sample_rate)));
+  // 0.1 s, and never under 20 samples: a record whose clock is off by a unit (ms read as s) is
+  // judged on the same samples as the true one, so that its slip is found by the plausibility
+  // checks and not mistaken for several tests.
+  const size_t w = std::max<size_t>(20, static_cast<size_t>(std::lround(0.1 * m.sample_rate)));
   std::vector<Run> runs;
   for (size_t a = 0; a < n; a += w) {
     const size_t b = std::min(n, a + w);
@@ -62,22 +65,28 @@ std::string name_at(const Measurement& m, double t) {
 
 std::vector<FoundTest> find_decays(const Measurement& m, double sigma) {
   const auto runs = runs_of(m, sigma);
-  const double min_hold = 0.2;  // s
+  const double min_hold = 0.2;  // s, and 40 samples
+  auto long_still = [&](const Run& q) { return q.still && q.b - q.a >= 40 && m.t[q.b - 1] - m.t[q.a] >= min_hold; };
   std::vector<FoundTest> found;
   std::vector<size_t> hold_run;
   for (size_t r = 0; r + 1 < runs.size(); ++r) {
     const Run& q = runs[r];
-    if (!q.still || m.t[q.b - 1] - m.t[q.a] < min_hold) continue;
+    if (!long_still(q)) continue;
     const Run& act = runs[r + 1];
     // The motion after the hold, up to the next still run of a hold's length.
     size_t end = act.b;
     for (size_t k = r + 2; k < runs.size(); ++k) {
-      if (runs[k].still && m.t[runs[k].b - 1] - m.t[runs[k].a] >= min_hold) break;
+      if (long_still(runs[k])) break;
       end = runs[k].b;
     }
     const auto tp = turning_points(m.x, act.a > 0 ? act.a - 1 : 0, end, 10.0 * sigma);
     const double level = median_of(std::vector<double>(m.x.begin() + static_cast<long>(q.a), m.x.begin() + static_cast<long>(q.b)));
     if (tp.size() < 3 || std::abs(m.x[tp[0]] - level) < 30.0 * sigma) continue;
+    // Released from a pull-out, the link comes to rest away from the hold: a still stretch at a
+    // turning point of a dying oscillation rests where the oscillation ends.
+    const size_t tail = end - (end - act.a) / 5;
+    const double rest = median_of(std::vector<double>(m.x.begin() + static_cast<long>(tail), m.x.begin() + static_cast<long>(end)));
+    if (std::abs(rest - level) < 30.0 * sigma) continue;
     found.push_back({Window{"", m.t[q.a], m.t.back()}, m.t[q.b - 1], level});
     hold_run.push_back(r);
   }

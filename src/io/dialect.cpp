@@ -342,15 +342,15 @@ std::optional<Quantity> channel_quantity(std::string_view bare_name) {
   // English, German, Polish, Czech, French, Italian, Swedish (UTF-8; the capitals of the
   // non-ASCII initials written out, since lower_ascii leaves them).
   auto says = [&]() -> std::optional<Quantity> {
-    if (any_of({"t", "time", "zeit", "timestamp", "zeitstempel", "zeitachse", "czas", "\xc4\x8das", "\xc4\x8cas", "temps", "tempo", "tid",
+    if (any_of({"t", "time", "zeit", "timestamp", "zeitstempel", "zeitachse", "czas", "\xc4\x8d" "as", "\xc4\x8c" "as", "temps", "tempo", "tid",
                 "horodatage", "datetime", "clock", "uhrzeit"},
-               {"time", "zeit", "czas", "\xc4\x8das", "\xc4\x8cas", "temps", "tempo"}))
+               {"time", "zeit", "czas", "\xc4\x8d" "as", "\xc4\x8c" "as", "temps", "tempo"}))
       return Quantity::time;
-    if (any_of({"x", "s", "d", "u", "posun", "przesuni\xc4\x99cie", "deplacement", "d\xc3\xa9placement", "course", "corsa"},
+    if (any_of({"x", "s", "d", "u", "posun", "przesuni\xc4\x99" "cie", "deplacement", "d\xc3\xa9placement", "course", "corsa"},
                {"disp", "weg", "position", "ausl", "versch", "travel", "stroke", "hub", "lvdt", "przemieszcz", "przesuni", "posun",
                 "posunut", "d\xc3\xa9placement", "deplacement", "spostamento", "f\xc3\xb6rskjutning", "forskjutning", "f\xc3\xb6rflyttning"}))
       return Quantity::length;
-    if (any_of({"f", "fx", "fy", "si\xc5\x82a", "s\xc3\xadla", "effort", "forza", "kraft", "sila"},
+    if (any_of({"f", "fx", "fy", "si\xc5\x82" "a", "s\xc3\xadla", "effort", "forza", "kraft", "sila"},
                {"force", "kraft", "load", "last", "lastzelle", "si\xc5\x82", "s\xc3\xadl", "effort", "forza", "belastning"}))
       return Quantity::force;
     return std::nullopt;
@@ -359,7 +359,7 @@ std::optional<Quantity> channel_quantity(std::string_view bare_name) {
   // A qualifier before or after the name: "friction force", "LVDT 1", "Kraft Aktor", "siła tarcia".
   const std::string whole = n;
   for (size_t sp = whole.find(' '); sp != std::string::npos; sp = whole.find(' ', sp + 1)) {
-    for (const std::string part : {whole.substr(sp + 1), whole.substr(0, sp)}) {
+    for (const std::string& part : {whole.substr(sp + 1), whole.substr(0, sp)}) {
       n = part;
       while (!n.empty() && (std::isdigit(static_cast<unsigned char>(n.back())) || n.back() == '_' || n.back() == ' ')) n.pop_back();
       if (n.size() < 2) continue;  // a lone letter behind a qualifier names nothing

@@ -292,7 +292,7 @@ SniffedText sniff_text(const TextLines& text, const std::string& file, std::opti
     bool th = false, comma = false;
     const size_t rows = block_rows(grid_of(c.d), c.f, &th, &comma);
     // A format whose marks the block never uses reads it as a simpler one does.
-    if (!numbers && ((c.f.decimal == ',' && !comma) || (c.f.thousands && !th))) continue;
+    if (!numbers && ((c.f.decimal == ',' && !c.f.thousands && !comma) || (c.f.thousands && !th))) continue;
     seen.push_back({c, rows});
     if (rows > best_rows) best_rows = rows, pick = c;
   }

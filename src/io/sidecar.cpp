@@ -213,6 +213,14 @@ std::optional<size_t> choose(const Offer& o, size_t q, const std::optional<std::
   std::vector<size_t> hits;
   for (size_t i = 0; i < o.columns.size(); ++i)
     if (channel_quantity(o.columns[i].cell.name) == kChannels[q]) hits.push_back(i);
+  // A name that says the quantity with a unit that does not ("T [degC]" beside a stated rate) is
+  // another channel: columns whose unit fits come first, and a time column is not needed when
+  // the preamble states the rate.
+  std::vector<size_t> fitting;
+  for (size_t i : hits)
+    if (o.columns[i].file_unit.empty() || find_unit(kChannels[q], o.columns[i].file_unit) || o.columns[i].stamps) fitting.push_back(i);
+  if (!fitting.empty()) hits = fitting;
+  else if (!hits.empty() && q == 0 && o.rate) hits.clear();
   if (hits.empty()) {
     // Names that say nothing ("Kanal 1 [mm]"): the one column whose unit is of the quantity.
     for (size_t i = 0; i < o.columns.size(); ++i)

@@ -11,7 +11,7 @@ add_library(uicfit_fuzz_io STATIC
 target_include_directories(uicfit_fuzz_io PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(uicfit_fuzz_io PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json OpenSSL::Crypto hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT)
 target_compile_options(uicfit_fuzz_io PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
-foreach(h measurement_fuzz param_file_fuzz dialect_fuzz binary_fuzz profile_fuzz)
+foreach(h measurement_fuzz param_file_fuzz dialect_fuzz binary_fuzz profile_fuzz xlsx_fuzz json_rows_fuzz stamp_fuzz)
   add_executable(${h} ${h}.cpp)
   target_link_libraries(${h} PRIVATE uicfit_fuzz_io)
   target_link_options(${h} PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -27,7 +27,7 @@ file(GLOB UICFIT_FUZZ_ALL_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/common/*.cpp ${CMAKE_SOURCE_DIR}/src/friction/*.cpp ${CMAKE_SOURCE_DIR}/src/solve/*.cpp
      ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/fit/*.cpp ${CMAKE_SOURCE_DIR}/src/report/*.cpp
      ${CMAKE_SOURCE_DIR}/src/wagon/*.cpp ${CMAKE_SOURCE_DIR}/src/calib/*.cpp ${CMAKE_SOURCE_DIR}/src/contact/*.cpp
-     ${CMAKE_SOURCE_DIR}/src/study/*.cpp)
+     ${CMAKE_SOURCE_DIR}/src/study/*.cpp ${CMAKE_SOURCE_DIR}/src/design/*.cpp)
 add_library(uicfit_fuzz_all STATIC ${UICFIT_FUZZ_ALL_SOURCES})
 add_dependencies(uicfit_fuzz_all uicfit_contact_hash)
 target_include_directories(uicfit_fuzz_all PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
@@ -36,5 +36,8 @@ target_link_libraries(uicfit_fuzz_all PUBLIC Eigen3::Eigen Ceres::ceres SUNDIALS
   hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT fmt::fmt)
 target_compile_options(uicfit_fuzz_all PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
 add_executable(study_fuzz study_fuzz.cpp)
+add_executable(split_fuzz split_fuzz.cpp)
+target_link_libraries(split_fuzz PRIVATE uicfit_fuzz_all)
+target_link_options(split_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(study_fuzz PRIVATE uicfit_fuzz_all)
 target_link_options(study_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
