@@ -9,6 +9,7 @@
 #include "common/format.hpp"
 #include "common/error.hpp"
 #include "fit/plausibility.hpp"
+#include "fit/tests_in_record.hpp"
 #include "io/measurement.hpp"
 #include "io/sidecar.hpp"
 #include "io/units.hpp"
@@ -88,7 +89,11 @@ void add_inspect(CLI::App& app, Action& run) {
       nlohmann::json all = nlohmann::json::array();
       for (const auto& p : opt->paths) {
         try {
-          auto j = summary(read_measurement(p));
+          const Measurement m = read_measurement(p);
+          auto j = summary(m);
+          if (const auto found = fit::find_tests(m); found.size() > 1)
+            j["warnings"].push_back("the recording holds " + fit::describe_tests(m, found) + ": split it ('uicfit split " + p +
+                                    "') or name [[windows]] in its sidecar; it is never fitted as one");
           if (opt->json) all.push_back(j);
           else print_text(j);
         } catch (const Error& e) {

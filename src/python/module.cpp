@@ -18,6 +18,7 @@
 #include "fit/result_json.hpp"
 #include "fit/solver_log.hpp"
 #include "friction/rig.hpp"
+#include "fit/tests_in_record.hpp"
 #include "io/measurement.hpp"
 #include "report/running_report.hpp"
 #include "wagon/curving.hpp"
@@ -159,6 +160,23 @@ void bind_io(py::module_& m) {
         "A rig recording (CSV or its TOML sidecar): name, kind, direction, mass [kg], t [s], x [m], force [N] as numpy arrays.");
 
   m.def(
+      "find_tests",
+      [](const std::string& path) {
+        const Measurement m = read_measurement(path);
+        py::list out;
+        for (const auto& f : fit::find_tests(m)) {
+          py::dict d;
+          d["name"] = f.window.name, d["start"] = f.window.start, d["end"] = f.window.end;
+          if (m.kind == TestKind::decay) d["release"] = f.release;
+          out.append(d);
+        }
+        return out;
+      },
+      py::arg("path"),
+      "The tests in one continuous recording, as `uicfit split --list` finds them: name, start [s], end [s] (and release [s] "
+      "of a decay), on the recording's time axis.");
+
+  m.def(
       "read_profile",
       [](const std::string& path, const std::string& role) {
         if (role != "wheel" && role != "rail") throw Error("role: expected wheel or rail, got '" + role + "'");
@@ -185,7 +203,8 @@ void bind_fitting(py::module_& m) {
          const std::string& element) {
         const auto o = fit_options(zero_shift, drift, loss, fix, bound, start, threads, starts, max_iterations, intervals, element);
         std::vector<Measurement> ms;
-        for (const auto& p : paths) ms.push_back(read_measurement(p));
+        for (const auto& p : paths)
+          for (auto& m : read_tests(p)) ms.push_back(std::move(m));  // a sidecar's [[windows]]: one test each
         std::vector<nlohmann::json> out;
         {
           py::gil_scoped_release nogil;

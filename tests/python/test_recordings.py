@@ -371,3 +371,46 @@ def test_the_brfd_damper_json_as_published(tmp_path):
     assert np.array_equal(m["x"], np.array([r[1] for r in rows]) * INCH)
     assert np.allclose(m["force"], np.array([r[2] for r in rows]) * 1e3 * LBF, rtol=1e-15)
     assert m["sample_rate"] == pytest.approx(1024.0)
+
+
+def test_three_pull_outs_in_one_recording_split_by_the_cli(tmp_path):
+    """The bundled decays -01 and -02 are releases of one link at 200 Hz (-03 is at 500 Hz): -01,
+    -02 and -01 again, written one after another on one clock with a pull-out between them, are
+    one recording of three tests."""
+    names = ("lat-empty-decay-01", "lat-empty-decay-02", "lat-empty-decay-01")
+    parts = [uicfit.read_measurement(str(SRC / "measurements" / f"{n}.csv")) for n in names]
+    h = 1 / 200.0
+    t_all, x_all, starts = [], [], []
+    t = 0.0
+    for k, m in enumerate(parts):
+        if k:  # a pull-out of 1.5 s from the rest to the next hold
+            a, b = x_all[-1], m["x"][0]
+            for s in np.arange(h, 1.5, h):
+                t += h
+                t_all.append(t), x_all.append(a + (b - a) * 0.5 * (1 - np.cos(np.pi * s / 1.5)))
+            t += h
+        starts.append(t)
+        for xi in m["x"]:
+            t_all.append(t), x_all.append(xi)
+            t += h
+        t -= h
+    p = tmp_path / "rig3.csv"
+    with open(p, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t [s]", "x [mm]"])
+        w.writerows([[f"{ti:.6f}", f"{xi * 1e3:.5f}"] for ti, xi in zip(t_all, x_all)])
+    sidecar(p, "decay")
+    r = subprocess.run([BIN, "fit", str(p), "--out", str(tmp_path / "fits")], capture_output=True, text=True)
+    assert r.returncode == 1 and "found 3 releases" in r.stderr, r.stderr
+    found = uicfit.find_tests(str(p))
+    assert len(found) == 3
+    r = subprocess.run([BIN, "split", str(p), "--out", str(tmp_path / "tests")], capture_output=True, text=True)
+    assert r.returncode == 0 and "3 releases" in r.stderr, r.stderr
+    written = r.stdout.split()
+    assert [pathlib.Path(w).stem for w in written] == [f["name"] for f in found]
+    again = subprocess.run([BIN, "split", str(p), "--out", str(tmp_path / "tests")], capture_output=True, text=True)
+    assert again.returncode == 1 and "never overwrites" in again.stderr
+    for w, name in zip(written, names):
+        got, want = params(w), plain_fit(SRC / "measurements" / f"{name}.csv")
+        for k in ("k", "k1", "T0", "c"):  # the same link: each test fits as its own record does
+            assert abs(got[k]["value"] - want[k]["value"]) < 0.5 * want[k]["std_error"], (name, k, got[k]["value"], want[k]["value"])
