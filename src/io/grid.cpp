@@ -109,19 +109,19 @@ Block longest_block(const Grid& g, const NumberFormat& f) {
   return best;
 }
 
-std::vector<std::string> row_texts(const Grid& g, size_t k, size_t ncol) {
-  if (g.delimiter != 0 && k < g.lines.size()) return split_header(g.lines[k], g.delimiter, ncol);
-  std::vector<std::string> out;
-  for (const auto& c : g.rows[k]) out.push_back(c.value ? num_text(*c.value) : c.text);
-  return out;
-}
-
 bool unit_like(std::string_view cell) {
   const auto t = trim_view(cell);
   return !t.empty() && any_unit(t).has_value();
 }
 
 }  // namespace
+
+std::vector<std::string> row_texts(const Grid& g, size_t k, size_t ncol) {
+  if (g.delimiter != 0 && k < g.lines.size()) return split_header(g.lines[k], g.delimiter, ncol);
+  std::vector<std::string> out;
+  for (const auto& c : g.rows[k]) out.push_back(c.value ? num_text(*c.value) : c.text);
+  return out;
+}
 
 size_t block_rows(const Grid& g, const NumberFormat& f, bool* thousands_used, bool* comma_used) {
   const Block b = longest_block(g, f);
@@ -191,13 +191,15 @@ SniffedLayout sniff_layout(const Grid& g, const NumberFormat& f, const std::stri
     s.notes.insert(s.notes.begin(), "no header " + row + ": the data start on " + row + " " + std::to_string(b.first + 1) +
                                         ", channels by column number 1 to " + std::to_string(s.ncol) + " (detected)");
   }
-  for (size_t k = 0; k < preamble_end; ++k)
-    if (k < g.lines.size()) s.preamble.push_back(g.lines[k]);
-    else if (!g.rows[k].empty()) s.preamble.push_back(row_texts(g, k, 0).empty() ? "" : [&] {
-        std::string t;
-        for (const auto& c : row_texts(g, k, 0)) t += (t.empty() ? "" : " ") + c;
-        return t;
-      }());
+  for (size_t k = 0; k < preamble_end; ++k) {
+    if (k < g.lines.size()) {
+      s.preamble.push_back(g.lines[k]);
+      continue;
+    }
+    std::string joined;  // a sheet's or JSON's row, its cells joined by blanks
+    for (const auto& c : row_texts(g, k, 0)) joined += (joined.empty() ? "" : " ") + c;
+    s.preamble.push_back(joined);
+  }
   for (size_t k = b.last + 1; k < g.rows.size(); ++k)
     if (!is_blank_row(g.rows[k])) ++s.layout.footer_rows;
   if (s.layout.footer_rows > 0)

@@ -33,6 +33,10 @@ struct Grid {
 };
 Grid grid_from_text(const TextLines& text, char delimiter);
 
+// Row k's cells as text: a text grid's line split for a header (names may hold blanks in
+// blank-separated files, io/dialect.hpp split_header), else each cell's text or number.
+std::vector<std::string> row_texts(const Grid& g, size_t k, size_t ncol);
+
 enum class CellClass { number, stamp, gap, text };
 CellClass classify(const Cell& c, const NumberFormat& f);
 std::optional<double> cell_value(const Cell& c, const NumberFormat& f);  // the number, native or parsed

@@ -269,13 +269,6 @@ GridSource load_grid(const fs::path& path, DataType type, const Sidecar& s) {
   return g;
 }
 
-std::vector<std::string> row_cells(const io::Grid& g, size_t k, size_t ncol) {
-  if (g.delimiter && k < g.lines.size()) return io::split_header(g.lines[k], g.delimiter, ncol);
-  std::vector<std::string> out;
-  for (const auto& c : g.rows[k]) out.push_back(c.text);
-  return out;
-}
-
 // The record's samples from a grid: the channels' columns (by name or number), the rows between
 // header and footer, time as the sidecar says it is written, gaps left out and listed.
 void read_grid(const fs::path& path, DataType type, const Sidecar& s, Measurement& m, std::array<std::vector<double>, 3>& raw,
@@ -291,10 +284,10 @@ void read_grid(const fs::path& path, DataType type, const Sidecar& s, Measuremen
   std::vector<std::string> cells, unit_cells;
   if (f.header_line > 0) {
     const size_t h = static_cast<size_t>(f.header_line - 1);
-    cells = row_cells(g, h, ncol);
+    cells = io::row_texts(g, h, ncol);
     if (f.unit_row) {
       if (h + 1 >= g.rows.size()) throw Error(Location{file, f.header_line + 1}, "the sidecar declares a unit row, the file ends");
-      unit_cells = row_cells(g, h + 1, cells.size());
+      unit_cells = io::row_texts(g, h + 1, cells.size());
     }
   }
   std::array<size_t, 3> col{};

@@ -44,17 +44,20 @@ std::optional<std::string> zip_member(zip_t* z, const std::string& name, const f
   zip_stat_t st;
   zip_stat_init(&st);
   if (zip_stat(z, name.c_str(), 0, &st) != 0) return std::nullopt;
-  constexpr zip_uint64_t kMaxPart = 1ull << 31;  // 2 GiB of XML: beyond any rig record
-  if (!(st.valid & ZIP_STAT_SIZE) || st.size > kMaxPart)
-    throw Error(Location{p.string(), std::nullopt, name, std::nullopt, Named::dataset}, "workbook part of unknown or excessive size");
+  // Read in chunks, never trusting the declared size: a damaged or hostile archive may claim
+  // gigabytes (or inflate to them). 512 MiB of XML is some five million cells, beyond any rig record.
+  constexpr zip_int64_t kMaxPart = zip_int64_t{512} << 20;
+  const Location where{p.string(), std::nullopt, name, std::nullopt, Named::dataset};
   std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> f(zip_fopen(z, name.c_str(), 0), zip_fclose);
-  if (!f) throw Error(Location{p.string(), std::nullopt, name, std::nullopt, Named::dataset}, "cannot open this part of the workbook");
-  std::string s(static_cast<size_t>(st.size), '\0');
-  zip_int64_t got = 0;
-  while (got < static_cast<zip_int64_t>(s.size())) {
-    const zip_int64_t n = zip_fread(f.get(), s.data() + got, s.size() - static_cast<size_t>(got));
-    if (n <= 0) throw Error(Location{p.string(), std::nullopt, name, std::nullopt, Named::dataset}, "the workbook part is truncated or corrupt");
-    got += n;
+  if (!f) throw Error(where, "cannot open this part of the workbook");
+  std::string s;
+  char buf[1 << 16];
+  for (;;) {
+    const zip_int64_t n = zip_fread(f.get(), buf, sizeof buf);
+    if (n < 0) throw Error(where, "the workbook part is truncated or corrupt");
+    if (n == 0) break;
+    if (static_cast<zip_int64_t>(s.size()) + n > kMaxPart) throw Error(where, "the workbook part inflates beyond 512 MiB: not a rig record");
+    s.append(buf, static_cast<size_t>(n));
   }
   return s;
 }
@@ -270,7 +273,7 @@ Grid read_xlsx(const fs::path& p, const std::optional<std::string>& sheet, std::
   if (!xml) throw Error(Location{p.string(), std::nullopt, ref->target, std::nullopt, Named::dataset}, "the sheet's part is missing from the workbook");
   Grid g;
   g.row_word = "row";
-  constexpr size_t kMaxRows = 10'000'000, kMaxCols = 16384;
+  constexpr size_t kMaxRows = 1'048'576, kMaxCols = 16384;  // Excel's own limits of a sheet
   std::optional<std::pair<size_t, size_t>> at;
   std::string type, value, inline_text;
   bool date = false, in_v = false, in_is_t = false;
@@ -346,6 +349,8 @@ Grid read_json_rows(const fs::path& p, const std::optional<std::string>& key, st
     long line = 1;
     for (size_t i = 0; i < e.byte && i < text.size(); ++i) line += text[i] == '\n';
     throw Error(Location{p.string(), line}, std::string("malformed JSON: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // a number beyond double (out_of_range 406), found by json_rows_fuzz
+    throw Error(Location{p.string()}, std::string("unreadable JSON: ") + e.what());
   }
   const nlohmann::ordered_json* rows = &j;
   std::string used;

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "common/error.hpp"
+#include "io/sheet_files.hpp"
+#include "test_util.hpp"
 #include "io/timestamp.hpp"
 #include "io/units.hpp"
 
@@ -170,6 +172,33 @@ TEST(Units, NewUnitsWithTheirDefiningFactors) {
       const double l = std::log10(u.to_si);
       EXPECT_EQ(u.guessed, std::abs(l - std::round(l / 3) * 3) < 1e-12) << u.name;
     }
+}
+
+// json_rows_fuzz's first find: a number beyond a double is nlohmann's out_of_range, not a parse
+// error; it must be an Error naming the file, not a terminate.
+TEST(JsonRows, OverflowingNumbersAndOtherDamageAreErrors) {
+  const auto dir = test::scratch_dir("json-rows");
+  auto refused = [&](const std::string& text, const std::string& needle) {
+    test::write(dir / "r.json", text);
+    try {
+      read_json_rows(dir / "r.json", std::nullopt);
+      ADD_FAILURE() << "read: " << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("r.json"), std::string::npos) << e.what();
+    }
+  };
+  refused("[[0.0, 3e50349, 1]]", "unreadable JSON");
+  refused("[[0.0, 1,", "malformed JSON");
+  refused("{\"a\": [[1, 2]], \"b\": [[3, 4]]}", "several arrays");
+  refused("[[1, {\"x\": 2}]]", "expected numbers, strings or null");
+  test::write(dir / "ok.json", "{\"meta\": 1, \"rows\": [{\"t\": 0, \"x\": null}, {\"t\": 0.5, \"x\": 2}]}");
+  const Grid g = read_json_rows(dir / "ok.json", std::nullopt);
+  ASSERT_EQ(g.rows.size(), 3u);  // the keys as the header row, then the two rows
+  EXPECT_EQ(g.rows[0][1].text, "x");
+  EXPECT_FALSE(g.rows[1][1].value);  // null: a gap
+  EXPECT_EQ(g.rows[2][0].value, 0.5);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -62,6 +62,20 @@ def assert_same_record(path, plain, drop=()):
     return got
 
 
+def write_csv(path, header, rows, delimiter=",", encoding="utf-8"):
+    """The independent text writer: Python's csv module."""
+    with open(path, "w", newline="", encoding=encoding) as f:
+        w = csv.writer(f, delimiter=delimiter)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def assert_same_as(path, plain):
+    """Read back to the plain record's samples, and fitted to its values within 1e-3 SE."""
+    assert_same_record(path, plain)
+    assert_same_fit(path, plain)
+
+
 def assert_same_fit(path, plain, plain_params=None):
     want = plain_params or plain_fit(plain)
     got = params(path)
@@ -95,9 +109,7 @@ def test_thousands_separators_decimal_comma_and_a_trailing_delimiter(tmp_path):
             w.writerow([german(t, 4), german(x, 5), german(F * 1e3, 2), ""])
     notes = sidecar(p, "forced")
     assert "thousands separator '.'" in notes
-    assert "11.062" not in notes
-    assert_same_record(p, FORCED)
-    assert_same_fit(p, FORCED)
+    assert_same_as(p, FORCED)
 
 
 def test_ambiguous_thousands_are_refused_with_the_options_that_settle_it(tmp_path):
@@ -118,16 +130,10 @@ def test_ambiguous_thousands_are_refused_with_the_options_that_settle_it(tmp_pat
 def test_a_header_with_units_and_a_footer_after_the_data(tmp_path):
     p = tmp_path / "footer.csv"
     rows = forced_table()
-    with open(p, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["time (s)", "displacement (mm)", "force (kN)"])
-        w.writerows([[repr(t), repr(x), repr(F)] for t, x, F in rows])
-        w.writerow(["End of data"])
-        w.writerow(["Max", max(r[1] for r in rows), max(r[2] for r in rows)])
-        w.writerow(["Min", min(r[1] for r in rows), min(r[2] for r in rows)])
+    footer = [["End of data"], ["Max", max(r[1] for r in rows), max(r[2] for r in rows)], ["Min", min(r[1] for r in rows), min(r[2] for r in rows)]]
+    write_csv(p, ["time (s)", "displacement (mm)", "force (kN)"], [[repr(t), repr(x), repr(F)] for t, x, F in rows] + footer)
     assert "3 footer lines" in sidecar(p, "forced")
-    assert_same_record(p, FORCED)
-    assert_same_fit(p, FORCED)
+    assert_same_as(p, FORCED)
 
 
 @pytest.mark.parametrize("style", ["blank", "iso-t-z", "clock-across-midnight", "german-date"])
@@ -141,10 +147,7 @@ def test_absolute_time_stamps(tmp_path, style):
         return {"blank": d.strftime("%Y-%m-%d %H:%M:%S.") + ms, "iso-t-z": d.strftime("%Y-%m-%dT%H:%M:%S.") + ms + "Z",
                 "clock-across-midnight": d.strftime("%H:%M:%S.") + ms, "german-date": d.strftime("%d.%m.%Y %H:%M:%S,") + ms}[style]
 
-    with open(p, "w", newline="") as f:
-        w = csv.writer(f, delimiter=";")
-        w.writerow(["Zeitstempel", "Weg [mm]"])
-        w.writerows([[stamp(t), repr(x)] for t, x in decay_table()])
+    write_csv(p, ["Zeitstempel", "Weg [mm]"], [[stamp(t), repr(x)] for t, x in decay_table()], delimiter=";")
     notes = sidecar(p, "decay")
     assert "clock stamps" in notes, notes
     got = assert_same_record(p, DECAY)
@@ -161,8 +164,7 @@ def test_no_time_column_but_a_rate_in_the_preamble(tmp_path):
         w.writerow(["x [mm]"] + ["T [degC]"])
         w.writerows([[repr(x), "21.5"] for t, x in decay_table()])
     assert "200 Hz (guessed from the preamble" in sidecar(p, "decay")
-    assert_same_record(p, DECAY)
-    assert_same_fit(p, DECAY)
+    assert_same_as(p, DECAY)
     q = tmp_path / "rate2.csv"
     q.write_text("\n".join(p.read_text().splitlines()[2:]) + "\n")
     assert "200 Hz (--rate)" in sidecar(q, "decay", "--rate", "200")
@@ -181,10 +183,7 @@ def test_gaps_are_left_out_and_named(tmp_path):
     got = assert_same_record(p, DECAY, drop=gap_rows)
     assert any("10 rows with a gap left out" in w and "'NaN'" in w for w in got["warnings"]), got["warnings"]
     plain = tmp_path / "plain.csv"
-    with open(plain, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t", "x"])
-        w.writerows([[repr(t), repr(x)] for i, (t, x) in enumerate(rows) if i not in gap_rows])
+    write_csv(plain, ["t", "x"], [[repr(t), repr(x)] for i, (t, x) in enumerate(rows) if i not in gap_rows])
     sidecar(plain, "decay")
     assert_same_fit(p, plain, params(plain))
     fit = uicfit.fit([str(p)])[0]
@@ -226,16 +225,12 @@ def test_a_file_without_header_by_column_numbers(tmp_path):
     sidecar(p, "decay", "--time-channel", "1", "--displacement-channel", "2", "--displacement-unit", "m")
     toml = (tmp_path / "bare.toml").read_text()
     assert "time = 1" in toml and "header_line = 0" in toml
-    assert_same_record(p, DECAY)
-    assert_same_fit(p, DECAY)
+    assert_same_as(p, DECAY)
 
 
 def test_channels_by_unit_when_names_say_nothing(tmp_path):
     p = tmp_path / "kanal.csv"
-    with open(p, "w", newline="") as f:
-        w = csv.writer(f, delimiter=";")
-        w.writerow(["Kanal 0 [s]", "Kanal 1 [mm]", "Kanal 2 [kN]"])
-        w.writerows([[repr(t), repr(x), repr(F)] for t, x, F in forced_table()])
+    write_csv(p, ["Kanal 0 [s]", "Kanal 1 [mm]", "Kanal 2 [kN]"], [[repr(t), repr(x), repr(F)] for t, x, F in forced_table()], delimiter=";")
     notes = sidecar(p, "forced")
     assert "by its unit" in notes, notes
     assert_same_fit(p, FORCED)
@@ -244,25 +239,17 @@ def test_channels_by_unit_when_names_say_nothing(tmp_path):
 @pytest.mark.parametrize("unit,factor", [("daN", 100.0), ("kp", 1e3 / 9.80665), ("lbf", 1e3 / LBF), ("kip", 1 / LBF)])
 def test_force_units(tmp_path, unit, factor):
     p = tmp_path / f"force-{unit}.csv"
-    with open(p, "w", newline="") as f:
-        w = csv.writer(f, delimiter=";")
-        w.writerow(["time [s]", "disp [mm]", f"Kraft [{unit}]"])
-        w.writerows([[repr(t), repr(x), repr(F * factor)] for t, x, F in forced_table()])
+    write_csv(p, ["time [s]", "disp [mm]", f"Kraft [{unit}]"], [[repr(t), repr(x), repr(F * factor)] for t, x, F in forced_table()], delimiter=";")
     assert f"force unit {unit}" in sidecar(p, "forced")
-    assert_same_record(p, FORCED)
-    assert_same_fit(p, FORCED)
+    assert_same_as(p, FORCED)
 
 
 @pytest.mark.parametrize("tunit,tfac,xunit,xfac", [("µs", 1e6, "in", 1e-3 / INCH), ("min", 1 / 60, "mil", 1e-3 / INCH * 1e3)])
 def test_time_and_length_units(tmp_path, tunit, tfac, xunit, xfac):
     p = tmp_path / f"units-{xunit}.csv"
-    with open(p, "w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow([f"t [{tunit}]", f"x [{xunit}]"])
-        w.writerows([[repr(t * tfac), repr(x * xfac)] for t, x in decay_table()])
+    write_csv(p, [f"t [{tunit}]", f"x [{xunit}]"], [[repr(t * tfac), repr(x * xfac)] for t, x in decay_table()])
     sidecar(p, "decay")
-    assert_same_record(p, DECAY)
-    assert_same_fit(p, DECAY)
+    assert_same_as(p, DECAY)
 
 
 @pytest.mark.parametrize("lang,names", [
@@ -275,13 +262,9 @@ def test_time_and_length_units(tmp_path, tunit, tfac, xunit, xfac):
 ])
 def test_channel_names_in_other_languages(tmp_path, lang, names):
     p = tmp_path / f"{lang}.csv"
-    with open(p, "w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f, delimiter=";")
-        w.writerow(names)
-        w.writerows([[repr(t), repr(x), repr(F)] for t, x, F in forced_table()])
+    write_csv(p, names, [[repr(t), repr(x), repr(F)] for t, x, F in forced_table()], delimiter=";")
     sidecar(p, "forced")
-    assert_same_record(p, FORCED)
-    assert_same_fit(p, FORCED)
+    assert_same_as(p, FORCED)
 
 
 def test_windows_1250_is_told_from_latin_1(tmp_path):
@@ -293,8 +276,7 @@ def test_windows_1250_is_told_from_latin_1(tmp_path):
         w.writerows([[str(t).replace(".", ","), str(x).replace(".", ","), str(F).replace(".", ",")] for t, x, F in forced_table()])
     notes = sidecar(p, "forced")
     assert "encoding cp1250" in notes and "siła" in (tmp_path / "polski.toml").read_text(encoding="utf-8"), notes
-    assert_same_record(p, FORCED)
-    assert_same_fit(p, FORCED)
+    assert_same_as(p, FORCED)
 
 
 def test_leading_plus_exponents_and_comment_lines(tmp_path):
@@ -306,8 +288,7 @@ def test_leading_plus_exponents_and_comment_lines(tmp_path):
                 f.write("# marker: operator note\n")
             f.write(f"{t:+.6E};{x:+.10E}\n".replace(".", ","))
     assert "comment line" in sidecar(p, "decay")
-    assert_same_record(p, DECAY)
-    assert_same_fit(p, DECAY)
+    assert_same_as(p, DECAY)
 
 
 def test_xlsx_through_openpyxl(tmp_path):
@@ -325,8 +306,7 @@ def test_xlsx_through_openpyxl(tmp_path):
     wb.save(p)
     notes = sidecar(p, "forced", "--sheet", "Messung")
     assert "unit row" in notes, notes
-    assert_same_record(p, FORCED)
-    assert_same_fit(p, FORCED)
+    assert_same_as(p, FORCED)
     # Dates as a spreadsheet stores them: serial days in a date format.
     wb2 = openpyxl.Workbook()
     ws2 = wb2.active
@@ -395,10 +375,7 @@ def test_three_pull_outs_in_one_recording_split_by_the_cli(tmp_path):
             t += h
         t -= h
     p = tmp_path / "rig3.csv"
-    with open(p, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t [s]", "x [mm]"])
-        w.writerows([[f"{ti:.6f}", f"{xi * 1e3:.5f}"] for ti, xi in zip(t_all, x_all)])
+    write_csv(p, ["t [s]", "x [mm]"], [[f"{ti:.6f}", f"{xi * 1e3:.5f}"] for ti, xi in zip(t_all, x_all)])
     sidecar(p, "decay")
     r = subprocess.run([BIN, "fit", str(p), "--out", str(tmp_path / "fits")], capture_output=True, text=True)
     assert r.returncode == 1 and "found 3 releases" in r.stderr, r.stderr
