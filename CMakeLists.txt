@@ -60,6 +60,8 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # (a streaming parser: a sheet of a million cells is never held as a tree).
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(EXPAT REQUIRED)
+# The registry of fits: an embedded SQLite database (its C API; src/registry).
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 
 # The git commit is stamped into every file uicfit writes (provenance).
 execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -92,7 +94,8 @@ endif()
 
 file(GLOB UICFIT_LIB_SOURCES CONFIGURE_DEPENDS
      src/common/*.cpp src/friction/*.cpp src/solve/*.cpp src/io/*.cpp
-     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp src/study/*.cpp src/design/*.cpp)
+     src/fit/*.cpp src/report/*.cpp src/wagon/*.cpp src/calib/*.cpp src/contact/*.cpp src/study/*.cpp src/design/*.cpp
+     src/registry/*.cpp)
 add_library(uicfit_core STATIC ${UICFIT_LIB_SOURCES})
 add_library(uicfit::uicfit ALIAS uicfit_core)
 target_sources(uicfit_core PRIVATE ${UICFIT_CONTACT_HASH})
@@ -106,7 +109,7 @@ target_link_libraries(uicfit_core PUBLIC
   Eigen3::Eigen Ceres::ceres
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
-target_link_libraries(uicfit_core PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT fmt::fmt)
+target_link_libraries(uicfit_core PRIVATE hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT PkgConfig::SQLITE3 fmt::fmt)
 target_compile_options(uicfit_core PRIVATE -Wall -Wextra -Wpedantic)
 if(UICFIT_SANITIZE)
   # An instrumented library needs the sanitizer runtime in whatever links it, the installed

@@ -70,6 +70,8 @@ uicfit_test(test_fit ${FIT_TESTS})
 # The statistical studies over seeds: interval coverage, the element choice.
 uicfit_test(test_fit_coverage fit/coverage_test.cpp fit/element_fit_test.cpp SLOW)
 uicfit_test(test_design design/design_test.cpp)
+uicfit_test(test_registry registry/registry_test.cpp)
+target_link_libraries(test_registry PRIVATE PkgConfig::SQLITE3)  # the migration test writes a version-1 registry by hand
 uicfit_test(test_design_study design/design_study_test.cpp SLOW)
 file(GLOB REPORT_TESTS CONFIGURE_DEPENDS report/*.cpp)
 if(REPORT_TESTS)

@@ -28,6 +28,7 @@ void add_contact(CLI::App& app, Action& run);
 void add_wagon_running(CLI::App* wagon, Action& run);  // wagon run | critical-speed | eigen
 void add_params_check(CLI::App* params, Action& run);  // params check
 void add_design(CLI::App& app, Action& run);
+void add_registry(CLI::App& app, Action& run);
 
 // Prints on stderr where the set read from `path` contradicts its own laws (uicfit params check).
 void warn_if_inconsistent(const wagon::Parameters& P, const std::string& path);

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   add_calib(app, run);
   add_contact(app, run);
   add_design(app, run);
+  add_registry(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -68,15 +68,18 @@ std::string plot_commands(const Figure& fig, const std::string& data_file) {
     else g << "set yrange [*:*]\n";
     if (p.logx) g << "set logscale x\n";
     if (p.logy) g << "set logscale y\n";
+    if (p.xdate) g << "set xdata time\nset timefmt '%s'\nset format x '%Y-%m-%d'\nset xtics rotate by -30\n";
     if (p.three_d) g << "set zlabel " << quote(p.zlabel) << " rotate parallel\nset view 60,30\nset ticslevel 0\n";
     g << (p.three_d ? "splot " : "plot ");
     for (size_t i = 0; i < p.series.size(); ++i) {
       const auto& s = p.series[i];
-      g << (i ? ", " : "") << quote(data_file) << " index " << block++ << (p.three_d ? " using 1:2:3" : " using 1:2")
+      // A 2-D series with z carries error bars (yerrorbars: the half-width in the third column).
+      g << (i ? ", " : "") << quote(data_file) << " index " << block++ << (p.three_d || !s.z.empty() ? " using 1:2:3" : " using 1:2")
         << " with " << s.style << " lc rgb '" << kPalette[s.color % kPaletteSize] << "' title " << quote(s.title);
     }
     g << "\n";
     if (p.three_d) g << "unset zlabel\n";
+    if (p.xdate) g << "set xdata\nset format x '%g'\nset xtics norotate\n";
     if (p.logx || p.logy) g << "unset logscale\n";
     top -= h;
   }
@@ -109,7 +112,7 @@ FigureFiles render(const Figure& fig, const fs::path& dir) {
       d << "# " << s.title << "\n";
       for (size_t i = 0; i < s.x.size(); ++i) {
         d << format_double(s.x[i]) << " " << format_double(s.y[i]);
-        if (p.three_d) d << " " << format_double(s.z.at(i));
+        if (p.three_d || !s.z.empty()) d << " " << format_double(s.z.at(i));
         d << "\n";
       }
       d << "\n\n";

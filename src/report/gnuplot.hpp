@@ -13,7 +13,7 @@ namespace uicfit::report {
 
 struct Series {
   std::string title;
-  std::vector<double> x, y, z;  // z only in 3-D panels
+  std::vector<double> x, y, z;  // z: the third coordinate of 3-D panels, or a 2-D series' error bar half-widths
   std::string style = "lines";  // gnuplot "with" clause: lines, points pt 7 ps 0.3, ...
   int color = 0;                // index into the house palette (7: light grey, for bands)
 };
@@ -26,6 +26,7 @@ struct Panel {
   std::optional<std::pair<double, double>> xrange = {}, yrange = {};
   std::string key = "top right box opaque";  // gnuplot "set key" placement
   bool logx = false, logy = false;           // logarithmic axes (every value positive)
+  bool xdate = false;                        // x in seconds since 1970, shown as dates
 };
 
 struct Figure {

@@ -27,13 +27,13 @@ file(GLOB UICFIT_FUZZ_ALL_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/common/*.cpp ${CMAKE_SOURCE_DIR}/src/friction/*.cpp ${CMAKE_SOURCE_DIR}/src/solve/*.cpp
      ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/fit/*.cpp ${CMAKE_SOURCE_DIR}/src/report/*.cpp
      ${CMAKE_SOURCE_DIR}/src/wagon/*.cpp ${CMAKE_SOURCE_DIR}/src/calib/*.cpp ${CMAKE_SOURCE_DIR}/src/contact/*.cpp
-     ${CMAKE_SOURCE_DIR}/src/study/*.cpp ${CMAKE_SOURCE_DIR}/src/design/*.cpp)
+     ${CMAKE_SOURCE_DIR}/src/study/*.cpp ${CMAKE_SOURCE_DIR}/src/design/*.cpp ${CMAKE_SOURCE_DIR}/src/registry/*.cpp)
 add_library(uicfit_fuzz_all STATIC ${UICFIT_FUZZ_ALL_SOURCES})
 add_dependencies(uicfit_fuzz_all uicfit_contact_hash)
 target_include_directories(uicfit_fuzz_all PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(uicfit_fuzz_all PUBLIC Eigen3::Eigen Ceres::ceres SUNDIALS::cvode SUNDIALS::nvecserial
   SUNDIALS::sunmatrixdense tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto
-  hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT fmt::fmt)
+  hdf5::hdf5_cpp PkgConfig::MATIO PkgConfig::LIBZIP EXPAT::EXPAT PkgConfig::SQLITE3 fmt::fmt)
 target_compile_options(uicfit_fuzz_all PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
 add_executable(study_fuzz study_fuzz.cpp)
 add_executable(split_fuzz split_fuzz.cpp)
