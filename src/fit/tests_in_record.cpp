@@ -55,6 +55,7 @@ std::vector<size_t> turning_points(const std::vector<double>& x, size_t a, size_
 }
 
 double median_of(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
   std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
   return v[v.size() / 2];
 }
@@ -84,6 +85,7 @@ std::vector<FoundTest> find_decays(const Measurement& m, double sigma) {
     if (tp.size() < 3 || std::abs(m.x[tp[0]] - level) < 30.0 * sigma) continue;
     // Released from a pull-out, the link comes to rest away from the hold: a still stretch at a
     // turning point of a dying oscillation rests where the oscillation ends.
+    if (end < act.a + 5) continue;  // no motion to come to rest from (split_fuzz's first find)
     const size_t tail = end - (end - act.a) / 5;
     const double rest = median_of(std::vector<double>(m.x.begin() + static_cast<long>(tail), m.x.begin() + static_cast<long>(end)));
     if (std::abs(rest - level) < 30.0 * sigma) continue;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 
 #include "common/error.hpp"
@@ -103,6 +104,33 @@ TEST(TestsInRecord, BundledRecordsAreOneTestEach) {
                         "long-empty-decay-01", "lat-empty-forced-01", "lat-loaded-forced-01"}) {
     const Measurement m = read_measurement(test::source_dir() / "measurements" / (std::string(n) + ".csv"));
     EXPECT_EQ(fit::find_tests(m).size(), 1u) << n << ": " << fit::describe_tests(m, fit::find_tests(m));
+  }
+}
+
+}  // namespace
+}  // namespace uicfit
+
+namespace uicfit {
+namespace {
+
+// split_fuzz's first find (tests/data/fuzz/split-median-of-nothing): a "hold" followed by motion
+// of fewer than five samples took the median of an empty rest. The record as the harness builds it.
+TEST(TestsInRecord, AHoldFollowedByAlmostNothingIsNoTest) {
+  const std::string bytes = test::slurp(test::source_dir() / "tests/data/fuzz/split-median-of-nothing");
+  ASSERT_GE(bytes.size(), 4u);
+  Measurement m;
+  m.name = "fuzz";
+  m.kind = static_cast<uint8_t>(bytes[0]) % 2 ? TestKind::forced : TestKind::decay;
+  m.sample_rate = 10.0 + static_cast<uint8_t>(bytes[1]);
+  for (size_t i = 2; i + 2 <= bytes.size(); i += 2) {
+    int16_t v;
+    std::memcpy(&v, bytes.data() + i, 2);
+    m.t.push_back(static_cast<double>(m.t.size()) / m.sample_rate);
+    m.x.push_back(v * 1e-5);
+  }
+  for (const auto& f : fit::find_tests(m)) {
+    EXPECT_GE(f.window.start, m.t.front());
+    EXPECT_LE(f.window.end, m.t.back());
   }
 }
 
