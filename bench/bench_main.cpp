@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <unistd.h>
 
 #include "design/design.hpp"
 #include "common/allocator.hpp"
@@ -16,6 +17,7 @@
 #include "report/compare.hpp"
 #include "friction/rig.hpp"
 #include "io/measurement.hpp"
+#include "registry/registry.hpp"
 #include "wagon/freight_wagon.hpp"
 #include "wagon/curving.hpp"
 #include "wagon/running.hpp"
@@ -303,3 +305,62 @@ void BM_Design50Candidates(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(design::run_design(s, c, targets));
 }
 BENCHMARK(BM_Design50Candidates)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The registry (issue 47): 10 000 fits added in one batch and one at a time, then a list of all
+// and a link's trend over them. One fit's JSON, fitted once, stands for every row.
+namespace {
+std::filesystem::path registry_fit() {
+  static const std::filesystem::path dir = [] {
+    const auto d = std::filesystem::temp_directory_path() / ("uicfit-bench-registry-" + std::to_string(getpid()));
+    std::filesystem::create_directories(d);
+    fit::write_fit(fit::fit_tests({read_measurement(kData / "lat-empty-decay-01.csv")}, {}), d / "fits");
+    std::string csv = "file,wagon,position,date\n";
+    for (int i = 0; i < 10000; ++i)
+      csv += "fits/lat-empty-decay-01.json,318027441233," + std::string(registry::kPositions[i % 4]) + ",20" + std::to_string(10 + i % 17) +
+             "-0" + std::to_string(1 + i % 9) + "-1" + std::to_string(i % 10) + "\n";
+    std::ofstream(d / "batch.csv") << csv;
+    return d;
+  }();
+  return dir;
+}
+
+registry::Registry fresh_registry(const std::string& name) {
+  const auto db = registry_fit() / name;
+  for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(db.string() + ext);
+  return registry::Registry::open(db, true);
+}
+
+void BM_RegistryAddBatch10000(benchmark::State& st) {
+  for (auto _ : st) {
+    st.PauseTiming();
+    auto R = fresh_registry("batch.db");
+    st.ResumeTiming();
+    benchmark::DoNotOptimize(R.add_batch(registry_fit() / "batch.csv"));
+  }
+}
+BENCHMARK(BM_RegistryAddBatch10000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+void BM_RegistryAddOneByOne10000(benchmark::State& st) {
+  const auto fit = registry_fit() / "fits/lat-empty-decay-01.json";
+  for (auto _ : st) {
+    st.PauseTiming();
+    auto R = fresh_registry("single.db");
+    st.ResumeTiming();
+    for (int i = 0; i < 10000; ++i) R.add({fit, "318027441233", registry::kPositions[i % 4], std::nullopt, "2026-11-03", std::nullopt, std::nullopt});
+  }
+}
+BENCHMARK(BM_RegistryAddOneByOne10000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_RegistryListAndTrend10000(benchmark::State& st) {
+  static auto R = [] {
+    auto r = fresh_registry("query.db");
+    r.add_batch(registry_fit() / "batch.csv");
+    return r;
+  }();
+  for (auto _ : st) {
+    if (st.range(0) == 0) benchmark::DoNotOptimize(R.list(registry::Filter{}));
+    else benchmark::DoNotOptimize(R.trend("318027441233", "2R", "lateral"));
+  }
+}
+BENCHMARK(BM_RegistryListAndTrend10000)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+}  // namespace

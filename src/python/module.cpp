@@ -19,6 +19,7 @@
 #include "fit/solver_log.hpp"
 #include "friction/rig.hpp"
 #include "fit/tests_in_record.hpp"
+#include "registry/registry.hpp"
 #include "io/measurement.hpp"
 #include "report/running_report.hpp"
 #include "wagon/curving.hpp"
@@ -158,6 +159,59 @@ void bind_io(py::module_& m) {
 
   m.def("read_measurement", [](const std::string& path) { return measurement_dict(read_measurement(path)); }, py::arg("path"),
         "A rig recording (CSV or its TOML sidecar): name, kind, direction, mass [kg], t [s], x [m], force [N] as numpy arrays.");
+
+  // The registry (issue 47): the same queries and rows as `uicfit registry ... --json`.
+  py::class_<registry::Registry>(m, "Registry",
+                                 "A registry of fits (an SQLite file made by 'uicfit registry init'): list, show, trend, current, "
+                                 "check and add, each returning the rows the CLI's --json prints.")
+      .def(py::init([](const std::string& path) { return registry::Registry::open(path); }), py::arg("path"))
+      .def(
+          "list",
+          [](const registry::Registry& R, std::optional<std::string> wagon, std::optional<std::string> position, std::optional<std::string> direction,
+             std::optional<std::string> date_from, std::optional<std::string> date_to, std::optional<std::string> status) {
+            registry::Filter f{wagon, position, direction, date_from, date_to, status};
+            nlohmann::json j = nlohmann::json::array();
+            for (const auto& r : R.list(f)) j.push_back(registry::to_json(r));
+            return to_python(j);
+          },
+          py::arg("wagon") = py::none(), py::arg("position") = py::none(), py::arg("direction") = py::none(), py::arg("date_from") = py::none(),
+          py::arg("date_to") = py::none(), py::arg("status") = py::none(), "Fits by wagon, position, direction, date range (YYYY-MM-DD) and status.")
+      .def("show", [](const registry::Registry& R, long id) { return to_python(registry::to_json(R.show(id))); }, py::arg("id"))
+      .def("stored_json", [](const registry::Registry& R, long id) { return to_python(R.stored_json(id)); }, py::arg("id"),
+           "The fit's JSON as it was added (checked against its SHA-256).")
+      .def(
+          "trend",
+          [](const registry::Registry& R, const std::string& wagon, const std::string& position, const std::string& direction) {
+            nlohmann::json j = nlohmann::json::array();
+            for (const auto& r : R.trend(wagon, position, direction)) j.push_back(registry::to_json(r));
+            return to_python(j);
+          },
+          py::arg("wagon"), py::arg("position"), py::arg("direction"))
+      .def(
+          "current",
+          [](const registry::Registry& R, const std::string& wagon) {
+            nlohmann::json j = nlohmann::json::array();
+            for (const auto& r : R.current(wagon)) j.push_back(registry::to_json(r));
+            return to_python(j);
+          },
+          py::arg("wagon"), "The current fit of each link of the wagon.")
+      .def(
+          "check",
+          [](const registry::Registry& R, std::optional<std::string> limits) {
+            nlohmann::json j = nlohmann::json::array();
+            for (const auto& f : R.check(registry::read_limits(limits ? std::optional<std::filesystem::path>(*limits) : std::nullopt)))
+              j.push_back({{"fit", registry::to_json(f.row)}, {"finding", f.what}});
+            return to_python(j);
+          },
+          py::arg("limits") = py::none())
+      .def(
+          "add",
+          [](registry::Registry& R, const std::string& fit, const std::string& wagon, const std::string& position, std::optional<std::string> date,
+             std::optional<std::string> rig, std::optional<std::string> note, std::optional<std::string> direction) {
+            return R.add({fit, wagon, position, direction, date, rig, note});
+          },
+          py::arg("fit"), py::arg("wagon"), py::arg("position"), py::arg("date") = py::none(), py::arg("rig") = py::none(),
+          py::arg("note") = py::none(), py::arg("direction") = py::none(), "Adds a fit's JSON; returns the new row's id.");
 
   m.def(
       "find_tests",
