@@ -216,8 +216,7 @@ std::string loop_summary(const fit::FitResult& f) {
 
 // The fit's values into the slot, each with its provenance: the fit file and the records, by hash.
 void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const fs::path& path,
-               std::string& fits_meta) {
-  const std::string where = path.string();
+               const std::string& where, std::string& fits_meta) {
   if (f.model_mismatch) R.notes.push_back(where + ": the fit carries a model-mismatch warning; its values are approximate");
   set_element(R, schema, slot, f, where);
   const std::string fit_sha = io::sha256_file(path);
@@ -298,20 +297,25 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
       continue;
     }
     const fit::FitResult f = fit::read_fit(in.path);
-    const std::string where = in.path.string();
-    if (in.slot && *in.slot != f.direction)
+    const std::string where = in.label.value_or(in.path.string());
+    // The slot: the direction's common section, or one axle box's ("lateral.2R").
+    const std::string slot_dir = in.slot ? in.slot->substr(0, in.slot->find('.')) : f.direction;
+    if (slot_dir != f.direction)
       throw Error(Location{where}, "fit is " + f.direction + " but was given for the " + *in.slot + " slot");
-    const std::string slot = "suspension." + f.direction;
+    const std::string slot = "suspension." + (in.slot ? *in.slot : f.direction);
+    if (!schema.section(slot)) throw Error(Location{where}, "no section [" + slot + "] in the wagon's schema");
     if (!used.insert(slot).second)
-      throw Error(Location{where}, "a second fit for [" + slot + "]: pass one fit per direction (a joint fit combines tests)");
+      throw Error(Location{where}, "a second fit for [" + slot + "]: pass one fit per slot (a joint fit combines tests)");
     check_plausible(R, f, where, opt);
     match_load_state(R, schema, base, f, where, opt);
     check_converged_and_identified(R, schema, slot, f, where, opt);
-    apply_fit(R, schema, slot, f, in.path, fits_meta);
+    apply_fit(R, schema, slot, f, in.path, where, fits_meta);
   }
   if (const double N = box_load(R.file, schema); std::abs(N / N_base - 1) > 1e-12)
-    for (const std::string slot : {"suspension.lateral", "suspension.longitudinal"})
-      if (!used.count(slot)) scale_with_load(R, slot, N_base, N);
+    for (const auto& sec : schema.sections)
+      if ((sec.path == "suspension.lateral" || sec.path == "suspension.longitudinal" || (!sec.falls_back_to.empty() && R.file.has(sec.path))) &&
+          !used.count(sec.path))
+        scale_with_load(R, sec.path, N_base, N);
   write_meta(R, schema, base, fits_meta);
   return R;
 }

@@ -14,7 +14,8 @@ namespace uicfit::calib {
 
 struct FitInput {
   std::filesystem::path path;
-  std::optional<std::string> slot;  // lateral | longitudinal, when the user named it
+  std::optional<std::string> slot;  // lateral | longitudinal, or one axle box's (lateral.2R), when named
+  std::optional<std::string> label = std::nullopt;  // how the provenance names the fit (a registry row), else its path
 };
 
 struct Change {

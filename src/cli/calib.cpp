@@ -1,4 +1,5 @@
 // uicfit regen / verify: the calibration loop.
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include "calib/verify_running.hpp"
 #include "contact/table.hpp"
 #include "cli/common.hpp"
+#include "registry/registry.hpp"
 #include "common/error.hpp"
 #include "io/param_file.hpp"
 #include "io/text_file.hpp"
@@ -33,7 +35,7 @@ std::string wrap(const std::string& s) {
 }
 
 struct RegenOptions {
-  std::string base, out, report_dir;
+  std::string base, out, report_dir, registry, wagon;
   std::vector<std::string> fits;
   bool allow_weak = false, allow_implausible = false, load_dependent = false, at_record_load = false;
   double freight_mass = -1;  // kg; negative: the base set's
@@ -62,25 +64,77 @@ int run_verify_running(VerifyCli o) {
   return r.passed ? kExitOk : kExitFailed;
 }
 
+// A scratch folder removed on every path out: the registry's stored fit JSONs are read from it.
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    char t[] = "/tmp/uicfit-regen-XXXXXX";
+    if (!mkdtemp(t)) throw Error("regen: cannot make a scratch folder");
+    path = t;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+// The current fit of each of the wagon's eight links, into its own axle box's section; the
+// links without one keep the base values and are listed. The provenance names the registry row
+// and the fit's SHA-256 (the stored bytes, written out unchanged, hash as they did when added).
+void append_registry_fits(const RegenOptions& o, const std::filesystem::path& tmp, std::vector<calib::FitInput>& in,
+                          std::vector<std::string>& notes) {
+  if (o.wagon.empty()) throw Error("--registry needs --wagon W (the 12-digit UIC number)");
+  if (!o.fits.empty()) throw Error("--registry and --fit: give one of them (the registry's fits fill the wagon's positions)");
+  const auto R = registry::Registry::open(o.registry);
+  const auto rows = R.current(o.wagon);
+  for (const char* dir : {"lateral", "longitudinal"})
+    for (auto box : wagon::kBoxes) {
+      const auto it = std::find_if(rows.begin(), rows.end(), [&](const registry::Row& r) { return r.direction == dir && r.position == box; });
+      const std::string slot = std::string(dir) + "." + std::string(box);
+      if (it == rows.end()) {
+        notes.push_back("suspension." + slot + ": no current fit in the registry: the base values kept");
+        continue;
+      }
+      const auto file = tmp / ("fit-" + std::to_string(it->id) + ".json");
+      io::write_file_atomic(file, R.stored_text(it->id));
+      in.push_back({file, slot, "registry " + o.registry + " fit " + std::to_string(it->id) + " (" + registry::format_wagon(it->wagon) + " " + it->position +
+                                    " " + it->direction + ", " + it->date + (it->rig.empty() ? "" : ", " + it->rig) + ")"});
+    }
+  if (in.empty()) throw Error(Location{o.registry}, "wagon " + registry::format_wagon(registry::wagon_number(o.wagon)) + " has no current fit in the registry");
+}
+
 int run_regen(const RegenOptions& o) {
   std::vector<calib::FitInput> in;
   for (const auto& f : o.fits) {
     const auto eq = f.find('=');
     if (eq != std::string::npos) {
       const std::string slot = f.substr(0, eq);
-      if (slot != "lateral" && slot != "longitudinal") throw Error("--fit: slot '" + slot + "' is not lateral | longitudinal");
+      const std::string dir = slot.substr(0, slot.find('.'));
+      const std::string box = slot.find('.') == std::string::npos ? "" : slot.substr(slot.find('.') + 1);
+      const bool known_box = box.empty() || std::find(wagon::kBoxes.begin(), wagon::kBoxes.end(), box) != wagon::kBoxes.end();
+      if ((dir != "lateral" && dir != "longitudinal") || !known_box)
+        throw Error("--fit: slot '" + slot + "' is not lateral | longitudinal, or one axle box's: lateral.1L | lateral.1R | lateral.2L | "
+                    "lateral.2R (and longitudinal.*)");
       in.push_back({f.substr(eq + 1), slot});
     } else {
       in.push_back({f, std::nullopt});
     }
   }
+  std::vector<std::string> registry_notes;
+  const TempDir tmp;
+  if (!o.registry.empty()) append_registry_fits(o, tmp.path, in, registry_notes);
+  if (in.empty()) throw Error("regen: no fit: give --fit, or --registry DB --wagon W");
   if (std::filesystem::exists(o.out) && std::filesystem::equivalent(o.out, o.base))
     throw Error("--out is the base file: the base is never modified, write elsewhere");
   calib::RegenOptions ro;
   ro.allow_weak = o.allow_weak, ro.allow_implausible = o.allow_implausible;
   ro.load_dependent = o.load_dependent, ro.at_record_load = o.at_record_load;
   if (o.freight_mass >= 0) ro.freight_mass = o.freight_mass;
-  const auto r = calib::regenerate(o.base, in, ro);
+  auto r = calib::regenerate(o.base, in, ro);
+  for (const auto& n : registry_notes) r.notes.push_back(n);
+  if (!o.registry.empty()) r.file.meta["description"] = "wagon " + registry::format_wagon(registry::wagon_number(o.wagon)) + ": the current fits of " + o.registry;
   io::write_param_file(o.out, r.file, wagon::wagon_schema());
   std::cout << "regenerated " << o.out << " from " << o.base << ":\n" << calib::format_changes(r);
   warn_if_inconsistent(wagon::Parameters::from(r.file), o.out);
@@ -140,7 +194,10 @@ void add_calib(CLI::App& app, Action& run) {
       "changes are printed (old -> new, relative change). Refuses a fit that does not match its\n"
       "slot (direction, load state), did not converge, or has a parameter not identifiable.");
   rg->add_option("--base", r->base, "base parameter set (TOML)")->required()->check(CLI::ExistingFile);
-  rg->add_option("--fit", r->fits, "fit JSON, optionally SLOT=PATH with SLOT lateral | longitudinal (repeatable)")->required();
+  rg->add_option("--fit", r->fits, "fit JSON, optionally SLOT=PATH with SLOT lateral | longitudinal, or one axle box's: lateral.1L ..\n"
+                                   "longitudinal.2R (repeatable)");
+  rg->add_option("--registry", r->registry, "a registry of fits (uicfit registry): the current fit of each of --wagon's links into its box's section");
+  rg->add_option("--wagon", r->wagon, "with --registry: the wagon, its 12-digit UIC number");
   rg->add_option("--out", r->out, "regenerated parameter set (TOML)")->required();
   rg->add_option("--report", r->report_dir, "write a page with the changes and the file under this reports folder");
   rg->add_flag("--allow-weak", r->allow_weak, "take a fit with non-identifiable parameters; those keep their base values");

@@ -10,6 +10,7 @@
 #include "common/format.hpp"
 #include "io/text_file.hpp"
 #include "registry/registry.hpp"
+#include "report/fleet_report.hpp"
 #include "report/gnuplot.hpp"
 
 namespace uicfit::cli {
@@ -243,6 +244,20 @@ void add_registry(CLI::App& app, Action& run) {
   check->add_option("--limits", c->limits, "TOML: [lateral] T0 = [1500.0, 2500.0] (SI; default: the plausibility ranges)");
   check->add_flag("--json", c->json, "print JSON");
   check->callback([c, &run] { run = [c] { return run_check(*c); }; });
+  auto* page = reg->add_subcommand("page", "The fleet page: wagons by axle box with each link's current k and T0, out-of-limit and moved links\n"
+                                           "marked, and each link's T0 trend; REPORTS/fleet/index.html, linked from REPORTS/index.html.");
+  db(page);
+  page->add_option("--out", c->out, "the reports folder")->required();
+  page->add_option("--limits", c->limits, "TOML limits, as for check");
+  page->callback([c, &run] {
+    run = [c] {
+      const auto R = Registry::open(c->db);
+      const auto p = report::write_fleet_report(R, registry::read_limits(c->limits.empty() ? std::nullopt : std::optional<fs::path>(c->limits)),
+                                                fs::path(c->db).filename().string(), c->out);
+      std::cout << p.string() << "\n";
+      return kExitOk;
+    };
+  });
   auto* exp = reg->add_subcommand("export", "Every fit (or those the filter keeps) as CSV or JSON.");
   db(exp);
   link(exp, false);

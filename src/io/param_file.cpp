@@ -28,6 +28,7 @@ double ParamFile::get_or_default(const ParamSchema& schema, const std::string& s
                                  const std::string& name) const {
   if (auto v = get(section, name)) return *v;
   const SectionSpec* s = schema.section(section);
+  if (s && !s->falls_back_to.empty()) return get_or_default(schema, s->falls_back_to, name);  // a per-position section's key
   const ParamSpec* p = s ? find_spec(s->params, name) : nullptr;
   if (!p) throw Error("internal: no parameter '" + name + "' in section [" + section + "]");
   return p->default_value;
@@ -38,6 +39,7 @@ std::string ParamFile::choice_or_default(const ParamSchema& schema, const std::s
   if (auto s = choices.find(section); s != choices.end())
     if (auto v = s->second.find(name); v != s->second.end()) return v->second;
   const SectionSpec* sec = schema.section(section);
+  if (sec && !sec->falls_back_to.empty()) return choice_or_default(schema, sec->falls_back_to, name);
   const ChoiceSpec* c = sec ? find_choice(sec->choices, name) : nullptr;
   if (!c) throw Error("internal: no choice '" + name + "' in section [" + section + "]");
   return std::string(c->default_value);
@@ -252,6 +254,11 @@ std::string cell(std::string_view s) {
 std::string schema_markdown(const ParamSchema& schema) {
   std::string md;
   for (const auto& sec : schema.sections) {
+    if (!sec.falls_back_to.empty()) {  // the keys of the common section, for one position
+      md += "### `[" + sec.path + "]` (optional)\n\n" + cell(sec.doc) + ": the keys of `[" + sec.falls_back_to +
+            "]`; a key it does not set is that section's.\n\n";
+      continue;
+    }
     md += "### `[" + sec.path + "]`" + (sec.required ? "" : " (optional)") + "\n\n" + cell(sec.doc) + ".\n\n";
     md += "| key | unit | default | admitted | meaning |\n|---|---|---|---|---|\n";
     for (const auto& p : sec.params)

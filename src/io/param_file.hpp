@@ -20,6 +20,9 @@ struct SectionSpec {
   std::span<const ParamSpec> params;
   bool required = false;
   std::span<const ChoiceSpec> choices = {};
+  // A section for one position of a common one ("suspension.lateral.2R" of "suspension.lateral"):
+  // a key it does not set is the common section's.
+  std::string falls_back_to = {};
 };
 
 struct ParamSchema {
@@ -41,7 +44,7 @@ struct ParamFile {
 
   bool has(const std::string& section) const { return values.count(section) > 0; }
   std::optional<double> get(const std::string& section, const std::string& name) const;
-  // Value, or the spec's default when absent.
+  // Value, or (a per-position section) the common section's, or the spec's default when absent.
   double get_or_default(const ParamSchema& schema, const std::string& section,
                         const std::string& name) const;
   void set(const std::string& section, const std::string& name, double v) { values[section][name] = v; }

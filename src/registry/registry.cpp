@@ -451,14 +451,16 @@ Row Registry::show(long id) const {
   return r;
 }
 
-nlohmann::json Registry::stored_json(long id) const {
+std::string Registry::stored_text(long id) const {
   Stmt s(db_, "SELECT json, sha256 FROM fits WHERE id = ?1", path_);
   s.bind(1, id);
   if (!s.step()) throw Error(Location{path_}, "no fit with id " + std::to_string(id));
-  const std::string text = s.text(0);
+  std::string text = s.text(0);
   if (io::sha256_hex(text) != s.text(1)) throw Error(Location{path_}, "fit " + std::to_string(id) + ": the stored JSON does not match its SHA-256");
-  return nlohmann::json::parse(text);
+  return text;
 }
+
+nlohmann::json Registry::stored_json(long id) const { return nlohmann::json::parse(stored_text(id)); }
 
 std::vector<Row> Registry::trend(const std::string& wagon, const std::string& pos, const std::string& direction) const {
   Filter f;

@@ -90,6 +90,7 @@ class Registry {
   std::vector<Row> list(const Filter& f) const;
   Row show(long id) const;
   nlohmann::json stored_json(long id) const;
+  std::string stored_text(long id) const;  // the fit's JSON as added, checked against its SHA-256
   // The link's fits in date order (every status; `current` marks the one in use).
   std::vector<Row> trend(const std::string& wagon, const std::string& position, const std::string& direction) const;
   // The current fit of each link of a wagon (absent links absent).

@@ -126,6 +126,11 @@ ConsistencyReport check_consistency(const Parameters& P) {
   R.total_mass_kg = p.body_mass + p.freight_mass + 2 * p.wheelset_mass;
   check_link(R, "lateral", p.lateral, R.box_load_N);
   check_link(R, "longitudinal", p.longitudinal, R.box_load_N);
+  // An axle box's own link, held to the same laws at that box's static load.
+  for (size_t i = 0; i < kBoxes.size(); ++i)
+    for (auto [dir, L] : {std::pair{"lateral", &p.lateral_at[i]}, std::pair{"longitudinal", &p.longitudinal_at[i]}})
+      if (const std::string sec = std::string("suspension.") + dir + "." + std::string(kBoxes[i]); P.file().has(sec))
+        check_link(R, std::string(dir) + "." + std::string(kBoxes[i]), *L, S.box_load[i]);
   check_damping(R, w, S, R.box_load_N);
   check_masses(R, w, S);
   return R;

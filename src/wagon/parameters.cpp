@@ -10,8 +10,16 @@ io::ParamSchema wagon_schema() {
       {"freight", "freight loading (seed ch. 7)", kFreightSpecs, false},
       {"wheelset", "each of the two wheelsets", kWheelsetSpecs, true},
       {"suspension.vertical", "vertical spring at each axle box", kVerticalSpecs, true, kVerticalChoices},
-      {"suspension.lateral", "UIC link element, lateral, at each axle box", kLinkLoadSpecs, true, kLinkChoices},
-      {"suspension.longitudinal", "UIC link element(s), longitudinal, at each axle box", kLinkLoadSpecs, true, kLinkChoices},
+      {"suspension.lateral", "UIC link element, lateral, at each axle box (an axle box's own section below overrides it key by key)", kLinkLoadSpecs, true, kLinkChoices},
+      {"suspension.longitudinal", "UIC link element(s), longitudinal, at each axle box (an axle box's own section below overrides it key by key)", kLinkLoadSpecs, true, kLinkChoices},
+      {"suspension.lateral.1L", "the lateral link at axle box 1L (wheelset 1, left)", kLinkLoadSpecs, false, kLinkChoices, "suspension.lateral"},
+      {"suspension.lateral.1R", "the lateral link at axle box 1R (wheelset 1, right)", kLinkLoadSpecs, false, kLinkChoices, "suspension.lateral"},
+      {"suspension.lateral.2L", "the lateral link at axle box 2L (wheelset 2, left)", kLinkLoadSpecs, false, kLinkChoices, "suspension.lateral"},
+      {"suspension.lateral.2R", "the lateral link at axle box 2R (wheelset 2, right)", kLinkLoadSpecs, false, kLinkChoices, "suspension.lateral"},
+      {"suspension.longitudinal.1L", "the longitudinal link at axle box 1L", kLinkLoadSpecs, false, kLinkChoices, "suspension.longitudinal"},
+      {"suspension.longitudinal.1R", "the longitudinal link at axle box 1R", kLinkLoadSpecs, false, kLinkChoices, "suspension.longitudinal"},
+      {"suspension.longitudinal.2L", "the longitudinal link at axle box 2L", kLinkLoadSpecs, false, kLinkChoices, "suspension.longitudinal"},
+      {"suspension.longitudinal.2R", "the longitudinal link at axle box 2R", kLinkLoadSpecs, false, kLinkChoices, "suspension.longitudinal"},
       {"impact", "axle-guard stops", kImpactSpecs, false},
       {"contact", "wheel-rail contact (S1002 wheels on UIC60 rails)", kContactSpecs, false, kContactChoices},
   };
@@ -40,7 +48,9 @@ LinkSet link_set(const io::ParamFile& f, const io::ParamSchema& s, const std::st
   }
   if (const double xp = get("x_p"); xp > 0) L.x_p = xp;
   // An element named in the file (regen writes it) must be what the section holds.
-  if (const auto c = f.choices.find(sec); c != f.choices.end() && c->second.count("element")) {
+  const io::SectionSpec* spec = s.section(sec);
+  const std::string named = spec && !spec->falls_back_to.empty() && !(f.choices.count(sec) && f.choices.at(sec).count("element")) ? spec->falls_back_to : sec;
+  if (const auto c = f.choices.find(named); c != f.choices.end() && c->second.count("element")) {
     const std::string& e = c->second.at("element");
     const size_t want = e.rfind("sliders:", 0) == 0 ? static_cast<size_t>(e.back() - '1') : 0;
     const bool two = get("T0s") > 0, prog = get("x_p") > 0;
@@ -83,6 +93,11 @@ Parameters Parameters::from(io::ParamFile file) {
   v.k_env = get(vs, "k_env"), v.F_c = get(vs, "F_c"), v.beta = get(vs, "beta");
   v.lateral = link_set(f, s, "suspension.lateral");
   v.longitudinal = link_set(f, s, "suspension.longitudinal");
+  // Each axle box's links: its own section where the file has one, key by key over the common.
+  for (size_t i = 0; i < kBoxes.size(); ++i) {
+    v.lateral_at[i] = link_set(f, s, "suspension.lateral." + std::string(kBoxes[i]));
+    v.longitudinal_at[i] = link_set(f, s, "suspension.longitudinal." + std::string(kBoxes[i]));
+  }
   v.gap_lat = get("impact", "gap_lateral"), v.gap_long = get("impact", "gap_longitudinal");
   v.k_stop = get("impact", "k_stop"), v.c_stop = get("impact", "c_stop");
   v.gauge = get("contact", "gauge"), v.flange_back = get("contact", "flange_back"), v.rail_cant = get("contact", "cant");

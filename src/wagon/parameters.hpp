@@ -110,6 +110,10 @@ io::ParamSchema contact_schema();
 
 enum class VerticalModel { linear, parabolic, leaf };
 
+// The axle boxes, in the suspension's order: wheelset 1 (leading, +x) left (+y) and right, then
+// wheelset 2.
+inline constexpr std::array<std::string_view, 4> kBoxes{"1L", "1R", "2L", "2R"};
+
 struct LinkSet {
   LinkParams<double> main;                   // k, c and the first branch (k1, T0)
   std::vector<std::pair<double, double>> extra_branches;  // (k1, T0) of further branches
@@ -126,7 +130,10 @@ struct WagonParams {
   double wheelset_mass, wheelset_I_yaw;
   VerticalModel vertical;
   double kz, cz, kz2, knee, k_env, F_c, beta;
-  LinkSet lateral, longitudinal;
+  LinkSet lateral, longitudinal;  // the common sections [suspension.lateral], [suspension.longitudinal]
+  // Each axle box's links (kBoxes order): the common section, key by key overridden by the box's
+  // own section ([suspension.lateral.2R]) where the file has one.
+  std::array<LinkSet, 4> lateral_at, longitudinal_at;
   double gap_lat, gap_long, k_stop, c_stop;
   double gauge, flange_back, rail_cant, r0, mu_wr, E, nu, table_y_max, table_step;
   std::string creep_law, normal_contact;

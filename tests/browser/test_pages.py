@@ -6,7 +6,7 @@ table has a header row and states its units (a table of names and hashes, class 
 to state); when the main tables are there by their ids; and
 when nothing is wider than a 1280 px viewport. The reports are made here, by the CLI, from the
 bundled records: a decay and a forced fit, their pages, a regenerated set, its verification and
-a small study."""
+a small study, a design and a fleet page from a registry."""
 import json
 import os
 import pathlib
@@ -48,6 +48,11 @@ def reports(tmp_path_factory):
     run("study", "study.toml", "--out", "reports/study-pages", cwd=work)
     run("design", "--link", "fits/lat-empty-decay-01.json", "--decay", "48@8", "--decay", "10@8", "--decay", "1@8",
         "--target", "T0=1%", "--out", "reports/design-pages", cwd=work)
+    run("registry", "init", "fleet.db", cwd=work)
+    for date in ("2024-11-03", "2026-11-03"):
+        run("registry", "add", "fleet.db", "fits/lat-empty-decay-01.json", "--wagon", "31 80 2744 123-3", "--position", "2R",
+            "--date", date, cwd=work)
+    run("registry", "page", "fleet.db", "--out", "reports", cwd=work)
     run("report", "fits/lat-empty-decay-01.json", "fits/lat-empty-forced-01.json", "--out", "reports", cwd=work)
     return work / "reports"
 
@@ -132,6 +137,7 @@ def test_the_main_tables_are_there(reports, browser):
         "verify-empty-fitted-lat-empty-decay-01/index.html": {"compare-lat-empty-decay-01"},
         "study-pages/index.html": {"study-outputs"},
         "design-pages/index.html": {"candidates", "loops"},
+        "fleet/index.html": {"fleet"},
     }
     for page, ids in expect.items():
         browser.get((reports / page).as_uri())

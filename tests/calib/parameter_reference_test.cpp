@@ -30,6 +30,10 @@ TEST(ParameterReference, EveryDeclaredKeyIsListedUnderItsSection) {
       ASSERT_NE(at, std::string::npos) << sec.path;
       const auto end = page.find("### ", at + 4);
       const std::string table = page.substr(at, end - at);
+      if (!sec.falls_back_to.empty()) {  // one axle box's section: the common section's keys
+        EXPECT_NE(table.find("the keys of `[" + sec.falls_back_to + "]`"), std::string::npos) << sec.path;
+        continue;
+      }
       for (const auto& p : sec.params) {
         const std::string row = "| `" + std::string(p.name) + "` | " + std::string(p.unit) + " | " +
                                 format_double(p.default_value) + " | ";

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
+#include "wagon/parameters.hpp"
 #include "test_util.hpp"
 
 namespace uicfit {
@@ -43,6 +44,25 @@ TEST(CliRegistry, ACampaignThroughTheCommandLineAndEveryRefusal) {
   EXPECT_EQ(exp.status, 0) << exp.out;
   const std::string all = test::slurp(dir / "all.csv");
   EXPECT_EQ(std::count(all.begin(), all.end(), '\n'), 4);  // the header and three fits
+  // The wagon's parameter set from the registry: each current fit in its own axle box's section.
+  const std::string set = (dir / "wagon.toml").string();
+  const auto rg = test::uicfit("regen --base " + (test::source_dir() / "params/hbbills311-empty.toml").string() + " --registry " + db + w + " --out " + set);
+  ASSERT_EQ(rg.status, 0) << rg.out;
+  EXPECT_NE(rg.out.find("suspension.lateral.1L: no current fit in the registry: the base values kept"), std::string::npos) << rg.out;
+  const std::string text = test::slurp(set);
+  EXPECT_NE(text.find("[suspension.lateral.2R]"), std::string::npos);
+  EXPECT_NE(text.find("[suspension.longitudinal.2R]"), std::string::npos);
+  EXPECT_EQ(text.find("[suspension.lateral.1L]"), std::string::npos);
+  const auto f2json = nlohmann::json::parse(test::slurp(f2));
+  EXPECT_NE(text.find("registry " + db + " fit 2"), std::string::npos) << "the provenance names the registry row";
+  const auto P = test::uicfit("params check " + set);
+  EXPECT_NE(P.status, 2) << P.out;
+  // The 2R lateral link is fit 2's (2026-11-03), the latest of the two: read back through the wagon's reader.
+  const auto show = test::uicfit("registry show " + db + " 2");
+  EXPECT_NE(show.out.find("\"current\": true"), std::string::npos) << show.out;
+  const auto W = wagon::Parameters::read(set).values();
+  EXPECT_EQ(W.lateral_at[3].main.T0, f2json["parameters"]["T0"]["value"].get<double>());
+  EXPECT_EQ(W.lateral_at[0].main.T0, wagon::Parameters::read(test::source_dir() / "params/hbbills311-empty.toml").values().lateral.main.T0);
   // The refusals: each an error with its message and exit status 1.
   {
     std::ofstream o(dir / "foreign.db", std::ios::binary);
