@@ -346,7 +346,7 @@ void BM_RegistryAddOneByOne10000(benchmark::State& st) {
     st.PauseTiming();
     auto R = fresh_registry("single.db");
     st.ResumeTiming();
-    for (int i = 0; i < 10000; ++i) R.add({fit, "318027441233", registry::kPositions[i % 4], std::nullopt, "2026-11-03", std::nullopt, std::nullopt});
+    for (int i = 0; i < 10000; ++i) R.add({fit, "318027441233", std::string(registry::kPositions[i % 4]), std::nullopt, "2026-11-03", std::nullopt, std::nullopt});
   }
 }
 BENCHMARK(BM_RegistryAddOneByOne10000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);

@@ -55,7 +55,7 @@ std::string format_wagon(const std::string& d) {
 std::string position(const std::string& text) {
   std::string p = text;
   for (char& c : p) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  for (const char* k : kPositions)
+  for (auto k : kPositions)
     if (p == k) return p;
   throw Error("unknown position '" + text + "': expected 1L | 1R | 2L | 2R (wheelset 1 or 2, left or right)");
 }

@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "wagon/parameters.hpp"
+
 struct sqlite3;
 
 namespace uicfit::registry {
@@ -27,8 +29,9 @@ int check_digit(const std::string& eleven_digits);
 // "31 80 2744 123-3" from the twelve digits.
 std::string format_wagon(const std::string& digits);
 
-// An axle box: wheelset 1 or 2, left or right ("1L", "2R").
-inline constexpr const char* kPositions[] = {"1L", "1R", "2L", "2R"};
+// An axle box: wheelset 1 or 2, left or right ("1L", "2R"), as the wagon's parameter sets name
+// them (wagon::kBoxes).
+inline constexpr const auto& kPositions = wagon::kBoxes;
 std::string position(const std::string& text);  // normalised ("2r" -> "2R"); Error when unknown
 
 enum class Status { ok, not_converged, implausible };

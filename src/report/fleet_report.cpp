@@ -68,7 +68,7 @@ fs::path write_fleet_report(const registry::Registry& R, const std::vector<regis
                      "with one standard error. <span class=bad>Marked</span>: outside its limits, or moved by more than two combined " +
                      "standard errors since its previous fit. Wheelset 1 leads; L is the left (+y).</p>\n";
   body += "<table id=fleet><tr><th class=l>wagon</th><th class=l>direction</th>";
-  for (const char* p : registry::kPositions) body += std::string("<th>") + p + ": k [N/m]</th><th>" + p + ": T0 [N]</th>";
+  for (auto p : registry::kPositions) body += "<th>" + std::string(p) + ": k [N/m]</th><th>" + std::string(p) + ": T0 [N]</th>";
   body += "</tr>\n";
   std::string figures;
   size_t nlinks = 0, nmarked = 0;
@@ -76,7 +76,8 @@ fs::path write_fleet_report(const registry::Registry& R, const std::vector<regis
     const auto current = R.current(w);
     for (const char* dir_name : {"lateral", "longitudinal"}) {
       body += "<tr><td class=l style=\"white-space:nowrap\">" + registry::format_wagon(w) + "</td><td class=l>" + dir_name + "</td>";
-      for (const char* pos : registry::kPositions) {
+      for (const auto box : registry::kPositions) {
+        const std::string pos(box);
         const auto it = std::find_if(current.begin(), current.end(), [&](const registry::Row& r) { return r.position == pos && r.direction == dir_name; });
         if (it == current.end()) {
           body += "<td>&ndash;</td><td>&ndash;</td>";

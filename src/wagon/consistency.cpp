@@ -128,9 +128,8 @@ ConsistencyReport check_consistency(const Parameters& P) {
   check_link(R, "longitudinal", p.longitudinal, R.box_load_N);
   // An axle box's own link, held to the same laws at that box's static load.
   for (size_t i = 0; i < kBoxes.size(); ++i)
-    for (auto [dir, L] : {std::pair{"lateral", &p.lateral_at[i]}, std::pair{"longitudinal", &p.longitudinal_at[i]}})
-      if (const std::string sec = std::string("suspension.") + dir + "." + std::string(kBoxes[i]); P.file().has(sec))
-        check_link(R, std::string(dir) + "." + std::string(kBoxes[i]), *L, S.box_load[i]);
+    for (auto [dir, L] : {std::pair{"lateral", &p.lateral_box[i]}, std::pair{"longitudinal", &p.longitudinal_box[i]}})
+      if (*L) check_link(R, std::string(dir) + "." + std::string(kBoxes[i]), **L, S.box_load[i]);
   check_damping(R, w, S, R.box_load_N);
   check_masses(R, w, S);
   return R;

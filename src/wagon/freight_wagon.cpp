@@ -29,7 +29,7 @@ FreightWagon::FreightWagon(const Parameters& P)
   for (size_t w = 0; w < 2; ++w)
     for (double side : {+1.0, -1.0}) {
       susp_.boxes[i] = {{ws_[w].x, y_mid + side * p_.box_half_track, z_att}, w,
-                        LinkElement(p_.lateral_at[i]), LinkElement(p_.longitudinal_at[i])};
+                        LinkElement(p_.lateral_at(i)), LinkElement(p_.longitudinal_at(i))};
       ++i;
     }
   impact_ = {p_.gap_lat, p_.gap_long, p_.k_stop, p_.c_stop};

@@ -95,8 +95,9 @@ Parameters Parameters::from(io::ParamFile file) {
   v.longitudinal = link_set(f, s, "suspension.longitudinal");
   // Each axle box's links: its own section where the file has one, key by key over the common.
   for (size_t i = 0; i < kBoxes.size(); ++i) {
-    v.lateral_at[i] = link_set(f, s, "suspension.lateral." + std::string(kBoxes[i]));
-    v.longitudinal_at[i] = link_set(f, s, "suspension.longitudinal." + std::string(kBoxes[i]));
+    const std::string lat = "suspension.lateral." + std::string(kBoxes[i]), lon = "suspension.longitudinal." + std::string(kBoxes[i]);
+    if (f.has(lat) || f.choices.count(lat)) v.lateral_box[i] = link_set(f, s, lat);
+    if (f.has(lon) || f.choices.count(lon)) v.longitudinal_box[i] = link_set(f, s, lon);
   }
   v.gap_lat = get("impact", "gap_lateral"), v.gap_long = get("impact", "gap_longitudinal");
   v.k_stop = get("impact", "k_stop"), v.c_stop = get("impact", "c_stop");

@@ -5,6 +5,7 @@
 #include <array>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "common/constants.hpp"
@@ -131,9 +132,11 @@ struct WagonParams {
   VerticalModel vertical;
   double kz, cz, kz2, knee, k_env, F_c, beta;
   LinkSet lateral, longitudinal;  // the common sections [suspension.lateral], [suspension.longitudinal]
-  // Each axle box's links (kBoxes order): the common section, key by key overridden by the box's
-  // own section ([suspension.lateral.2R]) where the file has one.
-  std::array<LinkSet, 4> lateral_at, longitudinal_at;
+  // An axle box's own links (kBoxes order), where the file has its section ([suspension.lateral.2R]):
+  // the common section's keys overridden by the box's. Absent: the box takes the common set.
+  std::array<std::optional<LinkSet>, 4> lateral_box, longitudinal_box;
+  const LinkSet& lateral_at(size_t i) const { return lateral_box[i] ? *lateral_box[i] : lateral; }
+  const LinkSet& longitudinal_at(size_t i) const { return longitudinal_box[i] ? *longitudinal_box[i] : longitudinal; }
   double gap_lat, gap_long, k_stop, c_stop;
   double gauge, flange_back, rail_cant, r0, mu_wr, E, nu, table_y_max, table_step;
   std::string creep_law, normal_contact;

@@ -61,8 +61,8 @@ TEST(CliRegistry, ACampaignThroughTheCommandLineAndEveryRefusal) {
   const auto show = test::uicfit("registry show " + db + " 2");
   EXPECT_NE(show.out.find("\"current\": true"), std::string::npos) << show.out;
   const auto W = wagon::Parameters::read(set).values();
-  EXPECT_EQ(W.lateral_at[3].main.T0, f2json["parameters"]["T0"]["value"].get<double>());
-  EXPECT_EQ(W.lateral_at[0].main.T0, wagon::Parameters::read(test::source_dir() / "params/hbbills311-empty.toml").values().lateral.main.T0);
+  EXPECT_EQ(W.lateral_at(3).main.T0, f2json["parameters"]["T0"]["value"].get<double>());
+  EXPECT_EQ(W.lateral_at(0).main.T0, wagon::Parameters::read(test::source_dir() / "params/hbbills311-empty.toml").values().lateral.main.T0);
   // The refusals: each an error with its message and exit status 1.
   {
     std::ofstream o(dir / "foreign.db", std::ios::binary);

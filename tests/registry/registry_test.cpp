@@ -202,7 +202,7 @@ TEST(Registry, ASchemaOneRegistryMigratesAndKeepsEveryRow) {
                                -1, &s, nullptr),
             SQLITE_OK);
   for (int i = 0; i < 3; ++i) {
-    sqlite3_bind_text(s, 1, kPositions[i], -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(s, 1, kPositions[i].data(), static_cast<int>(kPositions[i].size()), SQLITE_TRANSIENT);
     const std::string date = "2025-0" + std::to_string(i + 1) + "-01";
     sqlite3_bind_text(s, 2, date.c_str(), -1, SQLITE_TRANSIENT);
     sqlite3_bind_text(s, 3, text.c_str(), -1, SQLITE_TRANSIENT);

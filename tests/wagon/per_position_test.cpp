@@ -52,12 +52,12 @@ TEST(PerPosition, SectionsFallBackKeyByKey) {
   const auto dir = test::scratch_dir("per-position");
   const Parameters P = with_sections(dir, "asym.toml", "[suspension.lateral.1L]\nT0 = 1000.0\n\n[suspension.longitudinal.2R]\nc = 1500.0\n");
   const WagonParams& v = P.values();
-  EXPECT_EQ(v.lateral_at[0].main.T0, 1000.0);
-  EXPECT_EQ(v.lateral_at[0].main.k, v.lateral.main.k);  // not in the box's section: the common's
-  EXPECT_EQ(v.lateral_at[0].main.k1, v.lateral.main.k1);
-  for (size_t i = 1; i < 4; ++i) EXPECT_EQ(v.lateral_at[i].main.T0, v.lateral.main.T0) << kBoxes[i];
-  EXPECT_EQ(v.longitudinal_at[3].main.c, 1500.0);
-  EXPECT_EQ(v.longitudinal_at[3].main.T0, v.longitudinal.main.T0);
+  EXPECT_EQ(v.lateral_at(0).main.T0, 1000.0);
+  EXPECT_EQ(v.lateral_at(0).main.k, v.lateral.main.k);  // not in the box's section: the common's
+  EXPECT_EQ(v.lateral_at(0).main.k1, v.lateral.main.k1);
+  for (size_t i = 1; i < 4; ++i) EXPECT_EQ(v.lateral_at(i).main.T0, v.lateral.main.T0) << kBoxes[i];
+  EXPECT_EQ(v.longitudinal_at(3).main.c, 1500.0);
+  EXPECT_EQ(v.longitudinal_at(3).main.T0, v.longitudinal.main.T0);
   // An unknown box is an unknown table.
   EXPECT_THROW(with_sections(dir, "bad.toml", "[suspension.lateral.3L]\nT0 = 1000.0\n"), Error);
   fs::remove_all(dir);
@@ -104,9 +104,9 @@ TEST(PerPosition, RegenWritesAFitIntoOneBoxAndItReadsBack) {
   io::write_param_file(dir / "wagon.toml", R.file, wagon_schema());
   const Parameters P = Parameters::read(dir / "wagon.toml");
   const Parameters base = Parameters::read(test::source_dir() / "params/hbbills311-empty.toml");
-  EXPECT_EQ(P.values().lateral_at[3].main.T0, r.params[2].value);
-  EXPECT_EQ(P.values().lateral_at[3].main.k, r.params[0].value);
-  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(P.values().lateral_at[i].main.T0, base.values().lateral.main.T0) << kBoxes[i];
+  EXPECT_EQ(P.values().lateral_at(3).main.T0, r.params[2].value);
+  EXPECT_EQ(P.values().lateral_at(3).main.k, r.params[0].value);
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(P.values().lateral_at(i).main.T0, base.values().lateral.main.T0) << kBoxes[i];
   EXPECT_EQ(P.values().lateral.main.T0, base.values().lateral.main.T0);  // the common section untouched
   EXPECT_NE(test::slurp(dir / "wagon.toml").find("[suspension.lateral.2R]"), std::string::npos);
   // The direction of a box's slot is checked as the common slot's is.
