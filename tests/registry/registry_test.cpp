@@ -215,6 +215,13 @@ TEST(Registry, ASchemaOneRegistryMigratesAndKeepsEveryRow) {
   EXPECT_EQ(R.schema_version(), kSchemaVersion);
   const auto rows = R.list(Filter{});
   ASSERT_EQ(rows.size(), 3u);
+  // The journal is WAL from now on (a property of the file, seen from another connection).
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_prepare_v2(raw, "PRAGMA journal_mode", -1, &s, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(s), SQLITE_ROW);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(sqlite3_column_text(s, 0))), "wal");
+  sqlite3_finalize(s);
+  sqlite3_close(raw);
   // The parameters, a table of version 2, filled from the stored JSON.
   const nlohmann::json j = nlohmann::json::parse(text);
   for (const auto& r : rows) {

@@ -117,3 +117,31 @@ TEST(PerPosition, RegenWritesAFitIntoOneBoxAndItReadsBack) {
 
 }  // namespace
 }  // namespace uicfit::wagon
+
+#include "study/study.hpp"
+
+namespace uicfit::wagon {
+namespace {
+
+// A study draws each position independently: an input on one box's key lands in that box's link
+// alone (issue 47).
+TEST(PerPosition, AStudyDrawsOneBoxsLink) {
+  const auto dir = test::scratch_dir("per-position-study");
+  test::write(dir / "s.toml", "[study]\nname = \"box\"\nbase = \"" + (test::source_dir() / "params/hbbills311-empty.toml").string() +
+                                  "\"\nsamples = 4\nseed = 3\nservice_speed = 100\n\n[[input]]\nparameter = \"suspension.lateral.2R.T0\"\n"
+                                  "distribution = \"uniform\"\nlow = 1000\nhigh = 1500\n\n[outputs]\ncritical_speed = \"none\"\n"
+                                  "nominal_speed = 100\nnominal_duration = 3\nnominal_settle = 0.5\n");
+  const study::Study S = study::read_study(dir / "s.toml");
+  for (int i = 0; i < S.samples; ++i) {
+    const auto x = study::draw_inputs(S, i);
+    const Parameters P = Parameters::from(study::sample_parameters(S, x));
+    EXPECT_EQ(P.values().lateral_at(3).main.T0, x[0]);
+    EXPECT_GE(x[0], 1000.0);
+    EXPECT_LE(x[0], 1500.0);
+    for (size_t b = 0; b < 3; ++b) EXPECT_EQ(P.values().lateral_at(b).main.T0, P.values().lateral.main.T0) << kBoxes[b];
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uicfit::wagon
