@@ -23,12 +23,12 @@ bool is_gap_marker(std::string_view cell) {
   return l.size() >= 3 && std::all_of(l.begin(), l.end(), [](char c) { return c == '#'; });
 }
 
-Grid grid_from_text(const TextLines& text, char delimiter) {
+Grid grid_from_text(TextLines text, char delimiter) {
   Grid g;
-  g.lines = text.lines;
+  g.lines = std::move(text.lines);
   g.delimiter = delimiter;
-  g.rows.reserve(text.lines.size());
-  for (const auto& l : text.lines) {
+  g.rows.reserve(g.lines.size());
+  for (const auto& l : g.lines) {
     Row r;
     if (l.find_first_not_of(" \t") != std::string::npos)
       for (auto& c : split_cells(l, delimiter)) r.push_back(Cell{std::move(c), std::nullopt, false});

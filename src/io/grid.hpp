@@ -31,7 +31,7 @@ struct Grid {
   std::vector<std::string> lines;
   char delimiter = 0;
 };
-Grid grid_from_text(const TextLines& text, char delimiter);
+Grid grid_from_text(TextLines text, char delimiter);  // the lines move into the grid
 
 // Row k's cells as text: a text grid's line split for a header (names may hold blanks in
 // blank-separated files, io/dialect.hpp split_header), else each cell's text or number.

@@ -248,15 +248,15 @@ GridSource load_grid(const fs::path& path, DataType type, const Sidecar& s) {
   const std::string file = path.string();
   GridSource g;
   if (type == DataType::text) {
-    const io::TextLines text = io::decode_text(io::read_text_file_bytes(path), file, s.fmt.encoding);
+    io::TextLines text = io::decode_text(io::read_text_file_bytes(path), file, s.fmt.encoding);
     if (text.lines.empty() || (text.lines.size() == 1 && text.lines[0].empty()))
       throw Error(Location{file}, "empty file: expected a header row naming the columns");
-    g.grid = io::grid_from_text(text, s.fmt.delimiter);
+    g.encoding_note = std::string(", ") + io::to_string(text.encoding) + (text.bom ? " with BOM" : "") + (text.crlf ? ", CRLF" : "");
+    g.grid = io::grid_from_text(std::move(text), s.fmt.delimiter);  // the lines move into the grid, not copied
     const io::TextFormat& f = s.fmt;
     std::string n = "text: delimiter " + io::delimiter_label(f.delimiter) + ", decimal '" + std::string(1, f.decimal) + "'";
     if (f.thousands) n += ", thousands '" + std::string(1, f.thousands) + "'";
     g.format_note = n;
-    g.encoding_note = std::string(", ") + io::to_string(text.encoding) + (text.bom ? " with BOM" : "") + (text.crlf ? ", CRLF" : "");
   } else if (type == DataType::xlsx) {
     std::string sheet;
     g.grid = io::read_xlsx(path, s.sheet, &sheet);
