@@ -1,6 +1,4 @@
 // uicfit registry: a wagon's links and their fits over the years (registry/registry.hpp).
-#include <algorithm>
-#include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -11,7 +9,6 @@
 #include "io/text_file.hpp"
 #include "registry/registry.hpp"
 #include "report/fleet_report.hpp"
-#include "report/gnuplot.hpp"
 
 namespace uicfit::cli {
 namespace fs = std::filesystem;
@@ -55,45 +52,20 @@ registry::Filter filter_of(const RegistryCli& c) {
 int run_trend(const RegistryCli& c) {
   const auto R = Registry::open(c.db);
   const auto rows = R.trend(c.wagon, c.position, c.direction);
-  report::Series ok{"fits (95 % interval)", {}, {}, {}, "yerrorbars pt 7 ps 0.8", 0};
-  report::Series bad{"not converged or implausible", {}, {}, {}, "points pt 6 ps 1.2", 3};
-  std::string unit;
   std::cout << "# " << c.param << " of the " << c.direction << " link of wagon " << registry::format_wagon(registry::wagon_number(c.wagon)) << " at "
             << registry::position(c.position) << "\n";
   for (const auto& r : rows) {
     const registry::Param* p = r.param(c.param);
     if (!p) throw Error("fit " + std::to_string(r.id) + " has no parameter '" + c.param + "' (its element is " + r.element + ")");
-    unit = p->unit;
     std::cout << r.date << "  " << std::setw(14) << num::with_unit(p->value, p->unit, 5)
               << (p->std_error ? "  ± " + num::with_unit(1.96 * *p->std_error, p->unit, 2) + " (95 %)" : std::string("  (no interval)")) << "  "
               << registry::to_string(r.status) << (r.current ? "  current" : "") << "  id " << r.id << "\n";
-    // The test's date as seconds since 1970 for gnuplot's time axis.
-    const double day = static_cast<double>(std::chrono::sys_days{std::chrono::year{std::stoi(r.date.substr(0, 4))} /
-                                                                  std::stoi(r.date.substr(5, 2)) / std::stoi(r.date.substr(8, 2))}
-                                               .time_since_epoch()
-                                               .count());
-    auto& s = r.status == registry::Status::ok ? ok : bad;
-    s.x.push_back(day * 86400.0), s.y.push_back(p->value);
-    if (&s == &ok) s.z.push_back(p->std_error ? 1.96 * *p->std_error : 0.0);
   }
   if (!c.out.empty()) {
-    report::Figure fig;
-    fig.name = "trend-" + registry::wagon_number(c.wagon) + "-" + registry::position(c.position) + "-" + c.direction + "-" + c.param;
-    fig.title = c.param + " of wagon " + registry::format_wagon(registry::wagon_number(c.wagon)) + ", " + registry::position(c.position) + " " + c.direction;
-    report::Panel p;
-    p.xlabel = "date of the rig test";
-    p.xdate = true;
-    p.ylabel = c.param + " [" + unit + "]";
-    // A margin of a tenth of the span (at least a month) keeps the first and last tests off the frame.
-    std::vector<double> xs = ok.x;
-    xs.insert(xs.end(), bad.x.begin(), bad.x.end());
-    const auto [lo, hi] = std::minmax_element(xs.begin(), xs.end());
-    const double pad = std::max(0.1 * (*hi - *lo), 30 * 86400.0);
-    p.xrange = std::pair{*lo - pad, *hi + pad};
-    if (!ok.x.empty()) p.series.push_back(ok);
-    if (!bad.x.empty()) p.series.push_back(bad);
-    fig.panels.push_back(p);
-    const auto files = report::render(fig, c.out);
+    const std::string w = registry::wagon_number(c.wagon), pos = registry::position(c.position);
+    const auto files = report::render(report::trend_figure(rows, c.param, "trend-" + w + "-" + pos + "-" + c.direction + "-" + c.param,
+                                                           c.param + " of wagon " + registry::format_wagon(w) + ", " + pos + " " + c.direction),
+                                      c.out);
     if (!files.ok) throw Error("trend figure: " + files.error);
     std::cerr << "uicfit: figure " << files.png.string() << "\n";
   }

@@ -37,17 +37,15 @@ std::vector<Run> runs_of(const Measurement& m, double sigma) {
 // Turning points of x in [a, b) beyond a reversal of `step` (a zigzag with hysteresis).
 std::vector<size_t> turning_points(const std::vector<double>& x, size_t a, size_t b, double step) {
   std::vector<size_t> tp;
-  if (b <= a + 1) return tp;
   size_t ext = a;
-  int dir = 0;
+  int dir = 0;  // 0 until x first moves by `step` from x[a]
   for (size_t i = a + 1; i < b; ++i) {
-    if (dir >= 0 && x[i] > x[ext]) ext = i, dir = dir == 0 && x[i] - x[a] > step ? 1 : dir;
-    else if (dir <= 0 && x[i] < x[ext]) ext = i, dir = dir == 0 && x[a] - x[i] > step ? -1 : dir;
     if (dir == 0) {
-      if (x[i] - x[a] > step) dir = 1, ext = i;
-      else if (x[a] - x[i] > step) dir = -1, ext = i;
-    } else if ((dir > 0 && x[ext] - x[i] > step) || (dir < 0 && x[i] - x[ext] > step)) {
-      tp.push_back(ext);
+      if (std::abs(x[i] - x[a]) > step) dir = x[i] > x[a] ? 1 : -1, ext = i;
+    } else if (dir > 0 ? x[i] > x[ext] : x[i] < x[ext]) {
+      ext = i;  // the swing goes on
+    } else if (std::abs(x[i] - x[ext]) > step) {
+      tp.push_back(ext);  // reversed by more than `step`: ext was a turning point
       dir = -dir, ext = i;
     }
   }
@@ -92,8 +90,7 @@ std::vector<FoundTest> find_decays(const Measurement& m, double sigma) {
     found.push_back({Window{"", m.t[q.a], m.t.back()}, m.t[q.b - 1], level});
     hold_run.push_back(r);
   }
-  // Each test ends where the rig starts pulling out for the next: the last turning point beyond
-  // 10 sigma before the next hold, or the end of a still rest before it.
+  // Each test ends where the rig starts pulling out for the next (below).
   for (size_t i = 0; i + 1 < found.size(); ++i) {
     const size_t next_hold = runs[hold_run[i + 1]].a;
     const size_t from = runs[hold_run[i]].b;

@@ -225,7 +225,6 @@ std::string missing_column_hint(const io::Grid& g, const Sidecar& s, const std::
 std::string not_a_number(const io::Cell& cell, const io::TextFormat& f, bool first_row) {
   const std::string& t = cell.text;
   std::string hint;
-  const io::NumberFormat nf = f.numbers();
   if (f.decimal == '.' && io::parse_number(t, io::NumberFormat{',', 0})) hint = ": it reads as a number with a decimal comma: declare [format] decimal = \",\"";
   else if (f.decimal == ',' && f.thousands != '.' && io::parse_number(t, io::NumberFormat{',', '.'}))
     hint = ": it reads as a number with '.' as thousands separator: declare [format] thousands = \".\"";
@@ -234,7 +233,6 @@ std::string not_a_number(const io::Cell& cell, const io::TextFormat& f, bool fir
   else if (first_row && io::any_unit(t)) hint = ": the row under the header looks like a unit row: declare [format] unit_row = true";
   else if (f.decimal == ',' && io::parse_number(t, '.')) hint = ": the sidecar declares a decimal comma, this cell has a point ([format] decimal)";
   else if (io::parse_stamp(t)) hint = ": it is a time stamp: declare [format] time = \"stamps\"";
-  (void)nf;
   return "'" + t + "' is not a number" + hint;
 }
 

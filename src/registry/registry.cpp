@@ -465,10 +465,9 @@ nlohmann::json Registry::stored_json(long id) const { return nlohmann::json::par
 std::vector<Row> Registry::trend(const std::string& wagon, const std::string& pos, const std::string& direction) const {
   Filter f;
   f.wagon = wagon, f.position = pos, f.direction = direction;
-  auto rows = list(f);
+  auto rows = list(f);  // in date order, as list orders every link's fits
   if (rows.empty())
     throw Error(Location{path_}, "no " + direction_of(direction) + " fits of wagon " + format_wagon(wagon_number(wagon)) + " at " + position(pos));
-  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.date < b.date; });
   return rows;
 }
 
@@ -518,14 +517,10 @@ std::vector<Limit> read_limits(const std::optional<fs::path>& file) {
 
 std::vector<Finding> Registry::check(const std::vector<Limit>& limits) const {
   std::vector<Finding> out;
-  const auto rows = list(Filter{});
-  std::map<std::string, const Row*> previous;  // the ok fit before, per link, in date order
-  std::vector<const Row*> ordered;
-  for (const auto& r : rows) ordered.push_back(&r);
-  std::stable_sort(ordered.begin(), ordered.end(), [](const Row* a, const Row* b) {
-    return std::tie(a->wagon, a->position, a->direction, a->date, a->id) < std::tie(b->wagon, b->position, b->direction, b->date, b->id);
-  });
-  for (const Row* r : ordered) {
+  const auto rows = list(Filter{});  // by link, then date: each fit after its link's previous one
+  std::map<std::string, const Row*> previous;  // the ok fit before, per link
+  for (const auto& row : rows) {
+    const Row* r = &row;
     if (r->status != Status::ok) continue;
     const std::string link = r->wagon + r->position + r->direction;
     if (r->current)

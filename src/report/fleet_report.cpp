@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "common/format.hpp"
@@ -21,13 +22,16 @@ double seconds_of(const std::string& d) {
   return static_cast<double>(day.time_since_epoch().count()) * 86400.0;
 }
 
-// T0 of one link over its fits, with 95 % error bars; the failed fits as open circles.
-FigureFiles trend_figure(const std::vector<registry::Row>& rows, const std::string& title, const std::string& name, const fs::path& dir) {
+}  // namespace
+
+Figure trend_figure(const std::vector<registry::Row>& rows, const std::string& param, const std::string& name, const std::string& title) {
   Series ok{"fits (95 % interval)", {}, {}, {}, "yerrorbars pt 7 ps 0.8", 0};
   Series bad{"not converged or implausible", {}, {}, {}, "points pt 6 ps 1.2", 3};
+  std::string unit;
   for (const auto& r : rows) {
-    const registry::Param* p = r.param("T0");
+    const registry::Param* p = r.param(param);
     if (!p) continue;
+    unit = p->unit;
     auto& s = r.status == registry::Status::ok ? ok : bad;
     s.x.push_back(seconds_of(r.date)), s.y.push_back(p->value);
     if (&s == &ok) s.z.push_back(p->std_error ? 1.96 * *p->std_error : 0.0);
@@ -35,25 +39,22 @@ FigureFiles trend_figure(const std::vector<registry::Row>& rows, const std::stri
   Figure f;
   f.name = name;
   f.title = title;
-  f.width = 440, f.height = 300;
   Panel P;
   P.xlabel = "date of the rig test";
-  P.ylabel = "T0 [N]";
+  P.ylabel = param + " [" + unit + "]";
   P.xdate = true;
   std::vector<double> xs = ok.x;
   xs.insert(xs.end(), bad.x.begin(), bad.x.end());
-  if (xs.empty()) return {};
-  const auto [lo, hi] = std::minmax_element(xs.begin(), xs.end());
-  const double pad = std::max(0.1 * (*hi - *lo), 30 * 86400.0);
-  P.xrange = std::pair{*lo - pad, *hi + pad};
-  P.key = "off";
+  if (!xs.empty()) {
+    const auto [lo, hi] = std::minmax_element(xs.begin(), xs.end());
+    const double pad = std::max(0.1 * (*hi - *lo), 30 * 86400.0);
+    P.xrange = std::pair{*lo - pad, *hi + pad};
+  }
   if (!ok.x.empty()) P.series.push_back(ok);
   if (!bad.x.empty()) P.series.push_back(bad);
   f.panels.push_back(P);
-  return render(f, dir);
+  return f;
 }
-
-}  // namespace
 
 fs::path write_fleet_report(const registry::Registry& R, const std::vector<registry::Limit>& limits, const std::string& db_name,
                             const fs::path& reports_dir) {
@@ -62,7 +63,14 @@ fs::path write_fleet_report(const registry::Registry& R, const std::vector<regis
   const auto findings = R.check(limits);
   std::map<long, std::vector<std::string>> marks;  // fit id -> what is wrong with it
   for (const auto& f : findings) marks[f.row.id].push_back(f.what);
+  // Every fit once, grouped by link (list orders them by wagon, position, direction and date).
   const auto all = R.list(registry::Filter{});
+  std::map<std::tuple<std::string, std::string, std::string>, std::vector<registry::Row>> links;
+  std::vector<std::string> wagons;
+  for (const auto& r : all) {
+    if (wagons.empty() || wagons.back() != r.wagon) wagons.push_back(r.wagon);
+    links[{r.wagon, r.position, r.direction}].push_back(r);
+  }
   std::string body = "<p><a href=\"../index.html\">&larr; index</a></p><h1>Fleet: links by wagon and axle box</h1>\n<p>From the registry <code>" +
                      html_escape(db_name) + "</code>: the current fit of each link (the latest that converged and is plausible), k and T0 " +
                      "with one standard error. <span class=bad>Marked</span>: outside its limits, or moved by more than two combined " +
@@ -72,42 +80,42 @@ fs::path write_fleet_report(const registry::Registry& R, const std::vector<regis
   body += "</tr>\n";
   std::string figures;
   size_t nlinks = 0, nmarked = 0;
-  for (const auto& w : R.wagons()) {
-    const auto current = R.current(w);
+  for (const auto& w : wagons) {
     for (const char* dir_name : {"lateral", "longitudinal"}) {
       body += "<tr><td class=l style=\"white-space:nowrap\">" + registry::format_wagon(w) + "</td><td class=l>" + dir_name + "</td>";
       for (const auto box : registry::kPositions) {
         const std::string pos(box);
-        const auto it = std::find_if(current.begin(), current.end(), [&](const registry::Row& r) { return r.position == pos && r.direction == dir_name; });
-        if (it == current.end()) {
+        const auto link = links.find({w, pos, dir_name});
+        const registry::Row* it = nullptr;  // the link's current fit
+        if (link != links.end())
+          for (const auto& r : link->second)
+            if (r.current) it = &r;
+        if (!it) {
           body += "<td>&ndash;</td><td>&ndash;</td>";
           continue;
         }
         ++nlinks;
         const bool marked = marks.count(it->id) > 0;
         nmarked += marked;
+        std::string why;
+        for (const auto& m : marks[it->id]) why += (why.empty() ? "" : "; ") + m;
         auto cell = [&](const char* n) {
           const registry::Param* p = it->param(n);
           if (!p) return std::string("<td>&ndash;</td>");
-          std::string t = html_number(p->value, 5) + (p->std_error ? " &plusmn; " + html_number(*p->std_error, 2) : "");
-          return std::string(marked ? "<td class=bad title=\"" + html_escape([&] {
-                                        std::string m;
-                                        for (const auto& s : marks[it->id]) m += (m.empty() ? "" : "; ") + s;
-                                        return m;
-                                      }()) + "\">&#9888; "
-                                    : "<td>") + t + "</td>";
+          const std::string t = html_number(p->value, 5) + (p->std_error ? " &plusmn; " + html_number(*p->std_error, 2) : "");
+          return (marked ? "<td class=bad title=\"" + html_escape(why) + "\">&#9888; " : std::string("<td>")) + t + "</td>";
         };
         body += cell("k") + cell("T0");
         // The link's trend, from every fit it has.
-        registry::Filter f;
-        f.wagon = w, f.position = pos, f.direction = dir_name;
-        const auto rows = R.list(f);
-        const std::string name = "trend-" + w + "-" + pos + "-" + dir_name;
-        const auto files = trend_figure(rows, registry::format_wagon(w) + " " + pos + " " + dir_name, name, dir);
+        const auto& rows = link->second;
+        const std::string label = registry::format_wagon(w) + " " + pos + " " + dir_name;
+        Figure fig = trend_figure(rows, "T0", "trend-" + w + "-" + pos + "-" + dir_name, label);
+        fig.width = 440, fig.height = 300;
+        fig.panels.front().key = "off";
+        const auto files = render(fig, dir);
         if (files.ok)
-          figures += "<figure><img src=\"" + files.png.filename().string() + "\" alt=\"T0 of " + registry::format_wagon(w) + " " + pos + " " + dir_name +
-                     "\" width=440><figcaption>" + registry::format_wagon(w) + " " + pos + " " + dir_name + ": T0 over " + std::to_string(rows.size()) +
-                     " fit" + (rows.size() == 1 ? "" : "s") + "</figcaption></figure>\n";
+          figures += "<figure><img src=\"" + files.png.filename().string() + "\" alt=\"T0 of " + label + "\" width=440><figcaption>" + label +
+                     ": T0 over " + std::to_string(rows.size()) + " fit" + (rows.size() == 1 ? "" : "s") + "</figcaption></figure>\n";
       }
       body += "</tr>\n";
     }
