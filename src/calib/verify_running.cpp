@@ -449,11 +449,6 @@ std::string spread_cell(const Compared& c) {
   if (!c.base_inside) return range;
   return range + (*c.base_inside ? " (base inside)" : " (base outside)");
 }
-std::string verdicts(const RunningCheck& c) {
-  std::string v;
-  for (const auto& k : c.cases) v += (v.empty() ? "" : ", ") + std::string(k.passed ? "passed" : "FAILED");
-  return v;
-}
 std::string row(const char* what, const std::string& a, const std::string& b) {
   return "<tr><td>" + std::string(what) + "</td>" + cell_html(a) + cell_html(b) + "</tr>\n";
 }

@@ -32,7 +32,7 @@ std::vector<std::string> plausibility_warnings(const Measurement& m) {
   };
   check("sample_rate", m.sample_rate);
   check("duration", m.duration());
-  check("rig.mass", m.mass);
+  if (m.mass > 0) check("rig.mass", m.mass);
   if (!m.x.empty()) {
     const auto [lo, hi] = std::minmax_element(m.x.begin(), m.x.end());
     check("displacement_span", *hi - *lo);
@@ -45,7 +45,7 @@ nlohmann::json summary(const Measurement& m) {
   nlohmann::json j = {{"name", m.name},
                       {"kind", to_string(m.kind)},
                       {"direction", to_string(m.direction)},
-                      {"mass_kg", m.mass},
+                      {"mass_kg", m.mass > 0 ? nlohmann::json(m.mass) : nlohmann::json()},
                       {"samples", m.t.size()},
                       {"rate_hz", m.sample_rate},
                       {"duration_s", m.duration()},
@@ -129,7 +129,7 @@ void add_sidecar(CLI::App& app, Action& run) {
   sub->add_option("data", *data, "the recording (text, .h5 or .mat)")->required()->check(CLI::ExistingFile);
   sub->add_option("--kind", r->kind, "decay | forced")->required();
   sub->add_option("--direction", r->direction, "lateral | longitudinal")->required();
-  sub->add_option("--mass", r->mass, "moving mass of the rig [kg]")->required();
+  sub->add_option("--mass", r->mass, "moving mass of the rig [kg] (a decay's model needs it; optional for forced tests)");
   sub->add_option("--vertical-load", *vl, "vertical load per axle box [N] (optional)");
   sub->add_option("--time-unit", (*opt)[0], io::unit_list(io::Quantity::time) + " (default: from the file, else the one plausible SI multiple)");
   sub->add_option("--displacement-unit", (*opt)[1], io::unit_list(io::Quantity::length) + " (default: from the file, else the one plausible SI multiple)");

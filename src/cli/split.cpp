@@ -45,7 +45,8 @@ void write_test(const Measurement& m, const fit::FoundTest& f, const fs::path& d
                   "), cut by 'uicfit split':\n# " + num::plain(f.window.start, 9) + " to " + num::plain(f.window.end, 9) +
                   " s of the recording; time here from the window's start.\n\n";
   s += "[test]\nname = \"" + f.window.name + "\"\nkind = \"" + to_string(m.kind) + "\"\ndirection = \"" + to_string(m.direction) + "\"\n\n";
-  s += "[rig]\nmass = " + num::plain(m.mass, 10) + "  # kg\n";
+  s += "[rig]\n";
+  if (m.mass > 0) s += "mass = " + num::plain(m.mass, 10) + "  # kg\n";
   if (m.vertical_load) s += "vertical_load = " + num::plain(*m.vertical_load, 10) + "  # N\n";
   s += std::string("\n[channels]\ntime = \"t\"\ndisplacement = \"x\"\n") + (force ? "force = \"F\"\n" : "");
   s += std::string("\n[units]\ntime = \"s\"\ndisplacement = \"mm\"\n") + (force ? "force = \"N\"\n" : "");

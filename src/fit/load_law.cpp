@@ -22,8 +22,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 double record_load(const Measurement& m, std::string* from) {
-  if (from) *from = m.vertical_load ? "vertical_load" : "rig mass x g";
-  return m.vertical_load ? *m.vertical_load : m.mass * kGravity;
+  if (from) *from = m.vertical_load ? "vertical_load" : m.mass > 0 ? "rig mass x g" : "not given";
+  return m.vertical_load ? *m.vertical_load : m.mass * kGravity;  // 0: neither given (a forced test)
 }
 
 namespace {
@@ -101,6 +101,8 @@ std::vector<FitResult> own_fits(const std::vector<Measurement>& tests, const Law
     rec.csv = m.csv_path.string();
     rec.csv_sha256 = io::sha256_file(m.csv_path);
     rec.load = record_load(m, &rec.load_from);
+    if (!(rec.load > 0))
+      throw Error(Location{m.toml_path.string()}, "a load law needs each record's vertical load: give [rig] vertical_load (N) or mass (kg)");
     for (int j = 0; j < 4; ++j) rec.value[j] = R.params[j].value, rec.se[j] = R.params[j].std_error.value_or(0.0);
     L.records.push_back(rec);
   }

@@ -143,7 +143,8 @@ FitSeries evaluate_fit(const FitResult& fit, size_t i, const Measurement& m) {
   s.kind = to_string(m.kind);
   s.t = m.t;
   s.x_meas = m.x;
-  s.stick_period = 2 * std::numbers::pi / std::sqrt((L.k + L.k1) / m.mass);
+  // A forced test's mass is optional (its model has none): no stick period without one.
+  s.stick_period = m.mass > 0 ? 2 * std::numbers::pi / std::sqrt((L.k + L.k1) / m.mass) : std::nan("");
   s.mass = m.mass;
   s.link = L;
   s.step = 1.0 / m.sample_rate;

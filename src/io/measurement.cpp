@@ -133,10 +133,21 @@ Sidecar read_sidecar(const fs::path& toml_path) {
   else throw Error(doc.where(test.get("direction"), "test.direction"),
                    "unknown direction '" + dir + "': expected lateral | longitudinal");
 
-  const auto& rig = doc.table("rig");
+  // A decay's model is m xddot + F = 0 and needs the moving mass; a forced test's model is the
+  // link force alone, so its mass is optional (0: not given) and [rig] may be left out.
+  const bool forced = s.kind == TestKind::forced;
+  static const toml::table no_rig;
+  const toml::table* rig_opt = doc.table_opt("rig");
+  const toml::table& rig = rig_opt ? *rig_opt : no_rig;
   doc.only_keys(rig, "rig", {"mass", "vertical_load"});
-  s.mass = doc.number(rig, "rig", "mass");
-  if (!(s.mass > 0)) throw Error(doc.where(rig.get("mass"), "rig.mass"), "mass must be > 0 kg");
+  if (const auto mass = doc.number_opt(rig, "rig", "mass")) {
+    s.mass = *mass;
+    if (!(s.mass > 0)) throw Error(doc.where(rig.get("mass"), "rig.mass"), "mass must be > 0 kg");
+  } else if (!forced) {
+    throw Error(doc.where(nullptr, "rig.mass"), "a decay test needs its moving mass [rig] mass (kg): the decay's model is m xddot + F(x, xdot) = 0");
+  } else {
+    s.mass = 0;
+  }
   s.vertical_load = doc.number_opt(rig, "rig", "vertical_load");
   if (s.vertical_load && !(*s.vertical_load > 0))
     throw Error(doc.where(rig.get("vertical_load"), "rig.vertical_load"), "vertical_load must be > 0 N");

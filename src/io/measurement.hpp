@@ -35,7 +35,7 @@ struct Measurement {
   std::string name;
   TestKind kind = TestKind::decay;
   Direction direction = Direction::lateral;
-  double mass = 0;                     // kg, moving mass of the rig
+  double mass = 0;                     // kg, moving mass of the rig (0: not given, forced tests only)
   std::optional<double> vertical_load; // N on the suspension position
   std::vector<double> t;               // s
   std::vector<double> x;               // m

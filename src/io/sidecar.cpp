@@ -354,8 +354,11 @@ Settled settle_unit(size_t q, const Column& c, const std::optional<std::string>&
 SidecarDraft draft_sidecar(const fs::path& data, const SidecarRequest& r) {
   const std::string kind = one_of(r.kind, {"decay", "forced"}, "--kind");
   const std::string dir = one_of(r.direction, {"lateral", "longitudinal"}, "--direction");
-  if (!(r.mass > 0)) throw Error("sidecar: --mass must be > 0 kg");
-  if (const auto w = plausible::outside("rig.mass", r.mass); !w.empty())
+  // A forced test's model has no mass: --mass is optional there and, when given, not judged.
+  const bool mass_given = r.mass != 0;
+  if (kind == "decay" && !mass_given) throw Error("sidecar: a decay test needs --mass KG (its model is m xddot + F = 0)");
+  if (mass_given && !(r.mass > 0)) throw Error("sidecar: --mass must be > 0 kg");
+  if (const auto w = plausible::outside("rig.mass", r.mass); kind == "decay" && !w.empty())
     throw Error("sidecar: --mass " + fmt("%g", r.mass) + " kg: " + w + (r.mass < 300 ? "; --mass is in kg (a mass in tonnes?)" : ""));
   if (!fs::exists(data)) throw Error(Location{data.string()}, "cannot open the recording");
   const auto bkind = binary_kind(data);
@@ -412,7 +415,8 @@ SidecarDraft draft_sidecar(const fs::path& data, const SidecarRequest& r) {
                   ". The format, channels and units\n# were detected or guessed as the comments say: check them; the rest is what you gave.\n\n";
   s += "[test]\nname = " + quoted(data.stem().string()) + "\nkind = \"" + kind + "\"  # decay | forced\ndirection = \"" + dir +
        "\"  # lateral | longitudinal\n\n[rig]\n";
-  s += "mass = " + fmt("%.6g", r.mass) + "  # kg, moving mass\n";
+  if (mass_given) s += "mass = " + fmt("%.6g", r.mass) + "  # kg, moving mass\n";
+  else s += "# mass = 3391  # kg, moving mass (optional for a forced test: its model has no mass)\n";
   if (r.vertical_load) s += "vertical_load = " + fmt("%.6g", *r.vertical_load) + "  # N per axle box\n";
   else s += "# vertical_load = 33265.7  # N per axle box (optional)\n";
   s += o.headerless ? "\n[channels]  # column numbers (the file has no header)\n" : "\n[channels]  # as the file names them\n";

@@ -53,7 +53,7 @@ py::object to_python(const nlohmann::json& j) { return py::module_::import("json
 
 py::dict measurement_dict(Measurement m) {
   py::dict d;
-  d["name"] = m.name, d["kind"] = to_string(m.kind), d["direction"] = to_string(m.direction), d["mass"] = m.mass;
+  d["name"] = m.name, d["kind"] = to_string(m.kind), d["direction"] = to_string(m.direction), d["mass"] = m.mass > 0 ? py::object(py::float_(m.mass)) : py::none();
   d["vertical_load"] = m.vertical_load ? py::cast(*m.vertical_load) : py::none();
   d["t"] = array(std::move(m.t)), d["x"] = array(std::move(m.x)), d["force"] = array(std::move(m.force)), d["sample_rate"] = m.sample_rate;
   d["warnings"] = m.warnings;
@@ -104,7 +104,8 @@ Measurement measurement_from_arrays(const InArray& t, const InArray& x, double m
   if (me.t.size() != me.x.size() || (me.kind == TestKind::forced && me.force.size() != me.t.size()))
     throw Error("t, x (and force) must have the same length");
   if (me.t.size() < kMinSamples) throw Error("expected at least " + std::to_string(kMinSamples) + " samples");
-  if (!(mass > 0)) throw Error("mass must be > 0 kg");
+  if (!(mass > 0) && !(me.kind == TestKind::forced && mass == 0))
+    throw Error("mass must be > 0 kg (0: not given, allowed for a forced test, whose model has no mass)");
   std::vector<double> dt;
   for (size_t i = 1; i < me.t.size(); ++i) {
     if (!(me.t[i] > me.t[i - 1])) throw Error("t must increase (sample " + std::to_string(i) + ")");

@@ -201,7 +201,20 @@ TEST(Cli, SidecarTemplateRoundTripsTheBundledRecordings) {
     EXPECT_NE(miss.status, 0);
     EXPECT_NE(miss.out.find("uicfit sidecar"), std::string::npos) << miss.out;
     const auto ref = nlohmann::json::parse(test::uicfit("inspect --json " + e.path().string()).out)[0];
-    const auto w = test::uicfit("sidecar " + csv.string() + " --kind " + ref["kind"].get<std::string>() + " --direction " +
+    const std::string kind = ref["kind"].get<std::string>();
+    // A decay's model needs the mass; a forced test's has none (issue 45): --mass optional there.
+    const auto bare = test::uicfit("sidecar " + csv.string() + " --kind " + kind + " --direction " + ref["direction"].get<std::string>());
+    if (kind == "decay") {
+      EXPECT_NE(bare.status, 0);
+      EXPECT_NE(bare.out.find("a decay test needs --mass KG"), std::string::npos) << bare.out;
+    } else {
+      ASSERT_EQ(bare.status, 0) << bare.out;
+      fs::path toml = csv;
+      toml.replace_extension(".toml");
+      EXPECT_NE(test::slurp(toml).find("# mass = "), std::string::npos);
+      fs::remove(toml);
+    }
+    const auto w = test::uicfit("sidecar " + csv.string() + " --kind " + kind + " --direction " +
                                 ref["direction"].get<std::string>() + " --mass " + std::to_string(ref["mass_kg"].get<double>()));
     ASSERT_EQ(w.status, 0) << w.out;
     const auto got = nlohmann::json::parse(test::uicfit("inspect --json " + csv.string()).out)[0];

@@ -130,6 +130,29 @@ TEST(Plausibility, AForcedTestIsJudgedByItsOwnModel) {
   const fit::FitResult heavy = fit::fit_tests({read_measurement(csv)}, {});
   EXPECT_EQ(heavy.converged, light.converged);
   for (size_t i = 0; i < 4; ++i) EXPECT_EQ(heavy.params[i].value, light.params[i].value) << heavy.params[i].name;
+  // Nor does it need one: without a mass, and without a [rig] table at all, the same fit (before
+  // issue 45 the reader refused both: "rig.mass: missing").
+  const size_t at = toml.find("mass = 30000");
+  toml.erase(at, toml.find('\n', at) - at);
+  test::write(dir / "forced-damper.toml", toml);
+  const Measurement massless = read_measurement(csv);
+  EXPECT_EQ(massless.mass, 0.0);
+  const fit::FitResult none = fit::fit_tests({massless}, {});
+  EXPECT_EQ(none.converged, light.converged);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(none.params[i].value, light.params[i].value) << none.params[i].name;
+  toml.replace(toml.find("[rig]"), 5, "");
+  test::write(dir / "forced-damper.toml", toml);
+  EXPECT_EQ(read_measurement(csv).mass, 0.0);
+  // A decay's model needs its mass: refused, naming the key.
+  toml.replace(toml.find("kind = \"forced\""), 15, "kind = \"decay\"");
+  test::write(dir / "forced-damper.toml", toml);
+  try {
+    (void)read_measurement(csv);
+    ADD_FAILURE() << "a decay without a mass was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rig.mass"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("a decay test needs its moving mass"), std::string::npos) << e.what();
+  }
   // c as a force per velocity: a force channel in N declared kN makes it 1000 times too large.
   EXPECT_NE(fit::implausible("c", 3e7, true).find("a force channel in N declared kN"), std::string::npos) << fit::implausible("c", 3e7, true);
   EXPECT_EQ(fit::implausible("c", 3e4, true), "");

@@ -144,7 +144,7 @@ TEST(MeasurementErrors, UnknownUnit) {
                {"t1.toml:16", "unknown unit 'furlong'", "m | mm"});
 }
 TEST(MeasurementErrors, MassMissingZeroNegative) {
-  expect_error(replace(kDecayToml, "mass = 3391.0\n", ""), decay_csv(), {"t1.toml", "missing key 'mass'"});
+  expect_error(replace(kDecayToml, "mass = 3391.0\n", ""), decay_csv(), {"t1.toml", "rig.mass", "a decay test needs its moving mass"});
   expect_error(replace(kDecayToml, "mass = 3391.0", "mass = 0.0"), decay_csv(), {"t1.toml:7", "mass must be > 0"});
   expect_error(replace(kDecayToml, "mass = 3391.0", "mass = -5"), decay_csv(), {"t1.toml:7", "mass must be > 0"});
 }
