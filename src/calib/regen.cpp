@@ -125,10 +125,27 @@ void check_plausible(RegenResult& R, const fit::FitResult& f, const std::string&
   std::string why;
   for (const auto& p : f.implausible) why += "\n  " + p;
   if (!opt.allow_implausible)
-    throw Error(Location{where}, "the fit is implausible as a freight-wagon link test (a unit or mass slip?): not used" + why +
-                                     "\n(correct the recording's sidecar and fit again; --allow-implausible takes it all the same)");
+    throw Error(Location{where}, "the fit is implausible as a freight-wagon link (outside a link's ranges): not used" + why +
+                                     "\n(a unit or mass slip: correct the recording's sidecar and fit again; a device that is not a "
+                                     "freight-wagon link does not belong in a wagon's set; --allow-implausible takes it all the same)");
   if (!f.optimizer_converged) throw Error(Location{where}, "the fit did not converge: not used");
   R.notes.push_back(where + ": taken although implausible (--allow-implausible):" + why);
+}
+
+// The fit's outcome (fit/cycles.hpp): an element whose loop is outside its band on the record's
+// own cycles is not the link's loop and is refused; an approximate one is taken, its mismatch
+// written into the set's notes.
+void check_outcome(RegenResult& R, const fit::FitResult& f, const std::string& where, const RegenOptions& opt) {
+  if (f.outcome == "mismatch") {
+    if (!opt.allow_mismatch)
+      throw Error(Location{where}, "the fit's element does not reproduce the record's own loops: not used\n  " + f.outcome_reason +
+                                       "\n(fit another element, --element auto; --allow-mismatch takes it all the same)");
+    R.notes.push_back(where + ": taken although its loops are outside their bands (--allow-mismatch): " + f.outcome_reason);
+  } else if (f.outcome == "approximate") {
+    R.notes.push_back(where + ": approximate: " + f.outcome_reason);
+  } else if (f.outcome.empty() && f.model_mismatch) {  // a fit written before the outcome
+    R.notes.push_back(where + ": the fit carries a model-mismatch warning; its values are approximate");
+  }
 }
 
 // A fit that stopped short, or left a parameter unidentified that the base cannot stand in for.
@@ -153,6 +170,10 @@ void check_converged_and_identified(const RegenResult& R, const io::ParamSchema&
 void match_load_state(RegenResult& R, const io::ParamSchema& schema, const fs::path& base, const fit::FitResult& f, const std::string& where,
                       const RegenOptions& opt) {
   for (double N_rec : f.loads) {
+    if (!(N_rec > 0)) {  // a forced test with neither mass nor vertical load
+      R.notes.push_back(where + ": a record's vertical load is not given (no [rig] vertical_load or mass): the load state is not checked");
+      continue;
+    }
     const double N = box_load(R.file, schema);
     if (std::abs(N_rec - N) <= kLoadStateTolerance * N) continue;
     if (opt.at_record_load && !opt.freight_mass) {
@@ -217,7 +238,6 @@ std::string loop_summary(const fit::FitResult& f) {
 // The fit's values into the slot, each with its provenance: the fit file and the records, by hash.
 void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string& slot, const fit::FitResult& f, const fs::path& path,
                const std::string& where, std::string& fits_meta) {
-  if (f.model_mismatch) R.notes.push_back(where + ": the fit carries a model-mismatch warning; its values are approximate");
   set_element(R, schema, slot, f, where);
   const std::string fit_sha = io::sha256_file(path);
   std::string tests;
@@ -232,7 +252,7 @@ void apply_fit(RegenResult& R, const io::ParamSchema& schema, const std::string&
     const double old = R.file.get_or_default(schema, slot, name);
     R.file.set(slot, name, p.value);
     std::string src = "fitted: " + where + " (sha256 " + fit_sha.substr(0, 16) + "), " + p.name + " = " + num(p.value) + " " + p.unit;
-    if (p.std_error) src += " +/- " + num(*p.std_error) + " (1 sigma)";
+    if (p.std_error) src += " +/- " + num(*p.std_error) + (f.interval == "newey-west" ? " (1 sigma, Newey-West: the residuals are correlated)" : " (1 sigma)");
     if (p.ci95) src += ", 95 % [" + num((*p.ci95)[0]) + ", " + num((*p.ci95)[1]) + "]";
     if (p.fixed) src += " (fixed in the fit)";
     R.file.sources[key] = src + "; tests:" + tests + (name == "T0" ? loop_summary(f) : "");
@@ -270,6 +290,10 @@ void write_meta(RegenResult& R, const io::ParamSchema& schema, const fs::path& b
                                   R.file.sources["freight.mass"] + ")";
   R.file.meta["base"] = base.string() + " sha256 " + io::sha256_file(base);
   R.file.meta["fits"] = fits_meta;
+  std::string notes;
+  for (const auto& n : R.notes) notes += (notes.empty() ? "" : "; ") + n;
+  if (!notes.empty()) R.file.meta["notes"] = notes;
+  else R.file.meta.erase("notes");
   R.file.meta["created"] = utc_now();
   R.file.meta["uicfit_version"] = kVersion;
   R.file.meta["git_commit"] = kGitCommit;
@@ -309,6 +333,7 @@ RegenResult regenerate(const fs::path& base, const std::vector<FitInput>& fits, 
     check_plausible(R, f, where, opt);
     match_load_state(R, schema, base, f, where, opt);
     check_converged_and_identified(R, schema, slot, f, where, opt);
+    check_outcome(R, f, where, opt);
     apply_fit(R, schema, slot, f, in.path, where, fits_meta);
   }
   if (const double N = box_load(R.file, schema); std::abs(N / N_base - 1) > 1e-12)

@@ -33,6 +33,7 @@ struct RegenResult {
 struct RegenOptions {
   bool allow_weak = false;         // non-identifiable parameters keep their base values
   bool allow_implausible = false;  // take a fit outside the plausibility ranges (noted)
+  bool allow_mismatch = false;     // take a fit whose loops are outside their bands on the record's cycles (noted)
   std::optional<double> freight_mass;  // kg: the set at this freight (a load law gives its values there)
   bool load_dependent = false;     // a load law's mu and pendulum length for the running wagon
   bool at_record_load = false;     // a single-load fit: the set's freight adjusted to the record's load

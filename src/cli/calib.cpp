@@ -37,7 +37,7 @@ std::string wrap(const std::string& s) {
 struct RegenOptions {
   std::string base, out, report_dir, registry, wagon;
   std::vector<std::string> fits;
-  bool allow_weak = false, allow_implausible = false, load_dependent = false, at_record_load = false;
+  bool allow_weak = false, allow_implausible = false, allow_mismatch = false, load_dependent = false, at_record_load = false;
   double freight_mass = -1;  // kg; negative: the base set's
 };
 struct VerifyCli {
@@ -129,7 +129,7 @@ int run_regen(const RegenOptions& o) {
   if (std::filesystem::exists(o.out) && std::filesystem::equivalent(o.out, o.base))
     throw Error("--out is the base file: the base is never modified, write elsewhere");
   calib::RegenOptions ro;
-  ro.allow_weak = o.allow_weak, ro.allow_implausible = o.allow_implausible;
+  ro.allow_weak = o.allow_weak, ro.allow_implausible = o.allow_implausible, ro.allow_mismatch = o.allow_mismatch;
   ro.load_dependent = o.load_dependent, ro.at_record_load = o.at_record_load;
   if (o.freight_mass >= 0) ro.freight_mass = o.freight_mass;
   auto r = calib::regenerate(o.base, in, ro);
@@ -211,6 +211,9 @@ void add_calib(CLI::App& app, Action& run) {
                "record's vertical load (said in the set's sources)");
   rg->add_flag("--allow-implausible", r->allow_implausible,
                "take a fit outside the plausibility ranges of a freight-wagon link (normally a unit or mass slip); said in the notes");
+  rg->add_flag("--allow-mismatch", r->allow_mismatch,
+               "take a fit whose element's work per cycle or secant stiffness is outside its band on the record's own cycles\n"
+               "(normally refused: the element is not the record's loop); said in the set's notes");
   rg->callback([r, &run] { run = [r] { return run_regen(*r); }; });
 
   auto v = std::make_shared<VerifyCli>();

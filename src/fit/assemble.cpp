@@ -160,12 +160,46 @@ AtOptimum evaluate_element_at(const Problem& P, const ElementFit& f) {
 
 // With a robust loss the covariance is Huber's sandwich A^+ B A^+ (A = sum psi'(r) J^T J,
 // B = sum psi(r)^2 J^T J, r in noise sigmas): the outliers' rows count with their weight.
+// The Newey-West covariance at the optimum, each test's residual rows on their own.
+Uncertainty hac_at(const Problem& P, const AtOptimum& A, std::vector<size_t>& bandwidth) {
+  std::vector<size_t> rows;
+  size_t total = 0;
+  for (const auto& b : P.blocks) rows.push_back(b.n()), total += b.n();
+  if (total != A.res.size()) rows = {A.res.size()};
+  return hac_uncertainty(A.J, Eigen::Map<const Eigen::VectorXd>(A.res.data(), static_cast<long>(A.res.size())), A.scales, A.fixed, A.values,
+                         rows, bandwidth);
+}
+
+// Which covariance the fit reports: Newey-West where the residuals show model mismatch (the white
+// errors would be overconfident there), else Wald; both standard errors kept per parameter.
+const Uncertainty& reported(FitResult& R, const Uncertainty& wald, const Uncertainty& hac, const FitOptions& opt) {
+  const bool robust = R.model_mismatch && parse_loss(opt.loss).kind == RobustLoss::none;
+  R.interval = robust ? "newey-west" : "wald";
+  return robust ? hac : wald;
+}
+void keep_both_errors(FitResult& R, const Uncertainty& wald, const Uncertainty& hac) {
+  for (size_t i = 0; i < R.params.size() && i < wald.std_error.size(); ++i) {
+    auto& p = R.params[i];
+    if (!p.std_error) continue;
+    if (std::isfinite(wald.std_error[i])) p.wald_se = wald.std_error[i];
+    if (std::isfinite(hac.std_error[i])) p.hac_se = hac.std_error[i];
+  }
+}
+
 Uncertainty uncertainty_at(const AtOptimum& A, const FitOptions& opt) {
   std::vector<double> dpsi, psi2;
   if (const RobustLoss L = parse_loss(opt.loss); L.kind != RobustLoss::none)
     for (double r : A.res) dpsi.push_back(L.psi_prime(r)), psi2.push_back(L.psi(r) * L.psi(r));
   return analyse_uncertainty(A.J, Eigen::Map<const Eigen::VectorXd>(A.res.data(), static_cast<long>(A.res.size())), A.scales,
                              A.fixed, A.values, dpsi.empty() ? nullptr : &dpsi, psi2.empty() ? nullptr : &psi2);
+}
+
+// A parameter at a bound: its interval ends at the bound (a Wald interval reaching past it, c =
+// 0 +- 980 N s/m, would claim negative damping possible) and the note says the error is one-sided.
+void clip_to_bounds(ParamEstimate& e, double lo, double hi) {
+  if (!e.ci95) return;
+  (*e.ci95)[0] = std::max((*e.ci95)[0], lo), (*e.ci95)[1] = std::min((*e.ci95)[1], hi);
+  if (e.at_bound) e.note = "at its bound: the interval is cut there and the standard error is a one-sided guide";
 }
 
 // The four link parameters: value, standard error and 95 % interval where identifiable, active
@@ -191,6 +225,7 @@ void link_estimates(FitResult& R, const Problem& P, const AtOptimum& A, const Un
       e.at_bound = true;
       R.active_bounds.push_back(e.name);
     }
+    clip_to_bounds(e, lo, hi);
     if (fixed[i]) e.note = "fixed by the user";
     R.params.push_back(e);
   }
@@ -242,6 +277,7 @@ void element_estimates(FitResult& R, const Element& e, const AtOptimum& A, const
       R.warnings.push_back(p.name + " not identifiable from these data with element " + e.name());
     }
     if (!p.fixed && std::abs(p.value) <= 1e-9 * A.scales[i]) p.at_bound = true, R.active_bounds.push_back(p.name);
+    clip_to_bounds(p, 0.0, std::numeric_limits<double>::infinity());
     R.params.push_back(p);
   }
   // Gradients of the combinations over the element's parameters (SI).
@@ -306,11 +342,15 @@ TestDiagnostics test_diagnostics(FitResult& R, const Block& Bk, const ActiveWind
     if (Bk.noise.sigma == Bk.sigma)  // not re-estimated on block means
       if (auto w = check_against_residual(Bk.noise, d.residual_rms, r.size())) R.warnings.push_back(Bk.name + ": " + *w);
   }
+  // A forced test's block test is no criterion (its residuals are coloured by the input's
+  // smoothing, uncertainty.hpp) and has no window: not quoted.
+  const std::string lowfreq = Bk.kind == TestKind::decay ? ", low-frequency excess z = " + num::plain(d.lowfreq_z, 3) + " over " +
+                                                               num::plain(d.window_lo, 3) + " to " + num::with_unit(d.window_hi, "s", 3)
+                                                         : "";
   if (d.systematic_misfit)
-    R.warnings.push_back(Bk.name + ": model mismatch: residuals are systematic (runs test z = " + num::plain(d.runs_z, 3) +
-                         ", low-frequency excess z = " + num::plain(d.lowfreq_z, 3) + " over " + num::plain(d.window_lo, 3) + " to " +
-                         num::with_unit(d.window_hi, "s", 3) + ", lag-1 autocorrelation " + num::plain(d.lag1_autocorr, 3) +
-                         ", residual RMS / noise " + num::ratio(d.residual_rms / Bk.sigma) + ")");
+    R.warnings.push_back(Bk.name + ": model mismatch: residuals are systematic (runs test z = " + num::plain(d.runs_z, 3) + lowfreq +
+                         ", lag-1 autocorrelation " + num::plain(d.lag1_autocorr, 3) + ", residual RMS / noise " +
+                         num::ratio(d.residual_rms / Bk.sigma) + ")");
   return d;
 }
 
@@ -379,12 +419,14 @@ FitResult assemble(const Problem& P, const std::vector<Measurement>& tests, cons
   FitResult R;
   describe_run(R, P, tests, runs, best, opt);
   const AtOptimum A = evaluate_at(P, runs[best]);
-  const Uncertainty U = uncertainty_at(A, opt);
+  const Uncertainty W = uncertainty_at(A, opt), H = hac_at(P, A, R.hac_bandwidth);
   R.gradient_norm = 0;
   for (size_t i = 0; i < A.grad.size(); ++i)
     if (!A.fixed[i]) R.gradient_norm = std::max(R.gradient_norm, std::abs(A.grad[i]));
-  link_estimates(R, P, A, U);
   per_test_results(R, P, A, opt, active_windows(P, A.values));
+  const Uncertainty& U = reported(R, W, H, opt);
+  link_estimates(R, P, A, U);
+  keep_both_errors(R, W, H);
   loop_results(R, P, Element::parse("coulomb"), A, U);
   return R;
 }
@@ -399,12 +441,14 @@ FitResult assemble_element(const Problem& P, const std::vector<Measurement>& tes
   R.termination = f.termination;
   if (!R.converged) R.warnings.push_back("not converged: the " + R.element + " fit ended " + f.termination);
   const AtOptimum A = evaluate_element_at(P, f);
-  const Uncertainty U = uncertainty_at(A, opt);
+  const Uncertainty W = uncertainty_at(A, opt), H = hac_at(P, A, R.hac_bandwidth);
   for (size_t i = 0; i < A.grad.size(); ++i) R.gradient_norm = std::max(R.gradient_norm, std::abs(A.grad[i]));
-  element_estimates(R, f.element, A, U);
   // Where the friction is exercised is read from the coulomb fit (its release, its last slip).
   AtOptimum C = evaluate_at(P, runs[best]);
   per_test_results(R, P, A, opt, active_windows(P, C.values));
+  const Uncertainty& U = reported(R, W, H, opt);
+  element_estimates(R, f.element, A, U);
+  keep_both_errors(R, W, H);
   loop_results(R, P, f.element, A, U);
   return R;
 }

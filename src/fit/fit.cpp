@@ -2,6 +2,8 @@
 // iteration limit, the robust refit and the checks that decide whether a result is "fitted".
 #include "fit/fit.hpp"
 
+#include "fit/cycles.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,6 +12,7 @@
 
 #include "common/format.hpp"
 #include "common/param_spec.hpp"
+#include "fit/cycles.hpp"
 #include "fit/element_fit.hpp"
 #include "fit/load_law.hpp"
 #include "fit/plausibility.hpp"
@@ -111,9 +114,11 @@ std::string widen_search(const Setup& S, double mass, double first, const FitOpt
 void check_outlier_influence(const Problem& P, const RunOutput& run, const FitOptions& opt, FitResult& R) {
   const RunOutput rob = robust_refit(P, run, opt, parse_loss("huber:3"));
   std::string moved;
+  // Against the white-noise precision: outliers lift the residuals' correlation (a spike lifts its
+  // neighbourhood's fit), which widens the Newey-West errors by the very effect being measured.
   for (int i = 0; i < 4; ++i)
-    if (R.params[i].std_error && *R.params[i].std_error > 0) {
-      const double d = (rob.theta[i] - run.theta[i]) * P.scale[i] / *R.params[i].std_error;
+    if (const auto se = R.params[i].wald_se ? R.params[i].wald_se : R.params[i].std_error; se && *se > 0) {
+      const double d = (rob.theta[i] - run.theta[i]) * P.scale[i] / *se;
       if (std::abs(d) > 2) moved += (moved.empty() ? "" : ", ") + R.params[i].name + " by " + format_double(std::round(d * 10) / 10) + " SE";
     }
   if (moved.empty()) return;
@@ -219,6 +224,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& ask
   if (opt.element != "coulomb") {
     R = fit_with_element(S, tests, runs, best, asked, std::move(R));
     if (R.element != "coulomb") {
+      judge_outcome(R, tests);
       R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
       return R;
     }
@@ -237,6 +243,7 @@ FitResult fit_tests(const std::vector<Measurement>& tests, const FitOptions& ask
     profile_intervals(S.P, runs[best], opt, R);
     if (!R.params[2].identifiable) profile_ratio(S.P, runs[best], opt, R);
   }
+  judge_outcome(R, tests);
   R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return R;
 }

@@ -123,9 +123,23 @@ void check_plausibility(FitResult& R, const std::vector<Measurement>& tests) {
     if (judged(m, "damping_ratio")) check(out, who, "damping_ratio", c / (2 * std::sqrt((k + k1) * m.mass)), f);
     if (judged(m, "c") && pc->identifiable) check(out, who, "c", c, f);
   }
-  if (pk->identifiable) check(out, "", "k", k, forced);
-  if (pk1->identifiable) check(out, "", "k1", pk1->value, forced);
-  if (pT0->identifiable) check(out, "", "T0", T0, forced);
+  // Every unit or mass slip scales k and k1 by one factor (a force or displacement unit, the mass,
+  // 1 / time^2), so one of them outside its range while the other is inside is no slip but a
+  // device unlike a freight-wagon link (issue 45: the BRFD damper's k of 3 kN/m beside a link's
+  // k1 was called "a force channel in kN declared N?").
+  const bool k_out = pk->identifiable && !plausible::outside("k", k).empty();
+  const bool k1_out = pk1->identifiable && !plausible::outside("k1", pk1->value).empty();
+  const bool unlike_a_link = pk->identifiable && pk1->identifiable && k_out != k1_out;
+  auto check_link = [&](const std::string& name, double v, bool identifiable) {
+    if (!identifiable) return;
+    if (!unlike_a_link || (name != "k" && name != "k1")) return check(out, "", name, v, forced);
+    if (const std::string w = plausible::outside(name, v); !w.empty())
+      out.push_back(w + ": " + (name == "k" ? "k1" : "k") + " is in its range, and a unit or mass slip would move both by one factor; "
+                    "the device is not like a freight-wagon link (a regenerated wagon set would carry a link no wagon has)");
+  };
+  check_link("k", k, pk->identifiable);
+  check_link("k1", pk1->value, pk1->identifiable);
+  check_link("T0", T0, pT0->identifiable);
   for (size_t i = 0; i < tests.size(); ++i) {
     const Measurement& m = tests[i];
     if (m.kind != TestKind::decay || m.force.empty()) continue;

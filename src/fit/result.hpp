@@ -31,6 +31,10 @@ struct ParamEstimate {
   bool profiled = false;
   std::optional<double> profile_lo, profile_hi;
   std::vector<ProfilePoint> profile;  // sorted by value
+  // Both standard errors (issue 45): white-noise Wald, s^2 (J^T J)^+, and Newey-West (robust to
+  // correlated residuals, fit/uncertainty.hpp); std_error and ci95 are the reported one's
+  // (FitResult::interval).
+  std::optional<double> wald_se, hac_se;
 };
 
 // A loop quantity of the fitted element (friction/loop_quantities.hpp): energy per cycle and secant
@@ -41,6 +45,18 @@ struct LoopResult {
   double amplitude = 0;  // m (0: the breakout force)
   double value = 0;      // SI
   std::optional<double> std_error;
+};
+
+// One cycle of a forced record (fit/cycles.hpp): its work and secant stiffness measured and of the
+// fitted element along the same path.
+struct CycleCheck {
+  std::string test;
+  double t_start = 0, t_end = 0;               // s
+  double amplitude = 0;                        // m, half the cycle's displacement range
+  double energy_measured = 0, energy_fitted = 0, energy_se = 0;  // J
+  double secant_measured = 0, secant_fitted = 0, secant_se = 0;  // N/m
+  double tolerance = 0;                        // -, the relative band
+  bool judged = false, agrees = true;
 };
 
 struct Combination {  // an identifiable function of the parameters, e.g. k + k1
@@ -133,9 +149,18 @@ struct FitResult {
   std::vector<double> masses;  // kg, per test
   std::vector<double> loads;   // N, per test: the vertical load it was tested at (vertical_load, else mass x g)
   bool model_mismatch = false;
+  // Which standard errors the fit reports (issue 45): "wald" while the residuals are white, else
+  // "newey-west" (its bandwidth per test, in residual samples).
+  std::string interval = "wald";
+  std::vector<size_t> hac_bandwidth;
   // The loop quantities the wagon feels (issue #45): at 1, 2, 5, 10 and 20 mm and the records' own
   // largest amplitude, and the breakout force.
   std::vector<LoopResult> loops;
+  // A forced record's own cycles beside the element's (fit/cycles.hpp), and the fit's outcome:
+  // "converged", "approximate" (mismatch sample by sample, the loops within their bands),
+  // "mismatch" (a loop outside its band), "implausible", "not converged"; the reason in words.
+  std::vector<CycleCheck> cycles;
+  std::string outcome, outcome_reason;
   // Physical plausibility (fit/plausibility.hpp): what is outside the declared ranges or
   // disagrees with the record's force channel, with the slip it most likely is. Non-empty:
   // not converged, whatever the optimiser said (optimizer_converged).

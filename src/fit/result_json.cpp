@@ -2,6 +2,7 @@
 
 #include "common/format.hpp"
 
+#include "fit/cycles.hpp"
 #include "fit/fit.hpp"
 
 #include <cmath>
@@ -32,6 +33,8 @@ json parameters_json(const FitResult& r) {
               {"at_bound", p.at_bound}};
     e["std_error"] = p.std_error ? num(*p.std_error) : json(nullptr);
     e["ci95"] = p.ci95 ? json{num((*p.ci95)[0]), num((*p.ci95)[1])} : json(nullptr);
+    if (p.wald_se) e["wald_se"] = num(*p.wald_se);
+    if (p.hac_se) e["hac_se"] = num(*p.hac_se);
     if (p.lower_bound) e["lower_bound"] = *p.lower_bound;
     if (!p.note.empty()) e["note"] = p.note;
     if (p.profiled) {
@@ -142,6 +145,21 @@ nlohmann::json to_json(const FitResult& r) {
   j["active_bounds"] = r.active_bounds;
   j["diagnostics"] = diagnostics_json(r);
   j["model_mismatch"] = r.model_mismatch;
+  j["interval"] = {{"reported", r.interval},
+                   {"rule", "newey-west where the residuals show model mismatch, else wald (white noise)"},
+                   {"hac_bandwidth_samples", r.hac_bandwidth},
+                   {"hac", "Newey-West sandwich, Bartlett kernel, Andrews AR(1) plug-in bandwidth per test"}};
+  j["outcome"] = r.outcome;
+  j["outcome_reason"] = r.outcome_reason;
+  {
+    json cyc = json::array();
+    for (const auto& c : r.cycles)
+      cyc.push_back({{"test", c.test}, {"t_start_s", c.t_start}, {"t_end_s", c.t_end}, {"amplitude_m", c.amplitude},
+                     {"energy_measured_j", num(c.energy_measured)}, {"energy_fitted_j", num(c.energy_fitted)}, {"energy_se_j", num(c.energy_se)},
+                     {"secant_measured_n_per_m", num(c.secant_measured)}, {"secant_fitted_n_per_m", num(c.secant_fitted)},
+                     {"secant_se_n_per_m", num(c.secant_se)}, {"tolerance", c.tolerance}, {"judged", c.judged}, {"agrees", c.agrees}});
+    j["cycles"] = cyc;
+  }
   {
     json fc = json::array();
     for (const auto& c : r.force_checks)
@@ -218,7 +236,7 @@ std::string one_line_summary(const FitResult& r) {
     if (p.fixed) line += num::with_unit(p.value, p.unit) + " (fixed)";
     else if (!p.identifiable && p.lower_bound) line += ">= " + num::with_unit(*p.lower_bound, p.unit) + " (not identifiable)";
     else if (!p.identifiable) line += "not identifiable";
-    else line += num::pm(p.value, p.std_error.value_or(NAN), p.unit);
+    else line += num::pm(p.value, p.std_error.value_or(NAN), p.unit) + (p.at_bound ? " (at its bound)" : "");
   }
   // The loop at the records' own amplitude (the last energy row), where the records identify it:
   // the dry friction's (quasi-static), which a forced record's measured cycles exceed by pi c omega A^2.
@@ -227,8 +245,9 @@ std::string one_line_summary(const FitResult& r) {
       if (it->std_error) line += "  dry-friction loop " + num::pm(it->value, *it->std_error, "J") + " per cycle at " + num::shown(it->amplitude, "m");
       break;
     }
+  if (r.interval == "newey-west") line += "  (errors: Newey-West, the residuals are correlated)";
   line += "  rms/noise " + (r.noise_sigma > 0 ? num::ratio(r.residual_rms / r.noise_sigma) : std::string("-")) + "  ";
-  line += r.converged ? "converged" : !r.implausible.empty() ? "IMPLAUSIBLE (not converged)" : "NOT CONVERGED";
+  line += outcome_label(r);
   if (!r.warnings.empty()) line += "  (" + std::to_string(r.warnings.size()) + " warning(s))";
   return line;
 }

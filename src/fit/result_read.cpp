@@ -57,6 +57,8 @@ void read_parameters(const json& j, const std::string& file, FitResult& r) {
     p.identifiable = e.value("identifiable", true);
     p.at_bound = e.value("at_bound", false);
     if (e.contains("std_error") && !e["std_error"].is_null()) p.std_error = e["std_error"].get<double>();
+    if (e.contains("wald_se")) p.wald_se = num(e["wald_se"], file, "wald_se");
+    if (e.contains("hac_se")) p.hac_se = num(e["hac_se"], file, "hac_se");
     if (e.contains("ci95") && e["ci95"].is_array() && !e["ci95"][0].is_null())
       p.ci95 = std::array<double, 2>{e["ci95"][0].get<double>(), e["ci95"][1].get<double>()};
     if (e.contains("lower_bound")) p.lower_bound = e["lower_bound"].get<double>();
@@ -214,6 +216,29 @@ FitResult read_fit(const std::filesystem::path& path) {
     r.active_bounds = j.value("active_bounds", std::vector<std::string>{});
     r.warnings = j.value("warnings", std::vector<std::string>{});
     r.model_mismatch = j.value("model_mismatch", false);
+    // Fits written before issue #45's outcome and cycles have neither.
+    if (j.contains("interval")) {  // fits written before issue #45's robust errors report Wald's
+      r.interval = j["interval"].value("reported", "wald");
+      r.hac_bandwidth = j["interval"].value("hac_bandwidth_samples", std::vector<size_t>{});
+    }
+    r.outcome = j.value("outcome", "");
+    r.outcome_reason = j.value("outcome_reason", "");
+    if (j.contains("cycles"))
+      for (const auto& c : j["cycles"]) {
+        CycleCheck k;
+        k.test = c.at("test");
+        k.t_start = num(c.at("t_start_s"), file, "cycles.t_start_s"), k.t_end = num(c.at("t_end_s"), file, "cycles.t_end_s");
+        k.amplitude = num(c.at("amplitude_m"), file, "cycles.amplitude_m");
+        k.energy_measured = num(c.at("energy_measured_j"), file, "cycles.energy_measured_j");
+        k.energy_fitted = num(c.at("energy_fitted_j"), file, "cycles.energy_fitted_j");
+        k.energy_se = num(c.at("energy_se_j"), file, "cycles.energy_se_j");
+        k.secant_measured = num(c.at("secant_measured_n_per_m"), file, "cycles.secant_measured_n_per_m");
+        k.secant_fitted = num(c.at("secant_fitted_n_per_m"), file, "cycles.secant_fitted_n_per_m");
+        k.secant_se = num(c.at("secant_se_n_per_m"), file, "cycles.secant_se_n_per_m");
+        k.tolerance = num(c.at("tolerance"), file, "cycles.tolerance");
+        k.judged = c.at("judged").get<bool>(), k.agrees = c.at("agrees").get<bool>();
+        r.cycles.push_back(k);
+      }
     r.optimizer_converged = r.converged;
     if (j.contains("plausibility")) {
       const auto& p = j["plausibility"];

@@ -3,15 +3,42 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 
 namespace uicfit::fit {
 
 namespace {
 
+// The Newey-West middle of the sandwich over the scores g_t = (J V_r)_t r_t, each test's rows on
+// their own (no lag across two records), Bartlett weights to the test's bandwidth L:
+//   Omega = sum_tests [ G_0 + sum_{l=1..L} (1 - l / (L + 1)) (G_l + G_l^T) ],  G_l = sum_t g_t g_{t-l}^T.
+Eigen::MatrixXd newey_west_middle(const Eigen::MatrixXd& JV, const Eigen::VectorXd& r, const std::vector<size_t>& rows,
+                                  std::vector<size_t>& bandwidth) {
+  const long F = JV.cols();
+  Eigen::MatrixXd Omega = Eigen::MatrixXd::Zero(F, F);
+  bandwidth.clear();
+  size_t at = 0;
+  for (size_t n : rows) {
+    const Eigen::MatrixXd G = JV.middleRows(static_cast<long>(at), static_cast<long>(n)).array().colwise() *
+                              r.segment(static_cast<long>(at), static_cast<long>(n)).array();
+    const size_t L = newey_west_bandwidth(std::span<const double>(r.data() + at, n));
+    bandwidth.push_back(L);
+    Omega += G.transpose() * G;
+    for (size_t l = 1; l <= L && l < n; ++l) {
+      const long m = static_cast<long>(n - l);
+      const Eigen::MatrixXd Gl = G.bottomRows(m).transpose() * G.topRows(m);
+      Omega += (1.0 - static_cast<double>(l) / static_cast<double>(L + 1)) * (Gl + Gl.transpose());
+    }
+    at += n;
+  }
+  return Omega;
+}
+
 // known_s2: the residual variance when the noise is known (a planned test); else |r|^2 / (N - rank).
+// hac_rows: rows per test, for the Newey-West covariance in place of s^2 (J^T J)^+ (bandwidths out).
 Uncertainty analyse(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, const std::vector<double>& scales, const std::vector<bool>& fixed,
                     const std::vector<double>& values, const std::vector<double>* psi_prime, const std::vector<double>* psi_sq,
-                    std::optional<double> known_s2) {
+                    std::optional<double> known_s2, const std::vector<size_t>* hac_rows = nullptr, std::vector<size_t>* hac_bandwidth = nullptr) {
   const long P = J.cols(), N = J.rows();
   std::vector<long> free;
   for (long j = 0; j < P; ++j)
@@ -53,6 +80,13 @@ Uncertainty analyse(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, const st
     const Eigen::MatrixXd B = JV.transpose() * b.asDiagonal() * JV * (static_cast<double>(N) / dof);
     const Eigen::MatrixXd Ainv = A.completeOrthogonalDecomposition().pseudoInverse();
     Cf = Vr * Ainv * B * Ainv * Vr.transpose();
+  } else if (hac_rows) {
+    const Eigen::MatrixXd JV = Jf * Vr;
+    const Eigen::MatrixXd Ainv = (JV.transpose() * JV).completeOrthogonalDecomposition().pseudoInverse();
+    std::vector<size_t> L;
+    const Eigen::MatrixXd Omega = newey_west_middle(JV, r, *hac_rows, L);
+    Cf = Vr * Ainv * Omega * Ainv * Vr.transpose() * (static_cast<double>(N) / dof);
+    if (hac_bandwidth) *hac_bandwidth = L;
   }
   // Back to SI: Cov(p) = D Cov(theta) D.
   U.covariance = Eigen::MatrixXd::Zero(P, P);
@@ -102,6 +136,23 @@ Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd&
                                 const std::vector<bool>& fixed, const std::vector<double>& values, const std::vector<double>* psi_prime,
                                 const std::vector<double>* psi_sq) {
   return analyse(J, r, scales, fixed, values, psi_prime, psi_sq, std::nullopt);
+}
+
+size_t newey_west_bandwidth(std::span<const double> r) {
+  double c0 = 0, c1 = 0;
+  for (size_t i = 0; i < r.size(); ++i) {
+    c0 += r[i] * r[i];
+    if (i) c1 += r[i] * r[i - 1];
+  }
+  const double rho = c0 > 0 ? std::clamp(c1 / c0, 0.0, 0.999) : 0.0;
+  const double alpha = 4 * rho * rho / ((1 - rho) * (1 - rho) * (1 + rho) * (1 + rho));
+  const double L = std::ceil(1.1447 * std::cbrt(alpha * static_cast<double>(r.size())));
+  return std::min(static_cast<size_t>(L), r.size() / 4);
+}
+
+Uncertainty hac_uncertainty(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, const std::vector<double>& scales, const std::vector<bool>& fixed,
+                            const std::vector<double>& values, const std::vector<size_t>& rows_per_test, std::vector<size_t>& bandwidth) {
+  return analyse(J, r, scales, fixed, values, nullptr, nullptr, std::nullopt, &rows_per_test, &bandwidth);
 }
 
 Uncertainty predicted_uncertainty(const Eigen::MatrixXd& J, const std::vector<double>& scales, const std::vector<bool>& fixed,

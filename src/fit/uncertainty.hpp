@@ -9,6 +9,7 @@
 // that null space, and its variance is g^T Cov g.
 #include <Eigen/Dense>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,19 @@ Uncertainty analyse_uncertainty(const Eigen::MatrixXd& J_scaled, const Eigen::Ve
                                 const std::vector<double>& scales, const std::vector<bool>& fixed,
                                 const std::vector<double>& values, const std::vector<double>* psi_prime = nullptr,
                                 const std::vector<double>* psi_sq = nullptr);
+
+// Standard errors that hold when the residuals are correlated (model error, issue 45): the
+// sandwich with a Newey-West middle,
+//   Cov = A^+ Omega A^+ N / (N - rank),  A = J^T J,  Omega = sum_l w_l sum_t g_t g_{t-l}^T,  g_t = J_t^T r_t,
+// Bartlett weights w_l = 1 - |l| / (L + 1), lags only within one test's rows (rows_per_test), and
+// each test's bandwidth L by Andrews' (1991) AR(1) plug-in for the Bartlett kernel,
+//   L = ceil(1.1447 (alpha n)^(1/3)),  alpha = 4 rho^2 / ((1 - rho)^2 (1 + rho)^2),
+// rho the residuals' lag-1 autocorrelation (0 to 0.999), at most n / 4; bandwidth receives L per
+// test. For white residuals (rho ~ 0, L ~ 0) it is White's sandwich, near s^2 (J^T J)^+.
+Uncertainty hac_uncertainty(const Eigen::MatrixXd& J_scaled, const Eigen::VectorXd& residuals, const std::vector<double>& scales,
+                            const std::vector<bool>& fixed, const std::vector<double>& values, const std::vector<size_t>& rows_per_test,
+                            std::vector<size_t>& bandwidth);
+size_t newey_west_bandwidth(std::span<const double> residuals);
 
 // The same for a planned test (design/): the noise known, so s^2 = 1 with the residuals in noise
 // sigmas, and no residuals needed; J_scaled may be any factor R with R^T R the information.

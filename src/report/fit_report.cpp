@@ -12,6 +12,7 @@
 #include "common/error.hpp"
 #include "common/format.hpp"
 #include "common/param_spec.hpp"
+#include "fit/cycles.hpp"
 #include "fit/model_selection.hpp"
 #include "fit/result_json.hpp"
 #include "io/measurement.hpp"
@@ -171,12 +172,26 @@ std::vector<Measurement> load_fit_measurements(const fit::FitResult& r, const fs
 
 namespace {
 
+// "40 (test A), 12 (test B)": the Newey-West bandwidth per test.
+std::string bandwidth_text(const fit::FitResult& r) {
+  std::string s;
+  for (size_t i = 0; i < r.hac_bandwidth.size(); ++i)
+    s += (i ? ", " : "") + std::to_string(r.hac_bandwidth[i]) + (i < r.tests.size() && r.tests.size() > 1 ? " (" + r.tests[i] + ")" : "");
+  return s;
+}
+
 // Values to their standard error's two digits, each with its unit; the combination T0 / k1 and
 // T0 / k (lengths) in mm.
 std::string param_table(const fit::FitResult& r) {
   std::ostringstream o;
   const bool profiled = std::any_of(r.params.begin(), r.params.end(), [](const fit::ParamEstimate& p) { return p.profiled; });
-  o << "<table id=parameters><tr><th class=l>parameter</th><th>value &plusmn; std. error</th><th>95 % interval (Wald)</th>"
+  const bool hac = r.interval == "newey-west";
+  if (hac)
+    o << "<p class=warn>The residuals are correlated (model mismatch): the errors and intervals below are Newey&ndash;West's (Bartlett "
+         "kernel, bandwidth " << html_escape(bandwidth_text(r)) << " samples by Andrews' AR(1) rule), not the white-noise Wald ones, "
+         "which would be overconfident; both are listed.</p>\n";
+  o << "<table id=parameters><tr><th class=l>parameter</th><th>value &plusmn; std. error</th><th>95 % interval (" << (hac ? "Newey&ndash;West" : "Wald")
+    << ")</th><th>std. error (Wald)</th><th>std. error (Newey&ndash;West)</th>"
     << (profiled ? "<th>95 % interval (profile)</th>" : "") << "<th class=l>status</th></tr>\n";
   for (const auto& p : r.params) {
     std::string status = p.fixed ? "fixed" : (p.identifiable ? "identified" : "<span class=bad>not identifiable</span>");
@@ -187,6 +202,8 @@ std::string param_table(const fit::FitResult& r) {
     auto interval = [&](const std::string& lo, const std::string& hi) { return lo + " &hellip; " + hi + " " + p.unit; };
     o << "<tr><td class=l><b>" << p.name << "</b></td><td>" << value << "</td><td>"
       << (p.ci95 ? interval(num::rounded_like((*p.ci95)[0], se), num::rounded_like((*p.ci95)[1], se)) : "&ndash;") << "</td>";
+    auto err = [&](const std::optional<double>& e) { return e ? num::with_unit(*e, p.unit, 2) : std::string("&ndash;"); };
+    o << "<td>" << err(p.wald_se) << "</td><td>" << err(p.hac_se) << "</td>";
     if (profiled) {
       auto side = [&](const std::optional<double>& v, const char* inf) { return v ? num::rounded_like(*v, se) : std::string(inf); };
       o << "<td>" << (p.profiled ? interval(side(p.profile_lo, "&minus;&infin;"), side(p.profile_hi, "+&infin;")) : "&ndash;") << "</td>";
@@ -249,6 +266,7 @@ std::string diagnostics_html(const fit::FitResult& r) {
   std::ostringstream o;
   o << "<table id=diagnostics><tr><th class=l>quantity</th><th class=l>value</th></tr><tr><td class=l>converged</td><td class=l>"
     << (r.converged ? "<span class=ok>yes</span>" : "<span class=bad>NO</span>") << "</td></tr>"
+    << (r.outcome.empty() ? "" : "<tr><td class=l>outcome</td><td class=l>" + html_escape(fit::outcome_label(r)) + "</td></tr>")
     << "<tr><td class=l>termination</td><td class=l>" << html_escape(r.termination) << "</td></tr>"
     << "<tr><td class=l>iterations (best start)</td><td class=l>" << r.iterations << "</td></tr>"
     << "<tr><td class=l>starts</td><td class=l>" << starts_summary(r) << "</td></tr>"
@@ -410,6 +428,53 @@ std::string element_html(const fit::FitResult& r, const std::vector<Measurement>
   return o.str();
 }
 
+// The outcome in words (fit/cycles.hpp), and whether the values are a freight link's.
+std::string outcome_html(const fit::FitResult& r) {
+  if (r.outcome.empty()) return "";
+  const char* cls = r.outcome == "converged" ? "ok" : r.outcome == "approximate" ? "warn" : "bad";
+  std::string o = "<p id=outcome class=" + std::string(cls) + "><b>" + html_escape(fit::outcome_label(r)) + "</b>: " + html_escape(r.outcome_reason) + ".";
+  if (!r.implausible.empty()) o += " Not a freight-wagon link's values: " + html_escape(r.implausible.front()) + ".";
+  return o + "</p>\n";
+}
+
+// A forced record's own cycles beside the element's (fit/cycles.hpp): table and figure.
+std::string cycles_html(const fit::FitResult& r, const fs::path& dir) {
+  if (r.cycles.empty()) return "";
+  std::ostringstream o;
+  o << "<p>Each cycle of the record, from a displacement maximum to the next: the work of the measured force and of the fitted "
+    << html_escape(r.element) << " element's along the same smoothed path, and the secant stiffness between the turning points. "
+       "A cycle agrees within " << num::plain(100 * fit::kCycleToleranceLarge) << " % from " << num::shown(fit::kCycleToleranceAmplitude, "m")
+    << " amplitude up and " << num::plain(100 * fit::kCycleToleranceSmall)
+    << " % below, plus two standard errors of the measured value; cycles under 5 % of the largest work are not judged.</p>\n"
+       "<table id=cycles><tr><th class=l>test</th><th>from&ndash;to [s]</th><th>amplitude [mm]</th><th>work measured [J]</th><th>work fitted [J]</th>"
+       "<th>&Delta; [%]</th><th>secant measured [kN/m]</th><th>secant fitted [kN/m]</th><th>&Delta; [%]</th><th class=l>verdict</th></tr>\n";
+  Series em{"measured", {}, {}, {}, "yerrorbars pt 7 ps 0.6", 0}, ef{"fitted", {}, {}, {}, "points pt 5 ps 0.8", 1};
+  Series km = em, kf = ef;
+  for (const auto& c : r.cycles) {
+    auto pct = [](double f, double m) { return num::plain(100 * (f / m - 1), 3); };
+    o << "<tr><td class=l>" << html_escape(c.test) << "</td><td>" << num::plain(c.t_start, 4) << "&ndash;" << num::plain(c.t_end, 4) << "</td><td>"
+      << num::plain(c.amplitude * 1e3, 4) << "</td><td>" << num::plain(c.energy_measured, 4) << "</td><td>" << num::plain(c.energy_fitted, 4)
+      << "</td><td>" << pct(c.energy_fitted, c.energy_measured) << "</td><td>" << num::plain(c.secant_measured * 1e-3, 4) << "</td><td>"
+      << num::plain(c.secant_fitted * 1e-3, 4) << "</td><td>" << pct(c.secant_fitted, c.secant_measured) << "</td><td class=l>"
+      << (!c.judged ? "not judged" : c.agrees ? "<span class=ok>agrees</span>" : "<span class=bad>outside its band</span>") << "</td></tr>\n";
+    const double A = c.amplitude * 1e3;
+    em.x.push_back(A), em.y.push_back(c.energy_measured), em.z.push_back(c.tolerance * std::abs(c.energy_measured) + 2 * c.energy_se);
+    ef.x.push_back(A), ef.y.push_back(c.energy_fitted);
+    km.x.push_back(A), km.y.push_back(c.secant_measured * 1e-3), km.z.push_back((c.tolerance * std::abs(c.secant_measured) + 2 * c.secant_se) * 1e-3);
+    kf.x.push_back(A), kf.y.push_back(c.secant_fitted * 1e-3);
+  }
+  o << "</table>\n";
+  Figure f{r.name + "-cycles", r.name + ": the record's cycles against the fitted element's", {}, 960, 640};
+  f.panels = {Panel{"work per cycle", "cycle amplitude [mm]", "work per cycle [J]", "", {em, ef}, false, 1.0},
+              Panel{"secant stiffness between the turning points", "cycle amplitude [mm]", "secant stiffness [kN/m]", "", {km, kf}, false, 1.0}};
+  f.panels[0].key = f.panels[1].key = "top left box opaque";
+  o << figure_html({"Work per cycle and secant stiffness of each of the record's cycles, measured (the bars: its band, the tolerance and two "
+                    "standard errors) and of the fitted " + r.element + " element along the same path.",
+                    render(f, dir / "figures")},
+                   dir);
+  return o.str();
+}
+
 }  // namespace
 
 std::string figure_html(const FigureRef& f, const fs::path& page_dir) {
@@ -430,10 +495,11 @@ fs::path write_fit_report(const fit::FitResult& r, const fs::path& fit_json, con
   body << "<p><a href=\"../index.html\">&larr; all fits</a></p>\n<h1>" << html_escape(r.name) << "</h1>\n<p>" << r.kind << " fit, "
        << r.direction << ", " << r.tests.size() << " test(s): ";
   for (const auto& t : r.tests) body << html_escape(t) << " ";
-  body << "</p>\n<h2>Parameters</h2>\n" << param_table(r);
+  body << "</p>\n" << outcome_html(r) << "<h2>Parameters</h2>\n" << param_table(r);
   if (std::any_of(r.params.begin(), r.params.end(), [](const fit::ParamEstimate& p) { return p.profiled; }))
     body << "<h2>Profile likelihood</h2>\n" << figure_html(profile_figure(r, dir), dir);
   if (!r.element_candidates.empty()) body << "<h2>Link element</h2>\n" << element_html(r, ms, dir);
+  if (!r.cycles.empty()) body << "<h2>The record's own cycles</h2>\n" << cycles_html(r, dir);
   body << "<h2>Diagnostics</h2>\n" << diagnostics_html(r);
   nlohmann::json summary = {{"name", r.name}, {"tests", r.tests}, {"kind", r.kind}, {"direction", r.direction},
                             {"fit_json", fs::absolute(fit_json).string()}, {"page", "index.html"}};

@@ -23,7 +23,7 @@ io::ParamSchema wagon_schema() {
       {"impact", "axle-guard stops", kImpactSpecs, false},
       {"contact", "wheel-rail contact (S1002 wheels on UIC60 rails)", kContactSpecs, false, kContactChoices},
   };
-  s.meta_keys = {"description", "source", "created", "uicfit_version", "git_commit", "base", "fits"};
+  s.meta_keys = {"description", "source", "created", "uicfit_version", "git_commit", "base", "fits", "notes"};
   s.allow_sources = true;
   return s;
 }

@@ -238,7 +238,8 @@ TEST(ReadmeResults, TheWornDecaysElementChoice) {
   ASSERT_EQ(R.element, "progressive");  // the result is the chosen element's
   ASSERT_EQ(R.params.size(), 5u);
   ASSERT_TRUE(R.params[2].std_error && R.params[4].std_error && R.element_delta_bic);
-  const auto se = captured(R"(chooses the progressive main spring \(x_p = ([0-9.]+) ± ([0-9.]+) m, T0 = ([0-9.]+) ± ([0-9.]+) N\), if only weakly \(BIC lower by ([0-9.]+)\))");
+  const auto se = captured(R"(chooses the progressive main spring \(x_p = ([0-9.]+) ± ([0-9.]+) m, T0 = ([0-9.]+) ± ([0-9.]+) N,\s+Newey-West errors: its residuals stay correlated\), if only weakly \(BIC lower by ([0-9.]+)\))");
+  EXPECT_EQ(R.interval, "newey-west");
   ASSERT_EQ(se.size(), 5u);
   expect_printed(se[0], R.params[4].value, "worn x_p");
   expect_printed(se[1], *R.params[4].std_error, "worn x_p standard error");
@@ -279,12 +280,16 @@ TEST(ReadmeResults, TheWornDecaysProgressionProfile) {
   ASSERT_EQ(R.element, "progressive");
   const auto& xp = R.params[4];
   ASSERT_TRUE(xp.profiled && xp.profile_lo && xp.profile_hi && xp.ci95);
-  const auto v = captured(R"(progression length's 95 % profile interval is \[([0-9.]+), ([0-9.]+)\] m against Wald's \[([0-9.]+), ([0-9.]+)\] m)");
-  ASSERT_EQ(v.size(), 4u);
+  const auto v = captured(
+      R"(progression length's 95 % profile interval is \[([0-9.]+), ([0-9.]+)\] m against\s+the reported Newey-West interval \[([0-9.]+), ([0-9.]+)\] m \(the white-noise Wald one is \[([0-9.]+), ([0-9.]+)\] m\))");
+  ASSERT_EQ(v.size(), 6u);
+  ASSERT_TRUE(xp.wald_se);
   expect_printed(v[0], *xp.profile_lo, "worn x_p profile low");
   expect_printed(v[1], *xp.profile_hi, "worn x_p profile high");
-  expect_printed(v[2], (*xp.ci95)[0], "worn x_p Wald low");
-  expect_printed(v[3], (*xp.ci95)[1], "worn x_p Wald high");
+  expect_printed(v[2], (*xp.ci95)[0], "worn x_p Newey-West low");
+  expect_printed(v[3], (*xp.ci95)[1], "worn x_p Newey-West high");
+  expect_printed(v[4], xp.value - 1.959964 * *xp.wald_se, "worn x_p Wald low");
+  expect_printed(v[5], xp.value + 1.959964 * *xp.wald_se, "worn x_p Wald high");
 }
 
 // "| set | hunting branch ends (steps) | speed ramp | limit cycle at 80 km/h (from above) | centre,

@@ -154,7 +154,7 @@ TEST(Cli, CompareJsonHasBandsAndVerdicts) {
 }
 
 // The bundled records' loop verdicts as the manual (docs/loops.md) states them: every decay and forced test
-// consistent except the worn link's decay (7 of 20 judged metrics outside, 3 far outside), and
+// consistent except the worn link's decay (6 of 20 judged metrics outside, 2 far outside), and
 // lat-empty-decay-01 with 1 of 20 outside.
 TEST(Cli, BundledLoopVerdictsAreTheReadmes) {
   const fs::path out = test::scratch_dir("cli-verdicts");
@@ -170,10 +170,10 @@ TEST(Cli, BundledLoopVerdictsAreTheReadmes) {
     for (const auto& m : c["metrics"]) far += m["far_outside"].get<bool>() ? 1 : 0;
     if (name == "lat-empty-decay-worn") {
       EXPECT_FALSE(c["consistent"].get<bool>());
-      EXPECT_EQ(c["outside"], 7);
+      EXPECT_EQ(c["outside"], 6);
       EXPECT_EQ(c["judged"], 20);
-      EXPECT_EQ(far, 3);
-      EXPECT_NE(readme.find("is not (7 of 20 outside, three far outside"), std::string::npos);
+      EXPECT_EQ(far, 2);
+      EXPECT_NE(readme.find("is not (6 of 20 outside, two far outside"), std::string::npos);
     } else {
       EXPECT_TRUE(c["consistent"].get<bool>()) << name;
       EXPECT_EQ(c["outside"], name == "lat-empty-decay-01" ? 1 : 0) << name;

@@ -25,6 +25,7 @@ struct SynthCase {
   double duration = 9.0;   // s
   bool lateral = true;
   bool si_units = false;   // CSV in s and m instead of ms and mm
+  double cubic_force = 0;  // N, forced: an elastic error cubic_force (x / amp)^3 that no element has (no work per cycle)
 };
 
 inline std::filesystem::path write_decay(const std::filesystem::path& dir, const SynthCase& c, unsigned seed) {
@@ -71,7 +72,7 @@ inline std::filesystem::path write_forced(const std::filesystem::path& dir, cons
   std::string csv = "time;disp;force\n";
   char buf[128];
   for (size_t i = 0; i < times.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%.4f;%.6f;%.6f\n", times[i], (x[i] + nx(rng)) * 1e3, (tr.F[i] + 150.0 + nF(rng)) * 1e-3);
+    std::snprintf(buf, sizeof buf, "%.4f;%.6f;%.6f\n", times[i], (x[i] + nx(rng)) * 1e3, (tr.F[i] + c.cubic_force * std::pow(x[i] / amp, 3) + 150.0 + nF(rng)) * 1e-3);
     csv += buf;
   }
   const auto stem = dir / c.name;

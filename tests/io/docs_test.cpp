@@ -15,7 +15,11 @@ TEST(Docs, TheDataPagesPlausibilityTableIsTheDeclarations) {
   const std::string page = test::slurp(test::source_dir() / "docs/data.md");
   ASSERT_FALSE(page.empty());
   for (const auto& r : plausible::kRanges) {
-    const std::string row = "| " + std::string(r.name) + " | " + plausible::span_text(r) + " | " + std::string(r.doc) + " |";
+    // Which test kinds a row judges (issue 45: a forced test's model has no mass).
+    const std::string kinds = plausible::applies_to_decay(r.name) && plausible::applies_to_forced(r.name) ? "decay, forced"
+                              : plausible::applies_to_decay(r.name)                                        ? "decay"
+                                                                                                           : "forced";
+    const std::string row = "| " + std::string(r.name) + " | " + plausible::span_text(r) + " | " + kinds + " | " + std::string(r.doc) + " |";
     EXPECT_NE(page.find(row), std::string::npos) << "docs/data.md lacks the row\n" << row;
   }
 }

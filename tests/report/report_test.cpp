@@ -120,7 +120,8 @@ TEST(Report, PagesFiguresAndLinks) {
         }
         EXPECT_NE(svg.find("<path"), std::string::npos) << e.path();
       }
-    EXPECT_EQ(svgs, std::string(n).find("decay") != std::string::npos ? 4 : 1) << n;
+    // A forced test's page also draws its own cycles against the element's (issue 45).
+    EXPECT_EQ(svgs, std::string(n).find("decay") != std::string::npos ? 4 : 2) << n;
   }
   report::write_dry_friction_demo(pulled_out_setup(1.0, LinkParams<double>{3.8, 6.0, 0.1, 0.0}, 0.5), 50.0, 100.0,
                                   reports / "dry-friction-demo");
