@@ -1,8 +1,10 @@
-// uicfit compare / report: loops and figures of fits, HTML pages.
+// uicfit compare / diff / report: loops and figures of fits, two fits of one link, HTML pages.
 #include <iostream>
 
 #include "cli/common.hpp"
 #include "common/error.hpp"
+#include "common/format.hpp"
+#include "fit/fit_diff.hpp"
 #include "fit/model_eval.hpp"
 #include "fit/result_read.hpp"
 #include "fit/load_law.hpp"
@@ -53,6 +55,32 @@ int run_compare(const CompareOptions& o) {
   return rc;
 }
 
+struct DiffOptions {
+  std::string a, b;
+  bool json = false;
+};
+
+// Exit 1 when a parameter differs beyond the reported errors.
+int run_diff(const DiffOptions& o) {
+  const fit::FitResult a = fit::read_fit(o.a), b = fit::read_fit(o.b);
+  const auto diffs = fit::diff_fits(a, b);
+  bool differs = false;
+  nlohmann::json j = nlohmann::json::array();
+  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+  std::cout << a.name << " (" << a.interval << " errors) against " << b.name << " (" << b.interval << " errors), element " << a.element << ":\n";
+  for (const auto& d : diffs) {
+    differs = differs || d.verdict.rfind("differs", 0) == 0;
+    j.push_back({{"parameter", d.name}, {"unit", d.unit}, {"a", d.a}, {"b", d.b}, {"se_a", opt(d.se_a)}, {"se_b", opt(d.se_b)},
+                 {"z_reported", opt(d.z_reported)}, {"z_wald", opt(d.z_wald)}, {"verdict", d.verdict}});
+    if (o.json) continue;
+    std::cout << "  " << d.name << ": " << num::pm(d.a, d.se_a.value_or(NAN), d.unit) << " -> " << num::pm(d.b, d.se_b.value_or(NAN), d.unit);
+    if (d.z_reported) std::cout << "  z = " << num::plain(*d.z_reported, 3) << " (white-noise errors: " << num::plain(d.z_wald.value_or(NAN), 3) << ")";
+    std::cout << "  " << d.verdict << "\n";
+  }
+  if (o.json) std::cout << j.dump(2) << "\n";
+  return differs ? kExitFailed : kExitOk;
+}
+
 int run_report(const ReportOptions& o) {
   int rc = kExitOk;
   for (size_t i = 0; i < o.fits.size(); ++i) {
@@ -91,6 +119,18 @@ void add_report(CLI::App& app, Action& run) {
       ->check(CLI::Range(0, 100000));
   cmp->add_option("--seed", c->band.seed, "seed of the noise realisations")->default_val(c->band.seed);
   cmp->callback([c, &run] { run = [c] { return run_compare(*c); }; });
+
+  auto d = std::make_shared<DiffOptions>();
+  auto* df = app.add_subcommand("diff",
+                                "Two fits of one link (same element and direction) parameter by parameter: both values with the\n"
+                                "errors each fit reports (Newey-West where its residuals are correlated), z = (b - a) / sqrt(se_a^2 +\n"
+                                "se_b^2), and z with the white-noise errors alone. |z| <= 2 is the same link within what the\n"
+                                "records tell; a difference beyond the white-noise errors only is the element's model error.\n"
+                                "Exit status 1 when a parameter differs beyond the reported errors.");
+  df->add_option("a", d->a, "first fit JSON")->required()->check(CLI::ExistingFile);
+  df->add_option("b", d->b, "second fit JSON")->required()->check(CLI::ExistingFile);
+  df->add_flag("--json", d->json, "print JSON instead of the table");
+  df->callback([d, &run] { run = [d] { return run_diff(*d); }; });
 
   auto r = std::make_shared<ReportOptions>();
   auto* rep = app.add_subcommand("report",
