@@ -257,3 +257,101 @@ TEST(ElementFit, ProfileIntervalsCoverTheTruth) {
 
 }  // namespace
 }  // namespace uicfit::fit
+
+namespace uicfit::fit {
+namespace {
+
+// A rounded link (issue 45): the main spring and damper of record()'s link and `n` spring-slider
+// branches sharing the slider limit T0 = 2050 N equally, their radii r_i = T0_i / k1_i spread
+// evenly from 0.2 to 2.4 mm, so that the stick stiffness fades gradually as the branches break
+// away one after another (Masing's rule; Jönsson's exponential loops have this shape).
+std::vector<SimBranch> rounded_link(int n = 24) {
+  std::vector<SimBranch> br;
+  const double T0 = 2050.0 / n;
+  for (int i = 0; i < n; ++i) {
+    const double r = 0.2e-3 + (2.4e-3 - 0.2e-3) * i / (n - 1);
+    br.push_back({T0 / r, T0, T0});
+  }
+  return br;
+}
+
+// The rounded link's own loop quantities at amplitude A (Masing's closed form over its branches):
+// E = sum 4 T0_i (A - r_i) over the branches that slip, K_s = k + sum min(k1_i A, T0_i) / A.
+struct TrueLoop {
+  double energy, secant;
+};
+TrueLoop true_loop(const std::vector<SimBranch>& br, double A) {
+  TrueLoop L{0, 2.08e5};
+  for (const auto& b : br) {
+    const double r = b.T0k / b.k1;
+    if (A > r) L.energy += 4 * b.T0k * (A - r);
+    L.secant += std::min(b.k1 * A, b.T0k) / A;
+  }
+  return L;
+}
+
+// How often the reported 95 % intervals (Newey-West where the residuals show mismatch) and the
+// white-noise Wald ones of a fit with the nearest simpler element (sliders:2) cover the rounded
+// link's truth: k, the summed slider limit (the breakout force) and the loop quantities at the
+// amplitudes the records reach. Counts printed for docs/validation.md.
+struct Coverage {
+  std::map<std::string, int> reported, wald;
+  std::map<std::string, double> bias, se_sum;  // sums of (value - truth) / truth and se / truth
+  int runs = 0, mismatch = 0, converged = 0;
+  void count(const std::string& what, double value, double truth, const std::optional<double>& se, const std::optional<double>& wald_se) {
+    bias[what] += (value - truth) / truth;
+    if (se) se_sum[what] += *se / truth;
+    if (se) reported[what] += std::abs(value - truth) <= 1.959964 * *se;
+    if (wald_se) wald[what] += std::abs(value - truth) <= 1.959964 * *wald_se;
+  }
+};
+void cover(Coverage& C, const FitResult& R, const std::vector<SimBranch>& br, double reach) {
+  ++C.runs, C.mismatch += R.model_mismatch, C.converged += R.converged;
+  C.count("k", R.params[0].value, 2.08e5, R.params[0].std_error, R.params[0].wald_se);
+  // The Wald errors of a loop quantity: the reported ones scaled by the fit's error ratio on the
+  // breakout force is no second method, so only the reported intervals of loop quantities count.
+  for (const auto& q : R.loops) {
+    if (q.amplitude > reach) continue;  // beyond the records the loop is extrapolated
+    const double truth = q.name == "breakout force" ? 2050.0 : q.name == "energy per cycle" ? true_loop(br, q.amplitude).energy
+                                                                                                : true_loop(br, q.amplitude).secant;
+    const std::string what = q.name + (q.amplitude > 0 ? " " + std::to_string(static_cast<int>(std::lround(q.amplitude * 1e3))) + " mm" : "");
+    C.count(what, q.value, truth, q.std_error, std::nullopt);
+  }
+}
+void print(const char* kind, const Coverage& C) {
+  std::printf("rounded link, %s, sliders:2, %d realisations (%d converged, %d with model mismatch): reported 95 %% intervals covering the truth:",
+              kind, C.runs, C.converged, C.mismatch);
+  for (const auto& [w, n] : C.reported)
+    std::printf(" %s %d (mean error %+.2f %%, mean se %.2f %%);", w.c_str(), n, 100 * C.bias.at(w) / C.runs, 100 * C.se_sum.at(w) / C.runs);
+  std::printf(" white-noise Wald:");
+  for (const auto& [w, n] : C.wald) std::printf(" %s %d;", w.c_str(), n);
+  std::printf("\n");
+}
+
+TEST(RoundedLink, TheNearestSimplerElementsIntervals) {
+  const auto br = rounded_link();
+  const int runs = test::study_size(200, 20);
+  FitOptions o;
+  o.element = "sliders:2";
+  o.threads = 1;
+  Coverage decay, forced;
+  for (int i = 0; i < runs; ++i) {
+    cover(decay, fit_tests({record(br, 20000 + static_cast<unsigned>(i))}, o), br, 0.012);
+    cover(forced, fit_tests({forced_record(br, 30000 + static_cast<unsigned>(i))}, o), br, 0.025);
+  }
+  print("decay", decay);
+  print("forced", forced);
+  // The decays' mismatch is seen in every record, and there the Newey-West interval of k covers
+  // the truth as a 95 % interval should within the study's binomial spread (187 of 200 in the main
+  // job), where the white-noise Wald interval covers it in 11 of 200: the overconfidence issue 45
+  // measured (k 32 standard errors off), gone for k.
+  EXPECT_EQ(decay.mismatch, runs);
+  EXPECT_GE(decay.reported["k"], test::binomial_band(runs).lo);
+  EXPECT_LE(decay.wald["k"], runs / 2);
+  // Not yet honest (docs/validation.md): the loop quantities of the simpler element, biased by up
+  // to 40 % at 1 to 2 mm against errors of 1 to 3 %, and the forced fits' k (0.2 % off, error
+  // 0.06 %): an element that is not the link's loop has a bias no error of its own can cover.
+}
+
+}  // namespace
+}  // namespace uicfit::fit
