@@ -24,6 +24,7 @@ Element Element::parse(const std::string& name) {
   if (name == "coulomb") return {ElementKind::coulomb, 1};
   if (name == "two-level") return {ElementKind::two_level, 1};
   if (name == "progressive") return {ElementKind::progressive, 1};
+  if (name == "iwan") return {ElementKind::iwan, 1};
   if (name.rfind("sliders:", 0) == 0) {
     int n = 0;
     const char* b = name.data() + 8;
@@ -34,7 +35,7 @@ Element Element::parse(const std::string& name) {
   throw Error("element '" + name + "': expected " + element_names());
 }
 
-std::string element_names() { return "coulomb | sliders:N (N = 2 to " + std::to_string(kMaxSliders) + ") | two-level | progressive"; }
+std::string element_names() { return "coulomb | sliders:N (N = 2 to " + std::to_string(kMaxSliders) + ") | two-level | progressive | iwan"; }
 
 std::string Element::name() const {
   switch (kind) {
@@ -42,6 +43,7 @@ std::string Element::name() const {
     case ElementKind::sliders: return "sliders:" + std::to_string(branches);
     case ElementKind::two_level: return "two-level";
     case ElementKind::progressive: return "progressive";
+    case ElementKind::iwan: return "iwan";
   }
   return "";
 }
@@ -65,6 +67,14 @@ std::vector<ParamSpec> Element::specs() const {
     case ElementKind::progressive:
       return {k_spec(), kLinkSpecs[1], kLinkSpecs[2], c_spec(),
               {"x_p", "m", "progression length of the main spring k x (1 + (x / x_p)^2); large: linear", 0.05, 0.0, 1e4, true}};
+    case ElementKind::iwan:
+      return {k_spec(),
+              {"k1", "N/m", "stiffness of the slider continuum while every element sticks (iwan)", kLinkSpecs[1].default_value, 0.0, 1e10, true},
+              {"T0", "N", "force of the slider continuum when every element slips (iwan)", kLinkSpecs[2].default_value, 0.0, 1e7, true},
+              c_spec(),
+              {"spread", "-", "spread of the continuum's slip displacements over T0 / k1 (1 +- spread): 0 slips all at once "
+                              "(coulomb's sharp loop), towards 1 the stick stiffness fades from zero displacement (a rounded loop)",
+               0.5, 0.0, 0.95, true}};
   }
   return {};
 }
@@ -106,6 +116,7 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
       p.push_back(c);
       return p;
     }
+    case ElementKind::iwan: return {k, k1, T0, c, v == 0 ? 0.5 : 0.1};  // a rounded loop, or nearly coulomb's
     case ElementKind::progressive: {
       // A spring stiffening by a third (v = 0) or by 1 % (v = 1) at the release displacement.
       const double xp = std::max(std::abs(x0), 1e-4) * (v == 0 ? std::sqrt(3.0) : 10.0);
@@ -122,7 +133,8 @@ LinkParams<double> Element::lumped(std::span<const double> p) const {
   switch (kind) {
     case ElementKind::coulomb: return {p[0], p[1], p[2], p[3]};
     case ElementKind::two_level: return {p[0], p[1], p[3], p[4]};
-    case ElementKind::progressive: return {p[0], p[1], p[2], p[3]};
+    case ElementKind::progressive:
+    case ElementKind::iwan: return {p[0], p[1], p[2], p[3]};
     case ElementKind::sliders: break;
   }
   LinkParams<double> L{p[0], 0, 0, p.back()};
@@ -133,7 +145,7 @@ LinkParams<double> Element::lumped(std::span<const double> p) const {
 std::span<const ParamSpec> element_family_specs() {
   static const std::vector<ParamSpec> all = [] {
     std::vector<ParamSpec> v;
-    for (const char* name : {"coulomb", "sliders:4", "two-level", "progressive"})
+    for (const char* name : {"coulomb", "sliders:4", "two-level", "progressive", "iwan"})
       for (const ParamSpec& s : Element::parse(name).specs())
         if (!find_spec(v, s.name)) v.push_back(s);
     return v;

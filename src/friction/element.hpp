@@ -12,9 +12,13 @@
 //                                                  at T0k (rig_exact.hpp's breakaway ratio)
 //   progressive   k, k1, T0, c, x_p                the main spring k x (1 + (x / x_p)^2), one slider
 //                                                  (progressive.hpp: the pieces integrated)
+//   iwan          k, k1, T0, c, spread             Iwan's continuum of sliders, slip displacements
+//                                                  spread evenly over T0 / k1 (1 +- spread): a
+//                                                  rounded loop by Masing's rules (masing.hpp;
+//                                                  decays integrated)
 //
 // Each richer element nests coulomb (one branch; T0s = T0k; x_p -> infinity), which the element
-// choice's likelihood-ratio test uses (fit/model_selection.hpp). Adding a fifth element: a
+// choice's likelihood-ratio test uses (fit/model_selection.hpp; iwan at spread 0). Adding an element: a
 // kind, its declaration, start values and lumped branch in element.cpp, its cases in sample_decay
 // and decay_states below; the fitter, the files and the pages take it from there.
 //
@@ -29,12 +33,13 @@
 #include "common/error.hpp"
 #include "common/param_spec.hpp"
 #include "friction/iwan.hpp"
+#include "friction/masing.hpp"
 #include "friction/progressive.hpp"
 #include "friction/rig_exact.hpp"
 
 namespace uicfit {
 
-enum class ElementKind { coulomb, sliders, two_level, progressive };
+enum class ElementKind { coulomb, sliders, two_level, progressive, iwan };
 
 inline constexpr int kMaxSliders = 4;
 
@@ -42,7 +47,7 @@ struct Element {
   ElementKind kind = ElementKind::coulomb;
   int branches = 1;  // sliders:N
 
-  // "coulomb", "sliders:N" (N = 2..4), "two-level", "progressive"; Error naming what is expected.
+  // "coulomb", "sliders:N" (N = 2..4), "two-level", "progressive", "iwan"; Error naming what is expected.
   static Element parse(const std::string& name);
   std::string name() const;
   // The parameters in their order (every element's vector of values follows it).
@@ -69,7 +74,7 @@ struct Element {
 std::string element_names();
 
 // The names a parameter file's `element` key takes, and that key's declaration.
-inline constexpr std::string_view kElementFileNames[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive"};
+inline constexpr std::string_view kElementFileNames[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive", "iwan"};
 inline constexpr ChoiceSpec kElementChoice = {"element", "link element whose parameters the section holds (friction/element.hpp)",
                                               kElementFileNames, "coulomb"};
 // The union of every element's parameters (coulomb's first), each once: the keys of a fit's
@@ -114,6 +119,22 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
       });
       return;
     }
+    case ElementKind::iwan: {
+      DistributedDecay<T> sol(m, {p[0], p[1], p[2], p[4], p[3]}, x0);
+      T at(0.0);
+      for (size_t i = 0; i < t.size(); ++i) {
+        const T tau = T(t[i]) - t_rel;
+        if (!(value_of(tau) > 0)) {
+          out(i, x0);
+          continue;
+        }
+        if (value_of(tau) < value_of(at)) throw Error("element iwan: the sample times must increase");
+        sol.advance(T(tau - at));
+        at = tau;
+        out(i, sol.state().x);
+      }
+      return;
+    }
     case ElementKind::progressive: {
       // The pieces are integrated (progressive.hpp): the samples in order, the solution advanced
       // from one to the next.
@@ -135,6 +156,25 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
   }
 }
 
+// iwan's forced test: Masing's memory along the prescribed path, which starts on the virgin curve
+// at the force phi T0 (the record starts mid-cycle; phi = 0 is the relaxed state, as the stop
+// operators' branches at phi of their limits).
+template <class T, class Out>
+void sample_forced_iwan(const T* p, std::span<const double> x, std::span<const double> v, const T& phi, Out&& out) {
+  const MasingShape<T> g{p[1], p[2], p[4]};
+  if (x.empty()) return;
+  const T phic = clamp_scalar(phi, T(-1.0), T(1.0));
+  const T a = phic < T(0.0) ? T(-phic) : phic;
+  const T u = g.virgin_inverse(T(a * p[2])), from = value_of(phic) < 0 ? T(T(x[0]) + u) : T(T(x[0]) - u);  // m, the virgin origin
+  MasingState<T> mem(from);
+  mem.move(from, T(x[0]), g);
+  for (size_t n = 0; n < x.size(); ++n) {
+    if (n) mem.move(T(x[n - 1]), T(x[n]), g);
+    const T f = mem.force(T(x[n]), g);
+    out(n, T(p[0] * x[n] + f + p[3] * v[n]), f);
+  }
+}
+
 // The forced test of element e with parameters p: the displacement x (m) and velocity v (m/s)
 // prescribed at each sample, every branch starting at the fraction phi of its limit (the record
 // starts mid-cycle), the branch forces carried by their stop operators between samples, exact
@@ -145,6 +185,7 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
 // out(n, F, f): the link force F = spring + sum f + c v (N) and the branches' sum f (N).
 template <class T, class Out>
 void sample_forced(const Element& e, const T* p, std::span<const double> x, std::span<const double> v, const T& phi, Out&& out) {
+  if (e.kind == ElementKind::iwan) return sample_forced_iwan(p, x, v, phi, out);
   const T k = p[0];
   const T c = e.kind == ElementKind::sliders ? p[1 + 2 * e.branches] : p[e.kind == ElementKind::two_level ? 4 : 3];
   std::vector<T> k1, T0;  // per branch; two-level: the kinetic limit as T0
@@ -206,6 +247,19 @@ void decay_states(const Element& e, std::span<const double> p, double m, double 
       }
       s.spring = p[0] * s.x;
       out(i, s);
+    }
+    return;
+  }
+  if (e.kind == ElementKind::iwan) {
+    DistributedDecay<double> sol(m, {p[0], p[1], p[2], p[4], p[3]}, x0);
+    double at = 0;
+    for (size_t i = 0; i < t.size(); ++i) {
+      const double tau = t[i] - t_rel;
+      if (tau > at) sol.advance(tau - at), at = tau;
+      const auto& S = sol.state();
+      const bool stuck = tau <= 0 || sol.stuck();
+      out(i, ElementState{S.x, tau > 0 ? S.v : 0.0, sol.branch(), stuck ? Phase::stick : (sol.direction() > 0 ? Phase::slip_pos : Phase::slip_neg),
+                          p[0] * S.x});
     }
     return;
   }

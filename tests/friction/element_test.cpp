@@ -19,7 +19,7 @@ std::vector<double> decay(const Element& e, const std::vector<double>& p, const 
 }
 
 TEST(Element, NamesParseAndDeclareTheirParameters) {
-  for (const char* n : {"coulomb", "sliders:2", "sliders:4", "two-level", "progressive"}) EXPECT_EQ(Element::parse(n).name(), n);
+  for (const char* n : {"coulomb", "sliders:2", "sliders:4", "two-level", "progressive", "iwan"}) EXPECT_EQ(Element::parse(n).name(), n);
   EXPECT_EQ(Element::parse("coulomb").size(), 4u);
   EXPECT_EQ(Element::parse("sliders:3").size(), 8u);  // k, 3 x (k1, T0), c
   EXPECT_EQ(Element::parse("two-level").size(), 5u);
@@ -27,7 +27,7 @@ TEST(Element, NamesParseAndDeclareTheirParameters) {
   EXPECT_EQ(s[3].name, "k1_2");
   EXPECT_EQ(s[4].unit, "N");
   EXPECT_EQ(s.back().name, "c");
-  for (const char* bad : {"sliders:1", "sliders:5", "sliders:x", "iwan", ""}) EXPECT_THROW(Element::parse(bad), Error) << bad;
+  for (const char* bad : {"sliders:1", "sliders:5", "sliders:x", "iwan:2", ""}) EXPECT_THROW(Element::parse(bad), Error) << bad;
   EXPECT_FALSE(Element::parse("coulomb").nests_coulomb());
   EXPECT_TRUE(Element::parse("sliders:2").nests_coulomb());
 }
