@@ -287,7 +287,8 @@ ElementFit solve_element_held(const Problem& P, const ElementFit& from, size_t h
 }
 
 std::vector<Element> default_candidates() {
-  return {Element::parse("coulomb"), Element::parse("sliders:2"), Element::parse("two-level"), Element::parse("progressive")};
+  return {Element::parse("coulomb"), Element::parse("sliders:2"), Element::parse("two-level"), Element::parse("progressive"),
+          Element::parse("iwan")};
 }
 
 std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulomb, const std::vector<Element>& elements,
@@ -299,7 +300,7 @@ std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulom
     for (int v = 0; v < elements[e].start_count(); ++v) jobs.push_back({e, v});
   auto weight = [&](const std::pair<size_t, int>& j) {
     const Element& el = elements[j.first];
-    return el.kind == ElementKind::progressive ? 100 : el.kind == ElementKind::sliders ? 10 * el.branches : 1;
+    return el.kind == ElementKind::progressive || el.kind == ElementKind::iwan ? 100 : el.kind == ElementKind::sliders ? 10 * el.branches : 1;
   };
   std::stable_sort(jobs.begin(), jobs.end(), [&](const auto& a, const auto& b) { return weight(a) > weight(b); });
   std::vector<ElementFit> runs(jobs.size());
