@@ -268,6 +268,22 @@ void BM_WagonRun60sSliders2(benchmark::State& st) {
 }
 BENCHMARK(BM_WagonRun60sSliders2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same 60 s tangent run with a distributed-slider lateral link (issue #45's iwan): the one
+// branch's stick stiffness and full-slip force as a continuum with spread 0.8 (slip displacements
+// 0.2 to 1.8 times the one branch's), which the wagon carries as kContinuumBranches branches;
+// against BM_WagonRun60s/0/1 (target: at most 1.5 times its time).
+void BM_WagonRun60sIwan(benchmark::State& st) {
+  auto P = empty_wagon();
+  P.values().lateral.spread = 0.8;
+  const wagon::FreightWagon w(P);
+  const wagon::RunSettings rs = run60s_settings(false, true);
+  wagon::WagonTrace tr;
+  for (auto _ : st) benchmark::DoNotOptimize(tr = w.run(rs));
+  st.counters["steps"] = static_cast<double>(tr.cvode.steps);
+  st.counters["stick_slip"] = static_cast<double>(tr.stick_slip_events);
+}
+BENCHMARK(BM_WagonRun60sIwan)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The elastic runs with one absolute tolerance for positions and velocities alike (the setting
 // before issue #17's per-state tolerances): what the C2 table and the cheaper steps gave alone.
 // Arg: random alignment.

@@ -29,6 +29,7 @@ TARGETS = {  # benchmark name -> (target in ms, issue)
     "BM_WagonRun60s/1/1": (400.0, "#17: the same with the random irregularity <= 0.4 s (150x real time)"),
     "BM_WagonCurve60s": (None, "#32: 60 s at 100 km/h through R = 600 m with 60 m transitions (target: <= 2x BM_WagonRun60s/0/1)"),
     "BM_WagonRun60sSliders2": (None, "#30: the same 60 s tangent run with a two-branch lateral link (target: <= 1.5x BM_WagonRun60s/0/1)"),
+    "BM_WagonRun60sIwan": (None, "#45: the same 60 s tangent run with a distributed-slider (iwan) lateral link (target: <= 1.5x BM_WagonRun60s/0/1)"),
     "BM_WagonRun60sOneAtol/0": (None, "#17: 60 s elastic, one atol for positions and velocities (before #17's per-state atol)"),
     "BM_WagonRun60sOneAtol/1": (None, "#17: the same with the random irregularity"),
     "BM_Design50Candidates": (1000.0, "#48: uicfit design over 50 candidate tests, with the plan search <= 1 s"),
@@ -72,6 +73,7 @@ ratio("BM_FitDecay2000CompareElements", "BM_FitDecay2000", "decay fit with / wit
 ratio("BM_FitDecay2000ElementAuto", "BM_FitDecay2000", "decay fit --element auto / coulomb (target <= 10, #30)")
 ratio("BM_WagonCurve60s", "BM_WagonRun60s/0/1", "60 s curve with transitions / tangent (target <= 2, #32)")
 ratio("BM_WagonRun60sSliders2", "BM_WagonRun60s/0/1", "60 s run, two-branch / one-branch lateral link (target <= 1.5, #30)")
+ratio("BM_WagonRun60sIwan", "BM_WagonRun60s/0/1", "60 s run, distributed-slider / one-branch lateral link (target <= 1.5, #45)")
 ratio("BM_FitBatchBundled/1", "BM_FitBatchBundled/2", "batch 1 / 2 threads (target >= 1.8, #17)")
 for n in ("BM_WagonRun60s/0/0", "BM_WagonRun60s/1/0", "BM_WagonRun60s/0/1", "BM_WagonRun60s/1/1"):
     if n in med:

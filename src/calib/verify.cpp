@@ -52,6 +52,9 @@ fit::FitOptions held_set_options(const wagon::LinkSet& L) {
   } else if (std::isfinite(L.x_p)) {
     fo.element = "progressive";
     fo.fix["x_p"] = L.x_p;
+  } else if (L.spread > 0) {
+    fo.element = "iwan";
+    fo.fix["spread"] = L.spread;
   }
   fo.starts = 1;
   return fo;

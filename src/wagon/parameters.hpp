@@ -57,11 +57,11 @@ inline constexpr ParamSpec kVerticalSpecs[] = {
 inline constexpr std::string_view kYesNo[] = {"no", "yes"};
 // The link elements the wagon's Suspension carries (friction/element.hpp's names, all of them):
 // one slider, up to four branches (k1_2, T0_2, ... k1_4, T0_4), a static breakout (T0s > T0, the
-// kinetic limit) or a progressive main spring (x_p).
-inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive"};
+// kinetic limit), a progressive main spring (x_p) or a continuum of sliders (spread, iwan).
+inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive", "iwan"};
 inline constexpr ChoiceSpec kLinkChoices[] = {
     {"load_dependent", "T0 = mu N and k = N / pendulum_length from the actual vertical box load", kYesNo, "no"},
-    {"element", "link element of the fit the section holds (when given, checked against the branches with T0_i > 0, T0s and x_p)",
+    {"element", "link element of the fit the section holds (when given, checked against the branches with T0_i > 0, T0s, x_p and spread)",
      kWagonElements, "coulomb"},
 };
 inline constexpr ParamSpec kLinkLoadSpecs[] = {
@@ -78,7 +78,14 @@ inline constexpr ParamSpec kLinkLoadSpecs[] = {
     // The two-level and progressive elements (friction/element.hpp).
     {"T0s", "N", "static breakout force of the slider, T0 being the kinetic limit (0: no static peak, element two-level)", 0.0, 0.0, 1e7},
     {"x_p", "m", "progression length of the main spring k d (1 + (d / x_p)^2) (0: linear, element progressive)", 0.0, 0.0, 1e4},
+    // The distributed-slider element (friction/masing.hpp), carried as kContinuumBranches branches.
+    {"spread", "-", "spread of a slider continuum's slip displacements over T0 / k1 (1 +- spread) (0: one slider; element iwan, k1 and T0 "
+                    "the continuum's)", 0.0, 0.0, 0.95},
 };
+// The slider continuum of the iwan element in the wagon: equal branches of k1 / n whose slip
+// displacements are the midpoints of n equal parts of T0 / k1 (1 +- spread), summing to k1 and T0
+// (Masing's loop of the continuum to O(1 / n^2) in its energy).
+inline constexpr int kContinuumBranches = 16;
 inline constexpr ParamSpec kImpactSpecs[] = {
     {"gap_lateral", "m", "lateral axle-guard clearance (dead band) each side", 0.02, 0.0, 1.0},
     {"gap_longitudinal", "m", "longitudinal axle-guard clearance each side", 0.02, 0.0, 1.0},
@@ -120,6 +127,7 @@ struct LinkSet {
   std::vector<std::pair<double, double>> extra_branches;  // (k1, T0) of further branches
   double breakaway = 1;                      // -, two-level: a stuck branch breaks away at breakaway T0 (T0s / T0k)
   double x_p = std::numeric_limits<double>::infinity();  // m, progressive: the main spring k d (1 + (d / x_p)^2)
+  double spread = 0;                         // -, iwan: main.k1, main.T0 are the continuum's (kContinuumBranches branches)
   bool load_dependent = false;
   double mu = 0, pendulum_length = 0;
 };

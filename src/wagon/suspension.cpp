@@ -6,6 +6,12 @@
 namespace uicfit::wagon {
 
 LinkElement::LinkElement(const LinkSet& set) : set_(set) {
+  if (set.spread > 0) {  // the iwan continuum as equal branches (parameters.hpp, kContinuumBranches)
+    const int n = kContinuumBranches;
+    const double r = set.main.T0 / set.main.k1, r1 = r * (1 - set.spread), r2 = r * (1 + set.spread);
+    for (int i = 0; i < n; ++i) branches_.push_back({set.main.k1 / n, set.main.k1 / n * (r1 + (r2 - r1) * (i + 0.5) / n)});
+    return;
+  }
   branches_.push_back({set.main.k1, set.main.T0});
   for (auto [k1, T0] : set.extra_branches) branches_.push_back({k1, T0});
 }

@@ -119,8 +119,16 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
     std::vector<test::SimBranch> br;
     double x_p;
   };
+  // A rounded link (issue 45): 96 equal branches with slip displacements spread evenly over 0.2 to
+  // 2.4 mm, the iwan element's continuum in the limit (carried by the wagon as 8 branches).
+  std::vector<test::SimBranch> rounded;
+  for (int i = 0; i < 96; ++i) {
+    const double k1 = 2200.0 / 1.3e-3 / 96, r = 0.2e-3 + 2.2e-3 * (i + 0.5) / 96;
+    rounded.push_back({k1, k1 * r, k1 * r});
+  }
   for (const Case& c : {Case{"sliders:2", "T0_2", {{1.1e6, 700, 700}, {6.0e5, 1500, 1500}}, 0.0},
-                        Case{"two-level", "T0s", {{1.7e6, 4400, 2200}}, 0.0}, Case{"progressive", "x_p", {{1.7e6, 2200, 2200}}, 0.015}}) {
+                        Case{"two-level", "T0s", {{1.7e6, 4400, 2200}}, 0.0}, Case{"progressive", "x_p", {{1.7e6, 2200, 2200}}, 0.015},
+                        Case{"iwan", "spread", rounded, 0.0}}) {
     const std::string name = c.element == "sliders:2" ? "two-slider" : c.element;
     const auto rec = richer_record(dir, name, c.br, c.x_p);
     fit::FitOptions o;
@@ -135,7 +143,8 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
     EXPECT_GT(r.file.values.at("suspension.lateral").at(c.key), 0.0) << c.element;
     const auto P = wagon::Parameters::read(dir / "fitted.toml");
     const auto& L = P.values().lateral;
-    EXPECT_EQ(L.extra_branches.size(), c.br.size() - 1) << c.element;
+    EXPECT_EQ(L.extra_branches.size(), c.element == "iwan" ? 0 : c.br.size() - 1) << c.element;
+    EXPECT_EQ(L.spread > 0, c.element == "iwan");
     EXPECT_EQ(L.breakaway > 1, c.element == "two-level");
     EXPECT_EQ(std::isfinite(L.x_p), c.element == "progressive");
     if (c.element == "two-level") {
@@ -155,10 +164,10 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
     EXPECT_TRUE(v.consistent) << c.element << ": " << v.verdict;
     EXPECT_LT(v.residual_rms / v.noise_sigma, 1.2) << c.element << ": " << v.verdict;
   }
-  // A coulomb fit (the bundled healthy decay 02) regenerated over the progressive set: linear again.
+  // A coulomb fit (the bundled healthy decay 02) regenerated over the iwan set: one slider again.
   fit::write_fit(fit::fit_tests({read_measurement(test::source_dir() / "measurements/lat-empty-decay-02.csv")}, {}), dir);
   const auto r2 = regenerate(dir / "fitted.toml", {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
-  EXPECT_EQ(r2.file.values.at("suspension.lateral").at("x_p"), 0.0);
+  EXPECT_EQ(r2.file.values.at("suspension.lateral").at("spread"), 0.0);
   EXPECT_FALSE(r2.file.choices.count("suspension.lateral") && r2.file.choices.at("suspension.lateral").count("element"));
   fs::remove_all(dir);
 }

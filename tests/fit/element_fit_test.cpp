@@ -268,7 +268,7 @@ namespace {
 // shape). In the limit of many branches it is the iwan element with k1 = 2050 N / 1.3 mm and
 // spread 1.1 / 1.3.
 constexpr double kRoundR1 = 0.2e-3, kRoundR2 = 2.4e-3, kRoundT0 = 2050.0;
-std::vector<SimBranch> rounded_link(int n = 24) {
+std::vector<SimBranch> rounded_link(int n = 96) {
   std::vector<SimBranch> br;
   const double k1 = kRoundT0 / (0.5 * (kRoundR1 + kRoundR2)) / n;
   for (int i = 0; i < n; ++i) {
@@ -344,11 +344,13 @@ TEST(RoundedLink, TheNearestSimplerElementsIntervals) {
   }
   print("decay", "sliders:2", decay);
   print("forced", "sliders:2", forced);
-  // The decays' mismatch is seen in every record, and there the Newey-West interval of k covers
-  // the truth more often than the white-noise Wald interval, which issue 45 measured at 32
-  // standard errors off; it does not make the simpler element's loop honest (docs/validation.md).
+  // The decays' mismatch is seen in every record, and there the reported (Newey-West) interval of
+  // k covers the truth; the simpler element's loop at 1 and 5 mm, biased by -39 % and +7 % against
+  // errors of 3 and 2 %, in none: no error of an element that is not the link's loop covers its
+  // bias (docs/validation.md), which is why iwan is in the family (the next test).
   EXPECT_GE(decay.mismatch, runs * 9 / 10);
-  EXPECT_GT(decay.reported["k"], 2 * decay.wald["k"]);
+  EXPECT_GE(decay.reported["k"], test::binomial_band(runs).lo);
+  EXPECT_LE(decay.reported["energy per cycle 1 mm"], runs / 10);
 }
 
 // The same rounded links fitted with the distributed-slider element (iwan), which they are in the

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "friction/iwan.hpp"
+#include "friction/masing.hpp"
 #include "friction/progressive.hpp"
 #include "friction/rig.hpp"
 #include "test_util.hpp"
@@ -252,6 +253,43 @@ TEST(WagonRig, TwoLevelAndProgressiveLinksMatchTheirElements) {
     EXPECT_LE(worst, two ? 3e-9 : 5e-8) << (two ? "two-level" : "progressive");
     EXPECT_GT(tr.events, 2);
   }
+}
+
+// The distributed-slider element (iwan, issue 45) in the wagon's link: its continuum as
+// kContinuumBranches equal branches. The whole wagon's lateral rig test against the exact
+// eight-branch element with a quarter of the body mass (the wagon's own discretisation), and
+// against the continuum's integrated decay (what the discretisation costs: within 1 % of the
+// pull-out).
+TEST(WagonRig, TheDistributedSliderLinkIsItsContinuumAsEqualBranches) {
+  Parameters P = params("empty");
+  auto& v = P.values();
+  LinkSet& set = v.lateral;
+  set.spread = 0.8;
+  FreightWagon w(P);
+  w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
+  const double D = 0.02, m = v.body_mass / 4;
+  const WagonTrace tr = w.rig(RigDirection::lateral, D, 8.0, 100.0, 0.2, tight());
+  const double r = set.main.T0 / set.main.k1, r1 = r * (1 - set.spread), r2 = r * (1 + set.spread);
+  IwanParams<double> ip{set.main.k, {}, set.main.c};
+  for (int i = 0; i < kContinuumBranches; ++i)
+    ip.branches.push_back({set.main.k1 / kContinuumBranches, set.main.k1 / kContinuumBranches * (r1 + (r2 - r1) * (i + 0.5) / kContinuumBranches)});
+  const IwanDecaySolution<double> eight(m, ip, D, 8.0);
+  DistributedDecay<double> continuum(m, {set.main.k, set.main.k1, set.main.T0, set.spread, set.main.c}, D);
+  double worst = 0, off = 0, at = 0;
+  size_t hint = 0;
+  for (const auto& row : tr.rows) {
+    const double t = std::max(row[0], 0.0);
+    double x, vv;
+    eight.eval(t, x, vv, &hint);
+    worst = std::max(worst, std::abs(row[2] - x));  // body_y
+    continuum.advance(t - at), at = t;
+    off = std::max(off, std::abs(row[2] - continuum.state().x));
+  }
+  std::printf("iwan lateral link: max deviation from the quarter-mass eight-branch element %.3g m, from the continuum %.3g m, %ld events\n",
+              worst, off, tr.events);
+  EXPECT_LE(worst, 3e-9);
+  EXPECT_LE(off, 0.01 * D);
+  EXPECT_GT(tr.events, 2 * kContinuumBranches);
 }
 
 // Load dependence T0 = mu N, k = N / l with mu and l chosen to give the fixed values at the
