@@ -74,9 +74,17 @@ inline std::string manual_one_line() {
 // size (scripts/validation-figures sets UICFIT_FULL_STUDIES; the published counts are its), the
 // test suite at the quick size, which keeps the suite's time; the bounds scale with it
 // (binomial_band). UICFIT_STUDY_RUNS sets any size by hand.
-inline int study_size(int full, int quick) {
+// The sanitizer build (scripts/sanitize, ten to twenty times slower) runs `sanitizer` realisations
+// where a study gives that size (default: the quick size): its purpose is the memory and
+// undefined-behaviour checks along every path the study takes, which a few realisations walk as
+// well as 200 (issue 45: the 200-realisation element studies ran past 23 and 31 minutes there).
+inline int study_size(int full, int quick, int sanitizer = 0) {
   if (const char* n = std::getenv("UICFIT_STUDY_RUNS"); n && *n) return std::atoi(n);
   if (const char* f = std::getenv("UICFIT_FULL_STUDIES"); f && *f && std::string(f) != "0") return full;
+#ifdef UICFIT_SANITIZER_BUILD
+  if (sanitizer > 0) return sanitizer;
+#endif
+  (void)sanitizer;
   return quick;
 }
 

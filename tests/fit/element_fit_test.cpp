@@ -131,7 +131,7 @@ TEST(ElementFit, TwoSliderIntervalsCoverTheTruth) {
   const std::vector<double> t = truth(br, "sliders:2");
   FitOptions o;
   o.element = "sliders:2";
-  const int runs = test::study_size(200, 200);
+  const int runs = test::study_size(200, 200, 20);
   std::vector<int> cover(t.size(), 0);
   int fitted = 0;
   for (int i = 0; i < runs; ++i) {
@@ -227,7 +227,7 @@ TEST(ElementFit, ProfileIntervalsCoverTheTruth) {
     FitOptions o;
     o.element = K.element;
     o.profile = true;
-    const int runs = test::study_size(40, 20);
+    const int runs = test::study_size(40, 20, 6);
     std::vector<int> cover(t.size(), 0), near_wald(t.size(), 0);
     const auto specs = Element::parse(K.element).specs();
     for (int i = 0; i < runs; ++i) {
@@ -333,7 +333,7 @@ void print(const char* kind, const char* element, const Coverage& C) {
 
 TEST(RoundedLink, TheNearestSimplerElementsIntervals) {
   const auto br = rounded_link();
-  const int runs = test::study_size(200, 20);
+  const int runs = test::study_size(200, 20, 6);
   FitOptions o;
   o.element = "sliders:2";
   o.threads = 1;
@@ -358,7 +358,7 @@ TEST(RoundedLink, TheNearestSimplerElementsIntervals) {
 // the truth as a 95 % interval does, and `--element auto` chooses iwan and reaches the noise.
 TEST(RoundedLink, TheDistributedSliderElementIsItsLoop) {
   const auto br = rounded_link();
-  const int runs = test::study_size(200, 20);
+  const int runs = test::study_size(200, 20, 6);
   FitOptions o;
   o.element = "iwan";
   o.threads = 1;
@@ -392,7 +392,7 @@ TEST(RoundedLink, TheDistributedSliderElementIsItsLoop) {
   a.element = "auto";
   a.threads = 1;
   int chosen = 0, at_noise = 0;
-  const int seeds = test::study_size(20, 4);
+  const int seeds = test::study_size(20, 4, 2);
   for (int i = 0; i < seeds; ++i)
     for (const Measurement& M : {record(br, 60000 + static_cast<unsigned>(i)), forced_record(br, 61000 + static_cast<unsigned>(i))}) {
       const FitResult R = fit_tests({M}, a);
