@@ -249,6 +249,16 @@ void BM_WagonCurve60s(benchmark::State& st) {
 }
 BENCHMARK(BM_WagonCurve60s)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The elastic tangent run of BM_WagonRun60s/0/1 with the wagon P (another lateral link).
+void run60s_with(benchmark::State& st, const wagon::Parameters& P) {
+  const wagon::FreightWagon w(P);
+  const wagon::RunSettings rs = run60s_settings(false, true);
+  wagon::WagonTrace tr;
+  for (auto _ : st) benchmark::DoNotOptimize(tr = w.run(rs));
+  st.counters["steps"] = static_cast<double>(tr.cvode.steps);
+  st.counters["stick_slip"] = static_cast<double>(tr.stick_slip_events);
+}
+
 // The same 60 s tangent run with a two-branch lateral link (issue #30's sliders:2): the one
 // branch split in two with the same stick stiffness and full-slip force (k1 0.6 + 0.4, T0 0.4 +
 // 0.6: radii 0.67 and 1.5 times the one branch's), so that the wagon runs on a like limit cycle;
@@ -259,12 +269,7 @@ void BM_WagonRun60sSliders2(benchmark::State& st) {
   const double k1 = lat.main.k1, T0 = lat.main.T0;
   lat.main.k1 = 0.6 * k1, lat.main.T0 = 0.4 * T0;
   lat.extra_branches = {{0.4 * k1, 0.6 * T0}};
-  const wagon::FreightWagon w(P);
-  const wagon::RunSettings rs = run60s_settings(false, true);
-  wagon::WagonTrace tr;
-  for (auto _ : st) benchmark::DoNotOptimize(tr = w.run(rs));
-  st.counters["steps"] = static_cast<double>(tr.cvode.steps);
-  st.counters["stick_slip"] = static_cast<double>(tr.stick_slip_events);
+  run60s_with(st, P);
 }
 BENCHMARK(BM_WagonRun60sSliders2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -275,12 +280,7 @@ BENCHMARK(BM_WagonRun60sSliders2)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_WagonRun60sIwan(benchmark::State& st) {
   auto P = empty_wagon();
   P.values().lateral.spread = 0.8;
-  const wagon::FreightWagon w(P);
-  const wagon::RunSettings rs = run60s_settings(false, true);
-  wagon::WagonTrace tr;
-  for (auto _ : st) benchmark::DoNotOptimize(tr = w.run(rs));
-  st.counters["steps"] = static_cast<double>(tr.cvode.steps);
-  st.counters["stick_slip"] = static_cast<double>(tr.stick_slip_events);
+  run60s_with(st, P);
 }
 BENCHMARK(BM_WagonRun60sIwan)->Unit(benchmark::kMillisecond)->UseRealTime();
 

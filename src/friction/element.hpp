@@ -81,6 +81,24 @@ inline constexpr ChoiceSpec kElementChoice = {"element", "link element whose par
 // parameter file.
 std::span<const ParamSpec> element_family_specs();
 
+// An integrated element's decay (progressive.hpp, masing.hpp) at the samples in order, its solution
+// advanced from one to the next; x0 while held.
+template <class T, class Solution, class Out>
+void sample_integrated(Solution& sol, const char* name, const T& x0, const T& t_rel, std::span<const double> t, Out&& out) {
+  T at(0.0);  // time since the release of the solution's state
+  for (size_t i = 0; i < t.size(); ++i) {
+    const T tau = T(t[i]) - t_rel;
+    if (!(value_of(tau) > 0)) {
+      out(i, x0);
+      continue;
+    }
+    if (value_of(tau) < value_of(at)) throw Error(std::string("element ") + name + ": the sample times must increase");
+    sol.advance(T(tau - at));
+    at = tau;
+    out(i, sol.state().x);
+  }
+}
+
 // The decay test of element e with parameters p (in specs() order): mass m released at rest from
 // x0 with the branches pulled out at time t_rel; out(i, x) at each time t_i (s; before t_rel held
 // at x0). t_rel is a scalar of the model, so that its derivative flows too. Throws NumericalError
@@ -121,37 +139,11 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
     }
     case ElementKind::iwan: {
       DistributedDecay<T> sol(m, {p[0], p[1], p[2], p[4], p[3]}, x0);
-      T at(0.0);
-      for (size_t i = 0; i < t.size(); ++i) {
-        const T tau = T(t[i]) - t_rel;
-        if (!(value_of(tau) > 0)) {
-          out(i, x0);
-          continue;
-        }
-        if (value_of(tau) < value_of(at)) throw Error("element iwan: the sample times must increase");
-        sol.advance(T(tau - at));
-        at = tau;
-        out(i, sol.state().x);
-      }
-      return;
+      return sample_integrated(sol, "iwan", x0, t_rel, t, out);
     }
     case ElementKind::progressive: {
-      // The pieces are integrated (progressive.hpp): the samples in order, the solution advanced
-      // from one to the next.
       ProgressiveDecay<T> sol(m, {p[0], p[1], p[2], p[3], p[4]}, x0);
-      T at(0.0);  // time since the release of the solution's state
-      for (size_t i = 0; i < t.size(); ++i) {
-        const T tau = T(t[i]) - t_rel;
-        if (!(value_of(tau) > 0)) {
-          out(i, x0);
-          continue;
-        }
-        if (value_of(tau) < value_of(at)) throw Error("element progressive: the sample times must increase");
-        sol.advance(T(tau - at));
-        at = tau;
-        out(i, sol.state().x);
-      }
-      return;
+      return sample_integrated(sol, "progressive", x0, t_rel, t, out);
     }
   }
 }
@@ -250,30 +242,32 @@ void decay_states(const Element& e, std::span<const double> p, double m, double 
     }
     return;
   }
-  if (e.kind == ElementKind::iwan) {
-    DistributedDecay<double> sol(m, {p[0], p[1], p[2], p[4], p[3]}, x0);
+  // The integrated elements: the solution advanced from sample to sample, its state read by `state`.
+  auto integrated = [&](auto& sol, auto&& state) {
     double at = 0;
     for (size_t i = 0; i < t.size(); ++i) {
       const double tau = t[i] - t_rel;
       if (tau > at) sol.advance(tau - at), at = tau;
+      out(i, state(tau));
+    }
+  };
+  if (e.kind == ElementKind::iwan) {
+    DistributedDecay<double> sol(m, {p[0], p[1], p[2], p[4], p[3]}, x0);
+    integrated(sol, [&](double tau) {
       const auto& S = sol.state();
       const bool stuck = tau <= 0 || sol.stuck();
-      out(i, ElementState{S.x, tau > 0 ? S.v : 0.0, sol.branch(), stuck ? Phase::stick : (sol.direction() > 0 ? Phase::slip_pos : Phase::slip_neg),
-                          p[0] * S.x});
-    }
+      return ElementState{S.x, tau > 0 ? S.v : 0.0, sol.branch(), stuck ? Phase::stick : (sol.direction() > 0 ? Phase::slip_pos : Phase::slip_neg),
+                          p[0] * S.x};
+    });
     return;
   }
   if (e.kind == ElementKind::progressive) {
     ProgressiveDecay<double> sol(m, {p[0], p[1], p[2], p[3], p[4]}, x0);
-    double at = 0;
-    for (size_t i = 0; i < t.size(); ++i) {
-      const double tau = t[i] - t_rel;
-      if (tau > at) sol.advance(tau - at), at = tau;
+    integrated(sol, [&](double tau) {
       const auto& S = sol.state();
-      ElementState s{S.x, tau > 0 ? S.v : 0.0, sol.branch(S), S.mode == 0 ? Phase::stick : (S.mode > 0 ? Phase::slip_pos : Phase::slip_neg),
-                     sol.spring(S.x)};
-      out(i, s);
-    }
+      return ElementState{S.x, tau > 0 ? S.v : 0.0, sol.branch(S), S.mode == 0 ? Phase::stick : (S.mode > 0 ? Phase::slip_pos : Phase::slip_neg),
+                          sol.spring(S.x)};
+    });
     return;
   }
   const bool two = e.kind == ElementKind::two_level;

@@ -331,12 +331,17 @@ void print(const char* kind, const char* element, const Coverage& C) {
   std::printf("\n");
 }
 
+FitOptions one_thread(const char* element) {
+  FitOptions o;
+  o.element = element;
+  o.threads = 1;
+  return o;
+}
+
 TEST(RoundedLink, TheNearestSimplerElementsIntervals) {
   const auto br = rounded_link();
   const int runs = test::study_size(200, 20, 6);
-  FitOptions o;
-  o.element = "sliders:2";
-  o.threads = 1;
+  const FitOptions o = one_thread("sliders:2");
   Coverage decay, forced;
   for (int i = 0; i < runs; ++i) {
     cover(decay, fit_tests({record(br, 20000 + static_cast<unsigned>(i))}, o), br, 0.012);
@@ -359,9 +364,7 @@ TEST(RoundedLink, TheNearestSimplerElementsIntervals) {
 TEST(RoundedLink, TheDistributedSliderElementIsItsLoop) {
   const auto br = rounded_link();
   const int runs = test::study_size(200, 20, 6);
-  FitOptions o;
-  o.element = "iwan";
-  o.threads = 1;
+  const FitOptions o = one_thread("iwan");
   Coverage decay, forced;
   const double spread = (kRoundR2 - kRoundR1) / (kRoundR2 + kRoundR1), k1 = kRoundT0 / (0.5 * (kRoundR1 + kRoundR2));
   std::map<std::string, int> params_decay, params_forced;
@@ -388,9 +391,7 @@ TEST(RoundedLink, TheDistributedSliderElementIsItsLoop) {
   for (const auto* c : {&params_decay, &params_forced})
     for (const auto& [n, k] : *c) EXPECT_GE(k, band.lo) << n;
   // auto on a few of them: iwan chosen, the residuals the noise.
-  FitOptions a;
-  a.element = "auto";
-  a.threads = 1;
+  const FitOptions a = one_thread("auto");
   int chosen = 0, at_noise = 0;
   const int seeds = test::study_size(20, 4, 2);
   for (int i = 0; i < seeds; ++i)
