@@ -17,8 +17,7 @@
 // and every other branch follows Masing's rules, exact for Iwan's model with a density that is
 // nowhere negative: after a reversal at (u_r, f_r) the force is f_r + 2 g((u - u_r) / 2); a
 // branch that reaches the turning point before the one it started from (the loop closes) is wiped
-// out and the older branch goes on; the first reversal from the virgin curve rejoins it at -u_r;
-// from full slip (f = +-T0 at u_b) a reversal's branch runs 2 r2 to the opposite full slip.
+// out and the older branch goes on; the first reversal from the virgin curve rejoins it at -u_r.
 //
 // The loop of a steady cycle of amplitude A (the loop quantities' closed form):
 //   E(A) = 4 k1 / w * integral_{r1}^{min(A, r2)} r (A - r) dr,   K_s(A) = k + g(A) / A.
@@ -63,22 +62,16 @@ struct MasingShape {
   }
 };
 
-// Masing's memory: the reversals still remembered above a virgin or a fully slipped state.
+// Masing's memory: the reversals still remembered above the virgin curve.
 template <class T>
 class MasingState {
  public:
   // The relaxed state: the virgin curve from u0.
   MasingState() = default;
   explicit MasingState(const T& u0) : u0_(u0) {}
-  // Fully slipped in direction sigma (f = sigma T0) at u.
-  static MasingState slipped(int sigma, const T& u) {
-    MasingState m;
-    m.virgin_ = false, m.sigma_ = sigma, m.dir_ = sigma, m.ub_ = u;
-    return m;
-  }
 
   T force(const T& u, const MasingShape<T>& g) const {
-    if (turns_.empty()) return virgin_ ? g.virgin(T(u - u0_)) : T(double(sigma_) * g.T0);
+    if (turns_.empty()) return g.virgin(T(u - u0_));
     const auto& [ur, fr] = turns_.back();
     return fr + T(2.0) * g.virgin(T((u - ur) / 2.0));
   }
@@ -90,10 +83,10 @@ class MasingState {
     if (dir_ == 0) {  // the first motion from the relaxed state: along the virgin curve
       dir_ = dir;
     } else if (dir != dir_) {
-      if (!(turns_.empty() && !virgin_ && dir == sigma_)) turns_.push_back({u_old, force(u_old, g)});
+      turns_.push_back({u_old, force(u_old, g)});
       dir_ = dir;
     }
-    wipe_out(u_new, g);
+    wipe_out(u_new);
   }
   // A reversal at u (a decay's velocity zero): the motion turns to direction dir.
   void reverse(const T& u, int dir, const MasingShape<T>& g) {
@@ -101,7 +94,7 @@ class MasingState {
     turns_.push_back({u, force(u, g)});
     dir_ = dir;
   }
-  void wipe_out(const T& u, const MasingShape<T>& g) {
+  void wipe_out(const T& u) {
     for (;;) {
       const double x = value_of(u);
       if (turns_.size() >= 2) {
@@ -111,12 +104,8 @@ class MasingState {
         }
       } else if (turns_.size() == 1) {
         const double ur = value_of(turns_[0].first), o = value_of(u0_);
-        if (virgin_ && dir_ * (x - o) >= dir_ * -(ur - o)) {
+        if (dir_ * (x - o) >= dir_ * -(ur - o)) {
           turns_.clear();
-          continue;
-        }
-        if (!virgin_ && dir_ * (x - ur) >= 2 * value_of(g.r2())) {
-          turns_.clear(), sigma_ = dir_, ub_ = u;
           continue;
         }
       }
@@ -126,14 +115,13 @@ class MasingState {
   int direction() const { return dir_; }
   // Every element sticks: within 2 r1 of the last reversal (1 r1 on the virgin curve).
   bool stuck(const T& u, const MasingShape<T>& g) const {
-    if (turns_.empty()) return virgin_ && std::abs(value_of(u) - value_of(u0_)) <= value_of(g.r1());
+    if (turns_.empty()) return std::abs(value_of(u) - value_of(u0_)) <= value_of(g.r1());
     return std::abs(value_of(u) - value_of(turns_.back().first)) <= 2 * value_of(g.r1());
   }
 
  private:
-  bool virgin_ = true;
-  int sigma_ = 0, dir_ = 0;
-  T u0_ = T(0.0), ub_ = T(0.0);
+  int dir_ = 0;
+  T u0_ = T(0.0);
   std::vector<std::pair<T, T>> turns_;
 };
 
