@@ -85,12 +85,14 @@ std::string chosen(const std::vector<SimBranch>& br, unsigned seed, std::pair<in
 }
 
 // Plain links (k1 1.55e6 N/m, T0 2050 N, as the bundled empty lateral link) are left as coulomb in
-// at least 38 of 40 seeds (95 %): the choice does not cry wolf.
+// at least 38 of 40 seeds (95 %): the choice does not cry wolf. The sanitizer build walks the same
+// paths with 4 seeds (3 of 4).
 TEST(ElementFit, PlainLinksStayCoulomb) {
+  const int seeds = test::study_size(40, 40, 4);
   int coulomb = 0;
-  for (unsigned s = 1; s <= 40; ++s) coulomb += chosen({{1.55e6, 2050, 2050}}, s) == "coulomb";
-  std::printf("plain links: coulomb chosen in %d of 40 seeds\n", coulomb);
-  EXPECT_GE(coulomb, 38);
+  for (int s = 1; s <= seeds; ++s) coulomb += chosen({{1.55e6, 2050, 2050}}, static_cast<unsigned>(s)) == "coulomb";
+  std::printf("plain links: coulomb chosen in %d of %d seeds\n", coulomb, seeds);
+  EXPECT_GE(coulomb, seeds - std::max(1, seeds / 20));
 }
 
 // Two spring-slider branches (radii 0.65 and 2.6 mm) are recognised as sliders:2 in at least 9
@@ -99,17 +101,18 @@ TEST(ElementFit, PlainLinksStayCoulomb) {
 TEST(ElementFit, TwoSliderAndTwoLevelLinksAreRecognised) {
   int two_sliders = 0, two_level = 0, progressive = 0;
   std::pair<int, int> near{0, 0};
-  for (unsigned s = 1; s <= 10; ++s) {
+  const int seeds = test::study_size(10, 10, 2);  // the sanitizer build: 2 seeds of each (1 of 2)
+  for (unsigned s = 1; s <= static_cast<unsigned>(seeds); ++s) {
     two_sliders += chosen({{1.0e6, 650, 650}, {5.0e5, 1300, 1300}}, 100 + s, &near) == "sliders:2";
     two_level += chosen({{1.55e6, 4100, 2050}}, 200 + s, &near) == "two-level";
     progressive += chosen({{1.55e6, 2050, 2050}}, 300 + s, &near, 0.015) == "progressive";
   }
-  std::printf("two-slider links: sliders:2 chosen in %d of 10 seeds; two-level links: two-level in %d of 10; progressive links "
-              "(x_p 15 mm): progressive in %d of 10; parameters within 2 SE of the truth: %d of %d\n", two_sliders, two_level,
+  std::printf("two-slider links: sliders:2 chosen in %d of %d seeds; two-level links: two-level in %d; progressive links "
+              "(x_p 15 mm): progressive in %d; parameters within 2 SE of the truth: %d of %d\n", two_sliders, seeds, two_level,
               progressive, near.first, near.second);
-  EXPECT_GE(two_sliders, 9);
-  EXPECT_GE(two_level, 9);
-  EXPECT_GE(progressive, 9);
+  EXPECT_GE(two_sliders, seeds - 1);
+  EXPECT_GE(two_level, seeds - 1);
+  EXPECT_GE(progressive, seeds - 1);
   // Two standard errors hold 95.4 % of a Gaussian estimate: 90 % of the pairs at least (a bias
   // of the chosen element's fit, or standard errors too small by a third, fall below it).
   EXPECT_GE(near.first, 0.9 * near.second);
