@@ -15,7 +15,7 @@ namespace uicfit::cli {
 
 namespace {
 struct FitCli {
-  std::vector<std::string> paths, fix, bound, start;
+  std::vector<std::string> paths, fix, bound, start, candidates;
   std::string out = "fits", zero_shift = "fit", loss = "none", name, intervals = "wald", element = "coulomb";
   bool joint = false, no_drift = false, quiet = false, load_law = false, free_exponents = false, compare_elements = false;
   int threads = 0, starts = 8, max_iterations = 200;
@@ -38,6 +38,7 @@ fit::FitOptions fit_options(const FitCli& c) {
   o.compare_elements = c.compare_elements;
   if (c.element != "auto") Element::parse(c.element);
   o.element = c.element;
+  o.candidates = c.candidates;
   return o;
 }
 
@@ -170,10 +171,15 @@ void add_fit(CLI::App& app, Action& run) {
                 "more than 10); the result stays coulomb's");
   sub->add_option("--element", c->element,
                   "link element to fit: " + element_names() + " | auto [default: coulomb]. auto fits coulomb, sliders:2,\n"
-                  "two-level and progressive and keeps the smallest BIC among the converged (likelihood ratio against coulomb;\n"
-                  "model_selection in the JSON). Decays and forced tests; --intervals profile profiles the element's parameters;\n"
+                  "two-level, progressive and iwan (or the --candidates) and keeps the smallest BIC among the converged\n"
+                  "(likelihood ratio against coulomb; model_selection in the JSON). Decays and forced tests; --intervals profile\n"
+                  "profiles the element's parameters;\n"
                   "--fix, --bound and --start name the element's parameters (not with auto).\n"
-                  "The wagon carries every element (regen writes its keys)");
+                  "The wagon carries every element but clearance (regen writes its keys; a play it refuses, naming why)");
+  sub->add_option("--candidates", c->candidates,
+                  "with --element auto: the elements compared, comma-separated (coulomb is always among them), e.g.\n"
+                  "sliders:2,iwan,clearance; the default leaves out clearance (a play is compared where it is named)")
+      ->delimiter(',');
   sub->callback([c, &run] { run = [c] { return run_fit(*c); }; });
 }
 

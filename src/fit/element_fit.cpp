@@ -300,7 +300,7 @@ std::vector<ElementFit> refit_elements(const Problem& P, const RunOutput& coulom
     for (int v = 0; v < elements[e].start_count(); ++v) jobs.push_back({e, v});
   auto weight = [&](const std::pair<size_t, int>& j) {
     const Element& el = elements[j.first];
-    return el.kind == ElementKind::progressive || el.kind == ElementKind::iwan ? 100 : el.kind == ElementKind::sliders ? 10 * el.branches : 1;
+    return el.kind == ElementKind::progressive || el.kind == ElementKind::iwan || el.kind == ElementKind::clearance ? 100 : el.kind == ElementKind::sliders ? 10 * el.branches : 1;
   };
   std::stable_sort(jobs.begin(), jobs.end(), [&](const auto& a, const auto& b) { return weight(a) > weight(b); });
   std::vector<ElementFit> runs(jobs.size());

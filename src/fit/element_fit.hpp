@@ -50,7 +50,10 @@ ElementFit solve_element_held(const Problem& P, const ElementFit& f, size_t held
 // f's parameter order), as profile_intervals does for coulomb's. Defined in profile.cpp.
 void profile_element_intervals(const Problem& P, const ElementFit& f, const FitOptions& opt, FitResult& R);
 
-// The candidates of the default comparison: coulomb, sliders:2, two-level, progressive.
+// The candidates of the default comparison: coulomb, sliders:2, two-level, progressive, iwan. Not
+// clearance: on the measured damper (issue 45) the play wins the pointwise likelihood while its
+// work per cycle misses the record's by more than sliders:2's, so a play is compared only where
+// the user names it (fit --candidates).
 std::vector<Element> default_candidates();
 
 }  // namespace uicfit::fit

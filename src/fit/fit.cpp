@@ -53,6 +53,17 @@ Choice choose_element(const Problem& P, const RunOutput& best, const std::vector
 // The candidates of --element: auto, the family's; a named element, coulomb beside it (the
 // likelihood ratio's reference). Refused for what is not written yet.
 std::vector<Element> element_candidates(const FitOptions& opt) {
+  if (opt.element == "auto" && !opt.candidates.empty()) {
+    std::vector<Element> c{Element::parse("coulomb")};
+    for (const std::string& n : opt.candidates) {
+      Element e = Element::parse(n);
+      if (std::any_of(c.begin() + 1, c.end(), [&](const Element& o) { return o.name() == e.name(); }))
+        throw Error("--candidates: " + e.name() + " is named twice");
+      if (e.kind != ElementKind::coulomb) c.push_back(e);
+    }
+    return c;
+  }
+  if (!opt.candidates.empty()) throw Error("--candidates: the elements auto compares; with --element " + opt.element + " there is no comparison");
   if (opt.element == "auto") return default_candidates();
   const Element e = Element::parse(opt.element);
   if (e.kind == ElementKind::coulomb) return {e};

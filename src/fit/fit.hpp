@@ -32,6 +32,9 @@ struct FitOptions {
   bool compare_elements = false;  // decays: refit with the richer link elements and choose by BIC, keep coulomb
   // The link element to fit (friction/element.hpp): a name, or "auto" (the family's candidates, chosen by BIC).
   std::string element = "coulomb";
+  // auto: the elements compared (coulomb always among them, as the reference); empty: the default
+  // candidates (element_fit.hpp), which leave out clearance.
+  std::vector<std::string> candidates;
 };
 
 // The 95 % threshold of the profile: the chi-square quantile with one degree of freedom.

@@ -25,6 +25,7 @@ Element Element::parse(const std::string& name) {
   if (name == "two-level") return {ElementKind::two_level, 1};
   if (name == "progressive") return {ElementKind::progressive, 1};
   if (name == "iwan") return {ElementKind::iwan, 1};
+  if (name == "clearance") return {ElementKind::clearance, 1};
   if (name.rfind("sliders:", 0) == 0) {
     int n = 0;
     const char* b = name.data() + 8;
@@ -35,7 +36,7 @@ Element Element::parse(const std::string& name) {
   throw Error("element '" + name + "': expected " + element_names());
 }
 
-std::string element_names() { return "coulomb | sliders:N (N = 2 to " + std::to_string(kMaxSliders) + ") | two-level | progressive | iwan"; }
+std::string element_names() { return "coulomb | sliders:N (N = 2 to " + std::to_string(kMaxSliders) + ") | two-level | progressive | iwan | clearance"; }
 
 std::string Element::name() const {
   switch (kind) {
@@ -44,6 +45,7 @@ std::string Element::name() const {
     case ElementKind::two_level: return "two-level";
     case ElementKind::progressive: return "progressive";
     case ElementKind::iwan: return "iwan";
+    case ElementKind::clearance: return "clearance";
   }
   return "";
 }
@@ -75,6 +77,11 @@ std::vector<ParamSpec> Element::specs() const {
               {"spread", "-", "spread of the continuum's slip displacements over T0 / k1 (1 +- spread): 0 slips all at once "
                               "(coulomb's sharp loop), towards 1 the stick stiffness fades from zero displacement (a rounded loop)",
                0.5, 0.0, 0.95, true}};
+    case ElementKind::clearance:
+      return {k_spec(), kLinkSpecs[1], kLinkSpecs[2], c_spec(),
+              {"gap", "m", "free travel of a play in series with the link's spring and slider (the force is the damper's alone while "
+                           "the play is open; the loop is coulomb's at the amplitude less half the gap); 0: coulomb's link",
+               1e-3, 0.0, 0.1}};
   }
   return {};
 }
@@ -117,6 +124,7 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
       return p;
     }
     case ElementKind::iwan: return {k, k1, T0, c, v == 0 ? 0.5 : 0.1};  // a rounded loop, or nearly coulomb's
+    case ElementKind::clearance: return {k, k1, T0, c, (T0 / k1) * (v == 0 ? 1.0 : 0.05)};  // a play as wide as the stick range, or nearly none
     case ElementKind::progressive: {
       // A spring stiffening by a third (v = 0) or by 1 % (v = 1) at the release displacement.
       const double xp = std::max(std::abs(x0), 1e-4) * (v == 0 ? std::sqrt(3.0) : 10.0);
@@ -134,7 +142,8 @@ LinkParams<double> Element::lumped(std::span<const double> p) const {
     case ElementKind::coulomb: return {p[0], p[1], p[2], p[3]};
     case ElementKind::two_level: return {p[0], p[1], p[3], p[4]};
     case ElementKind::progressive:
-    case ElementKind::iwan: return {p[0], p[1], p[2], p[3]};
+    case ElementKind::iwan:
+    case ElementKind::clearance: return {p[0], p[1], p[2], p[3]};
     case ElementKind::sliders: break;
   }
   LinkParams<double> L{p[0], 0, 0, p.back()};
@@ -145,7 +154,7 @@ LinkParams<double> Element::lumped(std::span<const double> p) const {
 std::span<const ParamSpec> element_family_specs() {
   static const std::vector<ParamSpec> all = [] {
     std::vector<ParamSpec> v;
-    for (const char* name : {"coulomb", "sliders:4", "two-level", "progressive", "iwan"})
+    for (const char* name : {"coulomb", "sliders:4", "two-level", "progressive", "iwan", "clearance"})
       for (const ParamSpec& s : Element::parse(name).specs())
         if (!find_spec(v, s.name)) v.push_back(s);
     return v;

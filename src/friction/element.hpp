@@ -16,9 +16,12 @@
 //                                                  spread evenly over T0 / k1 (1 +- spread): a
 //                                                  rounded loop by Masing's rules (masing.hpp;
 //                                                  decays integrated)
+//   clearance     k, k1, T0, c, gap                coulomb's link behind a play of free travel gap
+//                                                  (clearance.hpp: the play operator, decays
+//                                                  integrated)
 //
-// Each richer element nests coulomb (one branch; T0s = T0k; x_p -> infinity), which the element
-// choice's likelihood-ratio test uses (fit/model_selection.hpp; iwan at spread 0). Adding an element: a
+// Each richer element nests coulomb (one branch; T0s = T0k; x_p -> infinity; gap 0), which the element
+// choice's likelihood-ratio test uses (fit/model_selection.hpp; iwan at spread 0, clearance at gap 0). Adding an element: a
 // kind, its declaration, start values and lumped branch in element.cpp, its cases in sample_decay
 // and decay_states below; the fitter, the files and the pages take it from there.
 //
@@ -32,6 +35,7 @@
 
 #include "common/error.hpp"
 #include "common/param_spec.hpp"
+#include "friction/clearance.hpp"
 #include "friction/iwan.hpp"
 #include "friction/masing.hpp"
 #include "friction/progressive.hpp"
@@ -39,7 +43,7 @@
 
 namespace uicfit {
 
-enum class ElementKind { coulomb, sliders, two_level, progressive, iwan };
+enum class ElementKind { coulomb, sliders, two_level, progressive, iwan, clearance };
 
 inline constexpr int kMaxSliders = 4;
 
@@ -47,7 +51,7 @@ struct Element {
   ElementKind kind = ElementKind::coulomb;
   int branches = 1;  // sliders:N
 
-  // "coulomb", "sliders:N" (N = 2..4), "two-level", "progressive", "iwan"; Error naming what is expected.
+  // "coulomb", "sliders:N" (N = 2..4), "two-level", "progressive", "iwan", "clearance"; Error naming what is expected.
   static Element parse(const std::string& name);
   std::string name() const;
   // The parameters in their order (every element's vector of values follows it).
@@ -74,7 +78,7 @@ struct Element {
 std::string element_names();
 
 // The names a parameter file's `element` key takes, and that key's declaration.
-inline constexpr std::string_view kElementFileNames[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive", "iwan"};
+inline constexpr std::string_view kElementFileNames[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive", "iwan", "clearance"};
 inline constexpr ChoiceSpec kElementChoice = {"element", "link element whose parameters the section holds (friction/element.hpp)",
                                               kElementFileNames, "coulomb"};
 // The union of every element's parameters (coulomb's first), each once: the keys of a fit's
@@ -145,6 +149,10 @@ void sample_decay(const Element& e, const T* p, const T& m, const T& x0, const T
       ProgressiveDecay<T> sol(m, {p[0], p[1], p[2], p[3], p[4]}, x0);
       return sample_integrated(sol, "progressive", x0, t_rel, t, out);
     }
+    case ElementKind::clearance: {
+      ClearanceDecay<T> sol(m, {p[0], p[1], p[2], p[3], p[4]}, x0);
+      return sample_integrated(sol, "clearance", x0, t_rel, t, out);
+    }
   }
 }
 
@@ -167,6 +175,19 @@ void sample_forced_iwan(const T* p, std::span<const double> x, std::span<const d
   }
 }
 
+// clearance's forced test: the play operator along the prescribed path (clearance.hpp), the branch
+// starting at the fraction phi of T0 and the play where that force puts it.
+template <class T, class Out>
+void sample_forced_clearance(const T* p, std::span<const double> x, std::span<const double> v, const T& phi, Out&& out) {
+  if (x.empty()) return;
+  const PlayLink<T> link({p[0], p[1], p[2], p[3], p[4]});
+  PlayState<T> s = link.start(T(x[0]), phi);
+  for (size_t n = 0; n < x.size(); ++n) {
+    if (n) s = link.moved(s, T(x[n]));
+    out(n, T(link.force(s) + p[3] * v[n]), s.f);
+  }
+}
+
 // The forced test of element e with parameters p: the displacement x (m) and velocity v (m/s)
 // prescribed at each sample, every branch starting at the fraction phi of its limit (the record
 // starts mid-cycle), the branch forces carried by their stop operators between samples, exact
@@ -178,6 +199,7 @@ void sample_forced_iwan(const T* p, std::span<const double> x, std::span<const d
 template <class T, class Out>
 void sample_forced(const Element& e, const T* p, std::span<const double> x, std::span<const double> v, const T& phi, Out&& out) {
   if (e.kind == ElementKind::iwan) return sample_forced_iwan(p, x, v, phi, out);
+  if (e.kind == ElementKind::clearance) return sample_forced_clearance(p, x, v, phi, out);
   const T k = p[0];
   const T c = e.kind == ElementKind::sliders ? p[1 + 2 * e.branches] : p[e.kind == ElementKind::two_level ? 4 : 3];
   std::vector<T> k1, T0;  // per branch; two-level: the kinetic limit as T0
@@ -258,6 +280,15 @@ void decay_states(const Element& e, std::span<const double> p, double m, double 
       const bool stuck = tau <= 0 || sol.stuck();
       return ElementState{S.x, tau > 0 ? S.v : 0.0, sol.branch(), stuck ? Phase::stick : (sol.direction() > 0 ? Phase::slip_pos : Phase::slip_neg),
                           p[0] * S.x};
+    });
+    return;
+  }
+  if (e.kind == ElementKind::clearance) {
+    ClearanceDecay<double> sol(m, {p[0], p[1], p[2], p[3], p[4]}, x0);
+    integrated(sol, [&](double tau) {
+      const auto& S = sol.state();
+      const Phase slip = sol.direction() > 0 ? Phase::slip_pos : Phase::slip_neg;
+      return ElementState{S.x, tau > 0 ? S.v : 0.0, sol.branch(), tau > 0 && sol.slipping() ? slip : Phase::stick, p[0] * sol.link_displacement()};
     });
     return;
   }

@@ -19,7 +19,7 @@ std::vector<double> decay(const Element& e, const std::vector<double>& p, const 
 }
 
 TEST(Element, NamesParseAndDeclareTheirParameters) {
-  for (const char* n : {"coulomb", "sliders:2", "sliders:4", "two-level", "progressive", "iwan"}) EXPECT_EQ(Element::parse(n).name(), n);
+  for (const char* n : {"coulomb", "sliders:2", "sliders:4", "two-level", "progressive", "iwan", "clearance"}) EXPECT_EQ(Element::parse(n).name(), n);
   EXPECT_EQ(Element::parse("coulomb").size(), 4u);
   EXPECT_EQ(Element::parse("sliders:3").size(), 8u);  // k, 3 x (k1, T0), c
   EXPECT_EQ(Element::parse("two-level").size(), 5u);
