@@ -105,6 +105,7 @@ void set_element(RegenResult& R, const io::ParamSchema& schema, const std::strin
   if (e.kind != ElementKind::two_level) absent.push_back({"T0s", "N"});
   if (e.kind != ElementKind::progressive) absent.push_back({"x_p", "m"});
   if (e.kind != ElementKind::iwan) absent.push_back({"spread", "-"});
+  if (e.kind != ElementKind::clearance) absent.push_back({"gap", "m"});
   for (const auto& [key, unit] : absent)
     if (const double old = R.file.get_or_default(schema, slot, key); old != 0) {
       R.file.set(slot, key, 0.0);

@@ -55,6 +55,9 @@ fit::FitOptions held_set_options(const wagon::LinkSet& L) {
   } else if (L.spread > 0) {
     fo.element = "iwan";
     fo.fix["spread"] = L.spread;
+  } else if (L.gap > 0) {
+    fo.element = "clearance";
+    fo.fix["gap"] = L.gap;
   }
   fo.starts = 1;
   return fo;

@@ -175,7 +175,7 @@ void add_fit(CLI::App& app, Action& run) {
                   "(likelihood ratio against coulomb; model_selection in the JSON). Decays and forced tests; --intervals profile\n"
                   "profiles the element's parameters;\n"
                   "--fix, --bound and --start name the element's parameters (not with auto).\n"
-                  "The wagon carries every element but clearance (regen writes its keys; a play it refuses, naming why)");
+                  "The wagon carries every element (regen writes its keys)");
   sub->add_option("--candidates", c->candidates,
                   "with --element auto: the elements compared, comma-separated (coulomb is always among them), e.g.\n"
                   "sliders:2,iwan,clearance; the default leaves out clearance (a play is compared where it is named)")

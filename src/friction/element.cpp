@@ -124,7 +124,19 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
       return p;
     }
     case ElementKind::iwan: return {k, k1, T0, c, v == 0 ? 0.5 : 0.1};  // a rounded loop, or nearly coulomb's
-    case ElementKind::clearance: return {k, k1, T0, c, (T0 / k1) * (v == 0 ? 1.0 : 0.05)};  // a play as wide as the stick range, or nearly none
+    case ElementKind::clearance: {
+      // Coulomb's fit of a record with play sees the play as stick travel (its r = T0 / k1 about the
+      // link's own plus half the gap) and lends its damper the lag the play puts into the loop (on
+      // a record of the independent simulator: c 21 times the truth, T0 two thirds of it). Plays
+      // of 1 and 1/2 of that r with k1 stiffened to keep the sum, with coulomb's damper and slider
+      // or with the lag given back to the slider (c / 20, T0 1.5 and 1.25 times); and nearly none.
+      struct Variant {
+        double gap_share, c_share, T0_share;
+      };
+      constexpr Variant var[] = {{1.0, 1.0, 1.0}, {0.05, 1.0, 1.0}, {1.0, 0.05, 1.5}, {0.5, 0.05, 1.25}};
+      const double r = T0 / k1, g = r * var[v].gap_share, T0v = T0 * var[v].T0_share;
+      return {k, T0v / std::max(r - g / 2, 0.1 * r), T0v, c * var[v].c_share, g};
+    }
     case ElementKind::progressive: {
       // A spring stiffening by a third (v = 0) or by 1 % (v = 1) at the release displacement.
       const double xp = std::max(std::abs(x0), 1e-4) * (v == 0 ? std::sqrt(3.0) : 10.0);
@@ -134,8 +146,11 @@ std::vector<double> Element::start_from_coulomb(const std::array<double, 4>& q, 
   throw Error("element " + name() + ": no start values");
 }
 
-// Sliders with three or four branches also start from coulomb embedded (v = 2).
-int Element::start_count() const { return kind == ElementKind::coulomb ? 1 : kind == ElementKind::sliders && branches > 2 ? 3 : 2; }
+// Sliders with three or four branches also start from coulomb embedded (v = 2); clearance from four plays.
+int Element::start_count() const {
+  if (kind == ElementKind::clearance) return 4;
+  return kind == ElementKind::coulomb ? 1 : kind == ElementKind::sliders && branches > 2 ? 3 : 2;
+}
 
 LinkParams<double> Element::lumped(std::span<const double> p) const {
   switch (kind) {

@@ -135,8 +135,9 @@ const Mode& least_damped_or_throw(const EigenPoint& P) {
 }
 }  // namespace
 
-EigenResult eigen_study(const FreightWagon& w, const RunSettings& base, const EigenSettings& s,
-                        const std::function<void(const std::string&)>& progress) {
+namespace {
+EigenResult eigen_points(const FreightWagon& w, const RunSettings& base, const EigenSettings& s,
+                         const std::function<void(const std::string&)>& progress) {
   if (!(s.from_kmh > 0 && s.to_kmh > s.from_kmh && s.step_kmh > 0))
     throw Error("eigen: need 0 < --from < --to and --step > 0 (km/h)");
   EigenResult R;
@@ -172,6 +173,18 @@ EigenResult eigen_study(const FreightWagon& w, const RunSettings& base, const Ei
   }
   R.verdict = "every mode is damped from " + num::plain(s.from_kmh, 4) + " to " + num::plain(s.to_kmh, 4) + " km/h (links " +
               to_string(s.links) + ")";
+  return R;
+}
+}  // namespace
+
+EigenResult eigen_study(const FreightWagon& w, const RunSettings& base, const EigenSettings& s,
+                        const std::function<void(const std::string&)>& progress) {
+  EigenResult R = eigen_points(w, base, s, progress);
+  // A play is open at the centred state: small motions inside it see no link stiffness, so the
+  // linearisation carries those links' dampers only, which the verdict says.
+  bool play = false;
+  for (const auto& b : w.suspension().boxes) play = play || b.lateral.has_play() || b.longitudinal.has_play();
+  if (play) R.verdict += "; the links with a play (gap > 0, element clearance) are open at the centred state: only their dampers are linearised";
   return R;
 }
 

@@ -188,12 +188,12 @@ void FreightWagon::rhs_from(const EvalT<T>& E, double t, const T* y, T* yd, cons
 
 size_t FreightWagon::n_link_roots(const Suspension& s) const {
   size_t n = 0;
-  for (const auto& b : s.boxes) n += 2 * (b.lateral.branches().size() + b.longitudinal.branches().size());
+  for (const auto& b : s.boxes) n += b.lateral.n_roots() + b.longitudinal.n_roots();
   return n;
 }
 
-// Root layout: per box the lateral branches (2 each), the longitudinal branches (2 each); then
-// per box 4 stop roots (d_lat -/+ gap, d_long -/+ gap).
+// Root layout: per box the lateral link's roots (2 per branch, 2 for a play), the longitudinal
+// link's; then per box 4 stop roots (d_lat -/+ gap, d_long -/+ gap).
 void FreightWagon::roots(double t, const double* y, double* g, const Suspension& s, const Running* run) const {
   std::array<WheelsetTrack, 2> wt{};
   const Boxes B = kinematics(t, y, s, run, &wt);
@@ -201,9 +201,9 @@ void FreightWagon::roots(double t, const double* y, double* g, const Suspension&
   for (size_t i = 0; i < 4; ++i) {
     const double N = std::max(B.N[i], 0.0);
     s.boxes[i].lateral.roots(B.d_lat[i], B.v_lat[i], N, g + k);
-    k += 2 * s.boxes[i].lateral.branches().size();
+    k += s.boxes[i].lateral.n_roots();
     s.boxes[i].longitudinal.roots(B.d_long[i], B.v_long[i], N, g + k);
-    k += 2 * s.boxes[i].longitudinal.branches().size();
+    k += s.boxes[i].longitudinal.n_roots();
   }
   for (size_t i = 0; i < 4; ++i) {
     g[k++] = B.d_lat[i] - impact_.gap_lat;
@@ -222,9 +222,9 @@ void FreightWagon::root_directions(int* dirs, const Suspension& s, bool running)
   size_t k = 0;
   for (const auto& b : s.boxes) {
     b.lateral.root_directions(dirs + k);
-    k += 2 * b.lateral.branches().size();
+    k += b.lateral.n_roots();
     b.longitudinal.root_directions(dirs + k);
-    k += 2 * b.longitudinal.branches().size();
+    k += b.longitudinal.n_roots();
   }
   for (size_t i = 0; i < 16; ++i) dirs[k++] = 0;
   if (running)
@@ -239,7 +239,7 @@ int FreightWagon::apply_roots(const std::vector<int>& info, double t, const doub
   for (size_t i = 0; i < 4; ++i) {
     const double N = std::max(B.N[i], 0.0);
     for (auto [el, d] : {std::pair{&s.boxes[i].lateral, B.d_lat[i]}, std::pair{&s.boxes[i].longitudinal, B.d_long[i]}})
-      for (size_t b = 0; b < el->branches().size(); ++b, k += 2)
+      for (size_t b = 0; 2 * b < el->n_roots(); ++b, k += 2)  // b = branches().size(): the play's pair
         for (int which = 0; which < 2; ++which)
           if (info[k + which] != 0) el->switch_mode(b, which, d, N);
   }

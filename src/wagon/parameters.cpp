@@ -48,20 +48,25 @@ LinkSet link_set(const io::ParamFile& f, const io::ParamSchema& s, const std::st
   }
   if (const double xp = get("x_p"); xp > 0) L.x_p = xp;
   L.spread = get("spread");
+  L.gap = get("gap");
   // An element named in the file (regen writes it) must be what the section holds.
   const io::SectionSpec* spec = s.section(sec);
   const std::string named = spec && !spec->falls_back_to.empty() && !(f.choices.count(sec) && f.choices.at(sec).count("element")) ? spec->falls_back_to : sec;
   if (const auto c = f.choices.find(named); c != f.choices.end() && c->second.count("element")) {
     const std::string& e = c->second.at("element");
     const size_t want = e.rfind("sliders:", 0) == 0 ? static_cast<size_t>(e.back() - '1') : 0;
-    const bool two = get("T0s") > 0, prog = get("x_p") > 0, iw = L.spread > 0;
-    if (L.extra_branches.size() != want || two != (e == "two-level") || prog != (e == "progressive") || (iw && e != "iwan"))
+    const bool two = get("T0s") > 0, prog = get("x_p") > 0, iw = L.spread > 0, play = L.gap > 0;
+    if (L.extra_branches.size() != want || two != (e == "two-level") || prog != (e == "progressive") || (iw && e != "iwan") ||
+        (play && e != "clearance"))
       throw Error("[" + sec + "] element = \"" + e + "\" does not match the section: " + std::to_string(L.extra_branches.size()) +
                   " further branch(es) with T0_i > 0 (" + std::to_string(want) + " expected), T0s " + (two ? "set" : "0") + ", x_p " +
-                  (prog ? "set" : "0") + ", spread " + (iw ? "set" : "0"));
+                  (prog ? "set" : "0") + ", spread " + (iw ? "set" : "0") + ", gap " + (play ? "set" : "0"));
   }
   if (L.spread > 0 && !L.extra_branches.empty())
     throw Error("[" + sec + "] spread > 0 (a slider continuum, iwan) with further branches T0_2 ...: one or the other");
+  if (L.gap > 0 && (!L.extra_branches.empty() || L.spread > 0 || get("T0s") > 0 || get("x_p") > 0))
+    throw Error("[" + sec + "] gap > 0 (a play, element clearance) sits in series with one slider and a linear spring: not with T0_2 ..., "
+                "spread, T0s or x_p");
   L.load_dependent = f.choice_or_default(s, sec, "load_dependent") == "yes";
   L.mu = get("mu");
   L.pendulum_length = get("pendulum_length");

@@ -57,11 +57,13 @@ inline constexpr ParamSpec kVerticalSpecs[] = {
 inline constexpr std::string_view kYesNo[] = {"no", "yes"};
 // The link elements the wagon's Suspension carries (friction/element.hpp's names, all of them):
 // one slider, up to four branches (k1_2, T0_2, ... k1_4, T0_4), a static breakout (T0s > T0, the
-// kinetic limit), a progressive main spring (x_p) or a continuum of sliders (spread, iwan).
-inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive", "iwan"};
+// kinetic limit), a progressive main spring (x_p), a continuum of sliders (spread, iwan) or a play
+// in series with one slider (gap, clearance).
+inline constexpr std::string_view kWagonElements[] = {"coulomb", "sliders:2", "sliders:3", "sliders:4", "two-level", "progressive", "iwan",
+                                                      "clearance"};
 inline constexpr ChoiceSpec kLinkChoices[] = {
     {"load_dependent", "T0 = mu N and k = N / pendulum_length from the actual vertical box load", kYesNo, "no"},
-    {"element", "link element of the fit the section holds (when given, checked against the branches with T0_i > 0, T0s, x_p and spread)",
+    {"element", "link element of the fit the section holds (when given, checked against the branches with T0_i > 0, T0s, x_p, spread and gap)",
      kWagonElements, "coulomb"},
 };
 inline constexpr ParamSpec kLinkLoadSpecs[] = {
@@ -81,6 +83,9 @@ inline constexpr ParamSpec kLinkLoadSpecs[] = {
     // The distributed-slider element (friction/masing.hpp), carried as kContinuumBranches branches.
     {"spread", "-", "spread of a slider continuum's slip displacements over T0 / k1 (1 +- spread) (0: one slider; element iwan, k1 and T0 "
                     "the continuum's)", 0.0, 0.0, 0.95},
+    // The play (friction/clearance.hpp) in series with the spring and the one slider.
+    {"gap", "m", "free travel of a play in series with the link's spring and slider, the damper across both (0: none; element clearance)",
+     0.0, 0.0, 0.1},
 };
 // The slider continuum of the iwan element in the wagon: equal branches of k1 / n whose slip
 // displacements are the midpoints of n equal parts of T0 / k1 (1 +- spread), summing to k1 and T0
@@ -128,6 +133,7 @@ struct LinkSet {
   double breakaway = 1;                      // -, two-level: a stuck branch breaks away at breakaway T0 (T0s / T0k)
   double x_p = std::numeric_limits<double>::infinity();  // m, progressive: the main spring k d (1 + (d / x_p)^2)
   double spread = 0;                         // -, iwan: main.k1, main.T0 are the continuum's (kContinuumBranches branches)
+  double gap = 0;                            // m, clearance: free travel of a play in series (0: none)
   bool load_dependent = false;
   double mu = 0, pendulum_length = 0;
 };

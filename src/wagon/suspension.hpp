@@ -13,6 +13,10 @@
 // Links, for relative displacement d of car body and axle box:
 //   F = k d + sum_b f_b + c ddot,  branch b: stick f_b = k1_b (d - s_b), slip f_b = +/-T0_b;
 //   load dependent: T0_b = T0_b,nom (mu N / T0_nom) and k = N / pendulum_length.
+// With a play (element clearance, friction/clearance.hpp) of free travel gap = 2 b in series with
+// the spring and the branches, they see the link's own displacement y instead of d: y = d - b
+// while the play is closed above (G(y) = k y + sum f_b >= 0), d + b closed below (G <= 0), and
+// fixed where G(y) = 0 while it is open; the damper acts on d.
 #include <array>
 #include <cmath>
 #include <vector>
@@ -58,11 +62,28 @@ class LinkElement {
   T breakout(const Branch& b, const T& N) const {
     return set_.breakaway * T0(b, N);
   }
+  // m, the displacement the spring and the branches see: d, or d -+ b behind a closed play, or the
+  // link's rest while it is open.
+  template <class T>
+  T link_displacement(const T& d) const {
+    switch (play_) {
+      case Play::none: return d;
+      case Play::above: return d - b();
+      case Play::below: return d + b();
+      case Play::open: return T(y_open_);
+    }
+    return d;
+  }
+  // N, the spring's and the branches' force at the link's own displacement y.
+  template <class T>
+  T elastic(const T& y, const T& N) const {
+    T G = spring(y, N);
+    for (const auto& b : branches_) G += branch_force(b, y, N);
+    return G;
+  }
   template <class T>
   T force(const T& d, const T& ddot, const T& N) const {
-    T F = spring(d, N) + set_.main.c * ddot;
-    for (const auto& b : branches_) F += branch_force(b, d, N);
-    return F;
+    return elastic(link_displacement(d), N) + set_.main.c * ddot;
   }
   // Slider state of a quasi-static pull-out from the relaxed state to d.
   void pull_out(double d, double N);
@@ -72,18 +93,31 @@ class LinkElement {
   // f <- clamp(f + k1 (d - d_prev), -T0, T0); two-level: a stuck branch breaks away beyond its
   // breakout and slides at T0 while the displacement keeps its direction.
   void follow(double d, double N);
-  // Roots: two per branch (stick: f - breakout rising, f + breakout falling; slip: ddot).
+  // Roots: two per branch (stick: f - breakout rising, f + breakout falling; slip: ddot), then two
+  // for a play (open: d - y - b rising, d - y + b falling; closed: G falling through 0 above,
+  // rising below): n_roots() in all.
   void roots(double d, double ddot, double N, double* g) const;
   void root_directions(int* dirs) const;
-  // Applies the root that fired for branch b (which: 0 or 1).
+  size_t n_roots() const { return 2 * branches_.size() + (has_play() ? 2 : 0); }
+  // Applies the root that fired for branch b (which: 0 or 1); b = branches().size(): the play's.
   void switch_mode(size_t b, int which, double d, double N);
+  bool has_play() const { return set_.gap > 0; }
   std::vector<Branch>& branches() { return branches_; }
   const std::vector<Branch>& branches() const { return branches_; }
   double c() const { return set_.main.c; }
 
  private:
+  enum class Play { none, open, above, below };
   LinkSet set_;
   std::vector<Branch> branches_;
+  Play play_ = Play::none;
+  double y_open_ = 0;  // m, the link's displacement while the play is open
+  double d_last_ = 0;  // m, follow's previous displacement
+  double b() const { return set_.gap / 2; }
+  // The play's state and the branches' after d moved monotonically from d_last_ to d (follow).
+  void follow_play(double d, double N);
+  void close_or_open(double y, double d);
+  void follow_branches(double y, double N);
 };
 
 struct VerticalSpring {

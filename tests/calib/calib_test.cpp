@@ -95,12 +95,14 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
 
 // A decay record of a richer link from the independent simulator (tests/fit/element_sim.hpp,
 // not the solvers under test) on the empty wagon's rig mass: DIR/meas/NAME.csv.
-fs::path richer_record(const fs::path& dir, const std::string& name, const std::vector<test::SimBranch>& br, double x_p = 0) {
+// gap > 0: one branch behind a play of that free travel (test::simulate_play's penalty model).
+fs::path richer_record(const fs::path& dir, const std::string& name, const std::vector<test::SimBranch>& br, double x_p = 0, double gap = 0) {
   fs::create_directories(dir / "meas");
   const double m = 13563.0 / 4, k = 2.3e5, c = 900, x0 = 0.012, rate = 200, t_rel = 0.5;
   std::vector<double> tau;
   for (int i = 0; i <= 9 * 200; ++i) tau.push_back(i / rate - t_rel);
-  const auto x = test::simulate(m, k, c, br, x0, tau, 2e-6, x_p);
+  const auto x = gap > 0 ? test::simulate_play(m, c, {k, br[0].k1, br[0].T0k, gap, 1e3 * (k + br[0].k1)}, x0, tau, 2e-6)
+                         : test::simulate(m, k, c, br, x0, tau, 2e-6, x_p);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 20e-6);
   std::ostringstream csv;
@@ -117,7 +119,7 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
   struct Case {
     std::string element, key;  // the wagon key that carries the element
     std::vector<test::SimBranch> br;
-    double x_p;
+    double x_p, gap = 0;
   };
   // A rounded link (issue 45): 96 equal branches with slip displacements spread evenly over 0.2 to
   // 2.4 mm, the iwan element's continuum in the limit (carried by the wagon as 8 branches).
@@ -128,9 +130,9 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
   }
   for (const Case& c : {Case{"sliders:2", "T0_2", {{1.1e6, 700, 700}, {6.0e5, 1500, 1500}}, 0.0},
                         Case{"two-level", "T0s", {{1.7e6, 4400, 2200}}, 0.0}, Case{"progressive", "x_p", {{1.7e6, 2200, 2200}}, 0.015},
-                        Case{"iwan", "spread", rounded, 0.0}}) {
+                        Case{"iwan", "spread", rounded, 0.0}, Case{"clearance", "gap", {{1.7e6, 2200, 2200}}, 0.0, 0.002}}) {
     const std::string name = c.element == "sliders:2" ? "two-slider" : c.element;
-    const auto rec = richer_record(dir, name, c.br, c.x_p);
+    const auto rec = richer_record(dir, name, c.br, c.x_p, c.gap);
     fit::FitOptions o;
     o.element = c.element;
     const auto f = fit::fit_tests({read_measurement(rec)}, o);
@@ -145,6 +147,7 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
     const auto& L = P.values().lateral;
     EXPECT_EQ(L.extra_branches.size(), c.element == "iwan" ? 0 : c.br.size() - 1) << c.element;
     EXPECT_EQ(L.spread > 0, c.element == "iwan");
+    EXPECT_EQ(L.gap > 0, c.element == "clearance");
     EXPECT_EQ(L.breakaway > 1, c.element == "two-level");
     EXPECT_EQ(std::isfinite(L.x_p), c.element == "progressive");
     if (c.element == "two-level") {
@@ -169,6 +172,54 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
   const auto r2 = regenerate(dir / "fitted.toml", {{dir / "lat-empty-decay-02.json", std::nullopt}}, false);
   EXPECT_EQ(r2.file.values.at("suspension.lateral").at("spread"), 0.0);
   EXPECT_FALSE(r2.file.choices.count("suspension.lateral") && r2.file.choices.at("suspension.lateral").count("element"));
+  fs::remove_all(dir);
+}
+
+// A link behind a play of 2 mm (element clearance) in a forced test from the independent penalty
+// simulator (tests/fit/element_sim.hpp): fitted with clearance to its noise, regenerated into the
+// wagon's gap key, and the wagon's link (its own play operator, wagon/suspension.cpp) driven along
+// the record reproduces it to the noise. A decay of such a link ends rattling inside the play,
+// which the noise estimate of a decay takes for noise: the forced test is where a play is measured.
+TEST(RoundTrip, PlayLinkForcedFitRegenVerify) {
+  const auto dir = test::scratch_dir("roundtrip-play");
+  const double k = 2.3e5, k1 = 1.7e6, T0 = 2200, c = 900, gap = 0.002, A = 0.008, f0 = 0.5, rate = 200;
+  std::vector<double> t, x, v;
+  for (int i = 0; i <= 10 * 200; ++i) {
+    const double ti = i / rate, w = 2 * std::numbers::pi * f0;
+    t.push_back(ti), x.push_back(A * std::sin(w * ti)), v.push_back(A * w * std::cos(w * ti));
+  }
+  const auto F = test::simulate_play_forced({k, k1, T0, gap, 1e4 * (k + k1)}, c, x, v);
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> noise(0.0, 30.0);
+  std::ostringstream csv;
+  csv << "t,x,F\n";
+  for (size_t i = 0; i < t.size(); ++i) csv << fmt_g(t[i]) << "," << fmt_g(x[i] * 1e3) << "," << fmt_g(F[i] + noise(rng)) << "\n";
+  fs::create_directories(dir / "meas");
+  test::write(dir / "meas/play.csv", csv.str());
+  test::write(dir / "meas/play.toml", "[test]\nname = \"play\"\nkind = \"forced\"\ndirection = \"lateral\"\n\n[rig]\nmass = 3390.75\n\n"
+                                      "[channels]\ntime = \"t\"\ndisplacement = \"x\"\nforce = \"F\"\n\n[units]\ntime = \"s\"\n"
+                                      "displacement = \"mm\"\nforce = \"N\"\n");
+  fit::FitOptions o;
+  o.element = "clearance";
+  const auto f = fit::fit_tests({read_measurement(dir / "meas/play.csv")}, o);
+  ASSERT_EQ(f.element, "clearance");
+  const auto value = [&](const std::string& n) { return std::find_if(f.params.begin(), f.params.end(), [&](const auto& p) { return p.name == n; }); };
+  std::printf("play link, forced: gap %.4g +- %.2g mm (truth 2), T0 %.5g +- %.2g N (truth 2200), rms/noise %.3f, %s\n", value("gap")->value * 1e3,
+              value("gap")->std_error.value_or(0) * 1e3, value("T0")->value, value("T0")->std_error.value_or(0), f.residual_rms / f.noise_sigma,
+              f.outcome.c_str());
+  EXPECT_TRUE(f.converged) << f.termination;
+  EXPECT_LT(f.residual_rms / f.noise_sigma, 1.1);
+  EXPECT_NEAR(value("gap")->value, gap, 3 * *value("gap")->std_error);
+  EXPECT_NEAR(value("T0")->value, T0, 3 * *value("T0")->std_error);
+  fit::write_fit(f, dir);
+  const auto r = regenerate(kEmpty, {{dir / "play.json", std::nullopt}}, false);
+  io::write_param_file(dir / "play.toml", r.file, wagon::wagon_schema());
+  EXPECT_NE(test::slurp(dir / "play.toml").find("element = \"clearance\""), std::string::npos);
+  EXPECT_DOUBLE_EQ(wagon::Parameters::read(dir / "play.toml").values().lateral.gap, value("gap")->value);
+  const auto vr = verify_rig(dir / "play.toml", dir / "meas/play.csv");
+  std::printf("play link: the wagon's link along the record, residual RMS / noise %.3f\n", vr.residual_rms / vr.noise_sigma);
+  EXPECT_TRUE(vr.consistent) << vr.verdict;
+  EXPECT_LT(vr.residual_rms / vr.noise_sigma, 1.2) << vr.verdict;
   fs::remove_all(dir);
 }
 

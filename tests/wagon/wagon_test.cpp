@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "friction/clearance.hpp"
 #include "friction/iwan.hpp"
 #include "friction/masing.hpp"
 #include "friction/progressive.hpp"
@@ -290,6 +291,31 @@ TEST(WagonRig, TheDistributedSliderLinkIsItsContinuumAsEqualBranches) {
   EXPECT_LE(worst, 3e-9);
   EXPECT_LE(off, 0.01 * D);
   EXPECT_GT(tr.events, 2 * kContinuumBranches);
+}
+
+// A lateral link behind a play (element clearance) on the wagon rig, rotations locked: the wagon's
+// CVODE run with the play's roots (it closes and opens as events) is the quarter-mass rig decay of
+// friction/clearance.hpp, a different integrator with its own event location.
+TEST(WagonRig, ThePlayLinkIsTheClearanceElement) {
+  Parameters P = params("empty");
+  auto& v = P.values();
+  LinkSet& set = v.lateral;
+  set.gap = 0.003;
+  FreightWagon w(P);
+  w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
+  const double D = 0.015, m = v.body_mass / 4;
+  const WagonTrace tr = w.rig(RigDirection::lateral, D, 6.0, 100.0, 0.2, tight());
+  ClearanceDecay<double> rig(m, {set.main.k, set.main.k1, set.main.T0, set.main.c, set.gap}, D);
+  double off = 0, at = 0;
+  for (const auto& row : tr.rows) {
+    const double t = std::max(row[0], 0.0);
+    rig.advance(t - at), at = t;
+    off = std::max(off, std::abs(row[2] - rig.state().x));
+  }
+  std::printf("clearance lateral link (gap %.1f mm): max deviation from the quarter-mass rig decay %.3g m, %ld events\n", set.gap * 1e3, off,
+              tr.events);
+  EXPECT_LE(off, 1e-5 * D);
+  EXPECT_GT(tr.events, 8);  // the play closes and opens on every swing
 }
 
 // Load dependence T0 = mu N, k = N / l with mu and l chosen to give the fixed values at the
