@@ -110,3 +110,36 @@ def test_a_wagon_set_from_the_damper_is_refused_as_no_link(fits, tmp_path):
     text = (tmp_path / "set.toml").read_text()
     assert "--allow-implausible" in text and "--allow-mismatch" in text
     assert "Newey-West" in text  # the errors the fit reports are the ones its sources carry
+
+
+def test_the_play_is_measured_and_why_auto_leaves_it_out_by_default(fits):
+    """The clearance element on the damper (issue 45): asked for (--candidates), the data choose it
+    on both records, and both measure the same play within their robust errors; its pointwise
+    residuals are a quarter below sliders:2's, yet its work per cycle misses the 0.5 Hz record's by
+    more than 5 % on its first cycle above 10 mm, where sliders:2 keeps every cycle inside its band
+    (the test above). The default candidates therefore leave it out; asked for, it is reported as a
+    mismatch like the others."""
+    d = fits["dir"]
+    plays, outside = {}, []
+    for n in RECORDS:
+        r = run("fit", d / f"{n}.json", "--element", "auto", "--candidates", "sliders:2,iwan,clearance", "--out", d / "play")
+        # Exit 1 where its main spring falls below a link's (0.5 Hz: k at the range's edge, so either).
+        assert r.returncode in (0, 1), r.stdout + r.stderr
+        j = json.loads((d / "play" / f"{n}.json").read_text())
+        _, default, _ = fits[n]
+        assert [c["element"] for c in j["model_selection"]["candidates"]] == ["coulomb", "sliders:2", "iwan", "clearance"]
+        assert j["element"] == "clearance", j["model_selection"]
+        assert j["residual_rms"] < 0.8 * default["residual_rms"], (j["residual_rms"], default["residual_rms"])
+        gap = j["parameters"]["gap"]
+        assert 0.003 < gap["value"] < 0.006 and gap["std_error"] < 0.05 * gap["value"], gap
+        plays[n] = gap
+        outside += [(n, c["amplitude_m"], c["energy_fitted_j"] / c["energy_measured_j"] - 1) for c in j["cycles"]
+                    if c["judged"] and abs(c["energy_fitted_j"] / c["energy_measured_j"] - 1) > (0.05 if c["amplitude_m"] >= 0.010 else 0.10)]
+        assert j["outcome"] == "mismatch"
+    # 0.5 Hz, the cycle at 12.9 mm: -5.7 % (sliders:2: +1.5 %).
+    assert outside, "every cycle's work within its band: the play would belong among the default candidates"
+    a, b = plays[RECORDS[0]], plays[RECORDS[1]]
+    assert abs(a["value"] - b["value"]) <= 2 * (a["std_error"] ** 2 + b["std_error"] ** 2) ** 0.5, (a, b)
+    # Named without auto, --candidates is refused: it names what auto compares.
+    r = run("fit", d / f"{RECORDS[0]}.json", "--element", "clearance", "--candidates", "iwan", "--out", d / "bad")
+    assert r.returncode != 0 and "--candidates" in r.stderr, r.stderr
