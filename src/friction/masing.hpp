@@ -29,6 +29,7 @@
 
 #include "common/error.hpp"
 
+#include "friction/rk4.hpp"
 #include "friction/scalar.hpp"
 
 namespace uicfit {
@@ -183,11 +184,8 @@ class DistributedDecay {
 
   T accel(const T& x, const T& v) const { return -(p_.k * x + mem_.force(x, g_) + p_.c * v) / m_; }
   State step(const State& S, const T& h) const {
-    const T k1x = S.v, k1v = accel(S.x, S.v);
-    const T k2x = S.v + T(0.5) * h * k1v, k2v = accel(S.x + T(0.5) * h * k1x, k2x);
-    const T k3x = S.v + T(0.5) * h * k2v, k3v = accel(S.x + T(0.5) * h * k2x, k3x);
-    const T k4x = S.v + h * k3v, k4v = accel(S.x + h * k3x, k4x);
-    return {S.x + h / T(6.0) * (k1x + T(2.0) * k2x + T(2.0) * k3x + k4x), S.v + h / T(6.0) * (k1v + T(2.0) * k2v + T(2.0) * k3v + k4v)};
+    const auto [x, v] = rk4_step(S.x, S.v, h, [&](const T& q, const T& w) { return accel(q, w); });
+    return {x, v};
   }
   T velocity_zero(double h) const {
     double a = 0, b = h;

@@ -20,9 +20,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <tuple>
 #include <type_traits>
 
 #include "common/error.hpp"
+#include "friction/rk4.hpp"
 #include "friction/scalar.hpp"
 #include "friction/uic_link.hpp"
 
@@ -107,13 +109,8 @@ class ProgressiveDecay {
   // One Runge-Kutta step of length h in S's mode (a slipping anchor follows x).
   template <class U>
   static BasicState<U> step(const BasicState<U>& S, const U& h, const ProgressiveParams<U>& p, const U& m) {
-    const U k1x = S.v, k1v = accel(S, S.x, S.v, p, m);
-    const U k2x = S.v + U(0.5) * h * k1v, k2v = accel(S, S.x + U(0.5) * h * k1x, k2x, p, m);
-    const U k3x = S.v + U(0.5) * h * k2v, k3v = accel(S, S.x + U(0.5) * h * k2x, k3x, p, m);
-    const U k4x = S.v + h * k3v, k4v = accel(S, S.x + h * k3x, k4x, p, m);
     BasicState<U> out = S;
-    out.x = S.x + h / U(6) * (k1x + U(2) * k2x + U(2) * k3x + k4x);
-    out.v = S.v + h / U(6) * (k1v + U(2) * k2v + U(2) * k3v + k4v);
+    std::tie(out.x, out.v) = rk4_step(S.x, S.v, h, [&](const U& x, const U& v) { return accel(S, x, v, p, m); });
     return out;
   }
   // The event function of S's mode at state Q: its sign change marks the event.

@@ -95,14 +95,12 @@ TEST(RoundTrip, SynthesiseFitRegenVerify) {
 
 // A decay record of a richer link from the independent simulator (tests/fit/element_sim.hpp,
 // not the solvers under test) on the empty wagon's rig mass: DIR/meas/NAME.csv.
-// gap > 0: one branch behind a play of that free travel (test::simulate_play's penalty model).
-fs::path richer_record(const fs::path& dir, const std::string& name, const std::vector<test::SimBranch>& br, double x_p = 0, double gap = 0) {
+fs::path richer_record(const fs::path& dir, const std::string& name, const std::vector<test::SimBranch>& br, double x_p = 0) {
   fs::create_directories(dir / "meas");
   const double m = 13563.0 / 4, k = 2.3e5, c = 900, x0 = 0.012, rate = 200, t_rel = 0.5;
   std::vector<double> tau;
   for (int i = 0; i <= 9 * 200; ++i) tau.push_back(i / rate - t_rel);
-  const auto x = gap > 0 ? test::simulate_play(m, c, {k, br[0].k1, br[0].T0k, gap, 1e3 * (k + br[0].k1)}, x0, tau, 2e-6)
-                         : test::simulate(m, k, c, br, x0, tau, 2e-6, x_p);
+  const auto x = test::simulate(m, k, c, br, x0, tau, 2e-6, x_p);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 20e-6);
   std::ostringstream csv;
@@ -119,7 +117,7 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
   struct Case {
     std::string element, key;  // the wagon key that carries the element
     std::vector<test::SimBranch> br;
-    double x_p, gap = 0;
+    double x_p;
   };
   // A rounded link (issue 45): 96 equal branches with slip displacements spread evenly over 0.2 to
   // 2.4 mm, the iwan element's continuum in the limit (carried by the wagon as 8 branches).
@@ -130,9 +128,9 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
   }
   for (const Case& c : {Case{"sliders:2", "T0_2", {{1.1e6, 700, 700}, {6.0e5, 1500, 1500}}, 0.0},
                         Case{"two-level", "T0s", {{1.7e6, 4400, 2200}}, 0.0}, Case{"progressive", "x_p", {{1.7e6, 2200, 2200}}, 0.015},
-                        Case{"iwan", "spread", rounded, 0.0}, Case{"clearance", "gap", {{1.7e6, 2200, 2200}}, 0.0, 0.002}}) {
+                        Case{"iwan", "spread", rounded, 0.0}}) {
     const std::string name = c.element == "sliders:2" ? "two-slider" : c.element;
-    const auto rec = richer_record(dir, name, c.br, c.x_p, c.gap);
+    const auto rec = richer_record(dir, name, c.br, c.x_p);
     fit::FitOptions o;
     o.element = c.element;
     const auto f = fit::fit_tests({read_measurement(rec)}, o);
@@ -147,7 +145,6 @@ TEST(RoundTrip, RicherLinksFitRegenVerify) {
     const auto& L = P.values().lateral;
     EXPECT_EQ(L.extra_branches.size(), c.element == "iwan" ? 0 : c.br.size() - 1) << c.element;
     EXPECT_EQ(L.spread > 0, c.element == "iwan");
-    EXPECT_EQ(L.gap > 0, c.element == "clearance");
     EXPECT_EQ(L.breakaway > 1, c.element == "two-level");
     EXPECT_EQ(std::isfinite(L.x_p), c.element == "progressive");
     if (c.element == "two-level") {

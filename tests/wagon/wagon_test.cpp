@@ -157,15 +157,34 @@ solve::CvodeOptions tight() {
   return o;
 }
 
+// The wagon's rig test with the body's rotations locked (the quarter-mass element's invariant):
+// displaced by D (m), held 0.2 s, released, sampled at 100 Hz for `duration` s.
+WagonTrace locked_rig(const Parameters& P, RigDirection dir, double D, double duration) {
+  FreightWagon w(P);
+  w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
+  return w.rig(dir, D, duration, 100.0, 0.2, tight());
+}
+
+// m, the largest difference of the lateral trace's body_y from an integrated element's decay
+// (progressive.hpp, masing.hpp, clearance.hpp), advanced from row to row.
+template <class Solution>
+double deviation_from(const WagonTrace& tr, Solution sol) {
+  double worst = 0, at = 0;
+  for (const auto& row : tr.rows) {
+    const double t = std::max(row[0], 0.0);
+    sol.advance(t - at), at = t;
+    worst = std::max(worst, std::abs(row[2] - sol.state().x));
+  }
+  return worst;
+}
+
 // With the body's other rotations locked and four identical boxes, the whole-wagon rig decay is
 // the single-element rig with a quarter of the body mass per box.
 TEST(WagonRig, QuarterMassSingleElementInvariant) {
   for (const auto dir : {RigDirection::lateral, RigDirection::longitudinal}) {
     Parameters P = params("empty");
-    FreightWagon w(P);
-    w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
     const double D = dir == RigDirection::lateral ? 0.05 : 0.03;
-    const WagonTrace tr = w.rig(dir, D, 10.0, 100.0, 0.2, tight());
+    const WagonTrace tr = locked_rig(P, dir, D, 10.0);
     const auto& v = P.values();
     const LinkParams<double> L = dir == RigDirection::lateral ? v.lateral.main : v.longitudinal.main;
     const auto su = pulled_out_setup(v.body_mass / 4, L, D);
@@ -197,10 +216,8 @@ TEST(WagonRig, SeveralSliderBranchesMatchTheExactNBranchElement) {
                                                       : std::vector<std::pair<double, double>>{{0.4 * set.main.k1, 1.5 * set.main.T0},
                                                                                                {0.2 * set.main.k1, 2.5 * set.main.T0},
                                                                                                {0.1 * set.main.k1, 1.5 * set.main.T0}};
-    FreightWagon w(P);
-    w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
     const double D = dir == RigDirection::lateral ? 0.05 : 0.03;
-    const WagonTrace tr = w.rig(dir, D, 10.0, 100.0, 0.2, tight());
+    const WagonTrace tr = locked_rig(P, dir, D, 10.0);
     IwanParams<double> ip{set.main.k, {{set.main.k1, set.main.T0}}, set.main.c};
     for (auto [k1, T0] : set.extra_branches) ip.branches.push_back({k1, T0});
     const IwanDecaySolution<double> ref(v.body_mass / 4, ip, D, 10.0);
@@ -229,10 +246,8 @@ TEST(WagonRig, TwoLevelAndProgressiveLinksMatchTheirElements) {
     LinkSet& set = v.lateral;
     if (two) set.breakaway = 1.6;
     else set.x_p = 0.04;
-    FreightWagon w(P);
-    w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
     const double D = 0.05, m = v.body_mass / 4;
-    const WagonTrace tr = w.rig(RigDirection::lateral, D, 10.0, 100.0, 0.2, tight());
+    const WagonTrace tr = locked_rig(P, RigDirection::lateral, D, 10.0);
     const RigDecaySolution<double> two_ref(pulled_out_setup(m, set.main, D, 1.6, 1.6), 10.0);
     ProgressiveDecay<double> prog(m, {set.main.k, set.main.k1, set.main.T0, set.main.c, 0.04}, D);
     double worst = 0, at = 0;
@@ -266,26 +281,21 @@ TEST(WagonRig, TheDistributedSliderLinkIsItsContinuumAsEqualBranches) {
   auto& v = P.values();
   LinkSet& set = v.lateral;
   set.spread = 0.8;
-  FreightWagon w(P);
-  w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
   const double D = 0.02, m = v.body_mass / 4;
-  const WagonTrace tr = w.rig(RigDirection::lateral, D, 8.0, 100.0, 0.2, tight());
+  const WagonTrace tr = locked_rig(P, RigDirection::lateral, D, 8.0);
   const double r = set.main.T0 / set.main.k1, r1 = r * (1 - set.spread), r2 = r * (1 + set.spread);
   IwanParams<double> ip{set.main.k, {}, set.main.c};
   for (int i = 0; i < kContinuumBranches; ++i)
     ip.branches.push_back({set.main.k1 / kContinuumBranches, set.main.k1 / kContinuumBranches * (r1 + (r2 - r1) * (i + 0.5) / kContinuumBranches)});
   const IwanDecaySolution<double> eight(m, ip, D, 8.0);
-  DistributedDecay<double> continuum(m, {set.main.k, set.main.k1, set.main.T0, set.spread, set.main.c}, D);
-  double worst = 0, off = 0, at = 0;
+  double worst = 0;
   size_t hint = 0;
   for (const auto& row : tr.rows) {
-    const double t = std::max(row[0], 0.0);
     double x, vv;
-    eight.eval(t, x, vv, &hint);
+    eight.eval(std::max(row[0], 0.0), x, vv, &hint);
     worst = std::max(worst, std::abs(row[2] - x));  // body_y
-    continuum.advance(t - at), at = t;
-    off = std::max(off, std::abs(row[2] - continuum.state().x));
   }
+  const double off = deviation_from(tr, DistributedDecay<double>(m, {set.main.k, set.main.k1, set.main.T0, set.spread, set.main.c}, D));
   std::printf("iwan lateral link: max deviation from the quarter-mass eight-branch element %.3g m, from the continuum %.3g m, %ld events\n",
               worst, off, tr.events);
   EXPECT_LE(worst, 3e-9);
@@ -301,17 +311,9 @@ TEST(WagonRig, ThePlayLinkIsTheClearanceElement) {
   auto& v = P.values();
   LinkSet& set = v.lateral;
   set.gap = 0.003;
-  FreightWagon w(P);
-  w.lock(kRoll), w.lock(kYaw), w.lock(kPitch);
   const double D = 0.015, m = v.body_mass / 4;
-  const WagonTrace tr = w.rig(RigDirection::lateral, D, 6.0, 100.0, 0.2, tight());
-  ClearanceDecay<double> rig(m, {set.main.k, set.main.k1, set.main.T0, set.main.c, set.gap}, D);
-  double off = 0, at = 0;
-  for (const auto& row : tr.rows) {
-    const double t = std::max(row[0], 0.0);
-    rig.advance(t - at), at = t;
-    off = std::max(off, std::abs(row[2] - rig.state().x));
-  }
+  const WagonTrace tr = locked_rig(P, RigDirection::lateral, D, 6.0);
+  const double off = deviation_from(tr, ClearanceDecay<double>(m, {set.main.k, set.main.k1, set.main.T0, set.main.c, set.gap}, D));
   std::printf("clearance lateral link (gap %.1f mm): max deviation from the quarter-mass rig decay %.3g m, %ld events\n", set.gap * 1e3, off,
               tr.events);
   EXPECT_LE(off, 1e-5 * D);
