@@ -8,9 +8,12 @@
 // and the fits must name the same parameters not identifiable and the same combinations.
 //
 // 200 realisations a plan (test::study_size): the spread's own sampling error is 1 / sqrt(2 n) =
-// 5 %, so 20 % is four of its standard deviations; a prediction off by a quarter fails.
+// 5 %, so 20 % is four of its standard deviations; a prediction off by a quarter fails. The
+// sanitizer build walks the same paths with 20 (there the recommended plan's study took 32 min at
+// 200); the bands widen to four standard deviations of that size.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -109,7 +112,8 @@ void study(const std::string& name, const std::vector<design::Candidate>& plan, 
   std::vector<Record> clean;
   for (const auto& c : plan) clean.push_back(c.kind == TestKind::decay ? clean_decay(s, c) : clean_forced(s, c));
   const auto dir = test::scratch_dir("design-" + name);
-  const int runs = test::study_size(200, 200);
+  const int runs = test::study_size(200, 200, 20);
+  const double band = std::max(0.2, 4.0 / std::sqrt(2.0 * runs));  // 0.2 at 200 realisations
   std::mt19937_64 rng(4800 + plan.size());
   std::vector<Spread> spread(4);
   Spread stuck;  // k + k1
@@ -149,8 +153,9 @@ void study(const std::string& name, const std::vector<design::Candidate>& plan, 
   // A record below T0 / k1 could be fitted with a slip (issue #48 taught the fit to prefer the stuck
   // link and to place a small pull-out's release: 156 of 200 agreed before, 197 after); the rest
   // is in docs/validation.md.
-  EXPECT_GE(converged, 0.97 * runs);
-  EXPECT_GE(same_identification, 0.97 * runs);
+  const int allowed = std::max(1, runs * 3 / 100);  // 97 %: 6 of 200
+  EXPECT_GE(converged, runs - allowed);
+  EXPECT_GE(same_identification, runs - allowed);
   for (size_t k = 0; k < 4; ++k) {
     if (!P.std_error[k]) {
       std::printf("  %-3s not identified (predicted and fitted)\n", names[k]);
@@ -160,18 +165,18 @@ void study(const std::string& name, const std::vector<design::Candidate>& plan, 
     mean_fit_se[k] /= spread[k].n;
     std::printf("  %-3s predicted %.4g, empirical spread %.4g (ratio %.3f), mean of the fits' own Wald SE %.4g\n", names[k], *P.std_error[k],
                 spread[k].sd(), ratio, mean_fit_se[k]);
-    EXPECT_NEAR(ratio, 1.0, 0.2) << names[k];
+    EXPECT_NEAR(ratio, 1.0, band) << names[k];
     for (const auto& t : targets)
       if (t.param == names[k]) {
         std::printf("      target %.4g, reached %.4g\n", t.standard_error(s.link[k]), spread[k].sd());
-        EXPECT_LE(spread[k].sd(), t.standard_error(s.link[k])) << names[k] << ": the plan misses its target in the simulation";
+        EXPECT_LE(spread[k].sd(), t.standard_error(s.link[k]) * (1 + band - 0.2)) << names[k] << ": the plan misses its target in the simulation";
       }
   }
   for (const auto& c : P.combinations)
     if (c.name == "k + k1") {
       const double ratio = stuck.sd() / c.std_error;
       std::printf("  k + k1 predicted %.4g, empirical spread %.4g (ratio %.3f)\n", c.std_error, stuck.sd(), ratio);
-      EXPECT_NEAR(ratio, 1.0, 0.2);
+      EXPECT_NEAR(ratio, 1.0, band);
     }
   fs::remove_all(dir);
 }
