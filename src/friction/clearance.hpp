@@ -23,7 +23,7 @@
 #include <type_traits>
 
 #include "common/error.hpp"
-#include "friction/rk4.hpp"
+#include "friction/integrate.hpp"
 #include "friction/scalar.hpp"
 
 namespace uicfit {
@@ -44,6 +44,7 @@ class PlayLink {
  public:
   explicit PlayLink(const ClearanceParams<T>& p) : p_(p), b_(p.gap / T(2.0)) {}
 
+  const ClearanceParams<T>& params() const { return p_; }
   // N, the force through the play and the link, without the damper.
   T force(const PlayState<T>& s) const { return p_.k * s.y + s.f; }
 
@@ -127,7 +128,6 @@ class ClearanceDecay {
   ClearanceDecay(const T& m, const ClearanceParams<T>& p, const T& x0) : m_(m), link_(p) {
     if (!(value_of(m) > 0 && value_of(p.k) >= 0 && value_of(p.k1) > 0 && value_of(p.T0) > 0 && value_of(p.c) >= 0 && value_of(p.gap) >= 0))
       throw NumericalError("rig model (clearance): expected m, k1, T0 > 0 and k, c, gap >= 0");
-    c_ = p.c, T0_ = p.T0;
     st_ = {x0, T(0.0)};
     ps_ = link_.moved({T(0.0), T(0.0), T(0.0)}, x0);
     const double F = value_of(link_.force(ps_));
@@ -139,21 +139,23 @@ class ClearanceDecay {
   T link_displacement() const { return ps_.y; }       // m
   int direction() const { return dir_; }
   // The branch slips: at its limit in the direction of motion.
-  bool slipping() const { return dir_ != 0 && std::abs(value_of(ps_.f)) >= value_of(T0_) * (1 - 1e-12) && dir_ * value_of(ps_.f) > 0; }
+  bool slipping() const { return dir_ != 0 && std::abs(value_of(ps_.f)) >= value_of(link_.params().T0) * (1 - 1e-12) && dir_ * value_of(ps_.f) > 0; }
 
   void advance(const T& dt) {
+    auto past_turn = [&](const State& S) { return dir_ * value_of(S.v) < 0; };
     T left = dt;
     for (int guard = 0; dir_ != 0 && value_of(left) > 0; ++guard) {
       if (guard > 10000000) throw NumericalError("rig model (clearance): no progress");
       const T h = value_of(left) > h_ ? T(h_) : left;
       const State next = step(st_, h);
+      const T L = link_.next_level(ps_, dir_);  // m, the kink ahead
+      auto past_level = [&](const State& S) { return dir_ * (value_of(S.x) - value_of(L)) > 0; };
+      // The first event in the step: a velocity zero, or the kink ahead before it.
       double until = value_of(h);
-      bool turns = false;
-      if (dir_ * value_of(next.v) < 0) until = event_time(until, [&](const State& S) { return dir_ * value_of(S.v) < 0; }), turns = true;
-      const T L_T = link_.next_level(ps_, dir_);
-      const double L = value_of(L_T);
-      if (dir_ * (value_of(step(st_, T(until)).x) - L) > 0)
-        until = event_time(until, [&](const State& S) { return dir_ * (value_of(S.x) - L) > 0; }), turns = false;
+      bool turns = past_turn(next);
+      if (turns) until = event_bisection(until, [&](double t) { return past_turn(step(st_, T(t))); });
+      const bool kink = past_level(turns ? step(st_, T(until)) : next);
+      if (kink) until = event_bisection(until, [&](double t) { return past_level(step(st_, T(t))); }), turns = false;
       T tau = until == value_of(h) ? h : T(until);
       if constexpr (!std::is_arithmetic_v<T>) {
         // The event's time as a function of the parameters: one Newton step on v = 0 (a reversal)
@@ -162,13 +164,13 @@ class ClearanceDecay {
         // (measured against central differences and coulomb's closed form).
         if (turns) {
           const State Q = step(st_, tau);
-          tau = T(tau - (Q.v - T(value_of(Q.v))) / accel(Q.x, Q.v));
+          tau = newton_event_time(tau, Q.v, accel(Q.x, Q.v));
         } else if (until != value_of(h)) {
           const State Q = step(st_, tau);
-          tau = T(tau - (Q.x - L_T - T(value_of(Q.x) - L)) / Q.v);
+          tau = newton_event_time(tau, T(Q.x - L), Q.v);
         }
       }
-      st_ = step(st_, tau);
+      st_ = turns || kink ? step(st_, tau) : next;
       ps_ = link_.moved(ps_, st_.x);
       if (turns) dir_ = -dir_;
       left -= tau;
@@ -176,27 +178,17 @@ class ClearanceDecay {
   }
 
  private:
-  T m_, c_, T0_;  // kg, N s/m, N
+  T m_;  // kg
   PlayLink<T> link_;
   PlayState<T> ps_;
   State st_;
   int dir_;
   double h_;
 
-  T accel(const T& x, const T& v) const { return -(link_.force(link_.moved(ps_, x)) + c_ * v) / m_; }
+  T accel(const T& x, const T& v) const { return -(link_.force(link_.moved(ps_, x)) + link_.params().c * v) / m_; }
   State step(const State& S, const T& h) const {
     const auto [x, v] = rk4_step(S.x, S.v, h, [&](const T& q, const T& w) { return accel(q, w); });
     return {x, v};
-  }
-  // s, the first time in (0, h] at which `past` holds, by bisection (it holds at h).
-  template <class Past>
-  double event_time(double h, Past&& past) const {
-    double a = 0, b = h;
-    for (int i = 0; i < 200 && b - a > 1e-15 * h; ++i) {
-      const double mid = 0.5 * (a + b);
-      (past(step(st_, T(mid))) ? b : a) = mid;
-    }
-    return b;
   }
 };
 

@@ -22,8 +22,8 @@
 //
 // Each richer element nests coulomb (one branch; T0s = T0k; x_p -> infinity; gap 0), which the element
 // choice's likelihood-ratio test uses (fit/model_selection.hpp; iwan at spread 0, clearance at gap 0). Adding an element: a
-// kind, its declaration, start values and lumped branch in element.cpp, its cases in sample_decay
-// and decay_states below; the fitter, the files and the pages take it from there.
+// kind, its declaration, start values and lumped branch in element.cpp, its cases in sample_decay,
+// sample_forced and decay_states below; the fitter, the files and the pages take it from there.
 //
 // Every element is fitted (fit --element), written to the files, drawn, and carried by the
 // wagon's link (wagon/suspension.hpp).
@@ -85,7 +85,7 @@ inline constexpr ChoiceSpec kElementChoice = {"element", "link element whose par
 // parameter file.
 std::span<const ParamSpec> element_family_specs();
 
-// An integrated element's decay (progressive.hpp, masing.hpp) at the samples in order, its solution
+// An integrated element's decay (progressive.hpp, masing.hpp, clearance.hpp) at the samples in order, its solution
 // advanced from one to the next; x0 while held.
 template <class T, class Solution, class Out>
 void sample_integrated(Solution& sol, const char* name, const T& x0, const T& t_rel, std::span<const double> t, Out&& out) {

@@ -29,7 +29,7 @@
 
 #include "common/error.hpp"
 
-#include "friction/rk4.hpp"
+#include "friction/integrate.hpp"
 #include "friction/scalar.hpp"
 
 namespace uicfit {
@@ -188,16 +188,12 @@ class DistributedDecay {
     return {x, v};
   }
   T velocity_zero(double h) const {
-    double a = 0, b = h;
-    for (int i = 0; i < 200 && b - a > 1e-15 * h; ++i) {
-      const double mid = 0.5 * (a + b);
-      (mem_.direction() * value_of(step(st_, T(mid)).v) < 0 ? b : a) = mid;
-    }
+    const double b = event_bisection(h, [&](double t) { return mem_.direction() * value_of(step(st_, T(t)).v) < 0; });
     if constexpr (std::is_arithmetic_v<T>) {
       return T(b);
     } else {
       const State Q = step(st_, T(b));
-      return T(b) - (Q.v - T(value_of(Q.v))) / accel(Q.x, Q.v);
+      return newton_event_time(T(b), Q.v, accel(Q.x, Q.v));
     }
   }
 };

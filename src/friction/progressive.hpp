@@ -24,7 +24,7 @@
 #include <type_traits>
 
 #include "common/error.hpp"
-#include "friction/rk4.hpp"
+#include "friction/integrate.hpp"
 #include "friction/scalar.hpp"
 #include "friction/uic_link.hpp"
 
@@ -128,23 +128,16 @@ class ProgressiveDecay {
     const BasicState<double> Sd{value_of(S.x), value_of(S.v), value_of(S.s), S.mode};
     const ProgressiveParams<double> pd{value_of(p_.k), value_of(p_.k1), value_of(p_.T0), value_of(p_.c), value_of(p_.x_p)};
     const double md = value_of(m_);
-    double a = 0, b = h;
-    for (int i = 0; i < 200 && b - a > 1e-15 * h; ++i) {
-      const double mid = 0.5 * (a + b);
-      (g(S, step(Sd, mid, pd, md)) < 0 ? b : a) = mid;
-    }
-    const double tau_d = b;
+    const double tau_d = event_bisection(h, [&](double t) { return g(S, step(Sd, t, pd, md)) < 0; });
     if constexpr (std::is_arithmetic_v<T>) {
       return T(tau_d);
     } else {
       const State Q = step(S, T(tau_d), p_, m_);
       if (S.mode == 0) {  // g = sigma k1 (x - s) - T0, g' = sigma k1 v
         const double sigma = value_of(Q.x) - value_of(S.s) > 0 ? 1.0 : -1.0;
-        const T gT = T(sigma) * p_.k1 * (Q.x - S.s) - p_.T0, dg = T(sigma) * p_.k1 * Q.v;
-        return T(tau_d) - (gT - T(value_of(gT))) / dg;
+        return newton_event_time(T(tau_d), T(T(sigma) * p_.k1 * (Q.x - S.s) - p_.T0), T(T(sigma) * p_.k1 * Q.v));
       }
-      const T a_ = accel(S, Q.x, Q.v, p_, m_);  // g = v, g' = a
-      return T(tau_d) - (Q.v - T(value_of(Q.v))) / a_;
+      return newton_event_time(T(tau_d), Q.v, accel(S, Q.x, Q.v, p_, m_));  // g = v, g' = a
     }
   }
   // At an event: stick -> slip in the direction of the branch force, slip -> stick where it is.
