@@ -2,10 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace uicfit::wagon {
 
 LinkElement::LinkElement(const LinkSet& set) : set_(set) {
+  if (has_play()) {
+    // friction/clearance.hpp's play operator is the one element the wagon has with a play: the
+    // file reader refuses the others naming the section (wagon/parameters.cpp); here a precondition.
+    if (!set.extra_branches.empty() || set.spread > 0 || set.breakaway > 1 || std::isfinite(set.x_p))
+      throw std::logic_error("a link with a play has one slider and a linear spring (element clearance)");
+    play_ = Play::open;
+  }
   if (set.spread > 0) {  // the iwan continuum as equal branches (parameters.hpp, kContinuumBranches)
     const int n = kContinuumBranches;
     const double r = set.main.T0 / set.main.k1, r1 = r * (1 - set.spread), r2 = r * (1 + set.spread);
@@ -14,74 +22,46 @@ LinkElement::LinkElement(const LinkSet& set) : set_(set) {
   }
   branches_.push_back({set.main.k1, set.main.T0});
   for (auto [k1, T0] : set.extra_branches) branches_.push_back({k1, T0});
-  if (has_play()) play_ = Play::open;
 }
 
 void LinkElement::pull_out(double d, double N) {
-  start_at(0.0, 0.0, N);
-  if (has_play()) play_ = Play::open, y_open_ = 0.0, d_last_ = 0.0;  // relaxed: the play centred
+  if (has_play()) d_last_ = 0.0, set_play({0.0, 0.0, 0.0});  // relaxed: the play centred, the branch unloaded
+  else start_at(0.0, 0.0, N);
   follow(d, N);
   for (auto& b : branches_) b.mode = Phase::stick;  // the pull ends at rest: a sliding branch sticks where it is
 }
 
 void LinkElement::start_at(double d, double phi, double N) {
   d_last_ = d;
-  auto at = [&](double y) {
-    for (auto& b : branches_) b.mode = Phase::stick, b.s = y - phi * T0(b, N) / b.k1;
-  };
-  if (!has_play()) return at(d);
-  // As friction/clearance.hpp's start: the play closed on the side the link's force pushes, or
-  // open with the link at its zero-force position.
-  at(d - b());
-  if (elastic(d - b(), N) >= 0) return void(play_ = Play::above);
-  at(d + b());
-  if (elastic(d + b(), N) <= 0) return void(play_ = Play::below);
-  double f = 0;
-  for (const auto& b : branches_) f += phi * T0(b, N);
-  y_open_ = -f / k(N);  // k > 0: G changes sign inside the play
-  at(y_open_);
-  play_ = Play::open;
+  if (has_play()) return set_play(play_link(N).start(d, phi));
+  for (auto& b : branches_) b.mode = Phase::stick, b.s = d - phi * T0(b, N) / b.k1;
+}
+
+// The play operator of friction/clearance.hpp at the box load N, from d_last_ to d.
+void LinkElement::follow_play(double d, double N) {
+  const Branch& br = branches_[0];
+  const double y = link_displacement(d_last_);
+  const PlayState<double> s = play_link(N).moved({d_last_, y, branch_force(br, y, N)}, d);
+  d_last_ = d;
+  set_play(s);
+}
+
+PlayLink<double> LinkElement::play_link(double N) const {
+  return PlayLink<double>({k(N), branches_[0].k1, T0(branches_[0], N), set_.main.c, set_.gap});
+}
+
+// The play and the one branch as the play operator's state s: stuck at its force s.f (a stop
+// operator at its limit sticks there), the play closed where y is d -+ b, else open.
+void LinkElement::set_play(const PlayState<double>& s) {
+  Branch& br = branches_[0];
+  br.mode = Phase::stick, br.s = s.y - s.f / br.k1;
+  if (s.y <= s.x - b()) play_ = Play::above;
+  else if (s.y >= s.x + b()) play_ = Play::below;
+  else play_ = Play::open, y_open_ = s.y;
 }
 
 void LinkElement::follow(double d, double N) {
   if (has_play()) return follow_play(d, N);
-  follow_branches(d, N);
-}
-
-// The play operator of the link's zero-force position (friction/clearance.hpp) for any branches:
-// moving up, y rises to where G vanishes (bisection along the branches' stop operators; G rises
-// with y along a monotone path), but never below d - b nor above d + b; down, mirrored.
-void LinkElement::follow_play(double d, double N) {
-  const double y = link_displacement(d_last_), dir = d > d_last_ ? 1.0 : d < d_last_ ? -1.0 : 0.0;
-  d_last_ = d;
-  if (dir == 0) return;
-  double y_rest = y;
-  if (dir * elastic(y, N) < 0) {
-    auto G_at = [&](double q) {
-      LinkElement trial = *this;
-      trial.follow_branches(q, N);
-      return dir * trial.elastic(q, N);
-    };
-    double lo = y, hi = y;
-    for (double step = b() + 1e-6; G_at(hi) < 0; step *= 2) hi = y + dir * step;
-    for (int i = 0; i < 100; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      (G_at(mid) < 0 ? lo : hi) = mid;
-    }
-    y_rest = hi;
-  }
-  const double y_new = std::clamp(y_rest, d - b(), d + b());
-  follow_branches(y_new, N);
-  close_or_open(y_new, d);
-}
-
-void LinkElement::close_or_open(double y, double d) {
-  if (y <= d - b()) play_ = Play::above;
-  else if (y >= d + b()) play_ = Play::below;
-  else play_ = Play::open, y_open_ = y;
-}
-
-void LinkElement::follow_branches(double d, double N) {
   for (auto& b : branches_) {
     const double lim = T0(b, N);
     if (b.mode != Phase::stick) {  // sliding: it goes on while the displacement keeps its direction

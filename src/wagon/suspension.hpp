@@ -14,13 +14,14 @@
 //   F = k d + sum_b f_b + c ddot,  branch b: stick f_b = k1_b (d - s_b), slip f_b = +/-T0_b;
 //   load dependent: T0_b = T0_b,nom (mu N / T0_nom) and k = N / pendulum_length.
 // With a play (element clearance, friction/clearance.hpp) of free travel gap = 2 b in series with
-// the spring and the branches, they see the link's own displacement y instead of d: y = d - b
+// the spring and the one branch, they see the link's own displacement y instead of d: y = d - b
 // while the play is closed above (G(y) = k y + sum f_b >= 0), d + b closed below (G <= 0), and
 // fixed where G(y) = 0 while it is open; the damper acts on d.
 #include <array>
 #include <cmath>
 #include <vector>
 
+#include "friction/clearance.hpp"
 #include "friction/uic_link.hpp"
 #include "wagon/parameters.hpp"
 
@@ -114,10 +115,10 @@ class LinkElement {
   double y_open_ = 0;  // m, the link's displacement while the play is open
   double d_last_ = 0;  // m, follow's previous displacement
   double b() const { return set_.gap / 2; }
-  // The play's state and the branches' after d moved monotonically from d_last_ to d (follow).
+  // The play's state and the branch's after d moved monotonically from d_last_ to d (follow).
   void follow_play(double d, double N);
-  void close_or_open(double y, double d);
-  void follow_branches(double y, double N);
+  PlayLink<double> play_link(double N) const;
+  void set_play(const PlayState<double>& s);
 };
 
 struct VerticalSpring {

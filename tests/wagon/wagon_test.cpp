@@ -320,6 +320,23 @@ TEST(WagonRig, ThePlayLinkIsTheClearanceElement) {
   EXPECT_GT(tr.events, 8);  // the play closes and opens on every swing
 }
 
+// A link with a play pulled out from rest is the element's pull-out from the relaxed state (the
+// play centred, the branch unloaded), with and without a main spring: with k = 0 the pull-out once
+// started with the play closed below and the branch loaded by k1 b, a force at rest.
+TEST(WagonRig, APlayLinkPulledOutIsTheElementsPullOut) {
+  for (const double k : {2.0e5, 0.0}) {
+    LinkSet set = params("empty").values().lateral;
+    set.main.k = k, set.gap = 0.003;
+    const PlayLink<double> element({k, set.main.k1, set.main.T0, set.main.c, set.gap});
+    for (const double d : {0.0, 0.001, -0.001, 0.0025, 0.008, -0.008}) {
+      LinkElement link(set);
+      link.pull_out(d, 0.0);
+      const double expected = element.force(element.moved({0.0, 0.0, 0.0}, d));
+      EXPECT_NEAR(link.force(d, 0.0, 0.0), expected, 1e-9) << "k " << k << ", d " << d;
+    }
+  }
+}
+
 // Load dependence T0 = mu N, k = N / l with mu and l chosen to give the fixed values at the
 // static box load: with the rotations locked N stays static, so the runs agree.
 TEST(WagonRig, LoadDependentLinkAtStaticLoadEqualsTheFixedLink) {
